@@ -1,0 +1,180 @@
+//! Argument parsing and error reporting for the `pagecurl` binary.
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use pagecurl::{Error, Grid, Interpolation, Options, Orientation, PageSize, limits};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Exit status: the command line is wrong (an option's value, a combination, the format).
+const EXIT_USAGE: u8 = 2;
+/// Exit status: an input file (such as a turn's curves) is invalid.
+const EXIT_INPUT: u8 = 3;
+/// Exit status: reading or writing a file failed.
+const EXIT_IO: u8 = 4;
+
+const EXIT_CODES: &str = "Exit status: 0 success, 2 usage error (bad option or combination), \
+3 invalid input, 4 I/O error (cannot read or write a file).";
+
+#[derive(Parser)]
+#[command(name = "pagecurl", version, about = "Page-turn animations for 3D books, exported as animated glTF 2.0 or OBJ sequences.", after_help = EXIT_CODES)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Export a page turn. The format comes from the output's extension.
+    #[command(after_help = EXIT_CODES)]
+    Export(ExportArgs),
+}
+
+#[derive(Args)]
+struct ExportArgs {
+    /// Output file: NAME.glb, NAME.gltf (+ NAME.bin) or NAME.obj (writes NAME_0001.obj … with
+    /// NAME.mtl and NAME.json).
+    #[arg(short, long, value_name = "PATH")]
+    output: PathBuf,
+
+    /// Frames sampled, both ends included [default: 31; 2 to 10000].
+    #[arg(long, value_name = "N", default_value_t = 31, hide_default_value = true)]
+    frames: usize,
+
+    /// Playback rate in frames per second; frame k plays at k / FPS seconds
+    /// [default: 30; 0.001 to 1000].
+    #[arg(long, value_name = "FPS", default_value_t = 30.0, hide_default_value = true)]
+    fps: f64,
+
+    /// Quads across × along the page [default: 24x36; each 1 to 4096].
+    #[arg(long, value_name = "COLSxROWS", value_parser = parse_grid, default_value = "24x36", hide_default_value = true)]
+    grid: Grid,
+
+    /// Page width × height in metres [default: 0.108x0.175, a paperback; each 0.001 to 10].
+    #[arg(long, value_name = "WxH", value_parser = parse_size, default_value = "0.108x0.175", hide_default_value = true)]
+    size: PageSize,
+
+    /// How playback blends between frames.
+    #[arg(long, value_enum, default_value_t = InterpolationArg::Linear)]
+    interpolation: InterpolationArg,
+
+    /// Where the book lies: flat on the ground (XZ plane, page facing +Y) or upright on a
+    /// reading stand (XY plane, page facing +Z).
+    #[arg(long, value_enum, default_value_t = OrientationArg::Flat)]
+    orientation: OrientationArg,
+
+    /// Print nothing on success.
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum InterpolationArg {
+    /// Blend linearly between neighbouring frames (glTF LINEAR).
+    Linear,
+    /// Hold each frame until the next (glTF STEP).
+    Step,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum OrientationArg {
+    /// On the ground: page (x, y, z) -> glTF (x, z, -y).
+    Flat,
+    /// On a reading stand: page (x, y, z) -> glTF (x, y, z).
+    Upright,
+}
+
+/// Splits `AxB` (or `A×B`) into two parts.
+fn split_pair(s: &str) -> Result<(&str, &str), String> {
+    s.split_once(['x', 'X', '×'])
+        .map(|(a, b)| (a.trim(), b.trim()))
+        .ok_or_else(|| format!("expected two values separated by 'x', like 24x36 (got '{s}')"))
+}
+
+fn parse_grid(s: &str) -> Result<Grid, String> {
+    let (a, b) = split_pair(s)?;
+    let range = &limits::GRID_QUADS;
+    let parse = |v: &str, what: &str| {
+        v.parse::<u32>().map_err(|_| {
+            format!(
+                "{what} must be a whole number from {} to {} (got '{v}')",
+                range.start(),
+                range.end()
+            )
+        })
+    };
+    Ok(Grid {
+        cols: parse(a, "columns")?,
+        rows: parse(b, "rows")?,
+    })
+}
+
+fn parse_size(s: &str) -> Result<PageSize, String> {
+    let (a, b) = split_pair(s)?;
+    let parse = |v: &str, what: &str| {
+        v.parse::<f64>()
+            .map_err(|_| format!("page {what} must be a number of metres (got '{v}')"))
+    };
+    Ok(PageSize {
+        width: parse(a, "width")?,
+        height: parse(b, "height")?,
+    })
+}
+
+pub(crate) fn run() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Export(args) => export(args),
+    }
+}
+
+fn export(args: ExportArgs) -> ExitCode {
+    let options = Options {
+        size: args.size,
+        grid: args.grid,
+        frames: args.frames,
+        fps: args.fps,
+        interpolation: match args.interpolation {
+            InterpolationArg::Linear => Interpolation::Linear,
+            InterpolationArg::Step => Interpolation::Step,
+        },
+        orientation: match args.orientation {
+            OrientationArg::Flat => Orientation::Flat,
+            OrientationArg::Upright => Orientation::Upright,
+        },
+        ..Options::default()
+    };
+    match pagecurl::export(&args.output, &options) {
+        Ok(summary) => {
+            if !args.quiet {
+                println!(
+                    "wrote {} ({}): {} frames, {} vertices, {} bytes, max edge error {:.2e}, min z {:.2e} m",
+                    args.output.display(),
+                    summary.format.name(),
+                    summary.frames,
+                    summary.vertices,
+                    summary.bytes,
+                    summary.metrics.max_edge_error,
+                    summary.metrics.min_height,
+                );
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => report(&e),
+    }
+}
+
+/// Prints `e` on stderr, naming the option where there is one, and returns its exit status.
+fn report(e: &Error) -> ExitCode {
+    let code = match e {
+        Error::InvalidOption { option, message } => {
+            eprintln!("error: --{option}: {message}");
+            return ExitCode::from(EXIT_USAGE);
+        }
+        Error::UnknownFormat { .. } | Error::TooLarge { .. } => EXIT_USAGE,
+        Error::Turn(_) => EXIT_INPUT,
+        Error::Io { .. } => EXIT_IO,
+        _ => 1,
+    };
+    eprintln!("error: {e}");
+    ExitCode::from(code)
+}

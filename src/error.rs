@@ -1,0 +1,75 @@
+//! The library's one error type.
+
+use crate::turn::TurnViolation;
+use std::path::PathBuf;
+
+/// Everything that can go wrong while building or exporting a page turn.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// An option is outside its allowed range, or two options do not go together. `option`
+    /// is the option's name as the command line spells it, without the dashes.
+    #[error("{option}: {message}")]
+    InvalidOption {
+        /// The option (`frames`, `fps`, `grid`, `size`, …).
+        option: &'static str,
+        /// What is wrong and what is allowed.
+        message: String,
+    },
+    /// The turn's curves break one of the rules every turn must keep (see [`crate::turn`]).
+    #[error("invalid turn: {0}")]
+    Turn(#[from] TurnViolation),
+    /// The output would be larger than its format (or this tool) allows.
+    #[error(
+        "output would be {bytes} bytes ({}), over the {} limit of {format}; use a coarser --grid or fewer --frames",
+        crate::limits::human_bytes(*bytes),
+        crate::limits::human_bytes(*limit)
+    )]
+    TooLarge {
+        /// The output format.
+        format: &'static str,
+        /// The size the output would have had.
+        bytes: u64,
+        /// The largest size allowed.
+        limit: u64,
+    },
+    /// The output path names no format this library writes.
+    #[error("output: cannot tell the format of {}: use a .glb, .gltf or .obj extension", path.display())]
+    UnknownFormat {
+        /// The path as given.
+        path: PathBuf,
+    },
+    /// Reading or writing a file failed.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file or folder involved.
+        path: PathBuf,
+        /// What the operating system said.
+        source: std::io::Error,
+    },
+}
+
+impl Error {
+    /// An [`Error::InvalidOption`] for a value outside its range.
+    pub(crate) fn invalid(
+        option: &'static str,
+        value: impl std::fmt::Display,
+        allowed: impl std::fmt::Display,
+    ) -> Error {
+        Error::InvalidOption {
+            option,
+            message: format!("must be {allowed} (got {value})"),
+        }
+    }
+
+    /// An [`Error::Io`] for `path`.
+    pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Error {
+        Error::Io {
+            path: path.into(),
+            source,
+        }
+    }
+}
+
+/// The library's result type.
+pub type Result<T, E = Error> = std::result::Result<T, E>;

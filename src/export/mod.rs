@@ -1,0 +1,222 @@
+//! Writers: animated glTF 2.0 (`.glb`, `.gltf` + `.bin`) and OBJ sequences.
+//!
+//! Every writer streams frames from an [`Animation`], so memory does not grow with the number
+//! of frames, and writes each file under a temporary name in the destination folder, renaming
+//! it into place only once everything is written: a failed export leaves whatever was there
+//! before untouched.
+
+mod atomic;
+pub(crate) mod gltf;
+pub(crate) mod obj;
+
+use crate::sample::FrameMetrics;
+use crate::{Error, Options, Result};
+use glam::Vec3;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// An output format.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Format {
+    /// Binary glTF: one `.glb` file.
+    Glb,
+    /// glTF JSON: a `.gltf` file and a `.bin` file beside it.
+    Gltf,
+    /// An OBJ sequence: `NAME_0001.obj` … with one `NAME.mtl` and a `NAME.json` sidecar.
+    Obj,
+}
+
+impl Format {
+    /// The format named by `path`'s extension (case-insensitive).
+    pub fn from_path(path: &Path) -> Result<Format> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        match ext.as_deref() {
+            Some("glb") => Ok(Format::Glb),
+            Some("gltf") => Ok(Format::Gltf),
+            Some("obj") => Ok(Format::Obj),
+            _ => Err(Error::UnknownFormat {
+                path: path.to_owned(),
+            }),
+        }
+    }
+
+    /// The format's short name: `glb`, `gltf` or `obj`.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::Glb => "glb",
+            Format::Gltf => "gltf",
+            Format::Obj => "obj",
+        }
+    }
+}
+
+/// How playback blends between sampled frames.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Interpolation {
+    /// Blend linearly between neighbouring frames (glTF `LINEAR`).
+    #[default]
+    Linear,
+    /// Hold each frame until the next (glTF `STEP`).
+    Step,
+}
+
+/// Where the book lies in the output's coordinates (Y-up, right-handed, metres).
+///
+/// The page frame has x away from the binding, y along the binding, z out of the page.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Orientation {
+    /// On the ground (the XZ plane), page facing +Y, binding along the Z axis, the page
+    /// starting on +X and landing on −X: page (x, y, z) → (x, z, −y).
+    #[default]
+    Flat,
+    /// On a reading stand: page in the XY plane facing +Z, binding along the Y axis:
+    /// page (x, y, z) → (x, y, z).
+    Upright,
+}
+
+impl Orientation {
+    /// Maps a page-frame point or normal into output coordinates.
+    #[inline]
+    #[must_use]
+    pub fn map(self, v: Vec3) -> Vec3 {
+        match self {
+            Orientation::Flat => Vec3::new(v.x, v.z, -v.y),
+            Orientation::Upright => v,
+        }
+    }
+
+    /// The short name: `flat` or `upright`.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Orientation::Flat => "flat",
+            Orientation::Upright => "upright",
+        }
+    }
+}
+
+/// What an export wrote.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Summary {
+    /// The format written.
+    pub format: Format,
+    /// Frames written.
+    pub frames: usize,
+    /// Vertices of the two-sided mesh (the same in every frame).
+    pub vertices: usize,
+    /// Triangles of the two-sided mesh.
+    pub triangles: usize,
+    /// Bytes written, all files together.
+    pub bytes: u64,
+    /// The files written, in the order they were put in place.
+    pub files: Vec<PathBuf>,
+    /// The worst metrics over all frames, measured on the positions as written.
+    pub metrics: FrameMetrics,
+}
+
+/// Exports the turn described by `options` to `path`, in the format its extension names.
+///
+/// `.glb` and `.gltf` write one animated glTF asset; `.obj` writes `STEM_0001.obj` … beside
+/// `path`, with `STEM.mtl` and `STEM.json`. Nothing is written if the options are invalid,
+/// and a failure part-way leaves any earlier file of the same name as it was.
+pub fn export(path: impl AsRef<Path>, options: &Options) -> Result<Summary> {
+    let path = path.as_ref();
+    let format = Format::from_path(path)?;
+    let dir = destination_dir(path)?;
+    let animation = options.animation()?;
+    match format {
+        Format::Glb => gltf::export_glb(path, &dir, &animation, options),
+        Format::Gltf => gltf::export_gltf(path, &dir, &animation, options),
+        Format::Obj => obj::export(path, &dir, &animation, options),
+    }
+}
+
+/// Writes the turn described by `options` as a `.glb` into `writer` (no files involved).
+///
+/// [`Summary::files`] is empty.
+pub fn write_glb(writer: &mut impl Write, options: &Options) -> Result<Summary> {
+    let animation = options.animation()?;
+    gltf::write_glb(writer, &animation, options)
+}
+
+/// The folder an output goes to, after checking that it exists and that `path` is not itself
+/// a folder.
+fn destination_dir(path: &Path) -> Result<PathBuf> {
+    if path.is_dir() {
+        return Err(Error::InvalidOption {
+            option: "output",
+            message: format!(
+                "{} is a folder; give a file name ending in .glb, .gltf or .obj",
+                path.display()
+            ),
+        });
+    }
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_owned(),
+        _ => PathBuf::from("."),
+    };
+    match std::fs::metadata(&dir) {
+        Ok(m) if m.is_dir() => Ok(dir),
+        Ok(_) => Err(Error::io(
+            &dir,
+            std::io::Error::new(std::io::ErrorKind::NotADirectory, "not a folder"),
+        )),
+        Err(e) => Err(Error::io(&dir, e)),
+    }
+}
+
+/// `stem` of an output path, as a UTF-8 string where possible.
+fn file_stem(path: &Path) -> String {
+    path.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "page".into())
+}
+
+/// Zero-padded 1-based frame labels: at least four digits, more when there are more frames.
+fn frame_label(index: usize, frames: usize) -> String {
+    let width = frames.to_string().len().max(4);
+    format!("{:0width$}", index + 1)
+}
+
+/// Little-endian bytes of `f32` triples, appended to `out`.
+fn put_vec3s(out: &mut Vec<u8>, values: impl Iterator<Item = Vec3>) {
+    for v in values {
+        for c in v.to_array() {
+            out.extend_from_slice(&c.to_le_bytes());
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn format_comes_from_the_extension() {
+        assert_eq!(Format::from_path(Path::new("a/b.GLB")).unwrap(), Format::Glb);
+        assert_eq!(Format::from_path(Path::new("b.gltf")).unwrap(), Format::Gltf);
+        assert_eq!(Format::from_path(Path::new("b.obj")).unwrap(), Format::Obj);
+        assert!(Format::from_path(Path::new("b.fbx")).is_err());
+        assert!(Format::from_path(Path::new("glb")).is_err());
+    }
+
+    #[test]
+    fn frame_labels_pad_to_four_digits_or_more() {
+        assert_eq!(frame_label(0, 31), "0001");
+        assert_eq!(frame_label(9999, 10_000), "10000");
+        assert_eq!(frame_label(41, 10_000), "00042");
+    }
+
+    #[test]
+    fn flat_orientation_is_a_rotation() {
+        let (x, y, z) = (Vec3::X, Vec3::Y, Vec3::Z);
+        let m = |v| Orientation::Flat.map(v);
+        assert_eq!(m(x).cross(m(y)), m(z)); // right-handed stays right-handed
+        assert_eq!(m(z), Vec3::Y); // the page faces up
+    }
+}

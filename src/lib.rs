@@ -1,0 +1,82 @@
+//! Page-turn animations for 3D books, exported as real assets.
+//!
+//! A page curls around an imaginary cone while it rotates about the binding, as described by
+//! Hong, Card and Chen in "Turning Pages of 3D Electronic Books". The cone is developable, so
+//! the curl never stretches the paper. This crate computes that motion exactly, samples it at
+//! N instants and writes it as an animated glTF 2.0 asset (one morph target per frame) or as
+//! an OBJ sequence.
+//!
+//! The pipeline reads as its stages:
+//!
+//! 1. [`Page`]: a two-sided grid of quads over W × H metres ([`page`]).
+//! 2. [`Turn`]: the curves θ(t), Ay(t), ρ(t) and the rules they keep ([`turn`]).
+//! 3. [`Animation`]: the turn sampled at N frames, validated ([`sample`]).
+//! 4. An exporter streams the frames to disk ([`export`]).
+//!
+//! ```no_run
+//! let summary = pagecurl::export("page.glb", &pagecurl::Options::default())?;
+//! println!("{} frames, max edge error {:.1e}", summary.frames, summary.metrics.max_edge_error);
+//! # Ok::<(), pagecurl::Error>(())
+//! ```
+//!
+//! The maths lives in [`curl`] (exact, `f64`) and [`kernel`] (per frame, `f32`).
+#![deny(missing_docs)]
+
+pub mod curl;
+mod error;
+pub mod export;
+pub mod kernel;
+pub mod limits;
+pub mod page;
+pub mod sample;
+pub mod turn;
+
+pub use crate::curl::CurlParams;
+pub use crate::error::{Error, Result};
+pub use crate::export::{Format, Interpolation, Orientation, Summary, export, write_glb};
+pub use crate::page::{Grid, Page, PageSize};
+pub use crate::sample::{Animation, FrameMetrics};
+pub use crate::turn::Turn;
+
+/// Everything that shapes an export. Override single fields with
+/// `Options { frames: 61, ..Default::default() }`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Options {
+    /// Page size in metres. Default: 0.108 × 0.175 (a mass-market paperback).
+    pub size: PageSize,
+    /// Quads across × along the page. Default: 24 × 36.
+    pub grid: Grid,
+    /// Frames sampled, both ends included; see [`limits::FRAMES`]. Default: 31.
+    pub frames: usize,
+    /// Playback rate; frame k plays at k / fps seconds. See [`limits::FPS`]. Default: 30
+    /// (so the default turn lasts one second).
+    pub fps: f64,
+    /// How the animation blends between frames. Default: [`Interpolation::Linear`].
+    pub interpolation: Interpolation,
+    /// Where the book lies in the output's coordinates. Default: [`Orientation::Flat`].
+    pub orientation: Orientation,
+    /// The turn's curves. Default: [`Turn::Default`].
+    pub turn: Turn,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            size: PageSize::default(),
+            grid: Grid::default(),
+            frames: 31,
+            fps: 30.0,
+            interpolation: Interpolation::default(),
+            orientation: Orientation::default(),
+            turn: Turn::default(),
+        }
+    }
+}
+
+impl Options {
+    /// Validates the options and samples the turn they describe.
+    pub fn animation(&self) -> Result<Animation> {
+        let page = Page::new(self.size, self.grid)?;
+        Animation::new(page, &self.turn, self.frames, self.fps)
+    }
+}

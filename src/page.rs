@@ -1,0 +1,295 @@
+//! The page: a two-sided grid of quads over W × H metres in the page frame.
+//!
+//! Vertices are laid out row by row (y outer, x inner): grid vertex (i, j) sits at
+//! `(W·i/cols, H·j/rows)` and has index `j·(cols+1) + i`. The mesh has two copies of the grid:
+//! the front (indices `0..G`) and the back (`G..2G`, with `G = (cols+1)(rows+1)`), so each side
+//! gets its own UVs and a normal that points out of it.
+//!
+//! Each quad is split along its (+x, +y) diagonal. The cone's rulings run from the apex below
+//! the page's bottom edge up and out across the page, close to that diagonal, and the surface
+//! is straight along rulings, so this split follows the curl more closely than the other one.
+
+use crate::{Error, Result, limits};
+use glam::DVec2;
+
+/// The page's size in metres.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PageSize {
+    /// Width W, away from the binding. Default: 0.108 (a mass-market paperback).
+    pub width: f64,
+    /// Height H, along the binding. Default: 0.175.
+    pub height: f64,
+}
+
+impl Default for PageSize {
+    fn default() -> Self {
+        PageSize {
+            width: 0.108,
+            height: 0.175,
+        }
+    }
+}
+
+/// How many quads the page is split into.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Grid {
+    /// Quads across the page (along x). Default: 24.
+    pub cols: u32,
+    /// Quads along the binding (along y). Default: 36.
+    pub rows: u32,
+}
+
+impl Default for Grid {
+    fn default() -> Self {
+        Grid { cols: 24, rows: 36 }
+    }
+}
+
+/// Which side of the page a vertex or triangle belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Side {
+    /// The side facing up (+z) while the page lies on the right-hand side.
+    Front,
+    /// The side facing up once the page has been turned onto the left-hand side.
+    Back,
+}
+
+/// A validated page grid.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Page {
+    size: PageSize,
+    grid: Grid,
+}
+
+impl Page {
+    /// Checks the size and grid against [`limits`] and builds the page.
+    pub fn new(size: PageSize, grid: Grid) -> Result<Page> {
+        for (side, value) in [("width", size.width), ("height", size.height)] {
+            if !(value.is_finite() && limits::PAGE_SIDE_M.contains(&value)) {
+                return Err(Error::InvalidOption {
+                    option: "size",
+                    message: format!(
+                        "page {side} must be {} (got {value} m)",
+                        limits::describe_range(&limits::PAGE_SIDE_M, "m")
+                    ),
+                });
+            }
+        }
+        for (side, value) in [("columns", grid.cols), ("rows", grid.rows)] {
+            if !limits::GRID_QUADS.contains(&value) {
+                return Err(Error::InvalidOption {
+                    option: "grid",
+                    message: format!(
+                        "{side} must be {} (got {value})",
+                        limits::describe_range(&limits::GRID_QUADS, "")
+                    ),
+                });
+            }
+        }
+        Ok(Page { size, grid })
+    }
+
+    /// The page size in metres.
+    #[must_use]
+    pub fn size(&self) -> PageSize {
+        self.size
+    }
+
+    /// The grid.
+    #[must_use]
+    pub fn grid(&self) -> Grid {
+        self.grid
+    }
+
+    /// Vertices on one side: `(cols + 1) · (rows + 1)`.
+    #[must_use]
+    pub fn grid_vertex_count(&self) -> usize {
+        (self.grid.cols as usize + 1) * (self.grid.rows as usize + 1)
+    }
+
+    /// Vertices of the two-sided mesh: twice [`Page::grid_vertex_count`].
+    #[must_use]
+    pub fn vertex_count(&self) -> usize {
+        2 * self.grid_vertex_count()
+    }
+
+    /// Triangles of the two-sided mesh: `4 · cols · rows`.
+    #[must_use]
+    pub fn triangle_count(&self) -> usize {
+        4 * self.grid.cols as usize * self.grid.rows as usize
+    }
+
+    /// The grid vertex index of column `i`, row `j` (front side).
+    #[inline]
+    #[must_use]
+    pub fn index(&self, i: u32, j: u32) -> u32 {
+        j * (self.grid.cols + 1) + i
+    }
+
+    /// The rest position (page frame, metres) of grid vertex (i, j).
+    #[inline]
+    #[must_use]
+    pub fn rest_point(&self, i: u32, j: u32) -> DVec2 {
+        DVec2::new(
+            self.size.width * f64::from(i) / f64::from(self.grid.cols),
+            self.size.height * f64::from(j) / f64::from(self.grid.rows),
+        )
+    }
+
+    /// Rest positions of one side's grid vertices, in index order.
+    #[must_use]
+    pub fn rest_points(&self) -> Vec<DVec2> {
+        let mut out = Vec::with_capacity(self.grid_vertex_count());
+        for j in 0..=self.grid.rows {
+            for i in 0..=self.grid.cols {
+                out.push(self.rest_point(i, j));
+            }
+        }
+        out
+    }
+
+    /// Texture coordinates of one side, in index order, with the glTF/OBJ convention of the
+    /// target format applied by the caller.
+    ///
+    /// The origin is the image's top-left corner, u to the right, v down (glTF's convention).
+    /// The front reads with the binding on its left: page point (0, H) is its top-left. The
+    /// back reads with the binding on its right once turned: (W, H) is its top-left. Neither
+    /// is mirrored.
+    #[must_use]
+    pub fn uvs(&self, side: Side) -> Vec<[f32; 2]> {
+        let (cols, rows) = (self.grid.cols as f32, self.grid.rows as f32);
+        let mut out = Vec::with_capacity(self.grid_vertex_count());
+        for j in 0..=self.grid.rows {
+            for i in 0..=self.grid.cols {
+                let u = i as f32 / cols;
+                let v = 1.0 - j as f32 / rows;
+                out.push(match side {
+                    Side::Front => [u, v],
+                    Side::Back => [1.0 - u, v],
+                });
+            }
+        }
+        out
+    }
+
+    /// Triangles of the two-sided mesh, counter-clockwise seen from outside their side: the
+    /// front's first (indices into the front copy), then the back's (into the back copy).
+    #[must_use]
+    pub fn triangles(&self) -> Vec<[u32; 3]> {
+        let back = self.grid_vertex_count() as u32;
+        let mut out = Vec::with_capacity(self.triangle_count());
+        for side in [Side::Front, Side::Back] {
+            for j in 0..self.grid.rows {
+                for i in 0..self.grid.cols {
+                    let a = self.index(i, j);
+                    let b = self.index(i + 1, j);
+                    let c = self.index(i + 1, j + 1);
+                    let d = self.index(i, j + 1);
+                    match side {
+                        Side::Front => {
+                            out.push([a, b, c]);
+                            out.push([a, c, d]);
+                        }
+                        Side::Back => {
+                            out.push([back + a, back + c, back + b]);
+                            out.push([back + a, back + d, back + c]);
+                        }
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// The unique edges of one side's triangulation (horizontal, vertical and diagonal), as
+    /// pairs of grid vertex indices.
+    pub fn edges(&self) -> impl Iterator<Item = (u32, u32)> + '_ {
+        let (cols, rows) = (self.grid.cols, self.grid.rows);
+        (0..=rows).flat_map(move |j| {
+            (0..=cols).flat_map(move |i| {
+                let here = self.index(i, j);
+                let right = (i < cols).then(|| (here, self.index(i + 1, j)));
+                let up = (j < rows).then(|| (here, self.index(i, j + 1)));
+                let diag = (i < cols && j < rows).then(|| (here, self.index(i + 1, j + 1)));
+                [right, up, diag].into_iter().flatten()
+            })
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn page() -> Page {
+        Page::new(
+            PageSize {
+                width: 0.6,
+                height: 0.9,
+            },
+            Grid { cols: 3, rows: 4 },
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn counts_agree_with_buffers() {
+        let p = page();
+        assert_eq!(p.rest_points().len(), 20);
+        assert_eq!(p.vertex_count(), 40);
+        assert_eq!(p.triangles().len(), p.triangle_count());
+        // Every triangle edge appears in `edges` (as an undirected pair of grid indices).
+        let g = p.grid_vertex_count() as u32;
+        let edges: std::collections::HashSet<(u32, u32)> = p.edges().collect();
+        // 3 × 5 horizontal, 4 × 4 vertical, 3 × 4 diagonal.
+        assert_eq!(edges.len(), 15 + 16 + 12);
+        for t in p.triangles() {
+            for k in 0..3 {
+                let (a, b) = (t[k] % g, t[(k + 1) % 3] % g);
+                assert!(edges.contains(&(a.min(b), a.max(b))), "{a}-{b}");
+            }
+        }
+    }
+
+    #[test]
+    fn triangles_face_their_own_side() {
+        let p = page();
+        let rest = p.rest_points();
+        let g = p.grid_vertex_count() as u32;
+        for t in p.triangles() {
+            let [a, b, c] = t.map(|k| rest[(k % g) as usize]);
+            let z = (b - a).perp_dot(c - a);
+            if t[0] < g {
+                assert!(z > 0.0, "front triangle {t:?} is not counter-clockwise from +z");
+            } else {
+                assert!(z < 0.0, "back triangle {t:?} is not counter-clockwise from -z");
+            }
+        }
+    }
+
+    #[test]
+    fn uv_corners_read_the_right_way_round() {
+        let p = page();
+        let (front, back) = (p.uvs(Side::Front), p.uvs(Side::Back));
+        let top_left_front = p.index(0, 4) as usize; // binding, top
+        let top_left_back = p.index(3, 4) as usize; // outer edge, top
+        let bottom_right_back = p.index(0, 0) as usize;
+        assert_eq!(front[top_left_front], [0.0, 0.0]);
+        assert_eq!(back[top_left_back], [0.0, 0.0]);
+        assert_eq!(back[bottom_right_back], [1.0, 1.0]);
+    }
+
+    #[test]
+    fn refuses_bad_sizes_and_grids() {
+        for (w, h) in [(0.0, 1.0), (1.0, -1.0), (f64::NAN, 1.0), (1.0, f64::INFINITY)] {
+            let e = Page::new(PageSize { width: w, height: h }, Grid::default()).unwrap_err();
+            assert!(e.to_string().starts_with("size: page "), "{e}");
+        }
+        let e = Page::new(PageSize::default(), Grid { cols: 0, rows: 4 }).unwrap_err();
+        assert!(
+            e.to_string()
+                .starts_with("grid: columns must be 1 to 4096 (got 0)"),
+            "{e}"
+        );
+    }
+}

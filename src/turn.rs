@@ -1,0 +1,416 @@
+//! Turns: the three curves θ(t), Ay(t), ρ(t) over t ∈ [0, 1], and the rules every turn keeps.
+//!
+//! # The rules
+//!
+//! A turn is valid when, at every sampled instant:
+//!
+//! 1. it starts and ends flat: θ(0) = θ(1) = π/2, ρ(0) = 0, ρ(1) = π;
+//! 2. the apex lies below the page's bottom edge: Ay(t) < 0;
+//! 3. no point is wrapped more than half way round the cone (β ≤ π), so the page never
+//!    winds into a scroll;
+//! 4. no point passes below the book: z' ≥ 0 everywhere (the other pages lie in z = 0);
+//!
+//! and its curves are C¹ (no jumps in value or rate, so vertices never teleport between
+//! frames), with the lower outer corner lifting first. [`check`] tests rules 1–4 and says
+//! which rule broke, when, and at which vertex; C¹ and the corner are properties of how a
+//! turn is built, and the test suite checks them for every built-in turn.
+//!
+//! Rules 3 and 4 have closed forms. β is largest at the lower outer corner (W, 0), where the
+//! angle about the apex is largest. A curled point at elevation φ above the page's own plane
+//! (seen from the binding) ends up at angle ρ + φ from the right-hand stack, and φ is largest
+//! at that same corner ([`curl::corner_elevation`]); so the whole page is above the book
+//! exactly when 0 ≤ ρ and ρ + φ_corner ≤ π.
+
+use crate::curl::{self, CurlParams, FLAT_THETA};
+use crate::page::{Page, PageSize};
+use glam::DVec2;
+use std::f64::consts::PI;
+use std::fmt;
+
+/// A page turn.
+#[derive(Clone, Debug, PartialEq, Default)]
+#[non_exhaustive]
+pub enum Turn {
+    /// The built-in turn; see [`DefaultTurn`].
+    #[default]
+    Default,
+    /// The built-in turn with its knobs changed.
+    Custom(DefaultTurn),
+}
+
+impl Turn {
+    /// The curl parameters at `t` (clamped to [0, 1]) for a page of the given size.
+    #[must_use]
+    pub fn params(&self, t: f64, size: PageSize) -> CurlParams {
+        match self {
+            Turn::Default => DefaultTurn::default().params(t, size),
+            Turn::Custom(turn) => turn.params(t, size),
+        }
+    }
+}
+
+/// The built-in turn, designed from what a reader sees rather than tuned by hand.
+///
+/// A reader lifts the page by its lower outer corner, carries the corner over the binding and
+/// lets the page fall flat on the other side. So the turn is built from two motions: the page
+/// as a whole rotates by ρ(t), and the corner, which leads, sits at angle ψ(t) ≥ ρ(t) from the
+/// right-hand stack. Both follow the smootherstep `S(u) = 6u⁵ − 15u⁴ + 10u³` (zero rate and
+/// acceleration at both ends: the page starts at rest and lands at rest):
+///
+/// ```text
+/// ρ(t)  = π S(t)
+/// ψ(t)  = π S(t + λ t (1 − t))                        the corner runs ahead (λ = lead)
+/// φ(t)  = μ (ψ(t) − ρ(t))                             corner's elevation above the page plane
+/// Ay(t) = −H (a_far − (a_far − a_near) · 16 t² (1 − t)²)
+/// θ(t)  = the half-angle at which the corner's elevation is φ(t)
+/// ```
+///
+/// The curl supplies the corner's lead: θ(t) solves `corner_elevation(W, θ, Ay) = φ` (the
+/// elevation falls strictly as θ grows, so the root is unique; it is found by bisection to
+/// full precision). What follows, by construction:
+///
+/// - Flat ends: at t = 0 and 1, ψ = ρ, so φ = 0 and θ = π/2 exactly; ρ(0) = 0, ρ(1) = π.
+/// - Apex below the page: Ay ≤ −a_near · H < 0, scaled with the page height, so a small and
+///   a large page turn alike.
+/// - No scroll: φ < π/2 always, and β at the corner reaches π only as φ → π/2.
+/// - Never below the book: ρ + φ ≤ ψ ≤ π, so the leading corner at most touches the left-hand
+///   page; φ shrinks like (1 − t)³ at the end, so the page lands flat.
+/// - C¹ (indeed smooth): S, the time warp and the apex bump are polynomials, and θ(t) is a
+///   smooth function of φ and Ay because the elevation's derivative in θ never vanishes.
+/// - The corner lifts first: the corner leads the rotation, so early in the turn it is the
+///   highest point of the page.
+///
+/// The apex is far at the ends of the turn (a gentle, nearly cylindrical bend) and nearest at
+/// mid-turn, where the curl is most conical: the bottom curls more than the top, as a page
+/// held by its corner does.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DefaultTurn {
+    /// λ: how far ahead (in the time warp `t + λ t (1 − t)`) the corner runs; 0 to 1.
+    /// Default: 0.6.
+    pub lead: f64,
+    /// μ: the share of the corner's lead taken up by curling the page (the rest is the page
+    /// leaning less far); 0 to 1. Default: 0.8.
+    pub curl: f64,
+    /// a_far: the apex's distance below the page at the ends, in page heights. Default: 6.
+    pub apex_far: f64,
+    /// a_near: the apex's distance below the page at mid-turn, in page heights. Default: 1.2.
+    pub apex_near: f64,
+}
+
+impl Default for DefaultTurn {
+    fn default() -> Self {
+        DefaultTurn {
+            lead: 0.6,
+            curl: 0.8,
+            apex_far: 6.0,
+            apex_near: 1.2,
+        }
+    }
+}
+
+/// The smootherstep 6u⁵ − 15u⁴ + 10u³: 0 → 1 with zero first and second derivatives at both
+/// ends.
+#[inline]
+#[must_use]
+pub fn smootherstep(u: f64) -> f64 {
+    u * u * u * (u * (u * 6.0 - 15.0) + 10.0)
+}
+
+impl DefaultTurn {
+    /// The curl parameters at `t` (clamped to [0, 1]).
+    #[must_use]
+    pub fn params(&self, t: f64, size: PageSize) -> CurlParams {
+        let t = t.clamp(0.0, 1.0);
+        let rotation = PI * smootherstep(t);
+        let corner_angle = PI * smootherstep(t + self.lead * t * (1.0 - t));
+        let elevation = self.curl * (corner_angle - rotation);
+        let bump = 16.0 * t * t * (1.0 - t) * (1.0 - t);
+        let apex_y = -size.height * (self.apex_far - (self.apex_far - self.apex_near) * bump);
+        CurlParams {
+            theta: theta_for_elevation(elevation, size.width, apex_y),
+            apex_y,
+            rotation,
+        }
+    }
+}
+
+/// The cone half-angle θ at which the lower outer corner of a page of width `width` stands
+/// at `elevation` radians above the page plane, with the apex at `apex_y`.
+///
+/// `elevation` ≤ 0 gives the flat θ = π/2 exactly. The answer lies between the half-angle at
+/// which the corner would wrap half way round the cone (β = π) and π/2; it is found by
+/// bisection, which is deterministic and exact to the last bit of the bracket.
+#[must_use]
+pub fn theta_for_elevation(elevation: f64, width: f64, apex_y: f64) -> f64 {
+    if elevation <= 0.0 {
+        return FLAT_THETA;
+    }
+    let corner_angle = width.atan2(-apex_y);
+    let (mut lo, mut hi) = ((corner_angle / PI).min(1.0).asin(), FLAT_THETA);
+    loop {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            return hi;
+        }
+        if curl::corner_elevation(width, mid, apex_y) > elevation {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+}
+
+/// Which rule of a turn broke.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Rule {
+    /// A curve gave NaN or an infinite value.
+    NotFinite,
+    /// θ outside (0, π/2].
+    ThetaRange,
+    /// The turn does not start flat on the right (θ(0) = π/2, ρ(0) = 0).
+    FlatStart,
+    /// The turn does not end flat on the left (θ(1) = π/2, ρ(1) = π).
+    FlatEnd,
+    /// The apex is not below the page (Ay ≥ 0).
+    ApexInPage,
+    /// Some point is wrapped more than half way round the cone (β > π).
+    Scroll,
+    /// Some point passes below the book (z' < 0).
+    BelowBook,
+}
+
+/// A broken rule: which one, when, and where.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TurnViolation {
+    /// The rule.
+    pub rule: Rule,
+    /// The turn time t ∈ [0, 1] at which it broke.
+    pub t: f64,
+    /// The curl parameters at that time.
+    pub params: CurlParams,
+    /// The grid vertex (front-side index, see [`crate::page`]) where it is worst, if the rule
+    /// is about points.
+    pub vertex: Option<usize>,
+    /// The offending value: θ, Ay or z in metres, β in radians, as the rule says.
+    pub value: f64,
+}
+
+impl fmt::Display for TurnViolation {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let t = self.t;
+        let p = self.params;
+        let at_vertex = |f: &mut fmt::Formatter<'_>| match self.vertex {
+            Some(v) => write!(f, "vertex {v}, "),
+            None => Ok(()),
+        };
+        match self.rule {
+            Rule::NotFinite => write!(
+                f,
+                "curves are not finite at t = {t} (θ = {}, Ay = {}, ρ = {})",
+                p.theta, p.apex_y, p.rotation
+            ),
+            Rule::ThetaRange => write!(
+                f,
+                "cone angle θ = {:.4} rad at t = {t} is outside (0, π/2]",
+                p.theta
+            ),
+            Rule::FlatStart => write!(
+                f,
+                "turn must start flat on the right (θ = π/2, ρ = 0), got θ = {:.6}, ρ = {:.6} at t = 0",
+                p.theta, p.rotation
+            ),
+            Rule::FlatEnd => write!(
+                f,
+                "turn must end flat on the left (θ = π/2, ρ = π), got θ = {:.6}, ρ = {:.6} at t = 1",
+                p.theta, p.rotation
+            ),
+            Rule::ApexInPage => write!(
+                f,
+                "cone apex must lie below the page (Ay < 0), got Ay = {} m at t = {t}",
+                p.apex_y
+            ),
+            Rule::Scroll => {
+                write!(f, "page winds into a scroll at t = {t} (")?;
+                at_vertex(f)?;
+                write!(f, "β = {:.1}° > 180°)", self.value.to_degrees())
+            }
+            Rule::BelowBook => {
+                write!(f, "page passes below the book at t = {t} (")?;
+                at_vertex(f)?;
+                write!(f, "z = {:.6} m)", self.value)
+            }
+        }
+    }
+}
+
+impl std::error::Error for TurnViolation {}
+
+/// Largest allowed β beyond π and largest allowed angle past the left-hand page, in radians:
+/// room for floating-point rounding, nothing more.
+const ANGLE_TOLERANCE: f64 = 1e-12;
+
+/// Checks rules 1–4 (see the module docs) at each time in `times` (each in [0, 1]), plus t = 0
+/// and t = 1, on `page`.
+///
+/// Returns the first violation found, in time order.
+pub fn check(turn: &Turn, page: &Page, times: impl IntoIterator<Item = f64>) -> Result<(), TurnViolation> {
+    check_curves(page, |t| turn.params(t, page.size()), times)
+}
+
+/// [`check`] for curves given as a function from t to the curl parameters.
+pub fn check_curves(
+    page: &Page,
+    curves: impl Fn(f64) -> CurlParams,
+    times: impl IntoIterator<Item = f64>,
+) -> Result<(), TurnViolation> {
+    let size = page.size();
+    let violation = |rule, t, params, vertex, value| TurnViolation {
+        rule,
+        t,
+        params,
+        vertex,
+        value,
+    };
+    let start = curves(0.0);
+    if start.theta != FLAT_THETA || start.rotation != 0.0 {
+        return Err(violation(Rule::FlatStart, 0.0, start, None, start.theta));
+    }
+    for t in times.into_iter().chain([1.0]) {
+        let p = curves(t);
+        if !(p.theta.is_finite() && p.rotation.is_finite()) || p.apex_y.is_nan() || p.apex_y == f64::INFINITY
+        {
+            return Err(violation(Rule::NotFinite, t, p, None, f64::NAN));
+        }
+        if !(p.theta > 0.0 && p.theta <= FLAT_THETA) {
+            return Err(violation(Rule::ThetaRange, t, p, None, p.theta));
+        }
+        if p.apex_y >= 0.0 {
+            return Err(violation(Rule::ApexInPage, t, p, None, p.apex_y));
+        }
+        let corner = page.index(page.grid().cols, 0) as usize;
+        let beta = curl::wrap_angle(DVec2::new(size.width, 0.0), p.theta, p.apex_y);
+        if !p.is_flat() && beta > PI + ANGLE_TOLERANCE {
+            return Err(violation(Rule::Scroll, t, p, Some(corner), beta));
+        }
+        let elevation = curl::corner_elevation(size.width, p.theta, p.apex_y);
+        if p.rotation < -ANGLE_TOLERANCE || p.rotation + elevation > PI + ANGLE_TOLERANCE {
+            let (vertex, z) = lowest_vertex(page, p);
+            return Err(violation(Rule::BelowBook, t, p, Some(vertex), z));
+        }
+    }
+    let end = curves(1.0);
+    if end.theta != FLAT_THETA || (end.rotation - PI).abs() > ANGLE_TOLERANCE {
+        return Err(violation(Rule::FlatEnd, 1.0, end, None, end.theta));
+    }
+    Ok(())
+}
+
+/// The grid vertex with the lowest z' and that height, for error messages.
+fn lowest_vertex(page: &Page, params: CurlParams) -> (usize, f64) {
+    page.rest_points()
+        .into_iter()
+        .map(|p| curl::deform(p, params).z)
+        .enumerate()
+        .fold(
+            (0, f64::INFINITY),
+            |best, (k, z)| if z < best.1 { (k, z) } else { best },
+        )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::page::Grid;
+
+    fn page() -> Page {
+        Page::new(PageSize::default(), Grid { cols: 8, rows: 12 }).unwrap()
+    }
+
+    #[test]
+    fn theta_for_elevation_inverts_corner_elevation() {
+        let (w, ay) = (0.108, -0.2);
+        for phi in [1e-6, 0.1, 0.5, 1.0, 1.4] {
+            let theta = theta_for_elevation(phi, w, ay);
+            let back = curl::corner_elevation(w, theta, ay);
+            assert!((back - phi).abs() < 1e-12, "φ = {phi}: θ = {theta} gives {back}");
+        }
+        assert_eq!(theta_for_elevation(0.0, w, ay), FLAT_THETA);
+    }
+
+    #[test]
+    fn default_turn_keeps_the_rules() {
+        let times = (0..=1000).map(|k| k as f64 / 1000.0);
+        check(&Turn::Default, &page(), times).unwrap();
+    }
+
+    fn dense() -> impl Iterator<Item = f64> {
+        (0..=200).map(|k| k as f64 / 200.0)
+    }
+
+    /// The default turn with one curve changed, for the negative tests.
+    fn altered(change: impl Fn(f64, &mut CurlParams)) -> impl Fn(f64) -> CurlParams {
+        move |t| {
+            let mut p = Turn::Default.params(t, PageSize::default());
+            change(t, &mut p);
+            p
+        }
+    }
+
+    #[test]
+    fn leaning_past_the_left_page_is_refused_with_time_and_vertex() {
+        // Rotate 10% further mid-turn while keeping the curl: the leading corner goes under.
+        let curves = altered(|t, p| p.rotation *= 1.0 + 0.4 * (PI * t).sin().powi(2));
+        let e = check_curves(&page(), curves, dense()).unwrap_err();
+        assert_eq!(e.rule, Rule::BelowBook);
+        assert!(e.value < 0.0 && e.vertex.is_some(), "{e:?}");
+        assert!(
+            e.to_string().starts_with("page passes below the book at t = 0."),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn apex_in_the_page_is_refused() {
+        let curves = altered(|t, p| {
+            if t > 0.4 && t < 0.6 {
+                p.apex_y = 0.05;
+            }
+        });
+        let e = check_curves(&page(), curves, dense()).unwrap_err();
+        assert_eq!(e.rule, Rule::ApexInPage);
+        assert!(e.t > 0.4 && e.t < 0.6);
+    }
+
+    #[test]
+    fn a_tight_curl_near_the_apex_is_refused_as_a_scroll() {
+        let curves = altered(|t, p| {
+            if t > 0.2 && t < 0.3 {
+                p.theta = 0.05;
+                p.apex_y = -0.05;
+            }
+        });
+        let e = check_curves(&page(), curves, dense()).unwrap_err();
+        assert_eq!(e.rule, Rule::Scroll, "{e}");
+        assert!(e.value > PI);
+    }
+
+    #[test]
+    fn turns_that_do_not_start_or_end_flat_are_refused() {
+        let e = check_curves(&page(), altered(|_, p| p.theta = 1.5), dense()).unwrap_err();
+        assert_eq!(e.rule, Rule::FlatStart);
+        let e = check_curves(&page(), altered(|t, p| p.rotation = 0.9 * PI * t), dense()).unwrap_err();
+        assert_eq!(e.rule, Rule::FlatEnd);
+        let e = check_curves(&page(), altered(|_, p| p.theta = f64::NAN), [0.5]).unwrap_err();
+        assert_eq!(e.rule, Rule::FlatStart);
+        let nan_mid = altered(|t, p| {
+            if t == 0.5 {
+                p.rotation = f64::NAN
+            }
+        });
+        assert_eq!(
+            check_curves(&page(), nan_mid, [0.5]).unwrap_err().rule,
+            Rule::NotFinite
+        );
+    }
+}
