@@ -1,0 +1,286 @@
+//! Shared by the integration tests: re-importing exports with the `gltf` and `tobj` crates
+//! (never with pagecurl's own code), and the edge-length check that proves the isometry.
+#![allow(dead_code)]
+
+use glam::{DVec2, DVec3, Vec3};
+use std::path::{Path, PathBuf};
+
+/// Absolute slack for `f32` rounding in an edge length, in metres: positions are `f32` of
+/// magnitude below 0.25 m (ulp 1.5e-8), computed to a few ulps and stored as base + delta.
+pub const ROUNDING_M: f64 = 2e-7;
+
+pub fn temp_dir() -> tempfile::TempDir {
+    tempfile::tempdir().expect("temp dir")
+}
+
+/// A glTF asset as the `gltf` crate reads it.
+pub struct GltfAsset {
+    pub base: Vec<Vec3>,
+    pub base_normals: Vec<Vec3>,
+    pub uvs: Vec<[f32; 2]>,
+    pub triangles: Vec<[u32; 3]>,
+    /// Per target: POSITION and NORMAL deltas.
+    pub targets: Vec<(Vec<Vec3>, Vec<Vec3>)>,
+    pub times: Vec<f32>,
+    pub weights: Vec<f32>,
+    pub interpolation: gltf::animation::Interpolation,
+    pub mesh_extras: serde_json::Value,
+    pub double_sided: bool,
+}
+
+pub fn load_gltf(path: &Path) -> GltfAsset {
+    let (doc, buffers, _) = gltf::import(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert_eq!(doc.meshes().count(), 1, "one mesh");
+    let mesh = doc.meshes().next().unwrap();
+    assert_eq!(mesh.primitives().count(), 1, "one primitive");
+    let prim = mesh.primitives().next().unwrap();
+    let reader = prim.reader(|b| Some(&buffers[b.index()]));
+    let v3 = |a: [f32; 3]| Vec3::from_array(a);
+    let base: Vec<Vec3> = reader.read_positions().expect("POSITION").map(v3).collect();
+    let base_normals = reader.read_normals().expect("NORMAL").map(v3).collect();
+    let uvs = reader
+        .read_tex_coords(0)
+        .expect("TEXCOORD_0")
+        .into_f32()
+        .collect();
+    let flat: Vec<u32> = reader.read_indices().expect("indices").into_u32().collect();
+    let triangles = flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+    let targets = reader
+        .read_morph_targets()
+        .map(|(p, n, _)| {
+            (
+                p.expect("target POSITION").map(v3).collect(),
+                n.expect("target NORMAL").map(v3).collect(),
+            )
+        })
+        .collect();
+    assert_eq!(doc.animations().count(), 1, "one animation");
+    let anim = doc.animations().next().unwrap();
+    assert_eq!(anim.channels().count(), 1, "one channel");
+    let channel = anim.channels().next().unwrap();
+    assert_eq!(
+        channel.target().property(),
+        gltf::animation::Property::MorphTargetWeights
+    );
+    let interpolation = channel.sampler().interpolation();
+    let reader = channel.reader(|b| Some(&buffers[b.index()]));
+    let times = reader.read_inputs().expect("input").collect();
+    let weights = match reader.read_outputs().expect("output") {
+        gltf::animation::util::ReadOutputs::MorphTargetWeights(w) => w.into_f32().collect(),
+        _ => panic!("output is not morph target weights"),
+    };
+    let mesh_extras = serde_json::from_str(mesh.extras().as_ref().expect("mesh extras").get()).unwrap();
+    GltfAsset {
+        base,
+        base_normals,
+        uvs,
+        triangles,
+        targets,
+        times,
+        weights,
+        interpolation,
+        mesh_extras,
+        double_sided: prim.material().double_sided(),
+    }
+}
+
+impl GltfAsset {
+    /// Positions with the given morph weights: base + Σ wᵢ·deltaᵢ.
+    pub fn blend(&self, weights: &[f32]) -> (Vec<Vec3>, Vec<Vec3>) {
+        let mut pos = self.base.clone();
+        let mut nrm = self.base_normals.clone();
+        for (w, (dp, dn)) in weights.iter().zip(&self.targets) {
+            if *w != 0.0 {
+                for i in 0..pos.len() {
+                    pos[i] += *w * dp[i];
+                    nrm[i] += *w * dn[i];
+                }
+            }
+        }
+        (pos, nrm)
+    }
+
+    /// Frame k: base + target k.
+    pub fn frame(&self, k: usize) -> (Vec<Vec3>, Vec<Vec3>) {
+        let mut w = vec![0.0; self.targets.len()];
+        w[k] = 1.0;
+        self.blend(&w)
+    }
+
+    /// The morph weights the animation's sampler gives at `time`, evaluated as a glTF player
+    /// does (LINEAR or STEP).
+    pub fn weights_at(&self, time: f32) -> Vec<f32> {
+        let n = self.targets.len();
+        let key = |i: usize| &self.weights[i * n..(i + 1) * n];
+        let last = self.times.len() - 1;
+        if time <= self.times[0] {
+            return key(0).to_vec();
+        }
+        if time >= self.times[last] {
+            return key(last).to_vec();
+        }
+        let i = self.times.partition_point(|t| *t <= time) - 1;
+        match self.interpolation {
+            gltf::animation::Interpolation::Step => key(i).to_vec(),
+            gltf::animation::Interpolation::Linear => {
+                let s = (time - self.times[i]) / (self.times[i + 1] - self.times[i]);
+                key(i)
+                    .iter()
+                    .zip(key(i + 1))
+                    .map(|(a, b)| a + s * (b - a))
+                    .collect()
+            }
+            other => panic!("unexpected interpolation {other:?}"),
+        }
+    }
+
+    /// The per-frame column `name` of `mesh.extras.pagecurl.frames`.
+    pub fn column(&self, name: &str) -> Vec<f64> {
+        column(&self.mesh_extras["pagecurl"], name)
+    }
+}
+
+pub fn column(pagecurl: &serde_json::Value, name: &str) -> Vec<f64> {
+    pagecurl["frames"][name]
+        .as_array()
+        .unwrap_or_else(|| panic!("frames.{name} missing"))
+        .iter()
+        .map(|v| v.as_f64().unwrap_or(f64::NEG_INFINITY))
+        .collect()
+}
+
+/// One OBJ frame as `tobj` reads it.
+pub struct ObjFrame {
+    pub positions: Vec<Vec3>,
+    pub normals: Vec<Vec3>,
+    pub texcoords: Vec<[f32; 2]>,
+    pub triangles: Vec<[u32; 3]>,
+    pub normal_triangles: Vec<[u32; 3]>,
+    pub texcoord_triangles: Vec<[u32; 3]>,
+    pub material_names: Vec<String>,
+}
+
+pub fn load_obj(path: &Path) -> ObjFrame {
+    let opts = tobj::LoadOptions {
+        triangulate: false,
+        single_index: false,
+        ..Default::default()
+    };
+    let (models, materials) =
+        tobj::load_obj(path, &opts).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert_eq!(models.len(), 1, "{}: one object", path.display());
+    let m = &models[0].mesh;
+    let triples = |v: &[f32]| {
+        v.chunks_exact(3)
+            .map(|c| Vec3::new(c[0], c[1], c[2]))
+            .collect::<Vec<_>>()
+    };
+    let tris = |v: &[u32]| v.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect::<Vec<_>>();
+    ObjFrame {
+        positions: triples(&m.positions),
+        normals: triples(&m.normals),
+        texcoords: m.texcoords.chunks_exact(2).map(|c| [c[0], c[1]]).collect(),
+        triangles: tris(&m.indices),
+        normal_triangles: tris(&m.normal_indices),
+        texcoord_triangles: tris(&m.texcoord_indices),
+        material_names: materials
+            .expect("mtl loads")
+            .into_iter()
+            .map(|m| m.name)
+            .collect(),
+    }
+}
+
+/// The frame files `STEM_NNNN.obj` in `dir`, sorted.
+pub fn obj_frames(dir: &Path, stem: &str) -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| {
+            let name = p.file_name().unwrap().to_string_lossy();
+            name.starts_with(&format!("{stem}_")) && name.ends_with(".obj")
+        })
+        .collect();
+    files.sort();
+    files
+}
+
+/// glTF/OBJ output coordinates (default flat orientation) back to the page frame.
+pub fn to_page_frame(v: Vec3) -> DVec3 {
+    DVec3::new(v.x as f64, -v.z as f64, v.y as f64)
+}
+
+/// Distance from the cone apex (0, Ay) to the segment a–b of the rest page.
+fn apex_distance(a: DVec2, b: DVec2, apex_y: f64) -> f64 {
+    let apex = DVec2::new(0.0, apex_y);
+    let ab = b - a;
+    let s = ((apex - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0);
+    (a + s * ab).distance(apex)
+}
+
+/// The outcome of checking every triangle edge of one frame against its rest length.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct EdgeReport {
+    /// Largest shortening (rest − chord) / rest.
+    pub max_shortening: f64,
+    /// Largest lengthening (chord − rest) / rest.
+    pub max_stretch: f64,
+    /// Edges outside the allowed band.
+    pub failures: usize,
+    pub edges: usize,
+}
+
+/// Compares every triangle edge of `positions` with its length on the rest page `rest`
+/// (page frame). A chord between two points of the cone is never longer than the rest edge
+/// (the edge maps to a geodesic of the same length), and is shorter by at most κ²L²/24 of its
+/// length, κ = cot θ / (distance of the edge from the apex) being the largest normal
+/// curvature along it. Both bounds get [`ROUNDING_M`] of slack.
+pub fn check_edges(
+    rest: &[DVec3],
+    triangles: &[[u32; 3]],
+    positions: &[DVec3],
+    theta: f64,
+    apex_y: f64,
+) -> EdgeReport {
+    let mut report = EdgeReport::default();
+    let cot = if theta == std::f64::consts::FRAC_PI_2 {
+        0.0
+    } else {
+        1.0 / theta.tan()
+    };
+    for tri in triangles {
+        for k in 0..3 {
+            let (a, b) = (tri[k] as usize, tri[(k + 1) % 3] as usize);
+            let rest_len = rest[a].distance(rest[b]);
+            let chord = positions[a].distance(positions[b]);
+            let kappa = if apex_y.is_finite() {
+                cot / apex_distance(rest[a].truncate(), rest[b].truncate(), apex_y)
+            } else {
+                0.0
+            };
+            let allowed_short = kappa * kappa * rest_len * rest_len / 24.0 * rest_len + ROUNDING_M;
+            let (short, long) = (rest_len - chord, chord - rest_len);
+            report.max_shortening = report.max_shortening.max(short / rest_len);
+            report.max_stretch = report.max_stretch.max(long / rest_len);
+            if short > allowed_short || long > ROUNDING_M {
+                report.failures += 1;
+            }
+            report.edges += 1;
+        }
+    }
+    report
+}
+
+/// Runs `bin` (the pagecurl binary) with `args`, returning (status, stdout, stderr).
+pub fn run(args: &[&str], cwd: &Path) -> (std::process::ExitStatus, String, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_pagecurl"))
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("run pagecurl");
+    (
+        out.status,
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}

@@ -1,0 +1,247 @@
+//! The glTF output contract, checked on files re-imported with the `gltf` crate: playback
+//! reproduces every frame, the sampler is well formed, two-sided UVs and normals are right,
+//! and the extras carry the curl parameters.
+
+mod common;
+
+use common::{GltfAsset, load_gltf, temp_dir};
+use glam::{DVec2, DVec3, Vec3};
+use pagecurl::curl;
+use pagecurl::{Grid, Interpolation, Options, Orientation, PageSize, Turn};
+
+fn export(options: &Options, name: &str) -> (tempfile::TempDir, GltfAsset) {
+    let dir = temp_dir();
+    let path = dir.path().join(name);
+    pagecurl::export(&path, options).unwrap();
+    let asset = load_gltf(&path);
+    (dir, asset)
+}
+
+/// The exact (f64) position and front normal of rest point `p` at frame `k`, in output
+/// coordinates.
+fn exact(options: &Options, k: usize, p: DVec2) -> (DVec3, DVec3) {
+    let t = k as f64 / (options.frames - 1) as f64;
+    let params = Turn::Default.params(t, options.size);
+    let map_exact = |v: DVec3| match options.orientation {
+        Orientation::Flat => DVec3::new(v.x, v.z, -v.y),
+        Orientation::Upright => v,
+    };
+    (
+        map_exact(curl::deform(p, params)),
+        map_exact(curl::deform_normal(p, params)),
+    )
+}
+
+/// Rest point (page frame) of output vertex `v` of a base mesh.
+fn rest_point(options: &Options, v: Vec3) -> DVec2 {
+    match options.orientation {
+        Orientation::Flat => DVec2::new(v.x as f64, -v.z as f64),
+        Orientation::Upright => DVec2::new(v.x as f64, v.y as f64),
+    }
+}
+
+fn check_playback(options: &Options, asset: &GltfAsset) {
+    let n = options.frames;
+    assert_eq!(asset.targets.len(), n, "one morph target per frame");
+    assert_eq!(asset.times.len(), n, "one keyframe per frame");
+    assert_eq!(
+        asset.weights.len(),
+        n * n,
+        "sampler output count = targets × keyframes"
+    );
+    assert!(
+        asset.times.windows(2).all(|w| w[0] < w[1]),
+        "times strictly increase"
+    );
+    let grid = asset.base.len() / 2;
+    for k in 0..n {
+        let time = (k as f64 / options.fps) as f32;
+        assert_eq!(asset.times[k], time, "keyframe {k} at k / fps");
+        let weights = asset.weights_at(time);
+        let (pos, nrm) = asset.blend(&weights);
+        for (i, (p, nm)) in pos.iter().zip(&nrm).enumerate() {
+            let (want_p, want_n) = exact(options, k, rest_point(options, asset.base[i]));
+            let want_n = if i < grid { want_n } else { -want_n };
+            let err = (p.as_dvec3() - want_p).length();
+            assert!(
+                err < 1e-5,
+                "frame {k} vertex {i}: {p} vs exact {want_p} ({err:e} m)"
+            );
+            let err_n = (nm.as_dvec3() - want_n).length();
+            assert!(
+                err_n < 1e-5,
+                "frame {k} vertex {i}: normal {nm} vs exact {want_n}"
+            );
+            assert!(
+                (nm.length() - 1.0).abs() < 1e-5,
+                "frame {k} vertex {i}: |n| = {}",
+                nm.length()
+            );
+        }
+    }
+}
+
+#[test]
+fn playback_at_each_keyframe_time_reproduces_the_exact_curl() {
+    for name in ["page.glb", "page.gltf"] {
+        let options = Options::default();
+        let (_dir, asset) = export(&options, name);
+        check_playback(&options, &asset);
+    }
+    let options = Options {
+        frames: 7,
+        fps: 24.0,
+        grid: Grid { cols: 5, rows: 7 },
+        orientation: Orientation::Upright,
+        ..Options::default()
+    };
+    let (_dir, asset) = export(&options, "upright.glb");
+    check_playback(&options, &asset);
+}
+
+#[test]
+fn linear_blends_neighbouring_frames_and_step_holds_them() {
+    let options = Options {
+        frames: 5,
+        ..Options::default()
+    };
+    let (_dir, linear) = export(&options, "linear.glb");
+    assert_eq!(linear.interpolation, gltf::animation::Interpolation::Linear);
+    let mid = 0.5 * (linear.times[1] + linear.times[2]);
+    let w = linear.weights_at(mid);
+    assert!(
+        (w[1] - 0.5).abs() < 1e-6 && (w[2] - 0.5).abs() < 1e-6 && w[0] == 0.0,
+        "{w:?}"
+    );
+
+    let (_dir, step) = export(
+        &Options {
+            interpolation: Interpolation::Step,
+            ..options
+        },
+        "step.glb",
+    );
+    assert_eq!(step.interpolation, gltf::animation::Interpolation::Step);
+    assert_eq!(step.weights_at(mid), vec![0.0, 1.0, 0.0, 0.0, 0.0]);
+}
+
+#[test]
+fn extras_name_the_targets_and_carry_the_curl_parameters() {
+    let options = Options::default();
+    let (_dir, asset) = export(&options, "page.glb");
+    let names: Vec<&str> = asset.mesh_extras["targetNames"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    assert_eq!(names.len(), 31);
+    assert_eq!((names[0], names[30]), ("frame_0001", "frame_0031"));
+    let (t, theta, apex, rho) = (
+        asset.column("t"),
+        asset.column("theta"),
+        asset.column("apex_y"),
+        asset.column("rotation"),
+    );
+    let time = asset.column("time");
+    for k in 0..31 {
+        let p = Turn::Default.params(k as f64 / 30.0, options.size);
+        assert_eq!(
+            (t[k], theta[k], apex[k], rho[k]),
+            (k as f64 / 30.0, p.theta, p.apex_y, p.rotation)
+        );
+        assert_eq!(time[k], k as f64 / 30.0);
+    }
+    let page = &asset.mesh_extras["pagecurl"]["page"];
+    assert_eq!(
+        (page["width"].as_f64(), page["cols"].as_u64()),
+        (Some(0.108), Some(24))
+    );
+}
+
+#[test]
+fn each_side_has_its_own_outward_normals_and_reads_the_right_way_round() {
+    let options = Options {
+        grid: Grid { cols: 4, rows: 6 },
+        ..Options::default()
+    };
+    let (_dir, asset) = export(&options, "page.glb");
+    let grid = asset.base.len() / 2;
+    assert!(
+        !asset.double_sided,
+        "each side is its own surface, culled from behind"
+    );
+    // At rest the front faces up (+Y), the back down.
+    assert!(asset.base_normals[..grid].iter().all(|n| *n == Vec3::Y));
+    assert!(asset.base_normals[grid..].iter().all(|n| *n == Vec3::NEG_Y));
+    // Every triangle winds counter-clockwise seen from its own normal's side, in every frame.
+    for k in 0..asset.targets.len() {
+        let (pos, nrm) = asset.frame(k);
+        for tri in &asset.triangles {
+            let [a, b, c] = tri.map(|i| pos[i as usize]);
+            let face = (b - a).cross(c - a);
+            let vertex_normal = nrm[tri[0] as usize];
+            assert!(
+                face.dot(vertex_normal) > 0.0,
+                "frame {k}: triangle {tri:?} faces the wrong way"
+            );
+        }
+    }
+    // UV corners: the front's top-left is the top of the binding; the back's is the top of the
+    // outer edge (the back is read after the turn, with the binding on its right).
+    let size = PageSize::default();
+    let uv_at = |x: f32, y: f32, back: bool| {
+        let range = if back { grid..2 * grid } else { 0..grid };
+        let i = range
+            .into_iter()
+            .find(|i| {
+                let v = asset.base[*i];
+                (v.x - x).abs() < 1e-6 && (-v.z - y).abs() < 1e-6
+            })
+            .unwrap();
+        asset.uvs[i]
+    };
+    let (w, h) = (size.width as f32, size.height as f32);
+    assert_eq!(uv_at(0.0, h, false), [0.0, 0.0]);
+    assert_eq!(uv_at(w, h, false), [1.0, 0.0]);
+    assert_eq!(uv_at(w, 0.0, false), [1.0, 1.0]);
+    assert_eq!(uv_at(w, h, true), [0.0, 0.0]);
+    assert_eq!(uv_at(0.0, h, true), [1.0, 0.0]);
+    assert_eq!(uv_at(0.0, 0.0, true), [1.0, 1.0]);
+}
+
+#[test]
+fn the_page_starts_on_plus_x_and_lands_face_down_on_minus_x() {
+    let (_dir, asset) = export(&Options::default(), "page.glb");
+    let (first, _) = asset.frame(0);
+    let (last, last_n) = asset.frame(30);
+    assert!(first.iter().all(|p| p.x >= 0.0 && p.y == 0.0));
+    assert!(
+        last.iter().all(|p| p.x <= 1e-7 && p.y.abs() < 1e-7),
+        "lands flat on −X"
+    );
+    let grid = last.len() / 2;
+    assert!(
+        last_n[..grid].iter().all(|n| (*n - Vec3::NEG_Y).length() < 1e-6),
+        "front faces down"
+    );
+    assert!(
+        last_n[grid..].iter().all(|n| (*n - Vec3::Y).length() < 1e-6),
+        "back faces up"
+    );
+}
+
+#[test]
+fn same_options_give_the_same_bytes() {
+    let dir = temp_dir();
+    let options = Options::default();
+    let (a, b) = (dir.path().join("a.glb"), dir.path().join("b.glb"));
+    pagecurl::export(&a, &options).unwrap();
+    pagecurl::export(&b, &options).unwrap();
+    let bytes = std::fs::read(&a).unwrap();
+    assert_eq!(bytes, std::fs::read(&b).unwrap());
+    let mut memory = Vec::new();
+    let summary = pagecurl::write_glb(&mut memory, &options).unwrap();
+    assert_eq!(memory, bytes);
+    assert_eq!(summary.bytes, bytes.len() as u64);
+}

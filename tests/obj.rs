@@ -1,0 +1,145 @@
+//! The OBJ sequence contract, checked on files re-imported with `tobj`.
+
+mod common;
+
+use common::{load_gltf, load_obj, obj_frames, temp_dir};
+use pagecurl::{Grid, Options};
+
+fn small() -> Options {
+    Options {
+        grid: Grid { cols: 6, rows: 9 },
+        frames: 12,
+        ..Options::default()
+    }
+}
+
+#[test]
+fn every_frame_has_the_same_vertices_and_topology() {
+    let dir = temp_dir();
+    let options = small();
+    pagecurl::export(dir.path().join("page.obj"), &options).unwrap();
+    let files = obj_frames(dir.path(), "page");
+    let names: Vec<String> = files
+        .iter()
+        .map(|f| f.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names.first().map(String::as_str), Some("page_0001.obj"));
+    assert_eq!(names.last().map(String::as_str), Some("page_0012.obj"));
+    assert_eq!(names.len(), 12);
+    let first = load_obj(&files[0]);
+    assert_eq!(first.positions.len(), 2 * 7 * 10, "front and back grids");
+    assert_eq!(first.material_names, vec!["paper".to_string()]);
+    for file in &files {
+        let f = load_obj(file);
+        assert_eq!(f.positions.len(), first.positions.len());
+        assert_eq!(f.normals.len(), first.positions.len());
+        assert_eq!(f.texcoords, first.texcoords);
+        assert_eq!(f.triangles, first.triangles);
+        assert_eq!(f.normal_triangles, first.triangles, "v, vt, vn share indices");
+        assert_eq!(f.texcoord_triangles, first.triangles);
+        assert!(f.normals.iter().all(|n| (n.length() - 1.0).abs() < 1e-6));
+    }
+}
+
+/// The `v` lines of an OBJ file, in file order (tobj renumbers vertices in the order faces
+/// use them, so the file order is read here directly).
+fn v_lines(path: &std::path::Path) -> Vec<[f32; 3]> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .filter_map(|l| l.strip_prefix("v "))
+        .map(|l| {
+            let v: Vec<f32> = l.split(' ').map(|x| x.parse().unwrap()).collect();
+            [v[0], v[1], v[2]]
+        })
+        .collect()
+}
+
+#[test]
+fn positions_round_trip_bit_for_bit_and_match_the_gltf_order() {
+    let dir = temp_dir();
+    let options = small();
+    pagecurl::export(dir.path().join("page.obj"), &options).unwrap();
+    pagecurl::export(dir.path().join("page.glb"), &options).unwrap();
+    let animation = options.animation().unwrap();
+    let triangles = animation.page().triangles();
+    let gltf = load_gltf(&dir.path().join("page.glb"));
+    for (k, file) in obj_frames(dir.path(), "page").iter().enumerate() {
+        let frame = animation.sample(k);
+        let grid = frame.positions.len();
+        let want = |i: usize| {
+            options
+                .orientation
+                .map(frame.positions[i % grid])
+                .to_array()
+                .map(f32::to_bits)
+        };
+        // File order: vertex i of the file is vertex i of the mesh, exactly.
+        let lines = v_lines(file);
+        assert_eq!(lines.len(), 2 * grid);
+        for (i, v) in lines.iter().enumerate() {
+            assert_eq!(v.map(f32::to_bits), want(i), "frame {k} v line {i}");
+        }
+        // Through tobj: every face corner lands on the same vertex as in the mesh.
+        let obj = load_obj(file);
+        for (ours, theirs) in triangles.iter().zip(&obj.triangles) {
+            for c in 0..3 {
+                let p = obj.positions[theirs[c] as usize];
+                assert_eq!(
+                    p.to_array().map(f32::to_bits),
+                    want(ours[c] as usize),
+                    "frame {k}"
+                );
+            }
+        }
+        let (gltf_pos, _) = gltf.frame(k);
+        for (i, v) in lines.iter().enumerate() {
+            let d = glam::Vec3::from_array(*v).distance(gltf_pos[i]);
+            assert!(d < 1e-6, "frame {k} vertex {i}: OBJ and glTF differ by {d} m");
+        }
+    }
+}
+
+#[test]
+fn the_sidecar_lists_every_frame_with_its_parameters() {
+    let dir = temp_dir();
+    pagecurl::export(dir.path().join("turn.obj"), &small()).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("turn.json")).unwrap()).unwrap();
+    let files: Vec<&str> = json["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    assert_eq!(files.len(), 12);
+    assert_eq!(files[11], "turn_0012.obj");
+    assert_eq!(common::column(&json, "theta").len(), 12);
+    assert_eq!(common::column(&json, "rotation")[11], std::f64::consts::PI);
+    assert!(dir.path().join("turn.mtl").is_file());
+}
+
+#[test]
+fn a_shorter_export_replaces_a_longer_sequence_whole() {
+    let dir = temp_dir();
+    let path = dir.path().join("page.obj");
+    pagecurl::export(
+        &path,
+        &Options {
+            frames: 20,
+            ..small()
+        },
+    )
+    .unwrap();
+    assert_eq!(obj_frames(dir.path(), "page").len(), 20);
+    std::fs::write(dir.path().join("page_notes.obj"), "keep me").unwrap();
+    pagecurl::export(&path, &small()).unwrap();
+    let left: Vec<_> = obj_frames(dir.path(), "page");
+    assert_eq!(
+        left.len(),
+        13,
+        "12 frames and the unrelated page_notes.obj: {left:?}"
+    );
+    assert!(dir.path().join("page_notes.obj").exists());
+    assert!(!dir.path().join("page_0013.obj").exists());
+}
