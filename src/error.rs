@@ -39,6 +39,18 @@ pub enum Error {
         /// The path as given.
         path: PathBuf,
     },
+    /// The output's folder does not exist or is not a folder.
+    #[error("output folder {} {reason}", path.display())]
+    OutputFolder {
+        /// The folder.
+        path: PathBuf,
+        /// What is wrong with it.
+        reason: &'static str,
+    },
+    /// The export was cancelled through [`crate::export::Control::cancel`]; its temporary
+    /// files have been removed.
+    #[error("export cancelled; nothing was written")]
+    Cancelled,
     /// Reading or writing a file failed.
     #[error("{}: {source}", path.display())]
     Io {

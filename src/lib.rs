@@ -33,7 +33,9 @@ pub mod turn;
 
 pub use crate::curl::CurlParams;
 pub use crate::error::{Error, Result};
-pub use crate::export::{Format, Interpolation, Orientation, Summary, export, write_glb};
+pub use crate::export::{
+    Control, Format, Interpolation, Orientation, Summary, export, export_with, write_glb,
+};
 pub use crate::page::{Grid, Page, PageSize};
 pub use crate::sample::{Animation, FrameMetrics};
 pub use crate::turn::Turn;

@@ -55,8 +55,12 @@ fn check_playback(options: &Options, asset: &GltfAsset) {
     );
     let grid = asset.base.len() / 2;
     for k in 0..n {
-        let time = (k as f64 / options.fps) as f32;
-        assert_eq!(asset.times[k], time, "keyframe {k} at k / fps");
+        let time = k as f64 / options.fps;
+        let key = f64::from(asset.times[k]);
+        assert!(
+            key <= time && time - key < 1e-6 * time.max(1.0),
+            "keyframe {k} at {key}, not k / fps"
+        );
         let weights = asset.weights_at(time);
         let (pos, nrm) = asset.blend(&weights);
         for (i, (p, nm)) in pos.iter().zip(&nrm).enumerate() {
@@ -107,7 +111,7 @@ fn linear_blends_neighbouring_frames_and_step_holds_them() {
     };
     let (_dir, linear) = export(&options, "linear.glb");
     assert_eq!(linear.interpolation, gltf::animation::Interpolation::Linear);
-    let mid = 0.5 * (linear.times[1] + linear.times[2]);
+    let mid = 1.5 / options.fps;
     let w = linear.weights_at(mid);
     assert!(
         (w[1] - 0.5).abs() < 1e-6 && (w[2] - 0.5).abs() < 1e-6 && w[0] == 0.0,
@@ -123,6 +127,12 @@ fn linear_blends_neighbouring_frames_and_step_holds_them() {
     );
     assert_eq!(step.interpolation, gltf::animation::Interpolation::Step);
     assert_eq!(step.weights_at(mid), vec![0.0, 1.0, 0.0, 0.0, 0.0]);
+    // At exactly k / fps a STEP player shows frame k, never the one before.
+    for k in 0..5 {
+        let mut want = vec![0.0; 5];
+        want[k] = 1.0;
+        assert_eq!(step.weights_at(k as f64 / options.fps), want, "frame {k}");
+    }
 }
 
 #[test]

@@ -5,6 +5,7 @@
 //! when every file of the export is complete. Temporary files that are dropped uncommitted are
 //! deleted.
 
+use super::{io_error, refuse_folder};
 use crate::{Error, Result};
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
@@ -28,6 +29,7 @@ impl Staging {
         dest: &Path,
         fill: impl FnOnce(&mut dyn Write) -> io::Result<()>,
     ) -> Result<u64> {
+        refuse_folder(dest)?;
         let dir = match dest.parent() {
             Some(p) if !p.as_os_str().is_empty() => p,
             _ => Path::new("."),
@@ -49,7 +51,7 @@ impl Staging {
         let (file, path) = tmp.into_parts();
         // Registered before writing, so the temporary file is removed on every error below.
         self.files.push((path, dest.to_owned()));
-        let written = write_synced(file, fill).map_err(|e| Error::io(dest, e))?;
+        let written = write_synced(file, fill).map_err(|e| io_error(dest, e))?;
         Ok(written)
     }
 

@@ -12,7 +12,8 @@
 //! flat however long the animation.
 
 use super::atomic::Staging;
-use super::{Interpolation, Summary, file_stem, frame_label, put_vec3s};
+use super::{Control, Interpolation, Summary, file_stem, frame_label, io_error, put_vec3s};
+use crate::page::Page;
 use crate::sample::{Animation, FrameBuf, FrameMetrics};
 use crate::{Error, Format, Options, Result, limits};
 use glam::Vec3;
@@ -30,6 +31,20 @@ const CHUNK_HEADER: u64 = 8;
 
 /// Off-white paper, as linear RGBA (sRGB about 245, 241, 232).
 const PAPER_COLOR: [f32; 4] = [0.913, 0.879, 0.807, 1.0];
+
+/// The largest `f32` that is not later than `seconds` (≥ 0).
+///
+/// Keyframe times are stored as `f32`. Rounded to nearest, time k / fps often lands a hair
+/// after the exact instant, and a player asked for exactly k / fps would then still show frame
+/// k − 1 under STEP interpolation. Rounded down, the key is never late.
+fn key_time(seconds: f64) -> f32 {
+    let t = seconds as f32;
+    if f64::from(t) > seconds {
+        f32::from_bits(t.to_bits() - 1)
+    } else {
+        t
+    }
+}
 
 fn pad4(n: u64) -> u64 {
     (n + 3) & !3
@@ -220,18 +235,42 @@ fn bounds_of(values: &[Vec3]) -> (Vec<f32>, Vec<f32>) {
     (lo.to_array().to_vec(), hi.to_array().to_vec())
 }
 
+/// Whether vertex indices need 32 bits.
+fn wide_indices(page: &Page) -> bool {
+    page.vertex_count() > usize::from(u16::MAX)
+}
+
+/// The binary buffer's exact length, as [`prepare`] lays it out.
+fn bin_len(page: &Page, frames: usize) -> u64 {
+    let (verts, frames) = (page.vertex_count() as u64, frames as u64);
+    let index_bytes = 3 * page.triangle_count() as u64 * if wide_indices(page) { 4 } else { 2 };
+    let vec3_bytes = 12 * verts;
+    let (positions_normals, uvs) = (2 * vec3_bytes, 8 * verts);
+    let (times, weights) = (4 * frames, 4 * frames * frames);
+    pad4(index_bytes) + positions_normals + uvs + times + weights + 2 * frames * vec3_bytes
+}
+
+/// An upper bound on the size of the whole asset (JSON and binary), cheap enough to check
+/// before any work is done.
+pub(crate) fn estimated_bytes(page: &Page, frames: usize) -> u64 {
+    // Each frame adds two accessors, two buffer views, a name and a row of extras to the JSON.
+    const JSON_PER_FRAME: u64 = 2048;
+    GLB_HEADER + 2 * CHUNK_HEADER + (64 << 10) + JSON_PER_FRAME * frames as u64 + bin_len(page, frames)
+}
+
 /// Plans the asset: runs the first pass over the frames and builds the JSON.
 pub(crate) fn prepare<'a>(
     animation: &'a Animation,
     options: &'a Options,
     bin_uri: Option<String>,
+    control: &Control,
 ) -> Result<Prepared<'a>> {
     use json::accessor::{ComponentType as C, Type as T};
     use json::buffer::Target;
     let page = animation.page();
     let frames = animation.frames().len();
     let verts = page.vertex_count();
-    let wide_indices = verts > usize::from(u16::MAX);
+    let wide_indices = wide_indices(page);
     let index_bytes = 3 * page.triangle_count() as u64 * if wide_indices { 4 } else { 2 };
     let vec3_bytes = 12 * verts as u64;
 
@@ -240,7 +279,11 @@ pub(crate) fn prepare<'a>(
     let (mut frame, mut dpos, mut dnrm) = (FrameBuf::default(), Vec::new(), Vec::new());
     let mut target_bounds = Vec::with_capacity(frames);
     let mut metrics = Vec::with_capacity(frames);
+    let work = 2 * frames as u64;
     for k in 0..frames {
+        control
+            .step(k as u64, work)
+            .map_err(|e| io_error(Path::new("<export>"), e))?;
         animation.sample_into(k, &mut frame);
         metrics.push(animation.measure(k, &frame));
         deltas.compute(&frame, &mut dpos, &mut dnrm);
@@ -297,7 +340,7 @@ pub(crate) fn prepare<'a>(
     let view = layout.view(&mut root, 8 * verts as u64, Some(Target::ArrayBuffer));
     let uvs = accessor(&mut root, view, verts, C::F32, T::Vec2, None);
 
-    let last_time = animation.frames().last().expect("frames").time as f32;
+    let last_time = key_time(animation.frames().last().expect("frames").time);
     let view = layout.view(&mut root, 4 * frames as u64, None);
     let times = accessor(
         &mut root,
@@ -443,7 +486,7 @@ impl Prepared<'_> {
     /// Writes a whole `.glb`: header, JSON chunk, then the BIN chunk streamed frame by frame.
     /// (The GLB container is written here rather than through `gltf::binary::Glb`, which needs
     /// the whole BIN chunk in memory at once.)
-    fn write_glb(&self, w: &mut dyn Write) -> io::Result<()> {
+    fn write_glb(&self, w: &mut dyn Write, control: &Control) -> io::Result<()> {
         let json_len = pad4(self.json.len() as u64);
         w.write_all(b"glTF")?;
         w.write_all(&2u32.to_le_bytes())?;
@@ -454,11 +497,11 @@ impl Prepared<'_> {
         w.write_all(&b"   "[..(json_len as usize - self.json.len())])?;
         w.write_all(&(self.bin_len as u32).to_le_bytes())?;
         w.write_all(b"BIN\0")?;
-        self.write_bin(w)
+        self.write_bin(w, control)
     }
 
     /// Writes the binary buffer, in the order [`prepare`] laid it out.
-    fn write_bin(&self, w: &mut dyn Write) -> io::Result<()> {
+    fn write_bin(&self, w: &mut dyn Write, control: &Control) -> io::Result<()> {
         let animation = self.animation;
         let page = animation.page();
         let frames = animation.frames().len();
@@ -495,7 +538,7 @@ impl Prepared<'_> {
 
         bytes.clear();
         for f in animation.frames() {
-            bytes.extend_from_slice(&(f.time as f32).to_le_bytes());
+            bytes.extend_from_slice(&key_time(f.time).to_le_bytes());
         }
         w.write_all(&bytes)?;
         for k in 0..frames {
@@ -508,6 +551,7 @@ impl Prepared<'_> {
 
         let (mut frame, mut dpos, mut dnrm) = (FrameBuf::default(), Vec::new(), Vec::new());
         for k in 0..frames {
+            control.step((frames + k) as u64, 2 * frames as u64)?;
             animation.sample_into(k, &mut frame);
             deltas.compute(&frame, &mut dpos, &mut dnrm);
             bytes.clear();
@@ -515,30 +559,33 @@ impl Prepared<'_> {
             put_vec3s(&mut bytes, dnrm.iter().copied().chain(dnrm.iter().map(|d| -*d)));
             w.write_all(&bytes)?;
         }
-        Ok(())
+        control.step(2 * frames as u64, 2 * frames as u64)
     }
 }
 
 /// Writes a `.glb` into `w`.
 pub(crate) fn write_glb(w: &mut impl Write, animation: &Animation, options: &Options) -> Result<Summary> {
-    let prepared = prepare(animation, options, None)?;
+    let control = Control::default();
+    let prepared = prepare(animation, options, None, &control)?;
     let total = prepared.glb_len();
     prepared.check_size(Format::Glb, total)?;
-    prepared.write_glb(w).map_err(|e| Error::io("<writer>", e))?;
+    prepared
+        .write_glb(w, &control)
+        .map_err(|e| io_error(Path::new("<writer>"), e))?;
     Ok(prepared.summary(Format::Glb, total, Vec::new()))
 }
 
 /// Exports a `.glb` file to `path`.
 pub(crate) fn export_glb(
     path: &Path,
-    _dir: &Path,
     animation: &Animation,
     options: &Options,
+    control: &Control,
 ) -> Result<Summary> {
-    let prepared = prepare(animation, options, None)?;
+    let prepared = prepare(animation, options, None, control)?;
     prepared.check_size(Format::Glb, prepared.glb_len())?;
     let mut staging = Staging::default();
-    let bytes = staging.write(path, |w| prepared.write_glb(w))?;
+    let bytes = staging.write(path, |w| prepared.write_glb(w, control))?;
     let files = staging.commit()?;
     Ok(prepared.summary(Format::Glb, bytes, files))
 }
@@ -549,12 +596,15 @@ pub(crate) fn export_gltf(
     dir: &Path,
     animation: &Animation,
     options: &Options,
+    control: &Control,
 ) -> Result<Summary> {
     let bin_name = format!("{}.bin", file_stem(path));
-    let prepared = prepare(animation, options, Some(uri_escape(&bin_name)))?;
+    let bin_path = dir.join(&bin_name);
+    super::refuse_folder(&bin_path)?;
+    let prepared = prepare(animation, options, Some(uri_escape(&bin_name)), control)?;
     prepared.check_size(Format::Gltf, prepared.json.len() as u64 + prepared.bin_len)?;
     let mut staging = Staging::default();
-    let mut bytes = staging.write(&dir.join(&bin_name), |w| prepared.write_bin(w))?;
+    let mut bytes = staging.write(&bin_path, |w| prepared.write_bin(w, control))?;
     bytes += staging.write(path, |w| w.write_all(&prepared.json))?;
     let files = staging.commit()?;
     Ok(prepared.summary(Format::Gltf, bytes, files))
@@ -576,6 +626,22 @@ fn uri_escape(name: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn key_times_are_never_late() {
+        for fps in [24.0, 29.97, 30.0, 60.0, 1000.0] {
+            for k in 0..400 {
+                let exact = k as f64 / fps;
+                let t = key_time(exact);
+                assert!(f64::from(t) <= exact, "{k}/{fps}");
+                assert!(
+                    f64::from(f32::from_bits(t.to_bits() + 1)) > exact,
+                    "{k}/{fps}: not the closest"
+                );
+            }
+        }
+        assert_eq!(key_time(0.0), 0.0);
+    }
 
     #[test]
     fn uri_escape_keeps_plain_names_and_escapes_the_rest() {

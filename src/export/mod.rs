@@ -12,8 +12,9 @@ pub(crate) mod obj;
 use crate::sample::FrameMetrics;
 use crate::{Error, Options, Result};
 use glam::Vec3;
-use std::io::Write;
+use std::io::{self, Write};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// An output format.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -119,20 +120,88 @@ pub struct Summary {
     pub metrics: FrameMetrics,
 }
 
+/// Hooks into a running export: progress reports and cancellation.
+#[derive(Clone, Copy, Default)]
+pub struct Control<'a> {
+    /// Called as the export goes, with (work done, total work), in frames. Default: none.
+    pub progress: Option<&'a (dyn Fn(u64, u64) + Sync)>,
+    /// Once this is true, the export stops before its next frame, removes its temporary files
+    /// and returns [`Error::Cancelled`]. Default: none.
+    pub cancel: Option<&'a AtomicBool>,
+}
+
+/// The payload of the `io::Error` that carries a cancellation out of a writer.
+#[derive(Debug)]
+struct CancelledMarker;
+
+impl std::fmt::Display for CancelledMarker {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("export cancelled")
+    }
+}
+
+impl std::error::Error for CancelledMarker {}
+
+impl Control<'_> {
+    /// Reports progress, or fails if the export has been cancelled.
+    pub(crate) fn step(&self, done: u64, total: u64) -> io::Result<()> {
+        if self.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+            return Err(io::Error::new(io::ErrorKind::Interrupted, CancelledMarker));
+        }
+        if let Some(report) = self.progress {
+            report(done, total);
+        }
+        Ok(())
+    }
+}
+
+/// Maps an I/O error from writing `path` to [`Error::Io`], or to [`Error::Cancelled`] if it is
+/// a cancellation raised by [`Control::step`].
+pub(crate) fn io_error(path: &Path, e: io::Error) -> Error {
+    if e.get_ref().is_some_and(|inner| inner.is::<CancelledMarker>()) {
+        Error::Cancelled
+    } else {
+        Error::io(path, e)
+    }
+}
+
 /// Exports the turn described by `options` to `path`, in the format its extension names.
 ///
 /// `.glb` and `.gltf` write one animated glTF asset; `.obj` writes `STEM_0001.obj` … beside
 /// `path`, with `STEM.mtl` and `STEM.json`. Nothing is written if the options are invalid,
 /// and a failure part-way leaves any earlier file of the same name as it was.
 pub fn export(path: impl AsRef<Path>, options: &Options) -> Result<Summary> {
+    export_with(path, options, &Control::default())
+}
+
+/// [`export`] with progress reports and cancellation.
+pub fn export_with(path: impl AsRef<Path>, options: &Options, control: &Control) -> Result<Summary> {
     let path = path.as_ref();
     let format = Format::from_path(path)?;
+    let page = crate::Page::new(options.size, options.grid)?;
+    let (bytes, limit) = match format {
+        Format::Glb | Format::Gltf => (
+            gltf::estimated_bytes(&page, options.frames),
+            crate::limits::GLTF_MAX_BYTES,
+        ),
+        Format::Obj => (
+            obj::estimated_bytes(&page, options.frames),
+            crate::limits::OBJ_MAX_BYTES,
+        ),
+    };
+    if bytes > limit {
+        return Err(Error::TooLarge {
+            format: format.name(),
+            bytes,
+            limit,
+        });
+    }
     let dir = destination_dir(path)?;
     let animation = options.animation()?;
     match format {
-        Format::Glb => gltf::export_glb(path, &dir, &animation, options),
-        Format::Gltf => gltf::export_gltf(path, &dir, &animation, options),
-        Format::Obj => obj::export(path, &dir, &animation, options),
+        Format::Glb => gltf::export_glb(path, &animation, options, control),
+        Format::Gltf => gltf::export_gltf(path, &dir, &animation, options, control),
+        Format::Obj => obj::export(path, &dir, &animation, options, control),
     }
 }
 
@@ -144,30 +213,44 @@ pub fn write_glb(writer: &mut impl Write, options: &Options) -> Result<Summary> 
     gltf::write_glb(writer, &animation, options)
 }
 
-/// The folder an output goes to, after checking that it exists and that `path` is not itself
-/// a folder.
+/// The folder an output goes to, after checking that it exists, that a file can be created
+/// in it, and that `path` is not itself a folder; before any work is done.
 fn destination_dir(path: &Path) -> Result<PathBuf> {
-    if path.is_dir() {
-        return Err(Error::InvalidOption {
-            option: "output",
-            message: format!(
-                "{} is a folder; give a file name ending in .glb, .gltf or .obj",
-                path.display()
-            ),
-        });
-    }
+    refuse_folder(path)?;
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_owned(),
         _ => PathBuf::from("."),
     };
     match std::fs::metadata(&dir) {
-        Ok(m) if m.is_dir() => Ok(dir),
-        Ok(_) => Err(Error::io(
-            &dir,
-            std::io::Error::new(std::io::ErrorKind::NotADirectory, "not a folder"),
-        )),
-        Err(e) => Err(Error::io(&dir, e)),
+        Ok(m) if m.is_dir() => {}
+        Ok(_) => {
+            return Err(Error::OutputFolder {
+                path: dir,
+                reason: "is not a folder",
+            });
+        }
+        Err(e) if e.kind() == io::ErrorKind::NotFound => {
+            return Err(Error::OutputFolder {
+                path: dir,
+                reason: "does not exist",
+            });
+        }
+        Err(e) => return Err(Error::io(&dir, e)),
     }
+    // An unnamed file that vanishes on close: proves the folder is writable.
+    tempfile::tempfile_in(&dir).map_err(|e| Error::io(&dir, e))?;
+    Ok(dir)
+}
+
+/// Refuses an output file name that is an existing folder.
+fn refuse_folder(path: &Path) -> Result<()> {
+    if path.is_dir() {
+        return Err(Error::InvalidOption {
+            option: "output",
+            message: format!("{} is a folder, not a file", path.display()),
+        });
+    }
+    Ok(())
 }
 
 /// `stem` of an output path, as a UTF-8 string where possible.

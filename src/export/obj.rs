@@ -9,10 +9,11 @@
 
 use super::atomic::Staging;
 use super::gltf::CurlExtras;
-use super::{Summary, file_stem, frame_label};
+use super::{Control, Summary, file_stem, frame_label};
+use crate::page::Page;
 use crate::page::Side;
 use crate::sample::{Animation, FrameBuf, FrameMetrics};
-use crate::{Error, Format, Options, Result, limits};
+use crate::{Error, Format, Options, Result};
 use std::io::Write;
 use std::path::Path;
 
@@ -20,17 +21,15 @@ use std::path::Path;
 const MATERIAL: &str = "paper";
 
 /// Exports the sequence for output path `path` (`DIR/STEM.obj`) into `dir`.
-pub(crate) fn export(path: &Path, dir: &Path, animation: &Animation, options: &Options) -> Result<Summary> {
+pub(crate) fn export(
+    path: &Path,
+    dir: &Path,
+    animation: &Animation,
+    options: &Options,
+    control: &Control,
+) -> Result<Summary> {
     let page = animation.page();
     let frames = animation.frames().len();
-    let estimate = estimated_bytes(animation);
-    if estimate > limits::OBJ_MAX_BYTES {
-        return Err(Error::TooLarge {
-            format: Format::Obj.name(),
-            bytes: estimate,
-            limit: limits::OBJ_MAX_BYTES,
-        });
-    }
     let stem = file_stem(path);
     let mtl_name = format!("{stem}.mtl");
     let names: Vec<String> = (0..frames)
@@ -51,6 +50,7 @@ pub(crate) fn export(path: &Path, dir: &Path, animation: &Animation, options: &O
         vn.clear();
         frame_lines(&mut head, &mut vn, animation, options, k, &mtl_name, &frame);
         bytes += staging.write(&dir.join(name), |w| {
+            control.step(k as u64, frames as u64)?;
             for part in [&head, &vt, &vn, &faces] {
                 w.write_all(part)?;
             }
@@ -61,6 +61,9 @@ pub(crate) fn export(path: &Path, dir: &Path, animation: &Animation, options: &O
     let sidecar = CurlExtras::new(animation, options, &metrics, Some(names.clone()));
     let json = serde_json::to_vec_pretty(&sidecar).expect("sidecar serialises");
     bytes += staging.write(&dir.join(format!("{stem}.json")), |w| w.write_all(&json))?;
+    control
+        .step(frames as u64, frames as u64)
+        .map_err(|e| super::io_error(dir, e))?;
     let files = staging.commit()?;
     remove_stale_frames(dir, &stem, &names)?;
     Ok(Summary {
@@ -78,14 +81,13 @@ pub(crate) fn export(path: &Path, dir: &Path, animation: &Animation, options: &O
 }
 
 /// An upper bound on the sequence's size, to refuse absurd exports before writing anything.
-fn estimated_bytes(animation: &Animation) -> u64 {
-    let page = animation.page();
+pub(crate) fn estimated_bytes(page: &Page, frames: usize) -> u64 {
     let (verts, tris) = (page.vertex_count() as u64, page.triangle_count() as u64);
     let index_digits = verts.to_string().len() as u64;
     // A shortest-form f32 takes at most 15 characters ("-1.2345678e-38").
     let per_vertex = 2 * (2 + 3 * 16) + (3 + 2 * 16);
     let per_triangle = 2 + 3 * (3 * index_digits + 3);
-    animation.frames().len() as u64 * (verts * per_vertex + tris * per_triangle + 256)
+    frames as u64 * (verts * per_vertex + tris * per_triangle + 256)
 }
 
 fn put_floats(out: &mut Vec<u8>, tag: &[u8], values: &[f32]) {

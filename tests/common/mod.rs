@@ -107,23 +107,24 @@ impl GltfAsset {
         self.blend(&w)
     }
 
-    /// The morph weights the animation's sampler gives at `time`, evaluated as a glTF player
-    /// does (LINEAR or STEP).
-    pub fn weights_at(&self, time: f32) -> Vec<f32> {
+    /// The morph weights the animation's sampler gives at `time` seconds, evaluated as a glTF
+    /// player does (LINEAR or STEP), with a double-precision clock as browsers and engines have.
+    pub fn weights_at(&self, time: f64) -> Vec<f32> {
         let n = self.targets.len();
         let key = |i: usize| &self.weights[i * n..(i + 1) * n];
-        let last = self.times.len() - 1;
-        if time <= self.times[0] {
+        let times: Vec<f64> = self.times.iter().map(|t| f64::from(*t)).collect();
+        let last = times.len() - 1;
+        if time <= times[0] {
             return key(0).to_vec();
         }
-        if time >= self.times[last] {
+        if time >= times[last] {
             return key(last).to_vec();
         }
-        let i = self.times.partition_point(|t| *t <= time) - 1;
+        let i = times.partition_point(|t| *t <= time) - 1;
         match self.interpolation {
             gltf::animation::Interpolation::Step => key(i).to_vec(),
             gltf::animation::Interpolation::Linear => {
-                let s = (time - self.times[i]) / (self.times[i + 1] - self.times[i]);
+                let s = ((time - times[i]) / (times[i + 1] - times[i])) as f32;
                 key(i)
                     .iter()
                     .zip(key(i + 1))
