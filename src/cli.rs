@@ -1,9 +1,12 @@
 //! Argument parsing and error reporting for the `pagecurl` binary.
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use pagecurl::{Error, Grid, Interpolation, Options, Orientation, PageSize, limits};
+use pagecurl::{Control, Error, Format, Grid, Interpolation, Options, Orientation, PageSize, limits};
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Mutex, OnceLock};
+use std::time::{Duration, Instant};
 
 /// Exit status: the command line is wrong (an option's value, a combination, the format).
 const EXIT_USAGE: u8 = 2;
@@ -11,9 +14,15 @@ const EXIT_USAGE: u8 = 2;
 const EXIT_INPUT: u8 = 3;
 /// Exit status: reading or writing a file failed.
 const EXIT_IO: u8 = 4;
+/// Exit status: interrupted (Ctrl-C, SIGTERM or SIGHUP), as shells report a SIGINT.
+const EXIT_INTERRUPTED: u8 = 130;
 
 const EXIT_CODES: &str = "Exit status: 0 success, 2 usage error (bad option or combination), \
-3 invalid input, 4 I/O error (cannot read or write a file).";
+3 invalid input, 4 I/O error (cannot read or write a file), 130 interrupted. \
+A failed or interrupted export leaves existing files as they were.";
+
+/// Long work shows a progress bar on a terminal once it has run this long.
+const PROGRESS_AFTER: Duration = Duration::from_millis(500);
 
 #[derive(Parser)]
 #[command(name = "pagecurl", version, about = "Page-turn animations for 3D books, exported as animated glTF 2.0 or OBJ sequences.", after_help = EXIT_CODES)]
@@ -37,32 +46,33 @@ struct ExportArgs {
     output: PathBuf,
 
     /// Frames sampled, both ends included [default: 31; 2 to 10000].
-    #[arg(long, value_name = "N", default_value_t = 31, hide_default_value = true)]
+    #[arg(long, value_name = "N", default_value = "31", hide_default_value = true, value_parser = parse_frames, allow_hyphen_values = true)]
     frames: usize,
 
     /// Playback rate in frames per second; frame k plays at k / FPS seconds
     /// [default: 30; 0.001 to 1000].
-    #[arg(long, value_name = "FPS", default_value_t = 30.0, hide_default_value = true)]
+    #[arg(long, value_name = "FPS", default_value = "30", hide_default_value = true, value_parser = parse_fps, allow_hyphen_values = true)]
     fps: f64,
 
     /// Quads across × along the page [default: 24x36; each 1 to 4096].
-    #[arg(long, value_name = "COLSxROWS", value_parser = parse_grid, default_value = "24x36", hide_default_value = true)]
+    #[arg(long, value_name = "COLSxROWS", value_parser = parse_grid, default_value = "24x36", hide_default_value = true, allow_hyphen_values = true)]
     grid: Grid,
 
     /// Page width × height in metres [default: 0.108x0.175, a paperback; each 0.001 to 10].
-    #[arg(long, value_name = "WxH", value_parser = parse_size, default_value = "0.108x0.175", hide_default_value = true)]
+    #[arg(long, value_name = "WxH", value_parser = parse_size, default_value = "0.108x0.175", hide_default_value = true, allow_hyphen_values = true)]
     size: PageSize,
 
-    /// How playback blends between frames.
-    #[arg(long, value_enum, default_value_t = InterpolationArg::Linear)]
-    interpolation: InterpolationArg,
+    /// How glTF playback blends between frames [default: linear]. glTF output only: an OBJ
+    /// sequence holds frames, not playback.
+    #[arg(long, value_enum)]
+    interpolation: Option<InterpolationArg>,
 
     /// Where the book lies: flat on the ground (XZ plane, page facing +Y) or upright on a
     /// reading stand (XY plane, page facing +Z).
     #[arg(long, value_enum, default_value_t = OrientationArg::Flat)]
     orientation: OrientationArg,
 
-    /// Print nothing on success.
+    /// Print nothing on success and show no progress bar (errors still go to stderr).
     #[arg(short, long)]
     quiet: bool,
 }
@@ -90,6 +100,28 @@ fn split_pair(s: &str) -> Result<(&str, &str), String> {
         .ok_or_else(|| format!("expected two values separated by 'x', like 24x36 (got '{s}')"))
 }
 
+fn parse_frames(s: &str) -> Result<usize, String> {
+    let range = &limits::FRAMES;
+    s.trim().parse().map_err(|_| {
+        format!(
+            "must be a whole number from {} to {} (got '{s}')",
+            range.start(),
+            range.end()
+        )
+    })
+}
+
+fn parse_fps(s: &str) -> Result<f64, String> {
+    let range = &limits::FPS;
+    s.trim().parse().map_err(|_| {
+        format!(
+            "must be a number from {} to {} (got '{s}')",
+            range.start(),
+            range.end()
+        )
+    })
+}
+
 fn parse_grid(s: &str) -> Result<Grid, String> {
     let (a, b) = split_pair(s)?;
     let range = &limits::GRID_QUADS;
@@ -110,9 +142,15 @@ fn parse_grid(s: &str) -> Result<Grid, String> {
 
 fn parse_size(s: &str) -> Result<PageSize, String> {
     let (a, b) = split_pair(s)?;
+    let range = &limits::PAGE_SIDE_M;
     let parse = |v: &str, what: &str| {
-        v.parse::<f64>()
-            .map_err(|_| format!("page {what} must be a number of metres (got '{v}')"))
+        v.parse::<f64>().map_err(|_| {
+            format!(
+                "page {what} must be a number of metres from {} to {} (got '{v}')",
+                range.start(),
+                range.end()
+            )
+        })
     };
     Ok(PageSize {
         width: parse(a, "width")?,
@@ -128,12 +166,19 @@ pub(crate) fn run() -> ExitCode {
 }
 
 fn export(args: ExportArgs) -> ExitCode {
+    if let (Ok(Format::Obj), Some(_)) = (Format::from_path(&args.output), args.interpolation) {
+        return report(&Error::InvalidOption {
+            option: "interpolation",
+            message: "applies to glTF output only (.glb, .gltf); an OBJ sequence holds frames, not playback"
+                .into(),
+        });
+    }
     let options = Options {
         size: args.size,
         grid: args.grid,
         frames: args.frames,
         fps: args.fps,
-        interpolation: match args.interpolation {
+        interpolation: match args.interpolation.unwrap_or(InterpolationArg::Linear) {
             InterpolationArg::Linear => Interpolation::Linear,
             InterpolationArg::Step => Interpolation::Step,
         },
@@ -143,7 +188,15 @@ fn export(args: ExportArgs) -> ExitCode {
         },
         ..Options::default()
     };
-    match pagecurl::export(&args.output, &options) {
+    let progress = Progress::new(!args.quiet);
+    let report_progress = |done: u64, total: u64| progress.update(done, total);
+    let control = Control {
+        progress: Some(&report_progress),
+        cancel: Some(interrupt_flag()),
+    };
+    let result = pagecurl::export_with(&args.output, &options, &control);
+    progress.finish();
+    match result {
         Ok(summary) => {
             if !args.quiet {
                 println!(
@@ -163,6 +216,64 @@ fn export(args: ExportArgs) -> ExitCode {
     }
 }
 
+/// A flag raised by Ctrl-C, SIGTERM or SIGHUP, so an export can stop cleanly and remove its
+/// temporary files.
+fn interrupt_flag() -> &'static AtomicBool {
+    static FLAG: OnceLock<&'static AtomicBool> = OnceLock::new();
+    FLAG.get_or_init(|| {
+        let flag: &'static AtomicBool = Box::leak(Box::new(AtomicBool::new(false)));
+        // Without a handler the default action (exit at once) applies, which is still safe:
+        // temporary files never replace the output.
+        // A second signal means "now": exit at once.
+        let _ = ctrlc::set_handler(move || {
+            if flag.swap(true, Ordering::Relaxed) {
+                std::process::exit(i32::from(EXIT_INTERRUPTED));
+            }
+        });
+        flag
+    })
+}
+
+/// A progress bar on stderr for work that takes more than a moment, only on a terminal.
+struct Progress {
+    enabled: bool,
+    start: Instant,
+    bar: Mutex<Option<indicatif::ProgressBar>>,
+}
+
+impl Progress {
+    fn new(enabled: bool) -> Progress {
+        Progress {
+            enabled: enabled && std::io::IsTerminal::is_terminal(&std::io::stderr()),
+            start: Instant::now(),
+            bar: Mutex::new(None),
+        }
+    }
+
+    fn update(&self, done: u64, total: u64) {
+        if !self.enabled || self.start.elapsed() < PROGRESS_AFTER {
+            return;
+        }
+        let mut bar = self.bar.lock().unwrap_or_else(|e| e.into_inner());
+        let bar = bar.get_or_insert_with(|| {
+            let bar = indicatif::ProgressBar::new(total);
+            let style =
+                indicatif::ProgressStyle::with_template("{elapsed:>4} [{bar:40}] {percent:>3}%  eta {eta}")
+                    .expect("progress template")
+                    .progress_chars("=> ");
+            bar.set_style(style);
+            bar
+        });
+        bar.set_position(done);
+    }
+
+    fn finish(&self) {
+        if let Some(bar) = self.bar.lock().unwrap_or_else(|e| e.into_inner()).take() {
+            bar.finish_and_clear();
+        }
+    }
+}
+
 /// Prints `e` on stderr, naming the option where there is one, and returns its exit status.
 fn report(e: &Error) -> ExitCode {
     let code = match e {
@@ -172,7 +283,8 @@ fn report(e: &Error) -> ExitCode {
         }
         Error::UnknownFormat { .. } | Error::TooLarge { .. } => EXIT_USAGE,
         Error::Turn(_) => EXIT_INPUT,
-        Error::Io { .. } => EXIT_IO,
+        Error::Io { .. } | Error::OutputFolder { .. } => EXIT_IO,
+        Error::Cancelled => EXIT_INTERRUPTED,
         _ => 1,
     };
     eprintln!("error: {e}");

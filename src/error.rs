@@ -39,13 +39,13 @@ pub enum Error {
         /// The path as given.
         path: PathBuf,
     },
-    /// The output's folder does not exist or is not a folder.
+    /// The output's folder does not exist, is not a folder, or cannot be written to.
     #[error("output folder {} {reason}", path.display())]
     OutputFolder {
         /// The folder.
         path: PathBuf,
         /// What is wrong with it.
-        reason: &'static str,
+        reason: String,
     },
     /// The export was cancelled through [`crate::export::Control::cancel`]; its temporary
     /// files have been removed.

@@ -76,20 +76,7 @@ impl Animation {
     /// Checks `frames` and `fps` against [`limits`] and the turn against the rules of
     /// [`crate::turn`] at every frame and at [`CHECK_SAMPLES`] instants between.
     pub fn new(page: Page, turn: &Turn, frames: usize, fps: f64) -> Result<Animation> {
-        if !limits::FRAMES.contains(&frames) {
-            return Err(Error::invalid(
-                "frames",
-                frames,
-                limits::describe_range(&limits::FRAMES, ""),
-            ));
-        }
-        if !(fps.is_finite() && limits::FPS.contains(&fps)) {
-            return Err(Error::invalid(
-                "fps",
-                fps,
-                limits::describe_range(&limits::FPS, ""),
-            ));
-        }
+        check_sampling(frames, fps)?;
         let last = (frames - 1) as f64;
         let frames: Vec<FrameInfo> = (0..frames)
             .map(|index| {
@@ -168,6 +155,25 @@ impl Animation {
             self.frames[k].params,
         )
     }
+}
+
+/// Checks a frame count and playback rate against [`limits`].
+pub fn check_sampling(frames: usize, fps: f64) -> Result<()> {
+    if !limits::FRAMES.contains(&frames) {
+        return Err(Error::invalid(
+            "frames",
+            frames,
+            limits::describe_range(&limits::FRAMES, ""),
+        ));
+    }
+    if !(fps.is_finite() && limits::FPS.contains(&fps)) {
+        return Err(Error::invalid(
+            "fps",
+            fps,
+            limits::describe_range(&limits::FPS, ""),
+        ));
+    }
+    Ok(())
 }
 
 /// Measures one frame's positions (grid vertex order, page frame) against the rest page

@@ -593,13 +593,12 @@ pub(crate) fn export_glb(
 /// Exports a `.gltf` file to `path` and its buffer to `STEM.bin` beside it.
 pub(crate) fn export_gltf(
     path: &Path,
-    dir: &Path,
     animation: &Animation,
     options: &Options,
     control: &Control,
 ) -> Result<Summary> {
     let bin_name = format!("{}.bin", file_stem(path));
-    let bin_path = dir.join(&bin_name);
+    let bin_path = path.with_file_name(&bin_name);
     super::refuse_folder(&bin_path)?;
     let prepared = prepare(animation, options, Some(uri_escape(&bin_name)), control)?;
     prepared.check_size(Format::Gltf, prepared.json.len() as u64 + prepared.bin_len)?;

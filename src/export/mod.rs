@@ -179,6 +179,7 @@ pub fn export_with(path: impl AsRef<Path>, options: &Options, control: &Control)
     let path = path.as_ref();
     let format = Format::from_path(path)?;
     let page = crate::Page::new(options.size, options.grid)?;
+    crate::sample::check_sampling(options.frames, options.fps)?;
     let (bytes, limit) = match format {
         Format::Glb | Format::Gltf => (
             gltf::estimated_bytes(&page, options.frames),
@@ -200,7 +201,7 @@ pub fn export_with(path: impl AsRef<Path>, options: &Options, control: &Control)
     let animation = options.animation()?;
     match format {
         Format::Glb => gltf::export_glb(path, &animation, options, control),
-        Format::Gltf => gltf::export_gltf(path, &dir, &animation, options, control),
+        Format::Gltf => gltf::export_gltf(path, &animation, options, control),
         Format::Obj => obj::export(path, &dir, &animation, options, control),
     }
 }
@@ -226,19 +227,24 @@ fn destination_dir(path: &Path) -> Result<PathBuf> {
         Ok(_) => {
             return Err(Error::OutputFolder {
                 path: dir,
-                reason: "is not a folder",
+                reason: "is not a folder".into(),
             });
         }
         Err(e) if e.kind() == io::ErrorKind::NotFound => {
             return Err(Error::OutputFolder {
                 path: dir,
-                reason: "does not exist",
+                reason: "does not exist".into(),
             });
         }
         Err(e) => return Err(Error::io(&dir, e)),
     }
     // An unnamed file that vanishes on close: proves the folder is writable.
-    tempfile::tempfile_in(&dir).map_err(|e| Error::io(&dir, e))?;
+    if let Err(e) = tempfile::tempfile_in(&dir) {
+        return Err(Error::OutputFolder {
+            path: dir,
+            reason: format!("is not writable: {e}"),
+        });
+    }
     Ok(dir)
 }
 

@@ -49,7 +49,7 @@ pub(crate) fn export(
         head.clear();
         vn.clear();
         frame_lines(&mut head, &mut vn, animation, options, k, &mtl_name, &frame);
-        bytes += staging.write(&dir.join(name), |w| {
+        bytes += staging.write(&path.with_file_name(name), |w| {
             control.step(k as u64, frames as u64)?;
             for part in [&head, &vt, &vn, &faces] {
                 w.write_all(part)?;
@@ -57,10 +57,14 @@ pub(crate) fn export(
             Ok(())
         })?;
     }
-    bytes += staging.write(&dir.join(&mtl_name), |w| w.write_all(mtl_text().as_bytes()))?;
+    bytes += staging.write(&path.with_file_name(&mtl_name), |w| {
+        w.write_all(mtl_text().as_bytes())
+    })?;
     let sidecar = CurlExtras::new(animation, options, &metrics, Some(names.clone()));
     let json = serde_json::to_vec_pretty(&sidecar).expect("sidecar serialises");
-    bytes += staging.write(&dir.join(format!("{stem}.json")), |w| w.write_all(&json))?;
+    bytes += staging.write(&path.with_file_name(format!("{stem}.json")), |w| {
+        w.write_all(&json)
+    })?;
     control
         .step(frames as u64, frames as u64)
         .map_err(|e| super::io_error(dir, e))?;
