@@ -36,6 +36,31 @@ enum Command {
     /// Export a page turn. The format comes from the output's extension.
     #[command(after_help = EXIT_CODES)]
     Export(ExportArgs),
+    /// Measure the kernel and the exporters (the figures of BENCHMARKS.md) and print a
+    /// report in Markdown.
+    Bench(BenchArgs),
+    /// Export quietly and print the process's peak resident memory in KiB (used by `bench`).
+    #[command(hide = true)]
+    BenchExport {
+        #[arg(short, long)]
+        output: PathBuf,
+        #[arg(long, default_value_t = 31)]
+        frames: usize,
+    },
+}
+
+#[derive(Args)]
+struct BenchArgs {
+    /// Small sizes and one round, to check that every benchmark runs (for CI).
+    #[arg(long)]
+    quick: bool,
+    /// Folder for the benchmark's files [default: a new temporary folder in the system's
+    /// temporary directory]. Disk speed matters: pick the disk you export to.
+    #[arg(long, value_name = "DIR")]
+    dir: Option<PathBuf>,
+    /// Run only these sections (comma-separated) [default: all].
+    #[arg(long, value_name = "SECTIONS", value_delimiter = ',', value_parser = clap::builder::PossibleValuesParser::new(crate::bench::SECTIONS))]
+    only: Vec<String>,
 }
 
 #[derive(Args)]
@@ -162,6 +187,16 @@ pub(crate) fn run() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Export(args) => export(args),
+        Command::Bench(args) => bench(args),
+        Command::BenchExport { output, frames } => {
+            match crate::bench::export_and_report_peak(&output, frames) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::from(EXIT_IO)
+                }
+            }
+        }
     }
 }
 
@@ -213,6 +248,35 @@ fn export(args: ExportArgs) -> ExitCode {
             ExitCode::SUCCESS
         }
         Err(e) => report(&e),
+    }
+}
+
+fn bench(args: BenchArgs) -> ExitCode {
+    let plan = if args.quick {
+        crate::bench::Plan::quick()
+    } else {
+        crate::bench::Plan::full()
+    };
+    let temp;
+    let dir = match args.dir {
+        Some(dir) => dir,
+        None => match tempfile::tempdir() {
+            Ok(d) => {
+                temp = d;
+                temp.path().to_owned()
+            }
+            Err(e) => {
+                eprintln!("error: cannot make a temporary folder: {e}");
+                return ExitCode::from(EXIT_IO);
+            }
+        },
+    };
+    match crate::bench::run(&plan, &dir, &args.only) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: benchmark: {e}");
+            ExitCode::from(EXIT_IO)
+        }
     }
 }
 

@@ -2,11 +2,37 @@
 //! evaluated in `f32` over many page points.
 //!
 //! [`FrameKernel`] takes the trigonometry of θ and ρ out of the per-vertex work (computed once
-//! in `f64`), leaving one `atan2`, one `sin_cos` and one `hypot` per vertex. It is the
-//! reference implementation for faster kernels and the fallback where they are unavailable.
+//! in `f64`), leaving one `atan2`, one `sin_cos` and one square root per vertex. It has two
+//! paths:
+//!
+//! - [`FrameKernel::deform`] / [`FrameKernel::deform_all_reference`]: the plain per-vertex loop
+//!   with the standard library's `atan2` and `sin_cos`. The reference implementation.
+//! - [`FrameKernel::deform_all`]: the fast path. The same formula with `atan2` and `sin_cos`
+//!   replaced by polynomials (accurate to about an ulp, see [`fast`]) written as branch-free
+//!   lane code that the compiler vectorises: SSE2 or NEON everywhere, and AVX2 on x86-64
+//!   machines that have it (detected at run time, so the binary runs on any x86-64). It uses
+//!   only correctly rounded IEEE operations (no fused multiply-add, no approximate
+//!   reciprocals), so every instruction set gives bit-identical results, and so does the
+//!   scalar tail of each loop: a vertex's output never depends on where it sits in a buffer,
+//!   on the CPU, or on how work is split between threads.
 
 use crate::curl::CurlParams;
 use glam::{Vec2, Vec3};
+
+/// The instruction sets of the fast path (see [`FrameKernel::deform_all_on`]).
+#[doc(hidden)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Isa {
+    /// What the build targets (SSE2 on x86-64, NEON on aarch64).
+    Portable,
+    /// x86-64 AVX2, eight lanes.
+    Avx2,
+    /// x86-64 AVX-512F, sixteen lanes.
+    Avx512,
+}
+
+/// Points per block of the fast path.
+const BLOCK: usize = 64;
 
 /// One instant of a turn, ready to deform page points.
 #[derive(Clone, Copy, Debug)]
@@ -56,13 +82,26 @@ impl FrameKernel {
             return (self.rotate(p.extend(0.0)), self.rotate(Vec3::Z));
         }
         let dy = p.y - self.apex_y;
-        let r_apex = p.x.hypot(dy);
+        let r_apex = (p.x * p.x + dy * dy).sqrt();
         let alpha = p.x.atan2(dy);
         let (s, c) = (alpha * self.half_inv_sin_t).sin_cos(); // sin(β/2), cos(β/2)
+        self.finish(p, dy, r_apex, s, c)
+    }
+
+    /// The formula's last step, shared by both paths: position and normal from the distance to
+    /// the apex and sin(β/2), cos(β/2).
+    #[inline(always)]
+    fn finish(&self, p: Vec2, dy: f32, r_apex: f32, s: f32, c: f32) -> (Vec3, Vec3) {
         let sin_beta = 2.0 * s * c;
         let one_minus_cos_beta = 2.0 * s * s;
-        // 1 − cos α without cancellation; dy > 0 because the apex is below the page.
-        let one_minus_cos_alpha = p.x * p.x / (r_apex * (r_apex + dy));
+        // 1 − cos α without cancellation. The denominator vanishes only straight below an apex
+        // inside the page (α = π), where 1 − cos α = 2.
+        let denominator = r_apex * (r_apex + dy);
+        let one_minus_cos_alpha = if denominator > 0.0 {
+            p.x * p.x / denominator
+        } else {
+            2.0
+        };
         let position = Vec3::new(
             r_apex * self.sin_t * sin_beta,
             p.y + r_apex * (one_minus_cos_alpha - self.sin_t * self.sin_t * one_minus_cos_beta),
@@ -76,15 +115,239 @@ impl FrameKernel {
         (self.rotate(position), self.rotate(normal))
     }
 
-    /// Deforms every point of `points` into `positions` and `normals` (same lengths).
+    /// [`FrameKernel::deform`] through the fast polynomial `atan2` and `sin_cos`, for a block
+    /// of [`BLOCK`] points.
+    ///
+    /// The work goes stage by stage over the whole block (all angles, then all sines and
+    /// cosines, then the rest) rather than point by point: each stage vectorises, and the
+    /// block's vectors are independent chains the CPU can run side by side. One point through
+    /// all stages is a long chain of dependent operations, which would leave the CPU waiting.
+    #[inline(always)]
+    fn deform_block(&self, points: &[Vec2; BLOCK], positions: &mut [Vec3], normals: &mut [Vec3]) {
+        let mut dy = [0.0f32; BLOCK];
+        let mut half_beta = [0.0f32; BLOCK];
+        for i in 0..BLOCK {
+            dy[i] = points[i].y - self.apex_y;
+            half_beta[i] = fast::atan2(points[i].x, dy[i]) * self.half_inv_sin_t;
+        }
+        let (mut s, mut c) = ([0.0f32; BLOCK], [0.0f32; BLOCK]);
+        for i in 0..BLOCK {
+            (s[i], c[i]) = fast::sin_cos(half_beta[i]);
+        }
+        for i in 0..BLOCK {
+            let p = points[i];
+            let r_apex = (p.x * p.x + dy[i] * dy[i]).sqrt();
+            (positions[i], normals[i]) = self.finish(p, dy[i], r_apex, s[i], c[i]);
+        }
+    }
+
+    /// Deforms every point of `points` into `positions` and `normals` with the plain
+    /// per-vertex loop of [`FrameKernel::deform`]: the reference for [`FrameKernel::deform_all`].
+    ///
+    /// # Panics
+    /// If the three slices differ in length.
+    pub fn deform_all_reference(&self, points: &[Vec2], positions: &mut [Vec3], normals: &mut [Vec3]) {
+        assert!(points.len() == positions.len() && points.len() == normals.len());
+        for ((p, pos), nrm) in points.iter().zip(positions).zip(normals) {
+            (*pos, *nrm) = self.deform(*p);
+        }
+    }
+
+    /// Deforms every point of `points` into `positions` and `normals` (same lengths), on the
+    /// fast path: within a few `f32` ulps of [`FrameKernel::deform_all_reference`] (the test
+    /// suite bounds it), and bit-identical on every CPU.
     ///
     /// # Panics
     /// If the three slices differ in length.
     pub fn deform_all(&self, points: &[Vec2], positions: &mut [Vec3], normals: &mut [Vec3]) {
         assert!(points.len() == positions.len() && points.len() == normals.len());
-        for ((p, pos), nrm) in points.iter().zip(positions).zip(normals) {
-            (*pos, *nrm) = self.deform(*p);
+        if self.flat {
+            let normal = self.rotate(Vec3::Z);
+            for ((p, pos), nrm) in points.iter().zip(positions).zip(normals) {
+                (*pos, *nrm) = (self.rotate(p.extend(0.0)), normal);
+            }
+            return;
         }
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                // SAFETY: the CPU has AVX-512F, checked just above.
+                unsafe { self.deform_all_avx512(points, positions, normals) };
+                return;
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU has AVX2, checked just above.
+                unsafe { self.deform_all_avx2(points, positions, normals) };
+                return;
+            }
+        }
+        self.deform_all_lanes(points, positions, normals);
+    }
+
+    /// The fast loop, written for the compiler to vectorise with whatever the build targets.
+    #[inline(always)]
+    fn deform_all_lanes(&self, points: &[Vec2], positions: &mut [Vec3], normals: &mut [Vec3]) {
+        let blocks = points.len() / BLOCK;
+        let whole = blocks * BLOCK;
+        for ((p, pos), nrm) in points[..whole]
+            .chunks_exact(BLOCK)
+            .zip(positions[..whole].chunks_exact_mut(BLOCK))
+            .zip(normals[..whole].chunks_exact_mut(BLOCK))
+        {
+            self.deform_block(p.try_into().expect("a whole block"), pos, nrm);
+        }
+        // The tail goes through the same block code, padded, so that its results are the
+        // same as if it had sat inside a block.
+        let tail = points.len() - whole;
+        if tail > 0 {
+            let mut block = [Vec2::ZERO; BLOCK];
+            block[..tail].copy_from_slice(&points[whole..]);
+            let (mut pos, mut nrm) = ([Vec3::ZERO; BLOCK], [Vec3::ZERO; BLOCK]);
+            self.deform_block(&block, &mut pos, &mut nrm);
+            positions[whole..].copy_from_slice(&pos[..tail]);
+            normals[whole..].copy_from_slice(&nrm[..tail]);
+        }
+    }
+
+    /// [`FrameKernel::deform_all_lanes`] compiled for AVX2 (eight lanes). AVX2 implies no FMA
+    /// here: the compiler does not fuse separate multiplies and adds, so results match the
+    /// other paths bit for bit.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn deform_all_avx2(&self, points: &[Vec2], positions: &mut [Vec3], normals: &mut [Vec3]) {
+        self.deform_all_lanes(points, positions, normals);
+    }
+
+    /// [`FrameKernel::deform_all_lanes`] compiled for AVX-512 (sixteen lanes); as with AVX2, no
+    /// fused multiply-add.
+    ///
+    /// # Safety
+    /// The CPU must support AVX-512F.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn deform_all_avx512(&self, points: &[Vec2], positions: &mut [Vec3], normals: &mut [Vec3]) {
+        self.deform_all_lanes(points, positions, normals);
+    }
+
+    /// [`FrameKernel::deform_all`] on a chosen instruction set, for tests that compare them.
+    /// Returns false (and does nothing) if this CPU lacks it.
+    #[doc(hidden)]
+    pub fn deform_all_on(
+        &self,
+        isa: Isa,
+        points: &[Vec2],
+        positions: &mut [Vec3],
+        normals: &mut [Vec3],
+    ) -> bool {
+        assert!(points.len() == positions.len() && points.len() == normals.len());
+        match isa {
+            Isa::Portable => self.deform_all_lanes(points, positions, normals),
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx2 if std::arch::is_x86_feature_detected!("avx2") => {
+                // SAFETY: checked just above.
+                unsafe { self.deform_all_avx2(points, positions, normals) }
+            }
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx512 if std::arch::is_x86_feature_detected!("avx512f") => {
+                // SAFETY: checked just above.
+                unsafe { self.deform_all_avx512(points, positions, normals) }
+            }
+            _ => return false,
+        }
+        true
+    }
+}
+
+/// `atan2` and `sin_cos` as branch-free polynomials in `f32`, for the vectorised kernel.
+///
+/// The coefficients were fitted here by Chebyshev interpolation (float64) on the reduced
+/// ranges; evaluated in `f32` they are accurate to 2e-8 (atan on [0, tan π/8]) and 5e-8 / 8e-8
+/// (sin / cos on [−π/4, π/4]), about half an ulp of the results. Only +, −, ×, ÷, min, max,
+/// comparisons, selects and float ↔ integer conversion are used, so the compiler can turn a
+/// loop of calls into SIMD code and the results are the same on every instruction set.
+pub mod fast {
+    use std::f32::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+
+    /// tan(π/8): above it, atan is taken about π/4 instead of 0.
+    const TAN_PI_8: f32 = 0.414_213_57;
+    /// atan(z) = z + z³ P(z²) on |z| ≤ tan(π/8).
+    const ATAN: [f32; 5] = [
+        -0.333_333_3,
+        0.199_995_4,
+        -0.142_639_56,
+        0.107_437_31,
+        -0.064_519_28,
+    ];
+    /// sin(r) = r + r³ S(r²) on |r| ≤ π/4.
+    const SIN: [f32; 4] = [-0.166_666_67, 0.008_333_332, -0.000_198_400_87, 2.724_992_8e-6];
+    /// cos(r) = 1 − r²/2 + r⁴ C(r²) on |r| ≤ π/4.
+    const COS: [f32; 4] = [0.041_666_668, -0.001_388_888_8, 2.480_060_4e-5, -2.730_122_6e-7];
+    /// π/2 in three parts for range reduction (Cody and Waite): the first two have 8 and 12
+    /// significant bits, so n·A and n·B are exact for |n| < 4096.
+    const PIO2_A: f32 = 1.570_312_5;
+    const PIO2_B: f32 = 4.838_705e-4;
+    const PIO2_C: f32 = -4.371_139e-8;
+    /// 1.5·2²³: added to a float of magnitude below 2²², rounds it to the nearest integer.
+    const ROUND_MAGIC: f32 = 12_582_912.0;
+
+    /// Evaluates c₀ + c₁u + c₂u² + … by Horner's rule.
+    #[inline(always)]
+    fn horner<const N: usize>(c: &[f32; N], u: f32) -> f32 {
+        let mut acc = c[N - 1];
+        for k in (0..N - 1).rev() {
+            acc = acc * u + c[k];
+        }
+        acc
+    }
+
+    /// The angle of (x, y) from the +x axis, in (−π, π], as `f32::atan2(y, x)`.
+    #[inline(always)]
+    #[must_use]
+    pub fn atan2(y: f32, x: f32) -> f32 {
+        let (ax, ay) = (x.abs(), y.abs());
+        let (hi, lo) = (ax.max(ay), ax.min(ay));
+        // Reduce to a ratio in [0, 1], then to [−tan π/8, tan π/8] about 0 or π/4; one division.
+        let about_quarter = lo > TAN_PI_8 * hi;
+        let num = if about_quarter { lo - hi } else { lo };
+        let den = if about_quarter { lo + hi } else { hi };
+        let z = if den > 0.0 { num / den } else { 0.0 };
+        let z2 = z * z;
+        let mut r = z + z * z2 * horner(&ATAN, z2);
+        if about_quarter {
+            r += FRAC_PI_4;
+        }
+        if ay > ax {
+            r = FRAC_PI_2 - r;
+        }
+        if x < 0.0 {
+            r = PI - r;
+        }
+        r.copysign(y)
+    }
+
+    /// (sin v, cos v), as `f32::sin_cos`, for |v| up to 6000 (beyond, the range reduction
+    /// loses accuracy; the curl needs |v| ≤ π/2).
+    #[inline(always)]
+    #[must_use]
+    pub fn sin_cos(v: f32) -> (f32, f32) {
+        // v = n·π/2 + r with |r| ≤ π/4. Adding 1.5·2²³ rounds to an integer in float
+        // arithmetic (no float → int conversion, which does not vectorise well), and leaves n
+        // in the low bits of the sum, so n mod 4 is a bit mask away.
+        let shifted = v * std::f32::consts::FRAC_2_PI + ROUND_MAGIC;
+        let nf = shifted - ROUND_MAGIC;
+        let q = shifted.to_bits() & 3;
+        let r = ((v - nf * PIO2_A) - nf * PIO2_B) - nf * PIO2_C;
+        let r2 = r * r;
+        let s = r + r * r2 * horner(&SIN, r2);
+        let c = 1.0 - 0.5 * r2 + r2 * r2 * horner(&COS, r2);
+        // Quadrant n mod 4: (s, c), (c, −s), (−s, −c), (−c, s).
+        let (a, b) = if q & 1 == 1 { (c, s) } else { (s, c) };
+        let sin = if q & 2 == 2 { -a } else { a };
+        let cos = if (q + 1) & 2 == 2 { -b } else { b };
+        (sin, cos)
     }
 }
 
@@ -93,6 +356,92 @@ mod tests {
     use super::*;
     use crate::curl;
     use glam::DVec2;
+
+    /// |got − want| in units of the last place of `want` (at least the smallest normal ulp).
+    fn ulps(got: f32, want: f64) -> f64 {
+        let ulp = f64::from(f32::EPSILON) * want.abs().max(1e-30).max(f64::from(f32::MIN_POSITIVE));
+        let ulp = 2f64.powi(ulp.log2().floor() as i32);
+        (f64::from(got) - want).abs() / ulp
+    }
+
+    #[test]
+    fn fast_atan2_is_within_three_ulps_everywhere() {
+        let mut worst = 0.0f64;
+        for i in -400..=400 {
+            for j in -400..=400 {
+                let (y, x) = (i as f32 * 0.0173, j as f32 * 0.0091);
+                let want = f64::from(y).atan2(f64::from(x));
+                if want.abs() > 1e-3 {
+                    worst = worst.max(ulps(fast::atan2(y, x), want));
+                }
+            }
+        }
+        assert!(worst <= 3.0, "max error {worst} ulps");
+        assert_eq!(fast::atan2(0.0, 1.0), 0.0);
+        assert!((fast::atan2(1.0, 0.0) - std::f32::consts::FRAC_PI_2).abs() < 1e-7);
+    }
+
+    #[test]
+    fn fast_sin_cos_is_within_a_tenth_of_a_millionth_over_many_turns() {
+        // Absolute error (relative error is meaningless next to the zeros of sin and cos).
+        let mut worst = 0.0f64;
+        for i in -400_000..=400_000 {
+            let v = i as f32 * 1.37e-4 * if i % 7 == 0 { 100.0 } else { 1.0 };
+            let (s, c) = fast::sin_cos(v);
+            let (ws, wc) = (f64::from(v).sin(), f64::from(v).cos());
+            worst = worst.max((f64::from(s) - ws).abs().max((f64::from(c) - wc).abs()));
+        }
+        assert!(worst <= 1e-7, "max |error| {worst:e}");
+        assert_eq!(fast::sin_cos(0.0), (0.0, 1.0));
+    }
+
+    #[test]
+    fn fast_path_matches_the_reference_and_is_the_same_on_every_path() {
+        let page = crate::Page::new(crate::PageSize::default(), crate::Grid { cols: 37, rows: 53 }).unwrap();
+        let points: Vec<Vec2> = page.rest_points().iter().map(|p| p.as_vec2()).collect();
+        let n = points.len();
+        let mut worst = 0.0f32;
+        for k in 0..=60 {
+            let params = crate::Turn::Default.params(k as f64 / 60.0, page.size());
+            let kernel = FrameKernel::new(params);
+            let (mut p0, mut n0) = (vec![Vec3::ZERO; n], vec![Vec3::ZERO; n]);
+            let (mut p1, mut n1) = (vec![Vec3::ZERO; n], vec![Vec3::ZERO; n]);
+            kernel.deform_all_reference(&points, &mut p0, &mut n0);
+            kernel.deform_all(&points, &mut p1, &mut n1);
+            for i in 0..n {
+                worst = worst.max((p0[i] - p1[i]).abs().max_element());
+                assert!(
+                    (n0[i] - n1[i]).abs().max_element() < 1e-6,
+                    "frame {k} vertex {i} normal"
+                );
+            }
+            if !params.is_flat() {
+                for isa in [Isa::Portable, Isa::Avx2, Isa::Avx512] {
+                    let (mut p2, mut n2) = (vec![Vec3::ZERO; n], vec![Vec3::ZERO; n]);
+                    if kernel.deform_all_on(isa, &points, &mut p2, &mut n2) {
+                        let bits = |v: &[Vec3]| {
+                            v.iter()
+                                .flat_map(|x| x.to_array().map(f32::to_bits))
+                                .collect::<Vec<_>>()
+                        };
+                        assert!(
+                            bits(&p1) == bits(&p2) && bits(&n1) == bits(&n2),
+                            "frame {k}: {isa:?} differs"
+                        );
+                    }
+                }
+            }
+            // A vertex's result does not depend on where the buffer starts.
+            let (mut p3, mut n3) = (vec![Vec3::ZERO; n - 3], vec![Vec3::ZERO; n - 3]);
+            kernel.deform_all(&points[3..], &mut p3, &mut n3);
+            assert_eq!(p3, p1[3..].to_vec());
+        }
+        let bound = 2e-6 * crate::PageSize::default().height as f32;
+        assert!(
+            worst < bound,
+            "fast path differs from the reference by {worst:e} m"
+        );
+    }
 
     #[test]
     fn kernel_matches_the_f64_model() {

@@ -15,6 +15,9 @@ use glam::{DVec2, Vec2, Vec3};
 /// frames, so that a turn is valid between frames too.
 const CHECK_SAMPLES: usize = 1024;
 
+/// Frames of more vertices than this are computed on several threads, in chunks of this many.
+const PARALLEL_CHUNK: usize = 1 << 14;
+
 /// One sampled instant.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FrameInfo {
@@ -67,7 +70,6 @@ pub struct Animation {
     fps: f64,
     frames: Vec<FrameInfo>,
     rest: Vec<Vec2>,
-    rest_exact: Vec<DVec2>,
 }
 
 impl Animation {
@@ -91,14 +93,12 @@ impl Animation {
             .collect();
         let dense = (0..CHECK_SAMPLES).map(|k| k as f64 / (CHECK_SAMPLES - 1) as f64);
         turn::check(turn, &page, frames.iter().map(|f| f.t).chain(dense))?;
-        let rest_exact = page.rest_points();
-        let rest = rest_exact.iter().map(|p| p.as_vec2()).collect();
+        let rest = page.rest_points().iter().map(|p| p.as_vec2()).collect();
         Ok(Animation {
             page,
             fps,
             frames,
             rest,
-            rest_exact,
         })
     }
 
@@ -134,7 +134,19 @@ impl Animation {
         let n = self.rest.len();
         out.positions.resize(n, Vec3::ZERO);
         out.normals.resize(n, Vec3::ZERO);
-        FrameKernel::new(self.frames[k].params).deform_all(&self.rest, &mut out.positions, &mut out.normals);
+        let kernel = FrameKernel::new(self.frames[k].params);
+        if n <= PARALLEL_CHUNK {
+            kernel.deform_all(&self.rest, &mut out.positions, &mut out.normals);
+        } else {
+            // Big pages: split the frame itself across threads (the kernel's results do not
+            // depend on the split).
+            use rayon::prelude::*;
+            self.rest
+                .par_chunks(PARALLEL_CHUNK)
+                .zip(out.positions.par_chunks_mut(PARALLEL_CHUNK))
+                .zip(out.normals.par_chunks_mut(PARALLEL_CHUNK))
+                .for_each(|((p, pos), nrm)| kernel.deform_all(p, pos, nrm));
+        }
     }
 
     /// Frame `k`, freshly allocated. See [`Animation::sample_into`].
@@ -148,12 +160,7 @@ impl Animation {
     /// The metrics of frame `k` as computed in `frame` (see [`measure`]).
     #[must_use]
     pub fn measure(&self, k: usize, frame: &FrameBuf) -> FrameMetrics {
-        measure(
-            &self.page,
-            &self.rest_exact,
-            &frame.positions,
-            self.frames[k].params,
-        )
+        measure(&self.page, &frame.positions, self.frames[k].params)
     }
 }
 
@@ -176,31 +183,54 @@ pub fn check_sampling(frames: usize, fps: f64) -> Result<()> {
     Ok(())
 }
 
-/// Measures one frame's positions (grid vertex order, page frame) against the rest page
-/// (`rest`, as [`Page::rest_points`] gives it).
+/// Measures one frame's positions (grid vertex order, page frame) against the rest page.
 ///
-/// Edge errors compare every unique triangle edge with its exact rest length; the wrap angle
-/// is the exact one for `params` at the lower outer corner, where it is largest.
+/// Edge errors compare every unique triangle edge (along x, along y, and the (+x, +y)
+/// diagonal) with its exact rest length; the wrap angle is the exact one for `params` at the
+/// lower outer corner, where it is largest.
+///
+/// # Panics
+/// If `positions` does not hold one point per grid vertex.
 #[must_use]
-pub fn measure(page: &Page, rest: &[DVec2], positions: &[Vec3], params: CurlParams) -> FrameMetrics {
-    let max_edge_error = page
-        .edges()
-        .map(|(a, b)| {
-            let (a, b) = (a as usize, b as usize);
-            let rest_len = rest[a].distance(rest[b]);
-            let len = positions[a].as_dvec3().distance(positions[b].as_dvec3());
-            (len - rest_len).abs() / rest_len
-        })
-        .fold(0.0, f64::max);
-    let min_height = positions
-        .iter()
-        .map(|p| f64::from(p.z))
-        .fold(f64::INFINITY, f64::min);
+pub fn measure(page: &Page, positions: &[Vec3], params: CurlParams) -> FrameMetrics {
+    assert_eq!(positions.len(), page.grid_vertex_count());
+    let grid = page.grid();
+    let (cols, rows) = (grid.cols as usize, grid.rows as usize);
     let size = page.size();
+    let (dx, dy) = (size.width / cols as f64, size.height / rows as f64);
+    let diagonal = dx.hypot(dy);
+    let stride = cols + 1;
+    let mut max_edge_error = 0.0f64;
+    for j in 0..=rows {
+        let row = &positions[j * stride..(j + 1) * stride];
+        max_edge_error = max_edge_error.max(max_relative_error(&row[..cols], &row[1..], dx));
+        if j < rows {
+            let up = &positions[(j + 1) * stride..(j + 2) * stride];
+            max_edge_error = max_edge_error.max(max_relative_error(row, up, dy));
+            max_edge_error = max_edge_error.max(max_relative_error(&row[..cols], &up[1..], diagonal));
+        }
+    }
+    let min_height = positions.iter().map(|p| p.z).fold(f32::INFINITY, f32::min);
     let max_wrap = curl::wrap_angle(DVec2::new(size.width, 0.0), params.theta, params.apex_y);
     FrameMetrics {
         max_edge_error,
-        min_height,
+        min_height: f64::from(min_height),
         max_wrap,
     }
+}
+
+/// The largest |‖aᵢ − bᵢ‖ − rest| / rest over pairs, in `f64`. Written with four independent
+/// running maxima so that the loop vectorises.
+fn max_relative_error(a: &[Vec3], b: &[Vec3], rest: f64) -> f64 {
+    const LANES: usize = 4;
+    let error = |p: Vec3, q: Vec3| (p.as_dvec3().distance(q.as_dvec3()) - rest).abs();
+    let mut lanes = [0.0f64; LANES];
+    let (head_a, tail_a) = a.split_at(a.len() / LANES * LANES);
+    for (ca, cb) in head_a.chunks_exact(LANES).zip(b.chunks_exact(LANES)) {
+        for l in 0..LANES {
+            lanes[l] = lanes[l].max(error(ca[l], cb[l]));
+        }
+    }
+    let tail = tail_a.iter().zip(&b[head_a.len()..]).map(|(p, q)| error(*p, *q));
+    lanes.into_iter().chain(tail).fold(0.0, f64::max) / rest
 }

@@ -27,7 +27,7 @@ impl Staging {
     pub(crate) fn write(
         &mut self,
         dest: &Path,
-        fill: impl FnOnce(&mut dyn Write) -> io::Result<()>,
+        fill: impl FnOnce(&mut (dyn Write + Send)) -> io::Result<()>,
     ) -> Result<u64> {
         refuse_folder(dest)?;
         let dir = match dest.parent() {
@@ -66,7 +66,7 @@ impl Staging {
     }
 }
 
-fn write_synced(file: File, fill: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> io::Result<u64> {
+fn write_synced(file: File, fill: impl FnOnce(&mut (dyn Write + Send)) -> io::Result<()>) -> io::Result<u64> {
     let mut out = CountingWriter {
         inner: BufWriter::with_capacity(BUF_BYTES, file),
         count: 0,

@@ -12,7 +12,9 @@
 //! flat however long the animation.
 
 use super::atomic::Staging;
-use super::{Control, Interpolation, Summary, file_stem, frame_label, io_error, put_vec3s};
+use super::{
+    Control, Interpolation, Summary, file_stem, frame_label, io_error, put_vec3s, stream, write_vec3s,
+};
 use crate::page::Page;
 use crate::sample::{Animation, FrameBuf, FrameMetrics};
 use crate::{Error, Format, Options, Result, limits};
@@ -20,10 +22,12 @@ use glam::Vec3;
 use gltf_json as json;
 use json::validation::Checked::Valid;
 use json::validation::USize64;
+use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::io::{self, Write};
 use std::path::Path;
+use std::sync::atomic::AtomicU64;
 
 /// GLB header (magic, version, length) plus a chunk header, in bytes.
 const GLB_HEADER: u64 = 12;
@@ -72,18 +76,25 @@ impl Deltas {
         }
     }
 
-    fn compute(&self, frame: &FrameBuf, positions: &mut Vec<Vec3>, normals: &mut Vec<Vec3>) {
+    /// Frame k's target data for both sides, in the order written: POSITION deltas of the
+    /// front and of the back (the same), then NORMAL deltas of the front and of the back
+    /// (negated). `out` holds four times the grid's vertex count.
+    fn fill(&self, frame: &FrameBuf, out: &mut [Vec3]) {
         let o = self.orientation;
-        positions.clear();
-        positions.extend(
-            frame
-                .positions
-                .iter()
-                .zip(&self.base)
-                .map(|(p, b)| o.map(*p) - *b),
-        );
-        normals.clear();
-        normals.extend(frame.normals.iter().map(|n| o.map(*n) - self.base_normal));
+        let g = self.base.len();
+        let (positions, normals) = out.split_at_mut(2 * g);
+        let (front, back) = positions.split_at_mut(g);
+        for ((d, p), b) in front.iter_mut().zip(&frame.positions).zip(&self.base) {
+            *d = o.map(*p) - *b;
+        }
+        back.copy_from_slice(front);
+        let (front, back) = normals.split_at_mut(g);
+        for (d, n) in front.iter_mut().zip(&frame.normals) {
+            *d = o.map(*n) - self.base_normal;
+        }
+        for (b, f) in back.iter_mut().zip(front.iter()) {
+            *b = -*f;
+        }
     }
 }
 
@@ -205,7 +216,7 @@ fn accessor(
     count: usize,
     component: json::accessor::ComponentType,
     type_: json::accessor::Type,
-    bounds: Option<(Vec<f32>, Vec<f32>)>,
+    bounds: Option<Bounds>,
 ) -> json::Index<json::Accessor> {
     let (min, max) = match bounds {
         Some((lo, hi)) => (Some(json::Value::from(lo)), Some(json::Value::from(hi))),
@@ -227,7 +238,10 @@ fn accessor(
     })
 }
 
-fn bounds_of(values: &[Vec3]) -> (Vec<f32>, Vec<f32>) {
+/// Per-component minimum and maximum of an accessor.
+type Bounds = (Vec<f32>, Vec<f32>);
+
+fn bounds_of(values: &[Vec3]) -> Bounds {
     let lo = values.iter().fold(Vec3::splat(f32::INFINITY), |a, v| a.min(*v));
     let hi = values
         .iter()
@@ -276,19 +290,22 @@ pub(crate) fn prepare<'a>(
 
     // First pass: exact bounds of every target's POSITION deltas, and the metrics.
     let deltas = Deltas::new(animation, options.orientation);
-    let (mut frame, mut dpos, mut dnrm) = (FrameBuf::default(), Vec::new(), Vec::new());
-    let mut target_bounds = Vec::with_capacity(frames);
-    let mut metrics = Vec::with_capacity(frames);
-    let work = 2 * frames as u64;
-    for k in 0..frames {
-        control
-            .step(k as u64, work)
-            .map_err(|e| io_error(Path::new("<export>"), e))?;
-        animation.sample_into(k, &mut frame);
-        metrics.push(animation.measure(k, &frame));
-        deltas.compute(&frame, &mut dpos, &mut dnrm);
-        target_bounds.push(bounds_of(&dpos));
-    }
+    let grid = page.grid_vertex_count();
+    let (work, done) = (2 * frames as u64, AtomicU64::new(0));
+    let first_pass: Vec<(FrameMetrics, Bounds)> = (0..frames)
+        .into_par_iter()
+        .map_init(
+            || (FrameBuf::default(), vec![Vec3::ZERO; 4 * grid]),
+            |(frame, target), k| {
+                control.tick(&done, work)?;
+                animation.sample_into(k, frame);
+                deltas.fill(frame, target);
+                Ok((animation.measure(k, frame), bounds_of(&target[..grid])))
+            },
+        )
+        .collect::<io::Result<_>>()
+        .map_err(|e| io_error(Path::new("<export>"), e))?;
+    let (metrics, target_bounds): (Vec<_>, Vec<_>) = first_pass.into_iter().unzip();
     let worst = metrics
         .iter()
         .copied()
@@ -486,7 +503,7 @@ impl Prepared<'_> {
     /// Writes a whole `.glb`: header, JSON chunk, then the BIN chunk streamed frame by frame.
     /// (The GLB container is written here rather than through `gltf::binary::Glb`, which needs
     /// the whole BIN chunk in memory at once.)
-    fn write_glb(&self, w: &mut dyn Write, control: &Control) -> io::Result<()> {
+    fn write_glb(&self, w: &mut (dyn Write + Send), control: &Control) -> io::Result<()> {
         let json_len = pad4(self.json.len() as u64);
         w.write_all(b"glTF")?;
         w.write_all(&2u32.to_le_bytes())?;
@@ -501,7 +518,7 @@ impl Prepared<'_> {
     }
 
     /// Writes the binary buffer, in the order [`prepare`] laid it out.
-    fn write_bin(&self, w: &mut dyn Write, control: &Control) -> io::Result<()> {
+    fn write_bin(&self, w: &mut (dyn Write + Send), control: &Control) -> io::Result<()> {
         let animation = self.animation;
         let page = animation.page();
         let frames = animation.frames().len();
@@ -549,22 +566,33 @@ impl Prepared<'_> {
             w.write_all(&bytes)?;
         }
 
-        let (mut frame, mut dpos, mut dnrm) = (FrameBuf::default(), Vec::new(), Vec::new());
-        for k in 0..frames {
-            control.step((frames + k) as u64, 2 * frames as u64)?;
-            animation.sample_into(k, &mut frame);
-            deltas.compute(&frame, &mut dpos, &mut dnrm);
-            bytes.clear();
-            put_vec3s(&mut bytes, dpos.iter().chain(&dpos).copied());
-            put_vec3s(&mut bytes, dnrm.iter().copied().chain(dnrm.iter().map(|d| -*d)));
-            w.write_all(&bytes)?;
-        }
-        control.step(2 * frames as u64, 2 * frames as u64)
+        let target_len = 4 * grid;
+        let done = AtomicU64::new(frames as u64);
+        stream::ordered(
+            frames,
+            stream::batch_len(12 * target_len),
+            FrameBuf::default,
+            |frame, k| {
+                animation.sample_into(k, frame);
+                let mut target = vec![Vec3::ZERO; target_len];
+                deltas.fill(frame, &mut target);
+                Ok(target)
+            },
+            |_, target| {
+                control.tick(&done, 2 * frames as u64)?;
+                write_vec3s(w, &target)
+            },
+        )?;
+        Ok(())
     }
 }
 
 /// Writes a `.glb` into `w`.
-pub(crate) fn write_glb(w: &mut impl Write, animation: &Animation, options: &Options) -> Result<Summary> {
+pub(crate) fn write_glb(
+    w: &mut (impl Write + Send),
+    animation: &Animation,
+    options: &Options,
+) -> Result<Summary> {
     let control = Control::default();
     let prepared = prepare(animation, options, None, &control)?;
     let total = prepared.glb_len();

@@ -8,13 +8,14 @@
 mod atomic;
 pub(crate) mod gltf;
 pub(crate) mod obj;
+mod stream;
 
 use crate::sample::FrameMetrics;
 use crate::{Error, Options, Result};
 use glam::Vec3;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 /// An output format.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -143,15 +144,27 @@ impl std::fmt::Display for CancelledMarker {
 impl std::error::Error for CancelledMarker {}
 
 impl Control<'_> {
-    /// Reports progress, or fails if the export has been cancelled.
-    pub(crate) fn step(&self, done: u64, total: u64) -> io::Result<()> {
+    /// Fails if the export has been cancelled.
+    pub(crate) fn check(&self) -> io::Result<()> {
         if self.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
             return Err(io::Error::new(io::ErrorKind::Interrupted, CancelledMarker));
         }
+        Ok(())
+    }
+
+    /// Reports progress, or fails if the export has been cancelled.
+    pub(crate) fn step(&self, done: u64, total: u64) -> io::Result<()> {
+        self.check()?;
         if let Some(report) = self.progress {
             report(done, total);
         }
         Ok(())
+    }
+
+    /// [`Control::step`] for work done on several threads: counts one more unit in `done`.
+    pub(crate) fn tick(&self, done: &AtomicU64, total: u64) -> io::Result<()> {
+        let now = done.fetch_add(1, Ordering::Relaxed) + 1;
+        self.step(now, total)
     }
 }
 
@@ -209,7 +222,7 @@ pub fn export_with(path: impl AsRef<Path>, options: &Options, control: &Control)
 /// Writes the turn described by `options` as a `.glb` into `writer` (no files involved).
 ///
 /// [`Summary::files`] is empty.
-pub fn write_glb(writer: &mut impl Write, options: &Options) -> Result<Summary> {
+pub fn write_glb(writer: &mut (impl Write + Send), options: &Options) -> Result<Summary> {
     let animation = options.animation()?;
     gltf::write_glb(writer, &animation, options)
 }
@@ -278,6 +291,18 @@ fn put_vec3s(out: &mut Vec<u8>, values: impl Iterator<Item = Vec3>) {
         for c in v.to_array() {
             out.extend_from_slice(&c.to_le_bytes());
         }
+    }
+}
+
+/// Writes `f32` triples as little-endian bytes, straight from memory where the machine is
+/// little-endian.
+fn write_vec3s(w: &mut (dyn Write + Send), values: &[Vec3]) -> io::Result<()> {
+    if cfg!(target_endian = "little") {
+        w.write_all(bytemuck::cast_slice(values))
+    } else {
+        let mut bytes = Vec::with_capacity(12 * values.len());
+        put_vec3s(&mut bytes, values.iter().copied());
+        w.write_all(&bytes)
     }
 }
 

@@ -16,6 +16,7 @@ use crate::sample::{Animation, FrameBuf, FrameMetrics};
 use crate::{Error, Format, Options, Result};
 use std::io::Write;
 use std::path::Path;
+use std::sync::atomic::AtomicU64;
 
 /// The material's name in the `.mtl`.
 const MATERIAL: &str = "paper";
@@ -41,22 +42,32 @@ pub(crate) fn export(
     let mut staging = Staging::default();
     let mut bytes = 0;
     let mut metrics = Vec::with_capacity(frames);
-    let mut frame = FrameBuf::default();
-    let (mut head, mut vn) = (Vec::new(), Vec::new());
-    for (k, name) in names.iter().enumerate() {
-        animation.sample_into(k, &mut frame);
-        metrics.push(animation.measure(k, &frame));
-        head.clear();
-        vn.clear();
-        frame_lines(&mut head, &mut vn, animation, options, k, &mtl_name, &frame);
-        bytes += staging.write(&path.with_file_name(name), |w| {
-            control.step(k as u64, frames as u64)?;
-            for part in [&head, &vt, &vn, &faces] {
-                w.write_all(part)?;
-            }
+    let done = AtomicU64::new(0);
+    // A frame's own text is about 100 bytes a vertex.
+    let batch = super::stream::batch_len(100 * page.vertex_count());
+    super::stream::ordered(
+        frames,
+        batch,
+        FrameBuf::default,
+        |frame, k| {
+            control.check().map_err(|e| super::io_error(path, e))?;
+            animation.sample_into(k, frame);
+            let (mut head, mut vn) = (Vec::new(), Vec::new());
+            frame_lines(&mut head, &mut vn, animation, options, k, &mtl_name, frame);
+            Ok::<_, Error>((animation.measure(k, frame), head, vn))
+        },
+        |k, (m, head, vn)| {
+            metrics.push(m);
+            bytes += staging.write(&path.with_file_name(&names[k]), |w| {
+                control.tick(&done, frames as u64)?;
+                for part in [&head, &vt, &vn, &faces] {
+                    w.write_all(part)?;
+                }
+                Ok(())
+            })?;
             Ok(())
-        })?;
-    }
+        },
+    )?;
     bytes += staging.write(&path.with_file_name(&mtl_name), |w| {
         w.write_all(mtl_text().as_bytes())
     })?;
