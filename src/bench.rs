@@ -4,7 +4,7 @@
 //! that a shared, noisy machine shifts both sides alike. Nothing here asserts on time.
 
 use glam::{Vec2, Vec3};
-use pagecurl::kernel::FrameKernel;
+use pagecurl::kernel::{FrameKernel, Isa};
 use pagecurl::{Grid, Options, PageSize, Turn};
 use rayon::prelude::*;
 use std::cell::RefCell;
@@ -69,8 +69,8 @@ impl Plan {
 }
 
 /// The median of `rounds` timings of each contender, interleaved round by round.
-fn race<const N: usize>(rounds: usize, contenders: &mut [&mut dyn FnMut(); N]) -> [Duration; N] {
-    let mut times = vec![Vec::with_capacity(rounds); N];
+fn race(rounds: usize, contenders: &mut [&mut dyn FnMut()]) -> Vec<Duration> {
+    let mut times = vec![Vec::with_capacity(rounds); contenders.len()];
     for _ in 0..rounds {
         for (c, t) in contenders.iter_mut().zip(&mut times) {
             let start = Instant::now();
@@ -78,10 +78,13 @@ fn race<const N: usize>(rounds: usize, contenders: &mut [&mut dyn FnMut(); N]) -
             t.push(start.elapsed());
         }
     }
-    std::array::from_fn(|i| {
-        times[i].sort();
-        times[i][times[i].len() / 2]
-    })
+    times
+        .into_iter()
+        .map(|mut t| {
+            t.sort();
+            t[t.len() / 2]
+        })
+        .collect()
 }
 
 fn per_second(count: f64, d: Duration) -> f64 {
@@ -180,14 +183,16 @@ fn kernel(out: &mut dyn Write, plan: &Plan) -> std::io::Result<()> {
         }
     }
 
-    let one_thread = |reference: bool| {
+    // One thread, one path: `None` is the scalar reference loop.
+    let one_thread = |isa: Option<Isa>| {
         let mut b = buffers.borrow_mut();
         let (pos, nrm) = &mut b[0];
         for k in &frames {
-            if reference {
-                k.deform_all_reference(&points, pos, nrm);
-            } else {
-                k.deform_all(&points, pos, nrm);
+            match isa {
+                None => k.deform_all_reference(&points, pos, nrm),
+                Some(isa) => {
+                    k.deform_all_on(isa, &points, pos, nrm);
+                }
             }
         }
     };
@@ -208,19 +213,27 @@ fn kernel(out: &mut dyn Write, plan: &Plan) -> std::io::Result<()> {
                 }
             })
     };
-    let (mut scalar, mut fast_one) = (|| one_thread(true), || one_thread(false));
+    let probe = |isa| frames[0].deform_all_on(isa, &[], &mut [], &mut []);
+    let isas: Vec<(Isa, &str)> = [
+        (Isa::Portable, "portable (SSE2 / NEON)"),
+        (Isa::Avx2, "AVX2"),
+        (Isa::Avx512, "AVX-512"),
+    ]
+    .into_iter()
+    .filter(|(isa, _)| probe(*isa))
+    .collect();
+    let mut scalar = || one_thread(None);
+    let mut per_isa: Vec<Box<dyn FnMut() + '_>> = isas
+        .iter()
+        .map(|(isa, _)| Box::new(move || one_thread(Some(*isa))) as Box<dyn FnMut()>)
+        .collect();
     let (mut fast_all, mut fill_all) = (|| all_threads(false), || all_threads(true));
-    let [t_scalar, t_fast_one, t_fast_all, t_fill] = race(
-        plan.rounds,
-        &mut [&mut scalar, &mut fast_one, &mut fast_all, &mut fill_all],
-    );
+    let mut contenders: Vec<&mut dyn FnMut()> = vec![&mut scalar, &mut fast_all, &mut fill_all];
+    contenders.extend(per_isa.iter_mut().map(|c| &mut **c as &mut dyn FnMut()));
+    let times = race(plan.rounds, &mut contenders);
+    let rate = |t: Duration| per_second(vertex_frames, t);
+    let (s, fa, bound) = (rate(times[0]), rate(times[1]), rate(times[2]));
 
-    let (s, f1, fa, bound) = (
-        per_second(vertex_frames, t_scalar),
-        per_second(vertex_frames, t_fast_one),
-        per_second(vertex_frames, t_fast_all),
-        per_second(vertex_frames, t_fill),
-    );
     writeln!(out, "## Curl kernel (positions + unit normals)\n")?;
     writeln!(
         out,
@@ -235,15 +248,16 @@ fn kernel(out: &mut dyn Write, plan: &Plan) -> std::io::Result<()> {
         "| path | vertex-frames/s | vs scalar loop | vs memory-write bound |"
     )?;
     writeln!(out, "|---|---|---|---|")?;
-    for (name, v) in [
-        ("scalar loop (std atan2/sin_cos), 1 thread", s),
-        ("vectorised, 1 thread", f1),
-        (&*format!("vectorised, {threads} threads"), fa),
-        (
-            &*format!("memory-write bound: fill the same buffers, {threads} threads"),
-            bound,
-        ),
-    ] {
+    let mut rows = vec![("scalar loop (std atan2/sin_cos), 1 thread".to_owned(), s)];
+    for ((_, name), t) in isas.iter().zip(&times[3..]) {
+        rows.push((format!("vectorised, {name}, 1 thread"), rate(*t)));
+    }
+    rows.push((format!("vectorised, best path, {threads} threads"), fa));
+    rows.push((
+        format!("memory-write bound: fill the same buffers, {threads} threads"),
+        bound,
+    ));
+    for (name, v) in rows {
         writeln!(
             out,
             "| {name} | {} | {:.2}× | {:.2} |",
@@ -292,7 +306,8 @@ fn glb(out: &mut dyn Write, plan: &Plan, dir: &Path) -> std::io::Result<()> {
         export(&path, &options);
     };
     let mut w = || raw_write(dir, bytes);
-    let [t_export, t_write] = race(plan.rounds, &mut [&mut e, &mut w]);
+    let t = race(plan.rounds, &mut [&mut e, &mut w]);
+    let (t_export, t_write) = (t[0], t[1]);
     std::fs::remove_file(&path)?;
     let (ex, wr) = (
         per_second(bytes as f64, t_export),
@@ -345,7 +360,8 @@ fn obj(out: &mut dyn Write, plan: &Plan, dir: &Path) -> std::io::Result<()> {
     let mut all = || {
         export(&path, &options);
     };
-    let [t_one, t_all] = race(plan.rounds, &mut [&mut single, &mut all]);
+    let t = race(plan.rounds, &mut [&mut single, &mut all]);
+    let (t_one, t_all) = (t[0], t[1]);
     for f in std::fs::read_dir(dir)? {
         let f = f?.path();
         if f.file_name()
@@ -456,7 +472,7 @@ fn scaling(out: &mut dyn Write, plan: &Plan, dir: &Path) -> std::io::Result<()> 
         };
         let mut bytes = 0;
         let mut e = || bytes = export(&path, &options).bytes;
-        let [t] = race(plan.rounds, &mut [&mut e]);
+        let t = race(plan.rounds, &mut [&mut e])[0];
         let verts = 2 * (cols as usize + 1) * (rows as usize + 1);
         let vf = (verts * frames) as f64;
         writeln!(

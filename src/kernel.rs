@@ -44,6 +44,30 @@ pub struct FrameKernel {
     apex_y: f32,
     sin_r: f32,
     cos_r: f32,
+    folded: Folded,
+}
+
+/// The fast path's constants: the curl's and the rotation's factors multiplied together once
+/// per frame, so that each vertex needs fewer operations. With σ = sin θ, κ = cos θ and
+/// u = sin(β/2)·cos(β/2), v = sin²(β/2) (so sin β = 2u, 1 − cos β = 2v):
+///
+/// ```text
+/// x' = R (2σ cos ρ · u − 2σκ sin ρ · v)       nx' = −2κ cos ρ · u + 2κ² sin ρ · v − sin ρ
+/// y' = Py + R (1 − cos α − 2σ² · v)           ny' = 2σκ · v
+/// z' = R (2σ sin ρ · u + 2σκ cos ρ · v)       nz' = −2κ sin ρ · u − 2κ² cos ρ · v + cos ρ
+/// ```
+#[derive(Clone, Copy, Debug)]
+struct Folded {
+    xu: f32,
+    xv: f32,
+    yv: f32,
+    zu: f32,
+    zv: f32,
+    nxu: f32,
+    nxv: f32,
+    nyv: f32,
+    nzu: f32,
+    nzv: f32,
 }
 
 impl FrameKernel {
@@ -52,6 +76,19 @@ impl FrameKernel {
     pub fn new(params: CurlParams) -> FrameKernel {
         let (sin_t, cos_t) = params.theta.sin_cos();
         let (sin_r, cos_r) = params.rotation.sin_cos();
+        let (st, ct) = (2.0 * sin_t, 2.0 * cos_t);
+        let folded = Folded {
+            xu: (st * cos_r) as f32,
+            xv: (-st * cos_t * sin_r) as f32,
+            yv: (-st * sin_t) as f32,
+            zu: (st * sin_r) as f32,
+            zv: (st * cos_t * cos_r) as f32,
+            nxu: (-ct * cos_r) as f32,
+            nxv: (ct * cos_t * sin_r) as f32,
+            nyv: (st * cos_t) as f32,
+            nzu: (-ct * sin_r) as f32,
+            nzv: (-ct * cos_t * cos_r) as f32,
+        };
         FrameKernel {
             flat: params.is_flat(),
             sin_t: sin_t as f32,
@@ -60,6 +97,7 @@ impl FrameKernel {
             apex_y: params.apex_y as f32,
             sin_r: sin_r as f32,
             cos_r: cos_r as f32,
+            folded,
         }
     }
 
@@ -134,10 +172,27 @@ impl FrameKernel {
         for i in 0..BLOCK {
             (s[i], c[i]) = fast::sin_cos(half_beta[i]);
         }
+        let f = self.folded;
         for i in 0..BLOCK {
-            let p = points[i];
-            let r_apex = (p.x * p.x + dy[i] * dy[i]).sqrt();
-            (positions[i], normals[i]) = self.finish(p, dy[i], r_apex, s[i], c[i]);
+            let (p, dy) = (points[i], dy[i]);
+            let r_apex = (p.x * p.x + dy * dy).sqrt();
+            let denominator = r_apex * (r_apex + dy);
+            let one_minus_cos_alpha = if denominator > 0.0 {
+                p.x * p.x / denominator
+            } else {
+                2.0
+            };
+            let (u, v) = (s[i] * c[i], s[i] * s[i]);
+            positions[i] = Vec3::new(
+                r_apex * (f.xu * u + f.xv * v),
+                p.y + r_apex * (one_minus_cos_alpha + f.yv * v),
+                r_apex * (f.zu * u + f.zv * v),
+            );
+            normals[i] = Vec3::new(
+                f.nxu * u + f.nxv * v - self.sin_r,
+                f.nyv * v,
+                f.nzu * u + f.nzv * v + self.cos_r,
+            );
         }
     }
 
@@ -263,28 +318,24 @@ impl FrameKernel {
 
 /// `atan2` and `sin_cos` as branch-free polynomials in `f32`, for the vectorised kernel.
 ///
-/// The coefficients were fitted here by Chebyshev interpolation (float64) on the reduced
-/// ranges; evaluated in `f32` they are accurate to 2e-8 (atan on [0, tan π/8]) and 5e-8 / 8e-8
-/// (sin / cos on [−π/4, π/4]), about half an ulp of the results. Only +, −, ×, ÷, min, max,
-/// comparisons, selects and float ↔ integer conversion are used, so the compiler can turn a
-/// loop of calls into SIMD code and the results are the same on every instruction set.
+/// The coefficients were fitted here by Chebyshev interpolation (in float64) on the reduced
+/// ranges, at the lowest degrees that keep the curl within its accuracy budget: evaluated in
+/// `f32` they are accurate to 5e-8 (atan on [0, tan π/8]), 5e-8 and 8e-8 (sin and cos on
+/// [−π/4, π/4]), under an ulp of the results; the tests bound atan2 at 3 ulps and sin_cos at
+/// 1e-7. Only +, −, ×, ÷, comparisons, selects and bit operations are used, so the compiler
+/// turns a loop of calls into SIMD code and the results are the same on every instruction
+/// set.
 pub mod fast {
     use std::f32::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
     /// tan(π/8): above it, atan is taken about π/4 instead of 0.
     const TAN_PI_8: f32 = 0.414_213_57;
     /// atan(z) = z + z³ P(z²) on |z| ≤ tan(π/8).
-    const ATAN: [f32; 5] = [
-        -0.333_333_3,
-        0.199_995_4,
-        -0.142_639_56,
-        0.107_437_31,
-        -0.064_519_28,
-    ];
+    const ATAN: [f32; 4] = [-0.333_332_87, 0.199_912_38, -0.140_241_43, 0.085_204_92];
     /// sin(r) = r + r³ S(r²) on |r| ≤ π/4.
-    const SIN: [f32; 4] = [-0.166_666_67, 0.008_333_332, -0.000_198_400_87, 2.724_992_8e-6];
+    const SIN: [f32; 3] = [-0.166_666_64, 0.008_332_748, -0.000_195_878_9];
     /// cos(r) = 1 − r²/2 + r⁴ C(r²) on |r| ≤ π/4.
-    const COS: [f32; 4] = [0.041_666_668, -0.001_388_888_8, 2.480_060_4e-5, -2.730_122_6e-7];
+    const COS: [f32; 3] = [0.041_666_664, -0.001_388_830_2, 2.454_794_2e-5];
     /// π/2 in three parts for range reduction (Cody and Waite): the first two have 8 and 12
     /// significant bits, so n·A and n·B are exact for |n| < 4096.
     const PIO2_A: f32 = 1.570_312_5;
@@ -308,12 +359,14 @@ pub mod fast {
     #[must_use]
     pub fn atan2(y: f32, x: f32) -> f32 {
         let (ax, ay) = (x.abs(), y.abs());
-        let (hi, lo) = (ax.max(ay), ax.min(ay));
+        // Selects rather than f32::max/min, whose NaN rules cost extra instructions.
+        let (hi, lo) = if ax > ay { (ax, ay) } else { (ay, ax) };
         // Reduce to a ratio in [0, 1], then to [−tan π/8, tan π/8] about 0 or π/4; one division.
         let about_quarter = lo > TAN_PI_8 * hi;
         let num = if about_quarter { lo - hi } else { lo };
         let den = if about_quarter { lo + hi } else { hi };
-        let z = if den > 0.0 { num / den } else { 0.0 };
+        // den is 0 only at the origin, where num is 0 too and atan2 gives 0.
+        let z = num / if den > 0.0 { den } else { 1.0 };
         let z2 = z * z;
         let mut r = z + z * z2 * horner(&ATAN, z2);
         if about_quarter {
