@@ -36,6 +36,18 @@ enum Command {
     /// Export a page turn. The format comes from the output's extension.
     #[command(after_help = EXIT_CODES)]
     Export(ExportArgs),
+    /// Inspect an animated mesh: a .glb/.gltf with morph targets, an OBJ sequence (give any
+    /// of its frames) or a point cache (.pc2, .mdd); frames, vertices, triangles and, per
+    /// frame, edge-length error against the first frame, lowest point and normal length error.
+    #[command(after_help = EXIT_CODES)]
+    Inspect {
+        /// The file to inspect.
+        #[arg(value_name = "FILE")]
+        file: PathBuf,
+        /// Print the report as JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Measure the kernel and the exporters (the figures of BENCHMARKS.md) and print a
     /// report in Markdown.
     Bench(BenchArgs),
@@ -96,6 +108,16 @@ struct ExportArgs {
     /// reading stand (XY plane, page facing +Z).
     #[arg(long, value_enum, default_value_t = OrientationArg::Flat)]
     orientation: OrientationArg,
+
+    /// The turn's curves: a built-in turn (default, flick, lazy) or a keyframe file (.toml
+    /// or .json; see fixtures/turn-example.toml) [default: default].
+    #[arg(
+        long,
+        value_name = "NAME|FILE",
+        default_value = "default",
+        hide_default_value = true
+    )]
+    turn: String,
 
     /// Print nothing on success and show no progress bar (errors still go to stderr).
     #[arg(short, long)]
@@ -188,6 +210,7 @@ pub(crate) fn run() -> ExitCode {
     match cli.command {
         Command::Export(args) => export(args),
         Command::Bench(args) => bench(args),
+        Command::Inspect { file, json } => inspect(&file, json),
         Command::BenchExport { output, frames } => {
             match crate::bench::export_and_report_peak(&output, frames) {
                 Ok(()) => ExitCode::SUCCESS,
@@ -208,7 +231,12 @@ fn export(args: ExportArgs) -> ExitCode {
                 .into(),
         });
     }
+    let turn = match pagecurl::Turn::from_arg(&args.turn) {
+        Ok(turn) => turn,
+        Err(e) => return report(&e),
+    };
     let options = Options {
+        turn,
         size: args.size,
         grid: args.grid,
         frames: args.frames,
@@ -244,6 +272,23 @@ fn export(args: ExportArgs) -> ExitCode {
                     summary.metrics.max_edge_error,
                     summary.metrics.min_height,
                 );
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => report(&e),
+    }
+}
+
+fn inspect(file: &std::path::Path, json: bool) -> ExitCode {
+    match pagecurl::inspect::inspect(file) {
+        Ok(report) => {
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&report).expect("report serialises")
+                );
+            } else {
+                print!("{report}");
             }
             ExitCode::SUCCESS
         }
@@ -346,7 +391,7 @@ fn report(e: &Error) -> ExitCode {
             return ExitCode::from(EXIT_USAGE);
         }
         Error::UnknownFormat { .. } | Error::TooLarge { .. } => EXIT_USAGE,
-        Error::Turn(_) => EXIT_INPUT,
+        Error::Turn(_) | Error::InvalidInput { .. } => EXIT_INPUT,
         Error::Io { .. } | Error::OutputFolder { .. } => EXIT_IO,
         Error::Cancelled => EXIT_INTERRUPTED,
         _ => 1,

@@ -39,6 +39,15 @@ pub enum Error {
         /// The path as given.
         path: PathBuf,
     },
+    /// An input file (a turn's keyframes, an image, a file to inspect) cannot be read or is
+    /// not valid.
+    #[error("{}: {message}", path.display())]
+    InvalidInput {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with it.
+        message: String,
+    },
     /// The output's folder does not exist, is not a folder, or cannot be written to.
     #[error("output folder {} {reason}", path.display())]
     OutputFolder {

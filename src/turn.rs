@@ -39,6 +39,18 @@ pub enum Turn {
 }
 
 impl Turn {
+    /// The turn a command line names: a built-in turn's name, or the path of a keyframe file
+    /// (TOML or JSON).
+    pub fn from_arg(arg: &str) -> crate::Result<Turn> {
+        match arg {
+            "default" => Ok(Turn::Default),
+            _ => Err(crate::Error::InvalidInput {
+                path: arg.into(),
+                message: "keyframed turns are not implemented yet".into(),
+            }),
+        }
+    }
+
     /// The curl parameters at `t` (clamped to [0, 1]) for a page of the given size.
     #[must_use]
     pub fn params(&self, t: f64, size: PageSize) -> CurlParams {
