@@ -249,7 +249,6 @@ fn export(args: ExportArgs) -> ExitCode {
             OrientationArg::Flat => Orientation::Flat,
             OrientationArg::Upright => Orientation::Upright,
         },
-        ..Options::default()
     };
     let progress = Progress::new(!args.quiet);
     let report_progress = |done: u64, total: u64| progress.update(done, total);

@@ -170,7 +170,9 @@ fn the_bytes_do_not_depend_on_the_number_of_threads() {
         let dir = temp_dir();
         for name in ["page.glb", "page.obj"] {
             let status = Command::new(env!("CARGO_BIN_EXE_pagecurl"))
-                .args(["export", "-o", name, "--grid", "150x160", "--frames", "12", "--quiet"])
+                .args([
+                    "export", "-o", name, "--grid", "150x160", "--frames", "12", "--quiet",
+                ])
                 .env("RAYON_NUM_THREADS", threads)
                 .current_dir(dir.path())
                 .status()
@@ -180,5 +182,8 @@ fn the_bytes_do_not_depend_on_the_number_of_threads() {
         outputs.push(snapshot(dir.path()));
     }
     assert_eq!(outputs[0].len(), 1 + 12 + 2);
-    assert!(outputs[0] == outputs[1] && outputs[1] == outputs[2], "outputs differ between thread counts");
+    assert!(
+        outputs[0] == outputs[1] && outputs[1] == outputs[2],
+        "outputs differ between thread counts"
+    );
 }
