@@ -95,9 +95,40 @@ struct ExportArgs {
     #[arg(long, value_name = "COLSxROWS", value_parser = parse_grid, default_value = "24x36", hide_default_value = true, allow_hyphen_values = true)]
     grid: Grid,
 
-    /// Page width × height in metres [default: 0.108x0.175, a paperback; each 0.001 to 10].
-    #[arg(long, value_name = "WxH", value_parser = parse_size, default_value = "0.108x0.175", hide_default_value = true, allow_hyphen_values = true)]
-    size: PageSize,
+    /// Page width × height, each a number with an optional unit mm, cm, m or in (metres
+    /// when there is none): 0.108x0.175, 148mmx210mm, 6inx9in [default: 0.108x0.175, a
+    /// paperback; each 1 mm to 10 m].
+    #[arg(long, value_name = "WxH", value_parser = parse_size, allow_hyphen_values = true, conflicts_with = "paper")]
+    size: Option<PageSize>,
+
+    /// A named paper size (portrait): paperback (108 × 175 mm), a4, a5, a6, b5, b6-jis,
+    /// letter, legal, trade (6 × 9 in), digest (5.5 × 8.5 in), comic (6.625 × 10.25 in).
+    #[arg(long, value_name = "NAME", value_parser = clap::builder::PossibleValuesParser::new(pagecurl::PAPERS.iter().map(|p| p.name)), hide_possible_values = true)]
+    paper: Option<String>,
+
+    /// Reading direction: ltr pages start on the right and land on the left; rtl (Arabic,
+    /// Hebrew, manga) start on the left and land on the right.
+    #[arg(long, value_enum, default_value_t = DirectionArg::Ltr)]
+    direction: DirectionArg,
+
+    /// Play the turn backwards (turning back a page).
+    #[arg(long)]
+    reverse: bool,
+
+    /// Page thickness in millimetres: above 0, the page gets two faces offset from its
+    /// mid-surface and a closed rim, like card or a board book [default: 0; 0 to 10].
+    #[arg(long, value_name = "MM", default_value = "0", hide_default_value = true, value_parser = parse_thickness, allow_hyphen_values = true)]
+    thickness: f64,
+
+    /// Image printed on the front (PNG or JPEG), read with the binding on its left (its
+    /// top-left is the page's top-left); embedded in a .glb, copied beside a .gltf or .obj.
+    #[arg(long, value_name = "IMAGE")]
+    front: Option<PathBuf>,
+
+    /// Image printed on the back (PNG or JPEG), read after the turn, with the binding on its
+    /// right.
+    #[arg(long, value_name = "IMAGE")]
+    back: Option<PathBuf>,
 
     /// How glTF playback blends between frames [default: linear]. glTF output only: an OBJ
     /// sequence holds frames, not playback.
@@ -130,6 +161,14 @@ enum InterpolationArg {
     Linear,
     /// Hold each frame until the next (glTF STEP).
     Step,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum DirectionArg {
+    /// Left to right: start on the right, land on the left.
+    Ltr,
+    /// Right to left: start on the left, land on the right.
+    Rtl,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -188,20 +227,17 @@ fn parse_grid(s: &str) -> Result<Grid, String> {
 }
 
 fn parse_size(s: &str) -> Result<PageSize, String> {
-    let (a, b) = split_pair(s)?;
-    let range = &limits::PAGE_SIDE_M;
-    let parse = |v: &str, what: &str| {
-        v.parse::<f64>().map_err(|_| {
-            format!(
-                "page {what} must be a number of metres from {} to {} (got '{v}')",
-                range.start(),
-                range.end()
-            )
-        })
-    };
-    Ok(PageSize {
-        width: parse(a, "width")?,
-        height: parse(b, "height")?,
+    PageSize::parse(s)
+}
+
+fn parse_thickness(s: &str) -> Result<f64, String> {
+    let range = &limits::THICKNESS_M;
+    s.trim().parse::<f64>().map(|mm| mm / 1000.0).map_err(|_| {
+        format!(
+            "must be a number of millimetres from {} to {} (got '{s}')",
+            range.start() * 1e3,
+            range.end() * 1e3
+        )
     })
 }
 
@@ -235,9 +271,22 @@ fn export(args: ExportArgs) -> ExitCode {
         Ok(turn) => turn,
         Err(e) => return report(&e),
     };
+    let size = match (&args.size, &args.paper) {
+        (Some(size), _) => *size,
+        (None, Some(name)) => PageSize::paper(name).expect("clap checked the name"),
+        (None, None) => PageSize::default(),
+    };
     let options = Options {
         turn,
-        size: args.size,
+        direction: match args.direction {
+            DirectionArg::Ltr => pagecurl::Direction::Ltr,
+            DirectionArg::Rtl => pagecurl::Direction::Rtl,
+        },
+        reverse: args.reverse,
+        thickness: args.thickness,
+        front_image: args.front.clone(),
+        back_image: args.back.clone(),
+        size,
         grid: args.grid,
         frames: args.frames,
         fps: args.fps,

@@ -28,6 +28,7 @@ pub mod export;
 pub mod inspect;
 pub mod kernel;
 pub mod limits;
+pub mod mesh;
 pub mod page;
 pub mod sample;
 pub mod turn;
@@ -37,7 +38,8 @@ pub use crate::error::{Error, Result};
 pub use crate::export::{
     Control, Format, Interpolation, Orientation, Summary, export, export_with, write_glb,
 };
-pub use crate::page::{Grid, Page, PageSize};
+pub use crate::mesh::Direction;
+pub use crate::page::{Grid, PAPERS, Page, PageSize, Paper};
 pub use crate::sample::{Animation, FrameMetrics};
 pub use crate::turn::Turn;
 
@@ -60,6 +62,19 @@ pub struct Options {
     pub orientation: Orientation,
     /// The turn's curves. Default: [`Turn::Default`].
     pub turn: Turn,
+    /// The book's reading direction. Default: [`Direction::Ltr`].
+    pub direction: Direction,
+    /// Play the turn backwards: turning back a page. Default: false.
+    pub reverse: bool,
+    /// Page thickness in metres; 0 gives two coincident faces, more gives two faces offset
+    /// from the mid-surface and a closed rim. See [`limits::THICKNESS_M`]. Default: 0.
+    pub thickness: f64,
+    /// An image (PNG or JPEG) printed on the front: embedded in a `.glb`, copied beside a
+    /// `.gltf` or an OBJ sequence. Its top-left is the page's top-left as the front is read.
+    /// Default: none (plain paper).
+    pub front_image: Option<std::path::PathBuf>,
+    /// An image printed on the back, read after the turn. Default: none (plain paper).
+    pub back_image: Option<std::path::PathBuf>,
 }
 
 impl Default for Options {
@@ -72,6 +87,11 @@ impl Default for Options {
             interpolation: Interpolation::default(),
             orientation: Orientation::default(),
             turn: Turn::default(),
+            direction: Direction::default(),
+            reverse: false,
+            thickness: 0.0,
+            front_image: None,
+            back_image: None,
         }
     }
 }
@@ -80,6 +100,19 @@ impl Options {
     /// Validates the options and samples the turn they describe.
     pub fn animation(&self) -> Result<Animation> {
         let page = Page::new(self.size, self.grid)?;
-        Animation::new(page, &self.turn, self.frames, self.fps)
+        let animation = Animation::new(page, &self.turn, self.frames, self.fps, self.reverse)?;
+        mesh::check_thickness(&animation, self.thickness)?;
+        Ok(animation)
+    }
+
+    /// The exported mesh these options describe (see [`mesh`]).
+    #[must_use]
+    pub fn layout(&self, animation: &Animation) -> mesh::MeshLayout {
+        mesh::MeshLayout::new(
+            *animation.page(),
+            self.orientation,
+            self.direction,
+            self.thickness,
+        )
     }
 }

@@ -11,6 +11,8 @@ pub const FPS: RangeInclusive<f64> = 0.001..=1000.0;
 pub const GRID_QUADS: RangeInclusive<u32> = 1..=4096;
 /// Length of either side of the page, in metres.
 pub const PAGE_SIDE_M: RangeInclusive<f64> = 0.001..=10.0;
+/// Page thickness, in metres.
+pub const THICKNESS_M: RangeInclusive<f64> = 0.0..=0.01;
 /// The largest `.glb` file, or `.gltf` + `.bin` pair, this tool writes: the GLB container
 /// stores its lengths as 32-bit integers, and `.bin` buffers beyond that do not load in most
 /// engines either.

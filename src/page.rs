@@ -30,6 +30,134 @@ impl Default for PageSize {
     }
 }
 
+/// A named paper size.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Paper {
+    /// The name the command line takes (`--paper NAME`).
+    pub name: &'static str,
+    /// Its size, portrait.
+    pub size: PageSize,
+    /// What it is, for help texts.
+    pub about: &'static str,
+}
+
+const fn mm(width: f64, height: f64) -> PageSize {
+    PageSize {
+        width: width / 1000.0,
+        height: height / 1000.0,
+    }
+}
+
+const fn inches(width: f64, height: f64) -> PageSize {
+    PageSize {
+        width: width * 0.0254,
+        height: height * 0.0254,
+    }
+}
+
+/// The named paper sizes, portrait (width × height).
+pub const PAPERS: &[Paper] = &[
+    Paper {
+        name: "paperback",
+        size: mm(108.0, 175.0),
+        about: "mass-market paperback, 108 × 175 mm (the default)",
+    },
+    Paper {
+        name: "a4",
+        size: mm(210.0, 297.0),
+        about: "ISO A4, 210 × 297 mm",
+    },
+    Paper {
+        name: "a5",
+        size: mm(148.0, 210.0),
+        about: "ISO A5, 148 × 210 mm",
+    },
+    Paper {
+        name: "a6",
+        size: mm(105.0, 148.0),
+        about: "ISO A6, 105 × 148 mm",
+    },
+    Paper {
+        name: "b5",
+        size: mm(176.0, 250.0),
+        about: "ISO B5, 176 × 250 mm",
+    },
+    Paper {
+        name: "b6-jis",
+        size: mm(128.0, 182.0),
+        about: "JIS B6, 128 × 182 mm (tankōbon manga)",
+    },
+    Paper {
+        name: "letter",
+        size: inches(8.5, 11.0),
+        about: "US Letter, 8.5 × 11 in",
+    },
+    Paper {
+        name: "legal",
+        size: inches(8.5, 14.0),
+        about: "US Legal, 8.5 × 14 in",
+    },
+    Paper {
+        name: "trade",
+        size: inches(6.0, 9.0),
+        about: "trade paperback, 6 × 9 in",
+    },
+    Paper {
+        name: "digest",
+        size: inches(5.5, 8.5),
+        about: "digest, 5.5 × 8.5 in",
+    },
+    Paper {
+        name: "comic",
+        size: inches(6.625, 10.25),
+        about: "US comic book, 6.625 × 10.25 in",
+    },
+];
+
+impl PageSize {
+    /// The named paper size `name` (case-insensitive), if there is one. See [`PAPERS`].
+    #[must_use]
+    pub fn paper(name: &str) -> Option<PageSize> {
+        PAPERS
+            .iter()
+            .find(|p| p.name.eq_ignore_ascii_case(name))
+            .map(|p| p.size)
+    }
+
+    /// Parses `WxH`, each a number with an optional unit: `mm`, `cm`, `m` or `in` (metres
+    /// when there is none): `0.108x0.175`, `148mmx210mm`, `6inx9in`, `21cmx29.7cm`. Ranges are
+    /// not checked here ([`Page::new`] does).
+    pub fn parse(s: &str) -> std::result::Result<PageSize, String> {
+        let (w, h) = s.split_once(['x', 'X', '×']).ok_or_else(|| {
+            format!("expected WIDTHxHEIGHT, like 0.108x0.175, 148mmx210mm or 6inx9in (got '{s}')")
+        })?;
+        Ok(PageSize {
+            width: parse_length(w.trim(), "width")?,
+            height: parse_length(h.trim(), "height")?,
+        })
+    }
+}
+
+/// A length in metres from a number with an optional unit suffix.
+fn parse_length(s: &str, what: &str) -> std::result::Result<f64, String> {
+    const UNITS: [(&str, f64); 4] = [("mm", 1e-3), ("cm", 1e-2), ("in", 0.0254), ("m", 1.0)];
+    let (number, scale) = UNITS
+        .iter()
+        .find_map(|(unit, scale)| s.strip_suffix(unit).map(|n| (n, *scale)))
+        .unwrap_or((s, 1.0));
+    number
+        .trim()
+        .parse::<f64>()
+        .map(|v| v * scale)
+        .map_err(|_| {
+            format!(
+                "page {what} must be a length from {} to {} m: a number with an optional unit mm, cm, m or in (got '{s}')",
+                crate::limits::PAGE_SIDE_M.start(),
+                crate::limits::PAGE_SIDE_M.end()
+            )
+        })
+}
+
 /// How many quads the page is split into.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Grid {
@@ -277,6 +405,28 @@ mod tests {
         assert_eq!(front[top_left_front], [0.0, 0.0]);
         assert_eq!(back[top_left_back], [0.0, 0.0]);
         assert_eq!(back[bottom_right_back], [1.0, 1.0]);
+    }
+
+    #[test]
+    fn sizes_parse_with_units_and_presets_are_portrait() {
+        let close = |a: PageSize, w: f64, h: f64| (a.width - w).abs() < 1e-12 && (a.height - h).abs() < 1e-12;
+        assert!(close(PageSize::parse("148mmx210mm").unwrap(), 0.148, 0.210));
+        assert!(close(PageSize::parse("6inx9in").unwrap(), 0.1524, 0.2286));
+        assert!(close(PageSize::parse("21cm x 29.7cm").unwrap(), 0.21, 0.297));
+        assert!(close(PageSize::parse("0.108x0.175").unwrap(), 0.108, 0.175));
+        assert!(close(PageSize::parse("0.2mx300mm").unwrap(), 0.2, 0.3));
+        assert!(
+            PageSize::parse("6ftx9ft")
+                .unwrap_err()
+                .contains("mm, cm, m or in")
+        );
+        assert!(PageSize::parse("6in").unwrap_err().contains("WIDTHxHEIGHT"));
+        assert!(close(PageSize::paper("A4").unwrap(), 0.21, 0.297));
+        assert_eq!(PageSize::paper("paperback"), Some(PageSize::default()));
+        for p in PAPERS {
+            assert!(p.size.width < p.size.height, "{} is portrait", p.name);
+            Page::new(p.size, Grid::default()).unwrap();
+        }
     }
 
     #[test]

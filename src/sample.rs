@@ -1,6 +1,7 @@
 //! A turn sampled at N instants: the frames an exporter writes, and how good they are.
 //!
-//! Frame k (0-based) is at turn time t = k / (N − 1) and playback time k / fps. Frames are
+//! Frame k (0-based) is at turn time t = k / (N − 1) (1 − k / (N − 1) played backwards) and
+//! playback time k / fps. Frames are
 //! computed on demand into a reusable [`FrameBuf`], so exporters can stream any number of
 //! them in constant memory.
 
@@ -23,7 +24,7 @@ const PARALLEL_CHUNK: usize = 1 << 14;
 pub struct FrameInfo {
     /// 0-based frame number.
     pub index: usize,
-    /// Turn time t ∈ [0, 1].
+    /// Turn time t ∈ [0, 1] (falling from 1 to 0 in a reversed animation).
     pub t: f64,
     /// Playback time in seconds: index / fps.
     pub time: f64,
@@ -73,16 +74,21 @@ pub struct Animation {
 }
 
 impl Animation {
-    /// Samples `turn` on `page` at `frames` instants (both ends included) played at `fps`.
+    /// Samples `turn` on `page` at `frames` instants (both ends included) played at `fps`;
+    /// backwards (from t = 1 to t = 0: turning back a page) if `reverse`.
     ///
     /// Checks `frames` and `fps` against [`limits`] and the turn against the rules of
     /// [`crate::turn`] at every frame and at [`CHECK_SAMPLES`] instants between.
-    pub fn new(page: Page, turn: &Turn, frames: usize, fps: f64) -> Result<Animation> {
+    pub fn new(page: Page, turn: &Turn, frames: usize, fps: f64, reverse: bool) -> Result<Animation> {
         check_sampling(frames, fps)?;
         let last = (frames - 1) as f64;
         let frames: Vec<FrameInfo> = (0..frames)
             .map(|index| {
-                let t = index as f64 / last;
+                let t = if reverse {
+                    (last - index as f64) / last
+                } else {
+                    index as f64 / last
+                };
                 FrameInfo {
                     index,
                     t,

@@ -44,7 +44,7 @@ fn help_gives_every_default_and_range() {
         "default: 30; 0.001 to 1000",
         "default: 24x36; each 1 to 4096",
         "default: 0.108x0.175",
-        "each 0.001 to 10",
+        "each 1 mm to 10 m",
         "[default: linear]",
         "[default: flat]",
         "Exit status",

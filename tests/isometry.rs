@@ -67,16 +67,16 @@ fn every_obj_edge_is_within_the_chord_bound() {
     );
     let files = obj_frames(dir.path(), "page");
     assert_eq!(files.len(), 31);
-    let rest: Vec<DVec3> = load_obj(&files[0])
-        .positions
-        .iter()
-        .map(|v| to_page_frame(*v))
-        .collect();
+    let rest = load_obj(&files[0]);
+    assert_eq!(rest.parts.len(), 2, "front and back");
     for (k, file) in files.iter().enumerate() {
         let frame = load_obj(file);
-        let pos: Vec<DVec3> = frame.positions.iter().map(|v| to_page_frame(*v)).collect();
-        let r = check_edges(&rest, &frame.triangles, &pos, theta[k], apex_y[k]);
-        assert_eq!(r.failures, 0, "{}: {r:?}", file.display());
+        for (part, rest_part) in frame.parts.iter().zip(&rest.parts) {
+            let rest: Vec<DVec3> = rest_part.positions.iter().map(|v| to_page_frame(*v)).collect();
+            let pos: Vec<DVec3> = part.positions.iter().map(|v| to_page_frame(*v)).collect();
+            let r = check_edges(&rest, &part.triangles, &pos, theta[k], apex_y[k]);
+            assert_eq!(r.failures, 0, "{} {}: {r:?}", file.display(), part.material);
+        }
     }
 }
 

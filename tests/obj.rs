@@ -27,17 +27,25 @@ fn every_frame_has_the_same_vertices_and_topology() {
     assert_eq!(names.last().map(String::as_str), Some("page_0012.obj"));
     assert_eq!(names.len(), 12);
     let first = load_obj(&files[0]);
-    assert_eq!(first.positions.len(), 2 * 7 * 10, "front and back grids");
-    assert_eq!(first.material_names, vec!["paper".to_string()]);
+    let names: Vec<&str> = first.parts.iter().map(|p| p.material.as_str()).collect();
+    assert_eq!(names, ["paper_front", "paper_back"]);
+    assert_eq!(
+        first.parts.iter().map(|p| p.positions.len()).sum::<usize>(),
+        2 * 7 * 10,
+        "front and back grids"
+    );
     for file in &files {
         let f = load_obj(file);
-        assert_eq!(f.positions.len(), first.positions.len());
-        assert_eq!(f.normals.len(), first.positions.len());
-        assert_eq!(f.texcoords, first.texcoords);
-        assert_eq!(f.triangles, first.triangles);
-        assert_eq!(f.normal_triangles, first.triangles, "v, vt, vn share indices");
-        assert_eq!(f.texcoord_triangles, first.triangles);
-        assert!(f.normals.iter().all(|n| (n.length() - 1.0).abs() < 1e-6));
+        assert_eq!(f.parts.len(), first.parts.len());
+        for (p, q) in f.parts.iter().zip(&first.parts) {
+            assert_eq!(p.positions.len(), q.positions.len());
+            assert_eq!(p.normals.len(), q.positions.len());
+            assert_eq!(p.texcoords, q.texcoords);
+            assert_eq!(p.triangles, q.triangles);
+            assert_eq!(p.normal_triangles, q.triangles, "v, vt, vn share indices");
+            assert_eq!(p.texcoord_triangles, q.triangles);
+            assert!(p.normals.iter().all(|n| (n.length() - 1.0).abs() < 1e-6));
+        }
     }
 }
 
@@ -62,34 +70,33 @@ fn positions_round_trip_bit_for_bit_and_match_the_gltf_order() {
     pagecurl::export(dir.path().join("page.obj"), &options).unwrap();
     pagecurl::export(dir.path().join("page.glb"), &options).unwrap();
     let animation = options.animation().unwrap();
-    let triangles = animation.page().triangles();
+    let layout = options.layout(&animation);
     let gltf = load_gltf(&dir.path().join("page.glb"));
     for (k, file) in obj_frames(dir.path(), "page").iter().enumerate() {
         let frame = animation.sample(k);
-        let grid = frame.positions.len();
-        let want = |i: usize| {
-            options
-                .orientation
-                .map(frame.positions[i % grid])
-                .to_array()
-                .map(f32::to_bits)
-        };
+        let n = layout.vertex_count();
+        let (mut positions, mut normals) = (vec![glam::Vec3::ZERO; n], vec![glam::Vec3::ZERO; n]);
+        layout.fill(&frame, &mut positions, &mut normals);
+        let want = |i: usize| positions[i].to_array().map(f32::to_bits);
         // File order: vertex i of the file is vertex i of the mesh, exactly.
         let lines = v_lines(file);
-        assert_eq!(lines.len(), 2 * grid);
+        assert_eq!(lines.len(), n);
+        assert_eq!(n, 2 * frame.positions.len());
         for (i, v) in lines.iter().enumerate() {
             assert_eq!(v.map(f32::to_bits), want(i), "frame {k} v line {i}");
         }
         // Through tobj: every face corner lands on the same vertex as in the mesh.
         let obj = load_obj(file);
-        for (ours, theirs) in triangles.iter().zip(&obj.triangles) {
-            for c in 0..3 {
-                let p = obj.positions[theirs[c] as usize];
-                assert_eq!(
-                    p.to_array().map(f32::to_bits),
-                    want(ours[c] as usize),
-                    "frame {k}"
-                );
+        for (part, theirs) in layout.parts().into_iter().zip(&obj.parts) {
+            for (ours, t) in layout.triangles(part).iter().zip(&theirs.triangles) {
+                for c in 0..3 {
+                    let p = theirs.positions[t[c] as usize];
+                    assert_eq!(
+                        p.to_array().map(f32::to_bits),
+                        want(ours[c] as usize),
+                        "frame {k}"
+                    );
+                }
             }
         }
         let (gltf_pos, _) = gltf.frame(k);

@@ -1,10 +1,12 @@
 //! glTF 2.0 writer: one mesh with one morph target per frame, and an animation on the node's
 //! `weights` that plays them.
 //!
-//! The base mesh is the flat page at rest. Target k holds frame k's POSITION and NORMAL
-//! deltas from that base, each in its own buffer view. The animation has one keyframe per
-//! frame, at k / fps, whose weights are 1 for target k and 0 for the rest, so playback at
-//! exactly that time shows frame k.
+//! The mesh has one primitive per part of the page (front, back, and the rim of a thick page),
+//! each with its own material, all sharing the same vertex attributes and morph targets. The
+//! base shape is frame 0 (the flat page where the turn starts). Target k holds frame k's
+//! POSITION and NORMAL deltas from that base, each in its own buffer view. The animation has
+//! one keyframe per frame, at k / fps, whose weights are 1 for target k and 0 for the rest, so
+//! playback at exactly that time shows frame k.
 //!
 //! The file is streamed in two passes over the frames: the first finds every POSITION
 //! accessor's exact bounds (glTF requires them before the data, in the JSON) and the
@@ -12,11 +14,11 @@
 //! flat however long the animation.
 
 use super::atomic::Staging;
-use super::{
-    Control, Interpolation, Summary, file_stem, frame_label, io_error, put_vec3s, stream, write_vec3s,
-};
-use crate::page::Page;
-use crate::sample::{Animation, FrameBuf, FrameMetrics};
+use super::frames::{Metadata, Source};
+use super::images::{self, Image};
+use super::{Control, Interpolation, Summary, file_stem, frame_label, io_error, stream, write_vec3s};
+use crate::mesh::{MeshLayout, Part};
+use crate::sample::{Animation, FrameMetrics};
 use crate::{Error, Format, Options, Result, limits};
 use glam::Vec3;
 use gltf_json as json;
@@ -26,7 +28,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::io::{self, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicU64;
 
 /// GLB header (magic, version, length) plus a chunk header, in bytes.
@@ -35,6 +37,8 @@ const CHUNK_HEADER: u64 = 8;
 
 /// Off-white paper, as linear RGBA (sRGB about 245, 241, 232).
 const PAPER_COLOR: [f32; 4] = [0.913, 0.879, 0.807, 1.0];
+/// The edge of a thick page, a shade darker than its faces.
+const EDGE_COLOR: [f32; 4] = [0.80, 0.77, 0.70, 1.0];
 
 /// The largest `f32` that is not later than `seconds` (≥ 0).
 ///
@@ -54,141 +58,52 @@ fn pad4(n: u64) -> u64 {
     (n + 3) & !3
 }
 
-/// Frame k's POSITION and NORMAL deltas from the rest page, in output coordinates, for one
-/// side; the back's position deltas are the same and its normal deltas the negatives.
-struct Deltas {
-    base: Vec<Vec3>,
-    base_normal: Vec3,
-    orientation: super::Orientation,
+/// Whether vertex indices need 32 bits (16-bit indices may not use 65535, the restart value).
+fn wide_indices(layout: &MeshLayout) -> bool {
+    layout.vertex_count() > usize::from(u16::MAX)
 }
 
-impl Deltas {
-    fn new(animation: &Animation, orientation: super::Orientation) -> Deltas {
-        let base = animation
-            .rest_points()
-            .iter()
-            .map(|p| orientation.map(p.extend(0.0)))
-            .collect();
-        Deltas {
-            base,
-            base_normal: orientation.map(Vec3::Z),
-            orientation,
-        }
-    }
-
-    /// Frame k's target data for both sides, in the order written: POSITION deltas of the
-    /// front and of the back (the same), then NORMAL deltas of the front and of the back
-    /// (negated). `out` holds four times the grid's vertex count.
-    fn fill(&self, frame: &FrameBuf, out: &mut [Vec3]) {
-        let o = self.orientation;
-        let g = self.base.len();
-        let (positions, normals) = out.split_at_mut(2 * g);
-        let (front, back) = positions.split_at_mut(g);
-        for ((d, p), b) in front.iter_mut().zip(&frame.positions).zip(&self.base) {
-            *d = o.map(*p) - *b;
-        }
-        back.copy_from_slice(front);
-        let (front, back) = normals.split_at_mut(g);
-        for (d, n) in front.iter_mut().zip(&frame.normals) {
-            *d = o.map(*n) - self.base_normal;
-        }
-        for (b, f) in back.iter_mut().zip(front.iter()) {
-            *b = -*f;
-        }
-    }
+/// Bytes of one part's index data, before padding.
+fn index_bytes(layout: &MeshLayout, triangles: usize) -> u64 {
+    3 * triangles as u64 * if wide_indices(layout) { 4 } else { 2 }
 }
 
-/// The JSON of an asset and the size of its binary buffer, ready to write.
-pub(crate) struct Prepared<'a> {
-    animation: &'a Animation,
-    options: &'a Options,
-    json: Vec<u8>,
-    bin_len: u64,
-    wide_indices: bool,
-    metrics: FrameMetrics,
+/// The binary buffer's exact length without images, as [`prepare`] lays it out.
+fn bin_len(layout: &MeshLayout, frames: usize) -> u64 {
+    let (verts, frames) = (layout.vertex_count() as u64, frames as u64);
+    let indices: u64 = layout
+        .parts()
+        .iter()
+        .map(|p| pad4(index_bytes(layout, layout.triangles(*p).len())))
+        .sum();
+    let vec3_bytes = 12 * verts;
+    let (positions_normals, uvs) = (2 * vec3_bytes, 8 * verts);
+    let (times, weights) = (4 * frames, 4 * frames * frames);
+    indices + positions_normals + uvs + times + weights + 2 * frames * vec3_bytes
 }
 
-/// Per-frame curl parameters and metrics, as stored in `mesh.extras.pagecurl` (glTF) and in
-/// the OBJ sequence's sidecar. Columns, one entry per frame.
-#[derive(Serialize)]
-pub(crate) struct CurlExtras {
-    /// Layout version of this block.
-    version: u32,
-    page: PageExtras,
-    orientation: &'static str,
-    fps: f64,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    files: Option<Vec<String>>,
-    frames: FrameColumns,
-}
-
-#[derive(Serialize)]
-struct PageExtras {
-    width: f64,
-    height: f64,
-    cols: u32,
-    rows: u32,
-}
-
-#[derive(Serialize, Default)]
-struct FrameColumns {
-    time: Vec<f64>,
-    t: Vec<f64>,
-    theta: Vec<f64>,
-    apex_y: Vec<f64>,
-    rotation: Vec<f64>,
-    max_edge_error: Vec<f64>,
-    min_height: Vec<f64>,
-}
-
-impl CurlExtras {
-    pub(crate) fn new(
-        animation: &Animation,
-        options: &Options,
-        metrics: &[FrameMetrics],
-        files: Option<Vec<String>>,
-    ) -> CurlExtras {
-        let page = animation.page();
-        let mut frames = FrameColumns::default();
-        for (f, m) in animation.frames().iter().zip(metrics) {
-            frames.time.push(f.time);
-            frames.t.push(f.t);
-            frames.theta.push(f.params.theta);
-            frames.apex_y.push(f.params.apex_y);
-            frames.rotation.push(f.params.rotation);
-            frames.max_edge_error.push(m.max_edge_error);
-            frames.min_height.push(m.min_height);
-        }
-        CurlExtras {
-            version: 1,
-            page: PageExtras {
-                width: page.size().width,
-                height: page.size().height,
-                cols: page.grid().cols,
-                rows: page.grid().rows,
-            },
-            orientation: options.orientation.name(),
-            fps: animation.fps(),
-            files,
-            frames,
-        }
-    }
+/// An upper bound on the size of the whole asset (JSON and binary, images aside), cheap
+/// enough to check before any work is done.
+pub(crate) fn estimated_bytes(layout: &MeshLayout, frames: usize) -> u64 {
+    // Each frame adds two accessors, two buffer views, a name and a row of extras to the JSON.
+    const JSON_PER_FRAME: u64 = 2048;
+    GLB_HEADER + 2 * CHUNK_HEADER + (64 << 10) + JSON_PER_FRAME * frames as u64 + bin_len(layout, frames)
 }
 
 #[derive(Serialize)]
 struct MeshExtras {
     #[serde(rename = "targetNames")]
     target_names: Vec<String>,
-    pagecurl: CurlExtras,
+    pagecurl: Metadata,
 }
 
 /// Hands out consecutive, 4-byte aligned buffer views.
-struct Layout {
+struct Views {
     buffer: json::Index<json::Buffer>,
     offset: u64,
 }
 
-impl Layout {
+impl Views {
     fn view(
         &mut self,
         root: &mut json::Root,
@@ -208,6 +123,17 @@ impl Layout {
         self.offset += pad4(bytes);
         view
     }
+}
+
+/// Per-component minimum and maximum of an accessor.
+type Bounds = (Vec<f32>, Vec<f32>);
+
+fn bounds_of(values: &[Vec3]) -> Bounds {
+    let lo = values.iter().fold(Vec3::splat(f32::INFINITY), |a, v| a.min(*v));
+    let hi = values
+        .iter()
+        .fold(Vec3::splat(f32::NEG_INFINITY), |a, v| a.max(*v));
+    (lo.to_array().to_vec(), hi.to_array().to_vec())
 }
 
 fn accessor(
@@ -238,69 +164,62 @@ fn accessor(
     })
 }
 
-/// Per-component minimum and maximum of an accessor.
-type Bounds = (Vec<f32>, Vec<f32>);
-
-fn bounds_of(values: &[Vec3]) -> Bounds {
-    let lo = values.iter().fold(Vec3::splat(f32::INFINITY), |a, v| a.min(*v));
-    let hi = values
-        .iter()
-        .fold(Vec3::splat(f32::NEG_INFINITY), |a, v| a.max(*v));
-    (lo.to_array().to_vec(), hi.to_array().to_vec())
+/// Where a `.gltf`'s companion files go, or `None` for a self-contained `.glb`.
+struct Companions {
+    /// The `.bin` file's name (relative URI and file name).
+    bin: String,
+    /// The output's file stem, for image copies.
+    stem: String,
 }
 
-/// Whether vertex indices need 32 bits.
-fn wide_indices(page: &Page) -> bool {
-    page.vertex_count() > usize::from(u16::MAX)
-}
-
-/// The binary buffer's exact length, as [`prepare`] lays it out.
-fn bin_len(page: &Page, frames: usize) -> u64 {
-    let (verts, frames) = (page.vertex_count() as u64, frames as u64);
-    let index_bytes = 3 * page.triangle_count() as u64 * if wide_indices(page) { 4 } else { 2 };
-    let vec3_bytes = 12 * verts;
-    let (positions_normals, uvs) = (2 * vec3_bytes, 8 * verts);
-    let (times, weights) = (4 * frames, 4 * frames * frames);
-    pad4(index_bytes) + positions_normals + uvs + times + weights + 2 * frames * vec3_bytes
-}
-
-/// An upper bound on the size of the whole asset (JSON and binary), cheap enough to check
-/// before any work is done.
-pub(crate) fn estimated_bytes(page: &Page, frames: usize) -> u64 {
-    // Each frame adds two accessors, two buffer views, a name and a row of extras to the JSON.
-    const JSON_PER_FRAME: u64 = 2048;
-    GLB_HEADER + 2 * CHUNK_HEADER + (64 << 10) + JSON_PER_FRAME * frames as u64 + bin_len(page, frames)
+/// The asset planned: JSON and binary layout, ready to write.
+pub(crate) struct Prepared<'a> {
+    source: Source<'a>,
+    images: Vec<Image>,
+    embed_images: bool,
+    json: Vec<u8>,
+    bin_len: u64,
+    /// Frame 0: the base shape, positions then normals.
+    base: (Vec<Vec3>, Vec<Vec3>),
+    metrics: FrameMetrics,
 }
 
 /// Plans the asset: runs the first pass over the frames and builds the JSON.
-pub(crate) fn prepare<'a>(
+fn prepare<'a>(
     animation: &'a Animation,
     options: &'a Options,
-    bin_uri: Option<String>,
+    companions: Option<&Companions>,
     control: &Control,
 ) -> Result<Prepared<'a>> {
     use json::accessor::{ComponentType as C, Type as T};
     use json::buffer::Target;
-    let page = animation.page();
-    let frames = animation.frames().len();
-    let verts = page.vertex_count();
-    let wide_indices = wide_indices(page);
-    let index_bytes = 3 * page.triangle_count() as u64 * if wide_indices { 4 } else { 2 };
+    let source = Source::new(animation, options);
+    let images = images::load(options)?;
+    let embed_images = companions.is_none();
+    let layout = &source.layout;
+    let frames = source.frames();
+    let verts = layout.vertex_count();
     let vec3_bytes = 12 * verts as u64;
 
-    // First pass: exact bounds of every target's POSITION deltas, and the metrics.
-    let deltas = Deltas::new(animation, options.orientation);
-    let grid = page.grid_vertex_count();
+    // First pass: the base shape, exact bounds of every target's POSITION deltas, and the
+    // metrics.
+    let base = {
+        let mut s = source.scratch();
+        source.frame(0, &mut s);
+        (s.positions, s.normals)
+    };
     let (work, done) = (2 * frames as u64, AtomicU64::new(0));
     let first_pass: Vec<(FrameMetrics, Bounds)> = (0..frames)
         .into_par_iter()
         .map_init(
-            || (FrameBuf::default(), vec![Vec3::ZERO; 4 * grid]),
-            |(frame, target), k| {
+            || source.scratch(),
+            |s, k| {
                 control.tick(&done, work)?;
-                animation.sample_into(k, frame);
-                deltas.fill(frame, target);
-                Ok((animation.measure(k, frame), bounds_of(&target[..grid])))
+                let metrics = source.frame(k, s);
+                for (p, b) in s.positions.iter_mut().zip(&base.0) {
+                    *p -= *b;
+                }
+                Ok((metrics, bounds_of(&s.positions)))
             },
         )
         .collect::<io::Result<_>>()
@@ -320,45 +239,79 @@ pub(crate) fn prepare<'a>(
         },
         ..Default::default()
     };
-    let bin_len = {
-        let frames = frames as u64;
-        let (positions_normals, uvs) = (2 * vec3_bytes, 8 * verts as u64);
-        pad4(index_bytes)
-            + positions_normals
-            + uvs
-            + 4 * frames
-            + 4 * frames * frames
-            + 2 * frames * vec3_bytes
+    let image_bytes: u64 = if embed_images {
+        images.iter().map(|i| pad4(i.bytes.len() as u64)).sum()
+    } else {
+        0
     };
+    let bin_len = bin_len(layout, frames) + image_bytes;
     let buffer = root.push(json::Buffer {
         byte_length: USize64(bin_len),
         name: None,
-        uri: bin_uri,
+        uri: companions.map(|c| uri_escape(&c.bin)),
         extensions: None,
         extras: None,
     });
-    let mut layout = Layout { buffer, offset: 0 };
+    let mut views = Views { buffer, offset: 0 };
 
-    let view = layout.view(&mut root, index_bytes, Some(Target::ElementArrayBuffer));
-    let index_type = if wide_indices { C::U32 } else { C::U16 };
-    let indices = accessor(
-        &mut root,
-        view,
-        3 * page.triangle_count(),
-        index_type,
-        T::Scalar,
-        None,
-    );
-    let view = layout.view(&mut root, vec3_bytes, Some(Target::ArrayBuffer));
-    let base_bounds = bounds_of(&deltas.base);
-    let base_positions = accessor(&mut root, view, verts, C::F32, T::Vec3, Some(base_bounds));
-    let view = layout.view(&mut root, vec3_bytes, Some(Target::ArrayBuffer));
+    let index_type = if wide_indices(layout) { C::U32 } else { C::U16 };
+    let mut part_indices = Vec::new();
+    for part in layout.parts() {
+        let count = layout.triangles(part).len();
+        let view = views.view(
+            &mut root,
+            index_bytes(layout, count),
+            Some(Target::ElementArrayBuffer),
+        );
+        part_indices.push((
+            part,
+            accessor(&mut root, view, 3 * count, index_type, T::Scalar, None),
+        ));
+    }
+    let view = views.view(&mut root, vec3_bytes, Some(Target::ArrayBuffer));
+    let base_positions = accessor(&mut root, view, verts, C::F32, T::Vec3, Some(bounds_of(&base.0)));
+    let view = views.view(&mut root, vec3_bytes, Some(Target::ArrayBuffer));
     let base_normals = accessor(&mut root, view, verts, C::F32, T::Vec3, None);
-    let view = layout.view(&mut root, 8 * verts as u64, Some(Target::ArrayBuffer));
+    let view = views.view(&mut root, 8 * verts as u64, Some(Target::ArrayBuffer));
     let uvs = accessor(&mut root, view, verts, C::F32, T::Vec2, None);
 
+    let sampler = (!images.is_empty()).then(|| {
+        root.push(json::texture::Sampler {
+            mag_filter: Some(Valid(json::texture::MagFilter::Linear)),
+            min_filter: Some(Valid(json::texture::MinFilter::LinearMipmapLinear)),
+            wrap_s: Valid(json::texture::WrappingMode::ClampToEdge),
+            wrap_t: Valid(json::texture::WrappingMode::ClampToEdge),
+            name: None,
+            extensions: None,
+            extras: None,
+        })
+    });
+    let mut textures = BTreeMap::new();
+    for image in &images {
+        let (buffer_view, uri) = match companions {
+            None => (Some(views.view(&mut root, image.bytes.len() as u64, None)), None),
+            Some(c) => (None, Some(uri_escape(&image.file_name(&c.stem)))),
+        };
+        let source = root.push(json::Image {
+            buffer_view,
+            mime_type: buffer_view.map(|_| json::image::MimeType(image.mime.into())),
+            name: Some(format!("page {}", image.part.name())),
+            uri,
+            extensions: None,
+            extras: None,
+        });
+        let texture = root.push(json::Texture {
+            name: Some(format!("page {}", image.part.name())),
+            sampler,
+            source,
+            extensions: None,
+            extras: None,
+        });
+        textures.insert(image.part.name(), texture);
+    }
+
     let last_time = key_time(animation.frames().last().expect("frames").time);
-    let view = layout.view(&mut root, 4 * frames as u64, None);
+    let view = views.view(&mut root, 4 * frames as u64, None);
     let times = accessor(
         &mut root,
         view,
@@ -367,14 +320,14 @@ pub(crate) fn prepare<'a>(
         T::Scalar,
         Some((vec![0.0], vec![last_time])),
     );
-    let view = layout.view(&mut root, 4 * (frames * frames) as u64, None);
+    let view = views.view(&mut root, 4 * (frames * frames) as u64, None);
     let weights = accessor(&mut root, view, frames * frames, C::F32, T::Scalar, None);
 
     let mut targets = Vec::with_capacity(frames);
     for bounds in target_bounds {
-        let view = layout.view(&mut root, vec3_bytes, Some(Target::ArrayBuffer));
+        let view = views.view(&mut root, vec3_bytes, Some(Target::ArrayBuffer));
         let positions = accessor(&mut root, view, verts, C::F32, T::Vec3, Some(bounds));
-        let view = layout.view(&mut root, vec3_bytes, Some(Target::ArrayBuffer));
+        let view = views.view(&mut root, vec3_bytes, Some(Target::ArrayBuffer));
         let normals = accessor(&mut root, view, verts, C::F32, T::Vec3, None);
         targets.push(json::mesh::MorphTarget {
             positions: Some(positions),
@@ -382,41 +335,38 @@ pub(crate) fn prepare<'a>(
             tangents: None,
         });
     }
-    debug_assert_eq!(layout.offset, bin_len);
+    debug_assert_eq!(views.offset, bin_len);
 
-    let material = root.push(json::Material {
-        name: Some("paper".into()),
-        pbr_metallic_roughness: json::material::PbrMetallicRoughness {
-            base_color_factor: json::material::PbrBaseColorFactor(PAPER_COLOR),
-            metallic_factor: json::material::StrengthFactor(0.0),
-            roughness_factor: json::material::StrengthFactor(0.85),
-            ..Default::default()
-        },
-        double_sided: false,
-        ..Default::default()
-    });
     let attributes = BTreeMap::from([
         (Valid(json::mesh::Semantic::Positions), base_positions),
         (Valid(json::mesh::Semantic::Normals), base_normals),
         (Valid(json::mesh::Semantic::TexCoords(0)), uvs),
     ]);
+    let primitives = part_indices
+        .into_iter()
+        .map(|(part, indices)| {
+            let texture = textures.get(part.name()).copied();
+            let material = root.push(material(part, texture));
+            json::mesh::Primitive {
+                attributes: attributes.clone(),
+                indices: Some(indices),
+                material: Some(material),
+                mode: Valid(json::mesh::Mode::Triangles),
+                targets: Some(targets.clone()),
+                extensions: None,
+                extras: None,
+            }
+        })
+        .collect();
     let extras = MeshExtras {
         target_names: (0..frames)
             .map(|k| format!("frame_{}", frame_label(k, frames)))
             .collect(),
-        pagecurl: CurlExtras::new(animation, options, &metrics, None),
+        pagecurl: Metadata::new(&source, &metrics, None),
     };
     let mesh = root.push(json::Mesh {
         name: Some("page".into()),
-        primitives: vec![json::mesh::Primitive {
-            attributes,
-            indices: Some(indices),
-            material: Some(material),
-            mode: Valid(json::mesh::Mode::Triangles),
-            targets: Some(targets),
-            extensions: None,
-            extras: None,
-        }],
+        primitives,
         weights: Some(vec![0.0; frames]),
         extensions: None,
         extras: Some(serde_json::value::to_raw_value(&extras).expect("extras serialise")),
@@ -462,13 +412,40 @@ pub(crate) fn prepare<'a>(
     });
     let json = serde_json::to_vec(&root).expect("glTF JSON serialises");
     Ok(Prepared {
-        animation,
-        options,
+        source,
+        images,
+        embed_images,
         json,
         bin_len,
-        wide_indices,
+        base,
         metrics: worst,
     })
+}
+
+/// A part's material: plain paper, or white paper under a printed image.
+fn material(part: Part, texture: Option<json::Index<json::Texture>>) -> json::Material {
+    let color = match (part, texture) {
+        (_, Some(_)) => [1.0; 4],
+        (Part::Rim, None) => EDGE_COLOR,
+        _ => PAPER_COLOR,
+    };
+    json::Material {
+        name: Some(format!("paper {}", part.name())),
+        pbr_metallic_roughness: json::material::PbrMetallicRoughness {
+            base_color_factor: json::material::PbrBaseColorFactor(color),
+            base_color_texture: texture.map(|index| json::texture::Info {
+                index,
+                tex_coord: 0,
+                extensions: None,
+                extras: None,
+            }),
+            metallic_factor: json::material::StrengthFactor(0.0),
+            roughness_factor: json::material::StrengthFactor(0.85),
+            ..Default::default()
+        },
+        double_sided: false,
+        ..Default::default()
+    }
 }
 
 impl Prepared<'_> {
@@ -487,13 +464,13 @@ impl Prepared<'_> {
         Ok(())
     }
 
-    fn summary(&self, format: Format, bytes: u64, files: Vec<std::path::PathBuf>) -> Summary {
-        let page = self.animation.page();
+    fn summary(&self, format: Format, bytes: u64, files: Vec<PathBuf>) -> Summary {
+        let layout = &self.source.layout;
         Summary {
             format,
-            frames: self.animation.frames().len(),
-            vertices: page.vertex_count(),
-            triangles: page.triangle_count(),
+            frames: self.source.frames(),
+            vertices: layout.vertex_count(),
+            triangles: layout.triangle_count(),
             bytes,
             files,
             metrics: self.metrics,
@@ -519,42 +496,44 @@ impl Prepared<'_> {
 
     /// Writes the binary buffer, in the order [`prepare`] laid it out.
     fn write_bin(&self, w: &mut (dyn Write + Send), control: &Control) -> io::Result<()> {
-        let animation = self.animation;
-        let page = animation.page();
-        let frames = animation.frames().len();
-        let grid = page.grid_vertex_count();
-        let mut bytes = Vec::with_capacity(24 * page.vertex_count());
+        let source = &self.source;
+        let layout = &source.layout;
+        let frames = source.frames();
+        let wide = wide_indices(layout);
+        let mut bytes = Vec::new();
+        let pad = |bytes: &mut Vec<u8>| bytes.resize(pad4(bytes.len() as u64) as usize, 0);
 
-        for tri in page.triangles() {
-            for i in tri {
-                if self.wide_indices {
+        for part in layout.parts() {
+            bytes.clear();
+            for i in layout.triangles(part).into_iter().flatten() {
+                if wide {
                     bytes.extend_from_slice(&i.to_le_bytes());
                 } else {
                     bytes.extend_from_slice(&(i as u16).to_le_bytes());
                 }
             }
+            pad(&mut bytes);
+            w.write_all(&bytes)?;
         }
-        bytes.resize(pad4(bytes.len() as u64) as usize, 0);
-        w.write_all(&bytes)?;
-
-        let deltas = Deltas::new(animation, self.options.orientation);
+        write_vec3s(w, &self.base.0)?;
+        write_vec3s(w, &self.base.1)?;
         bytes.clear();
-        put_vec3s(&mut bytes, deltas.base.iter().chain(&deltas.base).copied());
-        let n = deltas.base_normal;
-        put_vec3s(
-            &mut bytes,
-            std::iter::repeat_n(n, grid).chain(std::iter::repeat_n(-n, grid)),
-        );
-        for side in [crate::page::Side::Front, crate::page::Side::Back] {
-            for uv in page.uvs(side) {
-                bytes.extend_from_slice(&uv[0].to_le_bytes());
-                bytes.extend_from_slice(&uv[1].to_le_bytes());
+        for uv in layout.uvs() {
+            bytes.extend_from_slice(&uv[0].to_le_bytes());
+            bytes.extend_from_slice(&uv[1].to_le_bytes());
+        }
+        w.write_all(&bytes)?;
+        if self.embed_images {
+            for image in &self.images {
+                bytes.clear();
+                bytes.extend_from_slice(&image.bytes);
+                pad(&mut bytes);
+                w.write_all(&bytes)?;
             }
         }
-        w.write_all(&bytes)?;
 
         bytes.clear();
-        for f in animation.frames() {
+        for f in source.animation.frames() {
             bytes.extend_from_slice(&key_time(f.time).to_le_bytes());
         }
         w.write_all(&bytes)?;
@@ -566,24 +545,24 @@ impl Prepared<'_> {
             w.write_all(&bytes)?;
         }
 
-        let target_len = 4 * grid;
         let done = AtomicU64::new(frames as u64);
+        let base = &self.base;
         stream::ordered(
             frames,
-            stream::batch_len(12 * target_len),
-            FrameBuf::default,
-            |frame, k| {
-                animation.sample_into(k, frame);
-                let mut target = vec![Vec3::ZERO; target_len];
-                deltas.fill(frame, &mut target);
+            stream::batch_len(24 * layout.vertex_count()),
+            || source.scratch(),
+            |s, k| {
+                source.frame(k, s);
+                let mut target = Vec::with_capacity(2 * s.positions.len());
+                target.extend(s.positions.iter().zip(&base.0).map(|(p, b)| *p - *b));
+                target.extend(s.normals.iter().zip(&base.1).map(|(n, b)| *n - *b));
                 Ok(target)
             },
             |_, target| {
                 control.tick(&done, 2 * frames as u64)?;
                 write_vec3s(w, &target)
             },
-        )?;
-        Ok(())
+        )
     }
 }
 
@@ -618,20 +597,34 @@ pub(crate) fn export_glb(
     Ok(prepared.summary(Format::Glb, bytes, files))
 }
 
-/// Exports a `.gltf` file to `path` and its buffer to `STEM.bin` beside it.
+/// Exports a `.gltf` file to `path`, its buffer to `STEM.bin` beside it, and any printed
+/// images as `STEM_front.png` (or `.jpg`) and `STEM_back.png`.
 pub(crate) fn export_gltf(
     path: &Path,
     animation: &Animation,
     options: &Options,
     control: &Control,
 ) -> Result<Summary> {
-    let bin_name = format!("{}.bin", file_stem(path));
-    let bin_path = path.with_file_name(&bin_name);
+    let stem = file_stem(path);
+    let companions = Companions {
+        bin: format!("{stem}.bin"),
+        stem,
+    };
+    let bin_path = path.with_file_name(&companions.bin);
     super::refuse_folder(&bin_path)?;
-    let prepared = prepare(animation, options, Some(uri_escape(&bin_name)), control)?;
-    prepared.check_size(Format::Gltf, prepared.json.len() as u64 + prepared.bin_len)?;
+    let prepared = prepare(animation, options, Some(&companions), control)?;
+    let image_bytes: u64 = prepared.images.iter().map(|i| i.bytes.len() as u64).sum();
+    prepared.check_size(
+        Format::Gltf,
+        prepared.json.len() as u64 + prepared.bin_len + image_bytes,
+    )?;
     let mut staging = Staging::default();
     let mut bytes = staging.write(&bin_path, |w| prepared.write_bin(w, control))?;
+    for image in &prepared.images {
+        bytes += staging.write(&path.with_file_name(image.file_name(&companions.stem)), |w| {
+            w.write_all(&image.bytes)
+        })?;
+    }
     bytes += staging.write(path, |w| w.write_all(&prepared.json))?;
     let files = staging.commit()?;
     Ok(prepared.summary(Format::Gltf, bytes, files))

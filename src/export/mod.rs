@@ -6,7 +6,9 @@
 //! before untouched.
 
 mod atomic;
+mod frames;
 pub(crate) mod gltf;
+mod images;
 pub(crate) mod obj;
 mod stream;
 
@@ -193,13 +195,15 @@ pub fn export_with(path: impl AsRef<Path>, options: &Options, control: &Control)
     let format = Format::from_path(path)?;
     let page = crate::Page::new(options.size, options.grid)?;
     crate::sample::check_sampling(options.frames, options.fps)?;
+    let layout =
+        crate::mesh::MeshLayout::new(page, options.orientation, options.direction, options.thickness);
     let (bytes, limit) = match format {
         Format::Glb | Format::Gltf => (
-            gltf::estimated_bytes(&page, options.frames),
+            gltf::estimated_bytes(&layout, options.frames),
             crate::limits::GLTF_MAX_BYTES,
         ),
         Format::Obj => (
-            obj::estimated_bytes(&page, options.frames),
+            obj::estimated_bytes(&layout, options.frames),
             crate::limits::OBJ_MAX_BYTES,
         ),
     };

@@ -26,14 +26,44 @@ pub struct GltfAsset {
     pub interpolation: gltf::animation::Interpolation,
     pub mesh_extras: serde_json::Value,
     pub double_sided: bool,
+    /// Material name and triangle count of each primitive, in order.
+    pub parts: Vec<(String, usize)>,
 }
 
 pub fn load_gltf(path: &Path) -> GltfAsset {
     let (doc, buffers, _) = gltf::import(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     assert_eq!(doc.meshes().count(), 1, "one mesh");
     let mesh = doc.meshes().next().unwrap();
-    assert_eq!(mesh.primitives().count(), 1, "one primitive");
-    let prim = mesh.primitives().next().unwrap();
+    // One primitive per part of the page (front, back, rim), all sharing the same vertex
+    // attributes and morph targets.
+    let prims: Vec<_> = mesh.primitives().collect();
+    assert!(prims.len() >= 2, "a primitive per side");
+    let attribute_set = |p: &gltf::Primitive| {
+        let mut a: Vec<(String, usize)> = p
+            .attributes()
+            .map(|(s, acc)| (format!("{s:?}"), acc.index()))
+            .collect();
+        a.sort();
+        a
+    };
+    let targets_of = |p: &gltf::Primitive| {
+        p.morph_targets()
+            .map(|t| (t.positions().map(|a| a.index()), t.normals().map(|a| a.index())))
+            .collect::<Vec<_>>()
+    };
+    for p in &prims[1..] {
+        assert_eq!(
+            attribute_set(p),
+            attribute_set(&prims[0]),
+            "primitives share attributes"
+        );
+        assert_eq!(
+            targets_of(p),
+            targets_of(&prims[0]),
+            "primitives share morph targets"
+        );
+    }
+    let prim = prims[0].clone();
     let reader = prim.reader(|b| Some(&buffers[b.index()]));
     let v3 = |a: [f32; 3]| Vec3::from_array(a);
     let base: Vec<Vec3> = reader.read_positions().expect("POSITION").map(v3).collect();
@@ -43,8 +73,14 @@ pub fn load_gltf(path: &Path) -> GltfAsset {
         .expect("TEXCOORD_0")
         .into_f32()
         .collect();
-    let flat: Vec<u32> = reader.read_indices().expect("indices").into_u32().collect();
-    let triangles = flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+    let mut triangles = Vec::new();
+    let mut parts = Vec::new();
+    for p in &prims {
+        let r = p.reader(|b| Some(&buffers[b.index()]));
+        let flat: Vec<u32> = r.read_indices().expect("indices").into_u32().collect();
+        triangles.extend(flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]));
+        parts.push((p.material().name().unwrap_or("").to_owned(), flat.len() / 3));
+    }
     let targets = reader
         .read_morph_targets()
         .map(|(p, n, _)| {
@@ -80,7 +116,8 @@ pub fn load_gltf(path: &Path) -> GltfAsset {
         weights,
         interpolation,
         mesh_extras,
-        double_sided: prim.material().double_sided(),
+        double_sided: prims.iter().any(|p| p.material().double_sided()),
+        parts,
     }
 }
 
@@ -150,15 +187,22 @@ pub fn column(pagecurl: &serde_json::Value, name: &str) -> Vec<f64> {
         .collect()
 }
 
-/// One OBJ frame as `tobj` reads it.
-pub struct ObjFrame {
+/// One material group of an OBJ frame as `tobj` reads it (tobj starts a new model at each
+/// `usemtl`, numbering its vertices afresh in the order its faces use them).
+pub struct ObjPart {
+    pub material: String,
     pub positions: Vec<Vec3>,
     pub normals: Vec<Vec3>,
     pub texcoords: Vec<[f32; 2]>,
     pub triangles: Vec<[u32; 3]>,
     pub normal_triangles: Vec<[u32; 3]>,
     pub texcoord_triangles: Vec<[u32; 3]>,
-    pub material_names: Vec<String>,
+}
+
+/// An OBJ frame: its material groups and the materials of its `.mtl`.
+pub struct ObjFrame {
+    pub parts: Vec<ObjPart>,
+    pub materials: Vec<tobj::Material>,
 }
 
 pub fn load_obj(path: &Path) -> ObjFrame {
@@ -169,27 +213,32 @@ pub fn load_obj(path: &Path) -> ObjFrame {
     };
     let (models, materials) =
         tobj::load_obj(path, &opts).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    assert_eq!(models.len(), 1, "{}: one object", path.display());
-    let m = &models[0].mesh;
+    let materials = materials.expect("mtl loads");
     let triples = |v: &[f32]| {
         v.chunks_exact(3)
             .map(|c| Vec3::new(c[0], c[1], c[2]))
             .collect::<Vec<_>>()
     };
     let tris = |v: &[u32]| v.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect::<Vec<_>>();
-    ObjFrame {
-        positions: triples(&m.positions),
-        normals: triples(&m.normals),
-        texcoords: m.texcoords.chunks_exact(2).map(|c| [c[0], c[1]]).collect(),
-        triangles: tris(&m.indices),
-        normal_triangles: tris(&m.normal_indices),
-        texcoord_triangles: tris(&m.texcoord_indices),
-        material_names: materials
-            .expect("mtl loads")
-            .into_iter()
-            .map(|m| m.name)
-            .collect(),
-    }
+    let parts = models
+        .iter()
+        .map(|m| {
+            let mesh = &m.mesh;
+            ObjPart {
+                material: mesh
+                    .material_id
+                    .map(|i| materials[i].name.clone())
+                    .unwrap_or_default(),
+                positions: triples(&mesh.positions),
+                normals: triples(&mesh.normals),
+                texcoords: mesh.texcoords.chunks_exact(2).map(|c| [c[0], c[1]]).collect(),
+                triangles: tris(&mesh.indices),
+                normal_triangles: tris(&mesh.normal_indices),
+                texcoord_triangles: tris(&mesh.texcoord_indices),
+            }
+        })
+        .collect();
+    ObjFrame { parts, materials }
 }
 
 /// The frame files `STEM_NNNN.obj` in `dir`, sorted.

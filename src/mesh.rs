@@ -1,0 +1,366 @@
+//! The exported mesh: how the page's grid becomes the vertices, triangles and UVs that every
+//! writer emits, identically in every format.
+//!
+//! Vertex order: the front face's grid (G = (cols + 1)(rows + 1) vertices, in grid order),
+//! then the back face's grid, then, for a page with thickness, the rim: four vertices per
+//! boundary segment of the grid, going round the page counter-clockwise seen from the front
+//! at rest (bottom edge, outer edge, top edge, binding edge).
+//!
+//! A page without thickness has its two faces at the same positions, with opposite normals.
+//! A page of thickness h has its mid-surface (the curled grid, which stays isometric) lifted
+//! by h/2 above the book and rotated about a binding line at that height, so that it rests on
+//! the book (z ≥ 0) at both ends; its faces are offset by ±h/2 along the mid-surface's normal,
+//! and the rim closes them.
+//!
+//! Right-to-left books mirror the whole page across the binding (x → −x in the page frame):
+//! the page starts on the left and lands on the right. Triangles are wound the other way and
+//! the two faces' UVs swap their u direction, so that nothing reads mirrored.
+
+use crate::export::Orientation;
+use crate::page::{Page, Side};
+use crate::sample::{Animation, FrameBuf};
+use crate::{Error, Result, limits};
+use glam::Vec3;
+
+/// The reading direction of the book.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Direction {
+    /// Left to right (Latin scripts): pages start on the right and turn to the left.
+    #[default]
+    Ltr,
+    /// Right to left (Arabic, Hebrew, manga): pages start on the left and turn to the right.
+    Rtl,
+}
+
+impl Direction {
+    /// The short name: `ltr` or `rtl`.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Direction::Ltr => "ltr",
+            Direction::Rtl => "rtl",
+        }
+    }
+}
+
+/// The parts of the mesh that get their own material.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Part {
+    /// The face up at the start of the turn.
+    Front,
+    /// The face up at the end of the turn.
+    Back,
+    /// The edge of a page with thickness.
+    Rim,
+}
+
+impl Part {
+    /// The part's name, used for its material.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Part::Front => "front",
+            Part::Back => "back",
+            Part::Rim => "rim",
+        }
+    }
+}
+
+/// One boundary segment of the grid, from grid vertex `a` to grid vertex `b`, going round the
+/// page counter-clockwise seen from the front.
+#[derive(Clone, Copy, Debug)]
+struct Segment {
+    a: u32,
+    b: u32,
+}
+
+/// The exported mesh of one page.
+#[derive(Clone, Debug)]
+pub struct MeshLayout {
+    page: Page,
+    orientation: Orientation,
+    direction: Direction,
+    half_thickness: f32,
+    rim: Vec<Segment>,
+}
+
+impl MeshLayout {
+    /// The mesh of `page` placed by `orientation`, for a book read in `direction`, with page
+    /// thickness `thickness` metres (0: two coincident faces, no rim).
+    #[must_use]
+    pub fn new(page: Page, orientation: Orientation, direction: Direction, thickness: f64) -> MeshLayout {
+        let rim = if thickness > 0.0 {
+            boundary(&page)
+        } else {
+            Vec::new()
+        };
+        MeshLayout {
+            page,
+            orientation,
+            direction,
+            half_thickness: (0.5 * thickness) as f32,
+            rim,
+        }
+    }
+
+    /// The page.
+    #[must_use]
+    pub fn page(&self) -> &Page {
+        &self.page
+    }
+
+    /// Whether the page has a rim (a thickness above zero).
+    #[must_use]
+    pub fn has_rim(&self) -> bool {
+        !self.rim.is_empty()
+    }
+
+    /// All vertices: two faces and the rim.
+    #[must_use]
+    pub fn vertex_count(&self) -> usize {
+        self.page.vertex_count() + 4 * self.rim.len()
+    }
+
+    /// All triangles.
+    #[must_use]
+    pub fn triangle_count(&self) -> usize {
+        self.page.triangle_count() + 2 * self.rim.len()
+    }
+
+    /// The parts present, in the order their triangles are written.
+    #[must_use]
+    pub fn parts(&self) -> Vec<Part> {
+        let mut parts = vec![Part::Front, Part::Back];
+        if self.has_rim() {
+            parts.push(Part::Rim);
+        }
+        parts
+    }
+
+    /// The triangles of one part, counter-clockwise seen from outside.
+    #[must_use]
+    pub fn triangles(&self, part: Part) -> Vec<[u32; 3]> {
+        let g = self.page.grid_vertex_count() as u32;
+        let all = self.page.triangles();
+        let half = all.len() / 2;
+        let mut tris: Vec<[u32; 3]> = match part {
+            Part::Front => all[..half].to_vec(),
+            Part::Back => all[half..].to_vec(),
+            Part::Rim => {
+                let first = 2 * g;
+                (0..self.rim.len() as u32)
+                    .flat_map(|s| {
+                        // front(a), front(b), back(b), back(a): see `fill`.
+                        let q = first + 4 * s;
+                        [[q + 3, q + 2, q + 1], [q + 3, q + 1, q]]
+                    })
+                    .collect()
+            }
+        };
+        if self.direction == Direction::Rtl {
+            for t in &mut tris {
+                t.swap(1, 2);
+            }
+        }
+        tris
+    }
+
+    /// Texture coordinates of every vertex (glTF convention: origin top-left, v down).
+    ///
+    /// The rim takes the front face's coordinates of its boundary vertices.
+    #[must_use]
+    pub fn uvs(&self) -> Vec<[f32; 2]> {
+        let (front, back) = match self.direction {
+            Direction::Ltr => (Side::Front, Side::Back),
+            // Mirrored: each face reads with the binding on the other side.
+            Direction::Rtl => (Side::Back, Side::Front),
+        };
+        let mut uvs = self.page.uvs(front);
+        uvs.extend(self.page.uvs(back));
+        let front_uvs = uvs[..self.page.grid_vertex_count()].to_vec();
+        for s in &self.rim {
+            let (a, b) = (front_uvs[s.a as usize], front_uvs[s.b as usize]);
+            uvs.extend([a, b, b, a]);
+        }
+        uvs
+    }
+
+    /// Output positions and normals (in output coordinates) of every vertex for one frame of
+    /// the mid-surface (page frame, as [`crate::Animation::sample_into`] gives it). Returns
+    /// the lowest height of any vertex above the book plane, in metres.
+    ///
+    /// # Panics
+    /// If the buffers do not hold [`MeshLayout::vertex_count`] vertices, or `frame` one per
+    /// grid vertex.
+    pub fn fill(&self, frame: &FrameBuf, positions: &mut [Vec3], normals: &mut [Vec3]) -> f32 {
+        let g = self.page.grid_vertex_count();
+        assert_eq!(frame.positions.len(), g);
+        assert!(positions.len() == self.vertex_count() && normals.len() == self.vertex_count());
+        let h = self.half_thickness;
+        let lift = Vec3::new(0.0, 0.0, h);
+        let mirror = match self.direction {
+            Direction::Ltr => Vec3::ONE,
+            Direction::Rtl => Vec3::new(-1.0, 1.0, 1.0),
+        };
+        let out = |v: Vec3| self.orientation.map(v * mirror);
+        let (faces, rim_pos) = positions.split_at_mut(2 * g);
+        let (faces_n, rim_nrm) = normals.split_at_mut(2 * g);
+        let mut lowest = f32::INFINITY;
+        for i in 0..g {
+            let (p, n) = (frame.positions[i] + lift, frame.normals[i]);
+            let (front, back) = (p + h * n, p - h * n);
+            lowest = lowest.min(front.z).min(back.z);
+            faces[i] = out(front);
+            faces[g + i] = out(back);
+            faces_n[i] = out(n);
+            faces_n[g + i] = out(-n);
+        }
+        for (k, s) in self.rim.iter().enumerate() {
+            let (a, b) = (s.a as usize, s.b as usize);
+            let (pa, pb) = (frame.positions[a] + lift, frame.positions[b] + lift);
+            let (na, nb) = (frame.normals[a], frame.normals[b]);
+            let corners = [pa + h * na, pb + h * nb, pb - h * nb, pa - h * na];
+            // Outward: along the edge × from the back face to the front one.
+            let normal = (corners[1] - corners[0])
+                .cross(corners[0] - corners[3])
+                .normalize_or_zero();
+            for (c, corner) in corners.iter().enumerate() {
+                rim_pos[4 * k + c] = out(*corner);
+                rim_nrm[4 * k + c] = out(normal);
+            }
+        }
+        lowest
+    }
+}
+
+/// Checks a page thickness (metres) against [`limits::THICKNESS_M`] and against the turn:
+/// the faces sit h/2 either side of the mid-surface, so they stay apart only while h/2 is
+/// below the tightest radius of curvature of the curl, `|Ay| tan θ` (at the page point nearest
+/// the apex).
+pub fn check_thickness(animation: &Animation, thickness: f64) -> Result<()> {
+    if !(thickness.is_finite() && limits::THICKNESS_M.contains(&thickness)) {
+        return Err(Error::invalid(
+            "thickness",
+            format!("{} mm", thickness * 1e3),
+            format!(
+                "{} to {} mm",
+                limits::THICKNESS_M.start() * 1e3,
+                limits::THICKNESS_M.end() * 1e3
+            ),
+        ));
+    }
+    for f in animation.frames() {
+        let p = f.params;
+        if p.is_flat() || thickness == 0.0 {
+            continue;
+        }
+        let radius = -p.apex_y * p.theta.tan();
+        if 0.5 * thickness >= radius {
+            return Err(Error::InvalidOption {
+                option: "thickness",
+                message: format!(
+                    "{} mm is too thick for this turn: at t = {} the curl's tightest radius is {:.2} mm, and the faces would cross unless the thickness is under twice that",
+                    thickness * 1e3,
+                    f.t,
+                    radius * 1e3
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The grid's boundary segments, counter-clockwise seen from the front at rest.
+fn boundary(page: &Page) -> Vec<Segment> {
+    let (cols, rows) = (page.grid().cols, page.grid().rows);
+    let mut corners = Vec::new();
+    corners.extend((0..cols).map(|i| (i, 0)));
+    corners.extend((0..rows).map(|j| (cols, j)));
+    corners.extend((1..=cols).rev().map(|i| (i, rows)));
+    corners.extend((1..=rows).rev().map(|j| (0, j)));
+    let n = corners.len();
+    (0..n)
+        .map(|k| {
+            let (a, b) = (corners[k], corners[(k + 1) % n]);
+            Segment {
+                a: page.index(a.0, a.1),
+                b: page.index(b.0, b.1),
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::curl::CurlParams;
+    use crate::kernel::FrameKernel;
+    use crate::page::{Grid, PageSize};
+    use glam::Vec2;
+
+    fn frame(page: &Page, params: CurlParams) -> FrameBuf {
+        let points: Vec<Vec2> = page.rest_points().iter().map(|p| p.as_vec2()).collect();
+        let mut f = FrameBuf {
+            positions: vec![Vec3::ZERO; points.len()],
+            normals: vec![Vec3::ZERO; points.len()],
+        };
+        FrameKernel::new(params).deform_all(&points, &mut f.positions, &mut f.normals);
+        f
+    }
+
+    fn page() -> Page {
+        Page::new(PageSize::default(), Grid { cols: 4, rows: 6 }).unwrap()
+    }
+
+    #[test]
+    fn the_rim_goes_once_round_the_page() {
+        let layout = MeshLayout::new(page(), Orientation::Upright, Direction::Ltr, 0.001);
+        assert_eq!(layout.rim.len(), 2 * (4 + 6));
+        for w in layout.rim.windows(2) {
+            assert_eq!(w[0].b, w[1].a, "segments chain");
+        }
+        assert_eq!(layout.rim.last().unwrap().b, layout.rim[0].a, "and close");
+    }
+
+    #[test]
+    fn every_triangle_faces_its_normal_in_both_directions_and_with_thickness() {
+        let params = CurlParams {
+            theta: 0.4,
+            apex_y: -0.2,
+            rotation: 1.0,
+        };
+        for direction in [Direction::Ltr, Direction::Rtl] {
+            for thickness in [0.0, 0.002] {
+                let layout = MeshLayout::new(page(), Orientation::Flat, direction, thickness);
+                let n = layout.vertex_count();
+                let (mut pos, mut nrm) = (vec![Vec3::ZERO; n], vec![Vec3::ZERO; n]);
+                layout.fill(&frame(&page(), params), &mut pos, &mut nrm);
+                for part in layout.parts() {
+                    for t in layout.triangles(part) {
+                        let [a, b, c] = t.map(|i| pos[i as usize]);
+                        let face = (b - a).cross(c - a);
+                        let v = nrm[t[0] as usize];
+                        assert!(face.dot(v) > 0.0, "{direction:?} {thickness} {part:?} {t:?}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_thick_page_rests_on_the_book_at_both_ends() {
+        let layout = MeshLayout::new(page(), Orientation::Upright, Direction::Ltr, 0.002);
+        let n = layout.vertex_count();
+        let (mut pos, mut nrm) = (vec![Vec3::ZERO; n], vec![Vec3::ZERO; n]);
+        for rotation in [0.0, std::f64::consts::PI] {
+            let params = CurlParams {
+                rotation,
+                ..CurlParams::REST
+            };
+            let lowest = layout.fill(&frame(&page(), params), &mut pos, &mut nrm);
+            assert!(lowest.abs() < 1e-7, "rotation {rotation}: lowest {lowest}");
+            let highest = pos.iter().map(|p| p.z).fold(f32::MIN, f32::max);
+            assert!((highest - 0.002).abs() < 1e-7);
+        }
+    }
+}
