@@ -77,7 +77,8 @@ struct BenchArgs {
 
 #[derive(Args)]
 struct ExportArgs {
-    /// Output file: NAME.glb, NAME.gltf (+ NAME.bin) or NAME.obj (writes NAME_0001.obj … with
+    /// Output file: NAME.glb, NAME.gltf (+ NAME.bin), NAME.obj (writes NAME_0001.obj … with
+    /// NAME.mtl and NAME.json), or a point cache NAME.pc2 or NAME.mdd (with a base NAME.obj,
     /// NAME.mtl and NAME.json).
     #[arg(short, long, value_name = "PATH")]
     output: PathBuf,
@@ -260,12 +261,16 @@ pub(crate) fn run() -> ExitCode {
 }
 
 fn export(args: ExportArgs) -> ExitCode {
-    if let (Ok(Format::Obj), Some(_)) = (Format::from_path(&args.output), args.interpolation) {
-        return report(&Error::InvalidOption {
-            option: "interpolation",
-            message: "applies to glTF output only (.glb, .gltf); an OBJ sequence holds frames, not playback"
-                .into(),
-        });
+    if let (Ok(format), Some(_)) = (Format::from_path(&args.output), args.interpolation) {
+        if !format.plays() {
+            return report(&Error::InvalidOption {
+                option: "interpolation",
+                message: format!(
+                    "applies to glTF output only (.glb, .gltf); a .{} export holds frames, not playback",
+                    format.name()
+                ),
+            });
+        }
     }
     let turn = match pagecurl::Turn::from_arg(&args.turn) {
         Ok(turn) => turn,

@@ -34,7 +34,7 @@ pub enum Error {
         limit: u64,
     },
     /// The output path names no format this library writes.
-    #[error("output: cannot tell the format of {}: use a .glb, .gltf or .obj extension", path.display())]
+    #[error("output: cannot tell the format of {}: use a .glb, .gltf, .obj, .pc2 or .mdd extension", path.display())]
     UnknownFormat {
         /// The path as given.
         path: PathBuf,

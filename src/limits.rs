@@ -17,7 +17,7 @@ pub const THICKNESS_M: RangeInclusive<f64> = 0.0..=0.01;
 /// stores its lengths as 32-bit integers, and `.bin` buffers beyond that do not load in most
 /// engines either.
 pub const GLTF_MAX_BYTES: u64 = u32::MAX as u64;
-/// The largest OBJ sequence (all frames together) this tool writes.
+/// The largest OBJ sequence (all frames together) or point cache this tool writes.
 pub const OBJ_MAX_BYTES: u64 = 64 << 30;
 
 /// "`lo` to `hi` `unit`", for error messages and help texts.

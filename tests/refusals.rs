@@ -67,6 +67,11 @@ fn every_refusal_in_the_readme_holds() {
         let dir = temp_dir();
         std::fs::create_dir(dir.path().join("folder.glb")).unwrap();
         std::fs::create_dir(dir.path().join("clash.bin")).unwrap();
+        std::fs::copy(
+            concat!(env!("CARGO_MANIFEST_DIR"), "/Cargo.toml"),
+            dir.path().join("Cargo.toml"),
+        )
+        .unwrap();
         let before = listing(dir.path());
         let mut args = vec!["export"];
         args.extend(row.args.iter().map(String::as_str));

@@ -6,6 +6,7 @@
 //! before untouched.
 
 mod atomic;
+mod cache;
 mod frames;
 pub(crate) mod gltf;
 mod images;
@@ -29,6 +30,10 @@ pub enum Format {
     Gltf,
     /// An OBJ sequence: `NAME_0001.obj` … with one `NAME.mtl` and a `NAME.json` sidecar.
     Obj,
+    /// A PC2 point cache (`NAME.pc2`) with its base `NAME.obj`.
+    Pc2,
+    /// An MDD point cache (`NAME.mdd`) with its base `NAME.obj`.
+    Mdd,
 }
 
 impl Format {
@@ -42,20 +47,31 @@ impl Format {
             Some("glb") => Ok(Format::Glb),
             Some("gltf") => Ok(Format::Gltf),
             Some("obj") => Ok(Format::Obj),
+            Some("pc2") => Ok(Format::Pc2),
+            Some("mdd") => Ok(Format::Mdd),
             _ => Err(Error::UnknownFormat {
                 path: path.to_owned(),
             }),
         }
     }
 
-    /// The format's short name: `glb`, `gltf` or `obj`.
+    /// The format's short name: `glb`, `gltf`, `obj`, `pc2` or `mdd`.
     #[must_use]
     pub fn name(self) -> &'static str {
         match self {
             Format::Glb => "glb",
             Format::Gltf => "gltf",
             Format::Obj => "obj",
+            Format::Pc2 => "pc2",
+            Format::Mdd => "mdd",
         }
+    }
+
+    /// Whether the format plays the frames itself (glTF's animation), so that interpolation
+    /// applies.
+    #[must_use]
+    pub fn plays(self) -> bool {
+        matches!(self, Format::Glb | Format::Gltf)
     }
 }
 
@@ -183,8 +199,9 @@ pub(crate) fn io_error(path: &Path, e: io::Error) -> Error {
 /// Exports the turn described by `options` to `path`, in the format its extension names.
 ///
 /// `.glb` and `.gltf` write one animated glTF asset; `.obj` writes `STEM_0001.obj` … beside
-/// `path`, with `STEM.mtl` and `STEM.json`. Nothing is written if the options are invalid,
-/// and a failure part-way leaves any earlier file of the same name as it was.
+/// `path`, with `STEM.mtl` and `STEM.json`; `.pc2` and `.mdd` write a point cache with a base
+/// `STEM.obj`, `STEM.mtl` and `STEM.json`. Nothing is written if the options are invalid, and
+/// a failure part-way leaves any earlier file of the same name as it was.
 pub fn export(path: impl AsRef<Path>, options: &Options) -> Result<Summary> {
     export_with(path, options, &Control::default())
 }
@@ -206,6 +223,10 @@ pub fn export_with(path: impl AsRef<Path>, options: &Options, control: &Control)
             obj::estimated_bytes(&layout, options.frames),
             crate::limits::OBJ_MAX_BYTES,
         ),
+        Format::Pc2 | Format::Mdd => (
+            cache::cache_bytes(format, &layout, options.frames),
+            crate::limits::OBJ_MAX_BYTES,
+        ),
     };
     if bytes > limit {
         return Err(Error::TooLarge {
@@ -220,6 +241,7 @@ pub fn export_with(path: impl AsRef<Path>, options: &Options, control: &Control)
         Format::Glb => gltf::export_glb(path, &animation, options, control),
         Format::Gltf => gltf::export_gltf(path, &animation, options, control),
         Format::Obj => obj::export(path, &dir, &animation, options, control),
+        Format::Pc2 | Format::Mdd => cache::export(format, path, &animation, options, control),
     }
 }
 
@@ -319,6 +341,8 @@ mod tests {
         assert_eq!(Format::from_path(Path::new("a/b.GLB")).unwrap(), Format::Glb);
         assert_eq!(Format::from_path(Path::new("b.gltf")).unwrap(), Format::Gltf);
         assert_eq!(Format::from_path(Path::new("b.obj")).unwrap(), Format::Obj);
+        assert_eq!(Format::from_path(Path::new("b.PC2")).unwrap(), Format::Pc2);
+        assert_eq!(Format::from_path(Path::new("b.mdd")).unwrap(), Format::Mdd);
         assert!(Format::from_path(Path::new("b.fbx")).is_err());
         assert!(Format::from_path(Path::new("glb")).is_err());
     }

@@ -1,0 +1,138 @@
+//! Point caches for DCC tools: `.pc2` and `.mdd`, each with a base `STEM.obj` (frame 0, with
+//! its `STEM.mtl`) whose vertex order the cache follows, and the `STEM.json` sidecar.
+//!
+//! - PC2 (3ds Max's Point Cache, Blender's Mesh Cache modifier), little-endian: the 12 bytes
+//!   `POINTCACHE2\0`, `i32` version (1), `i32` point count, `f32` start frame (0), `f32`
+//!   sample rate (1: a sample every frame), `i32` sample count, then every sample's points as
+//!   `f32` x, y, z, frame after frame.
+//! - MDD (LightWave's format, read by Blender, Maya plug-ins and 3ds Max), big-endian: `i32`
+//!   frame count, `i32` point count, one `f32` time in seconds per frame (k / fps), then every
+//!   frame's points as `f32` x, y, z.
+//!
+//! Positions are in the same output coordinates as the OBJ and glTF exports (Y up, metres).
+
+use super::atomic::Staging;
+use super::frames::{Metadata, Source};
+use super::images;
+use super::obj::{ObjText, mtl_text};
+use super::{Control, Format, Summary, file_stem, io_error, stream};
+use crate::mesh::MeshLayout;
+use crate::sample::{Animation, FrameMetrics};
+use crate::{Options, Result};
+use std::io;
+use std::path::Path;
+use std::sync::atomic::AtomicU64;
+
+/// The exact size of a cache file.
+pub(crate) fn cache_bytes(format: Format, layout: &MeshLayout, frames: usize) -> u64 {
+    let body = 12 * layout.vertex_count() as u64 * frames as u64;
+    match format {
+        Format::Mdd => 8 + 4 * frames as u64 + body,
+        _ => 32 + body,
+    }
+}
+
+fn header(format: Format, source: &Source) -> Vec<u8> {
+    let (points, frames) = (source.layout.vertex_count() as i32, source.frames() as i32);
+    let mut out = Vec::new();
+    match format {
+        Format::Mdd => {
+            out.extend_from_slice(&frames.to_be_bytes());
+            out.extend_from_slice(&points.to_be_bytes());
+            for f in source.animation.frames() {
+                out.extend_from_slice(&(f.time as f32).to_be_bytes());
+            }
+        }
+        _ => {
+            out.extend_from_slice(b"POINTCACHE2\0");
+            out.extend_from_slice(&1i32.to_le_bytes());
+            out.extend_from_slice(&points.to_le_bytes());
+            out.extend_from_slice(&0f32.to_le_bytes());
+            out.extend_from_slice(&1f32.to_le_bytes());
+            out.extend_from_slice(&frames.to_le_bytes());
+        }
+    }
+    out
+}
+
+/// Exports a `.pc2` or `.mdd` cache to `path`, with its base OBJ, material and sidecar.
+pub(crate) fn export(
+    format: Format,
+    path: &Path,
+    animation: &Animation,
+    options: &Options,
+    control: &Control,
+) -> Result<Summary> {
+    let source = Source::new(animation, options);
+    let images = images::load(options)?;
+    let frames = source.frames();
+    let stem = file_stem(path);
+    let base_name = format!("{stem}.obj");
+    let mtl_name = format!("{stem}.mtl");
+    let text = ObjText::new(&source, mtl_name.clone());
+
+    let mut staging = Staging::default();
+    let mut metrics = Vec::with_capacity(frames);
+    let done = AtomicU64::new(0);
+    let big_endian = format == Format::Mdd;
+    let mut bytes = staging.write(path, |w| {
+        w.write_all(&header(format, &source))?;
+        stream::ordered(
+            frames,
+            stream::batch_len(12 * source.layout.vertex_count()),
+            || source.scratch(),
+            |s, k| {
+                control.check()?;
+                let m = source.frame(k, s);
+                let mut out = Vec::with_capacity(12 * s.positions.len());
+                for v in &s.positions {
+                    for c in v.to_array() {
+                        out.extend_from_slice(&if big_endian {
+                            c.to_be_bytes()
+                        } else {
+                            c.to_le_bytes()
+                        });
+                    }
+                }
+                Ok::<_, io::Error>((m, out))
+            },
+            |_, (m, out)| {
+                metrics.push(m);
+                control.tick(&done, frames as u64)?;
+                w.write_all(&out)
+            },
+        )
+    })?;
+    let (_, base) = text.frame(0, &mut source.scratch());
+    bytes += staging.write(&path.with_file_name(&base_name), |w| w.write_all(&base))?;
+    let mtl = mtl_text(&source.layout, &images, &stem);
+    bytes += staging.write(&path.with_file_name(&mtl_name), |w| w.write_all(mtl.as_bytes()))?;
+    for image in &images {
+        bytes += staging.write(&path.with_file_name(image.file_name(&stem)), |w| {
+            w.write_all(&image.bytes)
+        })?;
+    }
+    let cache_name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let sidecar = Metadata::new(&source, &metrics, Some(vec![cache_name, base_name]));
+    let json = serde_json::to_vec_pretty(&sidecar).expect("sidecar serialises");
+    bytes += staging.write(&path.with_file_name(format!("{stem}.json")), |w| {
+        w.write_all(&json)
+    })?;
+    control.check().map_err(|e| io_error(path, e))?;
+    let files = staging.commit()?;
+    Ok(Summary {
+        format,
+        frames,
+        vertices: source.layout.vertex_count(),
+        triangles: source.layout.triangle_count(),
+        bytes,
+        files,
+        metrics: metrics
+            .into_iter()
+            .reduce(FrameMetrics::worst)
+            .expect("at least two frames"),
+    })
+}
