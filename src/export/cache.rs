@@ -12,12 +12,12 @@
 //! Positions are in the same output coordinates as the OBJ and glTF exports (Y up, metres).
 
 use super::atomic::Staging;
-use super::frames::{Metadata, Source};
+use super::frames::Source;
 use super::images;
-use super::obj::{ObjText, mtl_text};
+use super::obj::{ObjText, stage_companions};
 use super::{Control, Format, Summary, file_stem, io_error, stream};
 use crate::mesh::MeshLayout;
-use crate::sample::{Animation, FrameMetrics};
+use crate::sample::Animation;
 use crate::{Options, Result};
 use std::io;
 use std::path::Path;
@@ -105,34 +105,19 @@ pub(crate) fn export(
     })?;
     let (_, base) = text.frame(0, &mut source.scratch());
     bytes += staging.write(&path.with_file_name(&base_name), |w| w.write_all(&base))?;
-    let mtl = mtl_text(&source.layout, &images, &stem);
-    bytes += staging.write(&path.with_file_name(&mtl_name), |w| w.write_all(mtl.as_bytes()))?;
-    for image in &images {
-        bytes += staging.write(&path.with_file_name(image.file_name(&stem)), |w| {
-            w.write_all(&image.bytes)
-        })?;
-    }
     let cache_name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let sidecar = Metadata::new(&source, &metrics, Some(vec![cache_name, base_name]));
-    let json = serde_json::to_vec_pretty(&sidecar).expect("sidecar serialises");
-    bytes += staging.write(&path.with_file_name(format!("{stem}.json")), |w| {
-        w.write_all(&json)
-    })?;
+    bytes += stage_companions(
+        &mut staging,
+        path,
+        &source,
+        &images,
+        &metrics,
+        vec![cache_name, base_name],
+    )?;
     control.check().map_err(|e| io_error(path, e))?;
     let files = staging.commit()?;
-    Ok(Summary {
-        format,
-        frames,
-        vertices: source.layout.vertex_count(),
-        triangles: source.layout.triangle_count(),
-        bytes,
-        files,
-        metrics: metrics
-            .into_iter()
-            .reduce(FrameMetrics::worst)
-            .expect("at least two frames"),
-    })
+    Ok(Summary::new(format, &source, bytes, files, &metrics))
 }

@@ -28,7 +28,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::io::{self, Write};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::atomic::AtomicU64;
 
 /// GLB header (magic, version, length) plus a chunk header, in bytes.
@@ -181,7 +181,8 @@ pub(crate) struct Prepared<'a> {
     bin_len: u64,
     /// Frame 0: the base shape, positions then normals.
     base: (Vec<Vec3>, Vec<Vec3>),
-    metrics: FrameMetrics,
+    /// Every frame's metrics.
+    metrics: Vec<FrameMetrics>,
 }
 
 /// Plans the asset: runs the first pass over the frames and builds the JSON.
@@ -225,11 +226,6 @@ fn prepare<'a>(
         .collect::<io::Result<_>>()
         .map_err(|e| io_error(Path::new("<export>"), e))?;
     let (metrics, target_bounds): (Vec<_>, Vec<_>) = first_pass.into_iter().unzip();
-    let worst = metrics
-        .iter()
-        .copied()
-        .reduce(FrameMetrics::worst)
-        .expect("at least two frames");
 
     let mut root = json::Root {
         asset: json::Asset {
@@ -418,7 +414,7 @@ fn prepare<'a>(
         json,
         bin_len,
         base,
-        metrics: worst,
+        metrics,
     })
 }
 
@@ -462,19 +458,6 @@ impl Prepared<'_> {
             });
         }
         Ok(())
-    }
-
-    fn summary(&self, format: Format, bytes: u64, files: Vec<PathBuf>) -> Summary {
-        let layout = &self.source.layout;
-        Summary {
-            format,
-            frames: self.source.frames(),
-            vertices: layout.vertex_count(),
-            triangles: layout.triangle_count(),
-            bytes,
-            files,
-            metrics: self.metrics,
-        }
     }
 
     /// Writes a whole `.glb`: header, JSON chunk, then the BIN chunk streamed frame by frame.
@@ -579,7 +562,13 @@ pub(crate) fn write_glb(
     prepared
         .write_glb(w, &control)
         .map_err(|e| io_error(Path::new("<writer>"), e))?;
-    Ok(prepared.summary(Format::Glb, total, Vec::new()))
+    Ok(Summary::new(
+        Format::Glb,
+        &prepared.source,
+        total,
+        Vec::new(),
+        &prepared.metrics,
+    ))
 }
 
 /// Exports a `.glb` file to `path`.
@@ -594,7 +583,13 @@ pub(crate) fn export_glb(
     let mut staging = Staging::default();
     let bytes = staging.write(path, |w| prepared.write_glb(w, control))?;
     let files = staging.commit()?;
-    Ok(prepared.summary(Format::Glb, bytes, files))
+    Ok(Summary::new(
+        Format::Glb,
+        &prepared.source,
+        bytes,
+        files,
+        &prepared.metrics,
+    ))
 }
 
 /// Exports a `.gltf` file to `path`, its buffer to `STEM.bin` beside it, and any printed
@@ -627,7 +622,13 @@ pub(crate) fn export_gltf(
     }
     bytes += staging.write(path, |w| w.write_all(&prepared.json))?;
     let files = staging.commit()?;
-    Ok(prepared.summary(Format::Gltf, bytes, files))
+    Ok(Summary::new(
+        Format::Gltf,
+        &prepared.source,
+        bytes,
+        files,
+        &prepared.metrics,
+    ))
 }
 
 /// Percent-encodes a file name for use as a relative URI.

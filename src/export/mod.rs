@@ -196,6 +196,31 @@ pub(crate) fn io_error(path: &Path, e: io::Error) -> Error {
     }
 }
 
+impl Summary {
+    /// The summary of an export of `source`'s frames, with the worst of their metrics.
+    pub(crate) fn new(
+        format: Format,
+        source: &frames::Source,
+        bytes: u64,
+        files: Vec<PathBuf>,
+        metrics: &[FrameMetrics],
+    ) -> Summary {
+        Summary {
+            format,
+            frames: source.frames(),
+            vertices: source.layout.vertex_count(),
+            triangles: source.layout.triangle_count(),
+            bytes,
+            files,
+            metrics: metrics
+                .iter()
+                .copied()
+                .reduce(FrameMetrics::worst)
+                .expect("at least two frames"),
+        }
+    }
+}
+
 /// Exports the turn described by `options` to `path`, in the format its extension names.
 ///
 /// `.glb` and `.gltf` write one animated glTF asset; `.obj` writes `STEM_0001.obj` … beside

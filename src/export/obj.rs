@@ -69,7 +69,7 @@ impl<'a> ObjText<'a> {
 }
 
 /// The `.mtl` text: one material per part, with its printed image if there is one.
-pub(crate) fn mtl_text(layout: &MeshLayout, images: &[Image], stem: &str) -> String {
+fn mtl_text(layout: &MeshLayout, images: &[Image], stem: &str) -> String {
     let mut out = String::from("# pagecurl paper\n");
     for part in layout.parts() {
         let image = images.iter().find(|i| i.part == part);
@@ -135,35 +135,41 @@ pub(crate) fn export(
             Ok(())
         },
     )?;
-    let mtl = mtl_text(&source.layout, &images, &stem);
-    bytes += staging.write(&path.with_file_name(&mtl_name), |w| w.write_all(mtl.as_bytes()))?;
-    for image in &images {
-        bytes += staging.write(&path.with_file_name(image.file_name(&stem)), |w| {
-            w.write_all(&image.bytes)
-        })?;
-    }
-    let sidecar = Metadata::new(&source, &metrics, Some(names.clone()));
-    let json = serde_json::to_vec_pretty(&sidecar).expect("sidecar serialises");
-    bytes += staging.write(&path.with_file_name(format!("{stem}.json")), |w| {
-        w.write_all(&json)
-    })?;
+    bytes += stage_companions(&mut staging, path, &source, &images, &metrics, names.clone())?;
     control
         .step(frames as u64, frames as u64)
         .map_err(|e| super::io_error(dir, e))?;
     let files = staging.commit()?;
     remove_stale_frames(dir, &stem, &names)?;
-    Ok(Summary {
-        format: Format::Obj,
-        frames,
-        vertices: source.layout.vertex_count(),
-        triangles: source.layout.triangle_count(),
-        bytes,
-        files,
-        metrics: metrics
-            .into_iter()
-            .reduce(FrameMetrics::worst)
-            .expect("at least two frames"),
-    })
+    Ok(Summary::new(Format::Obj, &source, bytes, files, &metrics))
+}
+
+/// Stages what an OBJ-based export writes beside its geometry: `STEM.mtl`, copies of the
+/// printed images, and the `STEM.json` sidecar listing `files`. Returns the bytes written.
+pub(crate) fn stage_companions(
+    staging: &mut Staging,
+    path: &Path,
+    source: &Source,
+    images: &[Image],
+    metrics: &[FrameMetrics],
+    files: Vec<String>,
+) -> Result<u64> {
+    let stem = file_stem(path);
+    let mtl = mtl_text(&source.layout, images, &stem);
+    let mut bytes = staging.write(&path.with_file_name(format!("{stem}.mtl")), |w| {
+        w.write_all(mtl.as_bytes())
+    })?;
+    for image in images {
+        bytes += staging.write(&path.with_file_name(image.file_name(&stem)), |w| {
+            w.write_all(&image.bytes)
+        })?;
+    }
+    let sidecar = Metadata::new(source, metrics, Some(files));
+    let json = serde_json::to_vec_pretty(&sidecar).expect("sidecar serialises");
+    bytes += staging.write(&path.with_file_name(format!("{stem}.json")), |w| {
+        w.write_all(&json)
+    })?;
+    Ok(bytes)
 }
 
 /// An upper bound on the sequence's size, to refuse absurd exports before writing anything.
