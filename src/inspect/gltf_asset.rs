@@ -1,0 +1,923 @@
+//! glTF 2.0 (`.glb`, `.gltf`): a mesh's base shape and morph targets as frames.
+//!
+//! The JSON is parsed by the `gltf` crate's JSON types, but the GLB container, buffers and
+//! accessors are read here, with every offset and length checked in checked arithmetic
+//! before a byte is touched: the crate's own GLB split subtracts the header size from a
+//! length read from the file, and its accessor reader computes `stride * (count - 1)`
+//! unchecked, either of which panics on a malformed file in a debug build, and its
+//! validator indexes `accessors` with a primitive's POSITION index before checking it.
+
+use super::measure::Frames;
+use super::{AnimationReport, FileKind, Parts, Report, curl_block, invalid};
+use crate::Result;
+use base64::Engine as _;
+use glam::DVec3;
+use gltf::json;
+use json::accessor::{ComponentType, Type};
+use json::validation::Checked::{self, Valid};
+use std::cell::OnceCell;
+use std::io::Read as _;
+use std::path::Path;
+
+/// A sparse accessor without a buffer view starts from zeros; it may have at most this many
+/// elements (the only accessor whose size is not bounded by the data in the file).
+const MAX_ZERO_FILLED: u64 = 1 << 24;
+
+/// Extensions that move vertex data out of accessors, which this reader cannot decode.
+const COMPRESSION: &[&str] = &["KHR_draco_mesh_compression", "EXT_meshopt_compression"];
+
+type Fallible<T> = std::result::Result<T, String>;
+
+/// Inspects a glTF asset whose bytes are `bytes`: GLB if they start with the GLB magic, glTF
+/// JSON otherwise.
+pub(super) fn inspect(path: &Path, bytes: &[u8]) -> Result<Report> {
+    let glb = bytes.starts_with(b"glTF");
+    let mut notes = Vec::new();
+    let (json_bytes, bin) = if glb {
+        split_glb(bytes, &mut notes).map_err(|m| invalid(path, m))?
+    } else {
+        (bytes, None)
+    };
+    let root: json::Root = json::deserialize::from_slice(json_bytes)
+        .map_err(|e| invalid(path, format!("bad glTF JSON: {e}")))?;
+    let asset = Asset {
+        dir: path.parent().unwrap_or(Path::new("")),
+        buffers: root.buffers.iter().map(|_| OnceCell::new()).collect(),
+        root,
+        bin,
+        glb,
+    };
+    let kind = if glb { FileKind::Glb } else { FileKind::Gltf };
+    asset.report(path, kind, notes).map_err(|m| invalid(path, m))
+}
+
+fn le_u32(bytes: &[u8], at: usize) -> Option<u32> {
+    let b = bytes.get(at..at.checked_add(4)?)?;
+    Some(u32::from_le_bytes(b.try_into().ok()?))
+}
+
+/// Splits a GLB into its JSON chunk and its BIN chunk, checking every length against the
+/// data. Unknown chunk types are skipped, as the specification asks.
+fn split_glb<'a>(bytes: &'a [u8], notes: &mut Vec<String>) -> Fallible<(&'a [u8], Option<&'a [u8]>)> {
+    let (Some(version), Some(length)) = (le_u32(bytes, 4), le_u32(bytes, 8)) else {
+        return Err(format!(
+            "truncated GLB: {} bytes, less than the 12-byte header",
+            bytes.len()
+        ));
+    };
+    if version != 2 {
+        return Err(format!("GLB version {version}: only version 2 is supported"));
+    }
+    let length = length as usize;
+    if length > bytes.len() {
+        return Err(format!(
+            "truncated GLB: the header says {length} bytes, the file has {}",
+            bytes.len()
+        ));
+    }
+    if length < bytes.len() {
+        notes.push(format!(
+            "{} bytes after the GLB's declared length ignored",
+            bytes.len() - length
+        ));
+    }
+    let data = bytes.get(..length).unwrap_or_default();
+    let (mut at, mut index) = (12usize, 0usize);
+    let (mut json, mut bin) = (None, None);
+    while at < length {
+        let (Some(chunk_len), Some(tag)) = (le_u32(data, at), data.get(at + 4..at + 8)) else {
+            return Err(format!(
+                "truncated GLB: {} bytes at offset {at}, too few for a chunk header",
+                length - at
+            ));
+        };
+        let start = at + 8;
+        let end = start.checked_add(chunk_len as usize).filter(|e| *e <= length);
+        let Some(chunk) = end.and_then(|e| data.get(start..e)) else {
+            return Err(format!(
+                "truncated GLB: chunk {index} ({}) says {chunk_len} bytes at offset {start}, {} remain",
+                String::from_utf8_lossy(tag).trim_end_matches('\0'),
+                length - start
+            ));
+        };
+        match (index, tag) {
+            (0, b"JSON") => json = Some(chunk),
+            (0, _) => {
+                return Err(format!(
+                    "the first GLB chunk is {:?}, not JSON",
+                    String::from_utf8_lossy(tag)
+                ));
+            }
+            (_, b"BIN\0") if bin.is_none() => bin = Some(chunk),
+            (_, b"JSON") => return Err("the GLB has a second JSON chunk".into()),
+            _ => notes.push(format!("GLB chunk {index} of unknown type skipped")),
+        }
+        at = start + chunk.len();
+        index += 1;
+    }
+    let json = json.ok_or("the GLB has no JSON chunk")?;
+    Ok((json, bin))
+}
+
+fn size(value: u64, what: impl Fn() -> String) -> Fallible<usize> {
+    usize::try_from(value).map_err(|_| format!("{}: {value} is too large", what()))
+}
+
+/// Decodes `%XX` escapes in a relative URI.
+fn percent_decode(uri: &str) -> Option<String> {
+    let mut out = Vec::with_capacity(uri.len());
+    let mut bytes = uri.bytes();
+    while let Some(b) = bytes.next() {
+        if b == b'%' {
+            let hex = [bytes.next()?, bytes.next()?];
+            out.push(u8::from_str_radix(std::str::from_utf8(&hex).ok()?, 16).ok()?);
+        } else {
+            out.push(b);
+        }
+    }
+    String::from_utf8(out).ok()
+}
+
+fn type_name(t: Type) -> &'static str {
+    match t {
+        Type::Scalar => "SCALAR",
+        Type::Vec2 => "VEC2",
+        Type::Vec3 => "VEC3",
+        Type::Vec4 => "VEC4",
+        Type::Mat2 => "MAT2",
+        Type::Mat3 => "MAT3",
+        Type::Mat4 => "MAT4",
+    }
+}
+
+fn mode_name(mode: json::mesh::Mode) -> &'static str {
+    use json::mesh::Mode;
+    match mode {
+        Mode::Points => "POINTS",
+        Mode::Lines => "LINES",
+        Mode::LineLoop => "LINE_LOOP",
+        Mode::LineStrip => "LINE_STRIP",
+        Mode::Triangles => "TRIANGLES",
+        Mode::TriangleStrip => "TRIANGLE_STRIP",
+        Mode::TriangleFan => "TRIANGLE_FAN",
+    }
+}
+
+/// One component at `at` in `bytes`, converted as glTF says (normalized integers to [0, 1]
+/// or [−1, 1]).
+fn component(bytes: &[u8], at: usize, ct: ComponentType, normalized: bool) -> Option<f64> {
+    let b = bytes.get(at..at.checked_add(ct.size())?)?;
+    Some(match ct {
+        ComponentType::I8 => {
+            let v = f64::from(i8::from_le_bytes(b.try_into().ok()?));
+            if normalized { (v / 127.0).max(-1.0) } else { v }
+        }
+        ComponentType::U8 => {
+            let v = f64::from(u8::from_le_bytes(b.try_into().ok()?));
+            if normalized { v / 255.0 } else { v }
+        }
+        ComponentType::I16 => {
+            let v = f64::from(i16::from_le_bytes(b.try_into().ok()?));
+            if normalized { (v / 32767.0).max(-1.0) } else { v }
+        }
+        ComponentType::U16 => {
+            let v = f64::from(u16::from_le_bytes(b.try_into().ok()?));
+            if normalized { v / 65535.0 } else { v }
+        }
+        ComponentType::U32 => f64::from(u32::from_le_bytes(b.try_into().ok()?)),
+        ComponentType::F32 => f64::from(f32::from_le_bytes(b.try_into().ok()?)),
+    })
+}
+
+/// Vertices that one or more primitives share: the same POSITION, NORMAL and target
+/// accessors.
+#[derive(PartialEq)]
+struct VertexSet {
+    position: usize,
+    normal: Option<usize>,
+    /// Per target: its POSITION and NORMAL accessors.
+    targets: Vec<(Option<usize>, Option<usize>)>,
+    /// First vertex in the concatenated mesh.
+    offset: usize,
+    count: usize,
+}
+
+struct Asset<'a> {
+    dir: &'a Path,
+    root: json::Root,
+    bin: Option<&'a [u8]>,
+    glb: bool,
+    /// Buffers loaded from URIs, on first use.
+    buffers: Vec<OnceCell<Vec<u8>>>,
+}
+
+impl Asset<'_> {
+    /// Buffer `i`'s bytes, exactly `byteLength` of them.
+    fn buffer(&self, i: usize) -> Fallible<&[u8]> {
+        let b = self.root.buffers.get(i).ok_or_else(|| {
+            format!(
+                "buffer {i} does not exist (the file has {})",
+                self.root.buffers.len()
+            )
+        })?;
+        let len = size(b.byte_length.0, || format!("buffer {i}: byteLength"))?;
+        let data: &[u8] = match (&b.uri, self.buffers.get(i)) {
+            (None, _) if self.glb && i == 0 => self
+                .bin
+                .ok_or("buffer 0 refers to the GLB's BIN chunk, but the file has none")?,
+            (None, _) => return Err(format!("buffer {i} has no uri")),
+            (Some(uri), Some(cell)) => {
+                if cell.get().is_none() {
+                    let loaded = self.load(i, uri, len)?;
+                    let _ = cell.set(loaded);
+                }
+                cell.get().map(Vec::as_slice).unwrap_or_default()
+            }
+            (Some(_), None) => return Err(format!("buffer {i} does not exist")),
+        };
+        data.get(..len).ok_or_else(|| {
+            format!(
+                "buffer {i}: byteLength is {len} but the data has only {} bytes",
+                data.len()
+            )
+        })
+    }
+
+    /// Loads a buffer's URI: a base64 `data:` URI or a relative file path.
+    fn load(&self, i: usize, uri: &str, len: usize) -> Fallible<Vec<u8>> {
+        if let Some(rest) = uri.strip_prefix("data:") {
+            let Some((meta, payload)) = rest.split_once(',') else {
+                return Err(format!("buffer {i}: malformed data URI (no ',')"));
+            };
+            if !meta.ends_with(";base64") {
+                return Err(format!("buffer {i}: the data URI is not base64"));
+            }
+            let engine = base64::engine::GeneralPurpose::new(
+                &base64::alphabet::STANDARD,
+                base64::engine::GeneralPurposeConfig::new()
+                    .with_decode_padding_mode(base64::engine::DecodePaddingMode::Indifferent),
+            );
+            return engine
+                .decode(payload.trim_end())
+                .map_err(|e| format!("buffer {i}: the data URI is not valid base64: {e}"));
+        }
+        let scheme = uri.split_once(':').is_some_and(|(s, _)| !s.contains('/'));
+        if scheme || uri.starts_with('/') || uri.starts_with('\\') {
+            return Err(format!(
+                "buffer {i}: URI {uri:?} is not a relative path; inspect reads data: URIs and files beside the glTF"
+            ));
+        }
+        let name =
+            percent_decode(uri).ok_or_else(|| format!("buffer {i}: URI {uri:?} has a malformed %-escape"))?;
+        let file = self.dir.join(&name);
+        let cannot = |e: std::io::Error| format!("buffer {i}: cannot read {name}: {e}");
+        let meta = std::fs::metadata(&file).map_err(cannot)?;
+        if !meta.is_file() {
+            return Err(format!("buffer {i}: {name} is not a file"));
+        }
+        let mut data = Vec::new();
+        std::fs::File::open(&file)
+            .and_then(|f| f.take(len as u64).read_to_end(&mut data))
+            .map_err(cannot)?;
+        Ok(data)
+    }
+
+    /// Buffer view `i`'s bytes and its byte stride.
+    fn view(&self, i: usize) -> Fallible<(&[u8], Option<usize>)> {
+        let v = self.root.buffer_views.get(i).ok_or_else(|| {
+            format!(
+                "buffer view {i} does not exist (the file has {})",
+                self.root.buffer_views.len()
+            )
+        })?;
+        let data = self.buffer(v.buffer.value())?;
+        let offset = size(v.byte_offset.map_or(0, |o| o.0), || {
+            format!("buffer view {i}: byteOffset")
+        })?;
+        let len = size(v.byte_length.0, || format!("buffer view {i}: byteLength"))?;
+        let bytes = offset
+            .checked_add(len)
+            .and_then(|end| data.get(offset..end))
+            .ok_or_else(|| {
+                format!(
+                    "buffer view {i}: {len} bytes at offset {offset} reach past the end of buffer {} ({} bytes)",
+                    v.buffer.value(),
+                    data.len()
+                )
+            })?;
+        Ok((bytes, v.byte_stride.map(|s| s.0)))
+    }
+
+    fn accessor(&self, i: usize, what: &str) -> Fallible<&json::Accessor> {
+        self.root.accessors.get(i).ok_or_else(|| {
+            format!(
+                "{what}: accessor {i} does not exist (the file has {})",
+                self.root.accessors.len()
+            )
+        })
+    }
+
+    /// Accessor `i`'s elements, flattened (count × components), converted to `f64`.
+    /// `want` is the type it must have; `what` names it in messages.
+    fn read(&self, i: usize, want: Type, what: &str) -> Fallible<Vec<f64>> {
+        let acc = self.accessor(i, what)?;
+        let fail = |m: String| format!("{what}: accessor {i}: {m}");
+        let Valid(t) = acc.type_ else {
+            return Err(fail("unknown type".into()));
+        };
+        if t != want {
+            return Err(fail(format!(
+                "type {} where {} is expected",
+                type_name(t),
+                type_name(want)
+            )));
+        }
+        let Valid(json::accessor::GenericComponentType(ct)) = acc.component_type else {
+            return Err(fail("unknown componentType".into()));
+        };
+        if acc.normalized && matches!(ct, ComponentType::U32 | ComponentType::F32) {
+            return Err(fail(
+                "normalized is only allowed for 8- and 16-bit integers".into(),
+            ));
+        }
+        let dims = t.multiplicity();
+        let (csize, elem) = (ct.size(), ct.size() * dims);
+        let count = size(acc.count.0, || fail("count".into()))?;
+        let mut values = match acc.buffer_view {
+            Some(v) => {
+                let (data, stride) = self.view(v.value()).map_err(fail)?;
+                let stride = stride.unwrap_or(elem);
+                if stride < elem {
+                    return Err(fail(format!(
+                        "byteStride {stride} is less than an element ({elem} bytes)"
+                    )));
+                }
+                let start = size(acc.byte_offset.map_or(0, |o| o.0), || fail("byteOffset".into()))?;
+                if count > 0 {
+                    let end = (count - 1)
+                        .checked_mul(stride)
+                        .and_then(|x| x.checked_add(start))
+                        .and_then(|x| x.checked_add(elem));
+                    if end.is_none_or(|e| e > data.len()) {
+                        return Err(fail(format!(
+                            "{count} elements of {elem} bytes (stride {stride}) from offset {start} reach past the end of buffer view {} ({} bytes)",
+                            v.value(),
+                            data.len()
+                        )));
+                    }
+                }
+                let mut values = Vec::with_capacity(count * dims);
+                for k in 0..count {
+                    for c in 0..dims {
+                        let at = start + k * stride + c * csize;
+                        values.push(
+                            component(data, at, ct, acc.normalized)
+                                .ok_or_else(|| fail("element out of range".into()))?,
+                        );
+                    }
+                }
+                values
+            }
+            None if acc.sparse.is_some() => {
+                if acc.count.0 > MAX_ZERO_FILLED {
+                    return Err(fail(format!(
+                        "a sparse accessor without a buffer view may have at most {MAX_ZERO_FILLED} elements (count is {count})"
+                    )));
+                }
+                vec![0.0; count * dims]
+            }
+            None => return Err(fail("has neither a bufferView nor sparse values".into())),
+        };
+        if let Some(sparse) = &acc.sparse {
+            self.apply_sparse(sparse, &mut values, count, ct, acc.normalized, dims)
+                .map_err(fail)?;
+        }
+        Ok(values)
+    }
+
+    /// Substitutes a sparse accessor's values into `values`.
+    fn apply_sparse(
+        &self,
+        sparse: &json::accessor::sparse::Sparse,
+        values: &mut [f64],
+        count: usize,
+        ct: ComponentType,
+        normalized: bool,
+        dims: usize,
+    ) -> Fallible<()> {
+        let n = size(sparse.count.0, || "sparse count".into())?;
+        if n > count {
+            return Err(format!("sparse count {n} exceeds the accessor's count {count}"));
+        }
+        let Valid(json::accessor::IndexComponentType(ict)) = sparse.indices.component_type else {
+            return Err("unknown sparse index componentType".into());
+        };
+        if !matches!(ict, ComponentType::U8 | ComponentType::U16 | ComponentType::U32) {
+            return Err("sparse indices must be unsigned integers".into());
+        }
+        let range = |view: usize, offset: u64, elem: usize, what: &str| -> Fallible<(&[u8], usize)> {
+            let (data, _) = self.view(view)?;
+            let start = size(offset, || format!("sparse {what} byteOffset"))?;
+            let end = n.checked_mul(elem).and_then(|x| x.checked_add(start));
+            if end.is_none_or(|e| e > data.len()) {
+                return Err(format!(
+                    "{n} sparse {what} of {elem} bytes from offset {start} reach past the end of buffer view {view} ({} bytes)",
+                    data.len()
+                ));
+            }
+            Ok((data, start))
+        };
+        let (index_data, index_start) = range(
+            sparse.indices.buffer_view.value(),
+            sparse.indices.byte_offset.0,
+            ict.size(),
+            "indices",
+        )?;
+        let elem = ct.size() * dims;
+        let (value_data, value_start) = range(
+            sparse.values.buffer_view.value(),
+            sparse.values.byte_offset.0,
+            elem,
+            "values",
+        )?;
+        for j in 0..n {
+            let index = component(index_data, index_start + j * ict.size(), ict, false)
+                .ok_or("sparse index out of range")?;
+            // Exact: an unsigned integer of at most 32 bits.
+            let index = index as usize;
+            if index >= count {
+                return Err(format!(
+                    "sparse index {index} (entry {j}) is out of range: the accessor has {count} elements"
+                ));
+            }
+            for c in 0..dims {
+                let at = value_start + j * elem + c * ct.size();
+                let v = component(value_data, at, ct, normalized).ok_or("sparse value out of range")?;
+                if let Some(slot) = values.get_mut(index * dims + c) {
+                    *slot = v;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// A VEC3 accessor of exactly `count` elements, as points. The count is compared
+    /// before anything is read, so a zero-filled sparse accessor is never larger than the
+    /// vertices.
+    fn read_vec3(&self, i: usize, count: usize, what: &str) -> Fallible<Vec<DVec3>> {
+        let declared = self.accessor(i, what)?.count.0;
+        if declared != count as u64 {
+            return Err(format!(
+                "{what}: accessor {i} has {declared} elements, the vertices number {count}"
+            ));
+        }
+        let values = self.read(i, Type::Vec3, what)?;
+        if values.len() != 3 * count {
+            return Err(format!(
+                "{what}: accessor {i} has {} elements, the vertices number {count}",
+                values.len() / 3
+            ));
+        }
+        Ok(values
+            .chunks_exact(3)
+            .map(|c| DVec3::new(c[0], c[1], c[2]))
+            .collect())
+    }
+
+    /// A primitive's triangles, as indices into its vertex set (checked below `vertices`).
+    fn triangles(
+        &self,
+        p: &json::mesh::Primitive,
+        vertices: usize,
+        what: &str,
+        notes: &mut Vec<String>,
+    ) -> Fallible<Vec<[u32; 3]>> {
+        let flat: Vec<u32> = match p.indices {
+            Some(i) => {
+                let acc = self.accessor(i.value(), what)?;
+                let integer = matches!(
+                    acc.component_type,
+                    Valid(json::accessor::GenericComponentType(
+                        ComponentType::U8 | ComponentType::U16 | ComponentType::U32
+                    ))
+                );
+                if !integer || acc.normalized {
+                    return Err(format!(
+                        "{what}: accessor {}: indices must be unsigned integers, not normalized",
+                        i.value()
+                    ));
+                }
+                let values = self.read(i.value(), Type::Scalar, what)?;
+                let mut flat = Vec::with_capacity(values.len());
+                for (k, v) in values.into_iter().enumerate() {
+                    // Exact: unsigned integers of at most 32 bits.
+                    let v = v as u32;
+                    if v as usize >= vertices {
+                        return Err(format!(
+                            "{what}: index {v} (entry {k} of accessor {}) is out of range: {vertices} vertices",
+                            i.value()
+                        ));
+                    }
+                    flat.push(v);
+                }
+                flat
+            }
+            // Non-indexed: consecutive vertices make the triangles.
+            None => (0..vertices as u32).collect(),
+        };
+        if flat.len() % 3 != 0 {
+            notes.push(format!(
+                "{what}: {} {} is not a multiple of 3; the last {} ignored",
+                flat.len(),
+                if p.indices.is_some() {
+                    "indices"
+                } else {
+                    "vertices (non-indexed)"
+                },
+                flat.len() % 3
+            ));
+        }
+        Ok(flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect())
+    }
+
+    fn report(&self, path: &Path, kind: FileKind, mut notes: Vec<String>) -> Fallible<Report> {
+        let root = &self.root;
+        if let Some(e) = root
+            .extensions_required
+            .iter()
+            .find(|e| COMPRESSION.contains(&e.as_str()))
+        {
+            return Err(format!("the file requires {e}, which inspect cannot decode"));
+        }
+        self.validate(&mut notes)?;
+        if root.meshes.is_empty() {
+            return Err("the file has no meshes".into());
+        }
+        let has_targets = |m: &json::Mesh| {
+            m.primitives
+                .iter()
+                .any(|p| p.targets.as_ref().is_some_and(|t| !t.is_empty()))
+        };
+        let (mi, mesh) = root
+            .meshes
+            .iter()
+            .enumerate()
+            .find(|(_, m)| has_targets(m))
+            .or_else(|| root.meshes.first().map(|m| (0, m)))
+            .ok_or("the file has no meshes")?;
+        let mesh_name = |i: usize, m: &json::Mesh| match &m.name {
+            Some(n) => format!("mesh {i} {n:?}"),
+            None => format!("mesh {i}"),
+        };
+        if root.meshes.len() > 1 {
+            let others = root
+                .meshes
+                .iter()
+                .enumerate()
+                .filter(|(i, m)| *i != mi && has_targets(m))
+                .count();
+            notes.push(format!(
+                "the file has {} meshes; {} is inspected ({}){}",
+                root.meshes.len(),
+                mesh_name(mi, mesh),
+                if has_targets(mesh) {
+                    "the first with morph targets"
+                } else {
+                    "none has morph targets"
+                },
+                if others > 0 {
+                    format!("; {others} other meshes with morph targets are not")
+                } else {
+                    String::new()
+                }
+            ));
+        }
+        if mesh.primitives.is_empty() {
+            return Err(format!("{} has no primitives", mesh_name(mi, mesh)));
+        }
+
+        // The vertex sets and the triangles of every primitive. A new set's base POSITION and
+        // NORMAL are read (and so checked against their data) before its triangles, whose
+        // number may come from the POSITION count when the primitive is not indexed.
+        let mut sets: Vec<VertexSet> = Vec::new();
+        let mut base: Vec<DVec3> = Vec::new();
+        let mut base_normals: Vec<DVec3> = Vec::new();
+        let mut triangles: Vec<[u32; 3]> = Vec::new();
+        let mut total = 0usize;
+        let mut target_count = None;
+        for (pi, p) in mesh.primitives.iter().enumerate() {
+            let what = format!("{} primitive {pi}", mesh_name(mi, mesh));
+            match p.mode {
+                Valid(json::mesh::Mode::Triangles) => {}
+                Valid(mode) => {
+                    return Err(format!(
+                        "{what}: mode {} is not supported; inspect reads TRIANGLES only",
+                        mode_name(mode)
+                    ));
+                }
+                Checked::Invalid => return Err(format!("{what}: unknown mode")),
+            }
+            let attribute = |s: json::mesh::Semantic| p.attributes.get(&Valid(s)).map(|i| i.value());
+            let position = attribute(json::mesh::Semantic::Positions)
+                .ok_or_else(|| format!("{what} has no POSITION"))?;
+            let targets: Vec<(Option<usize>, Option<usize>)> = p
+                .targets
+                .as_deref()
+                .unwrap_or_default()
+                .iter()
+                .map(|t| (t.positions.map(|i| i.value()), t.normals.map(|i| i.value())))
+                .collect();
+            match target_count {
+                None => target_count = Some(targets.len()),
+                Some(n) if n != targets.len() => {
+                    return Err(format!(
+                        "{what} has {} morph targets, primitive 0 has {n} (glTF requires the same number)",
+                        targets.len()
+                    ));
+                }
+                Some(_) => {}
+            }
+            let mut set = VertexSet {
+                position,
+                normal: attribute(json::mesh::Semantic::Normals),
+                targets,
+                offset: 0,
+                count: 0,
+            };
+            let existing = sets
+                .iter()
+                .position(|s| (s.position, s.normal, &s.targets) == (set.position, set.normal, &set.targets));
+            let (offset, count) = match existing.and_then(|i| sets.get(i)) {
+                Some(s) => (s.offset, s.count),
+                None => {
+                    let count = size(
+                        self.accessor(position, &format!("{what} POSITION"))?.count.0,
+                        || format!("{what} POSITION count"),
+                    )?;
+                    set.offset = total;
+                    set.count = count;
+                    total = total
+                        .checked_add(count)
+                        .filter(|t| *t <= u32::MAX as usize)
+                        .ok_or_else(|| format!("{what}: more than {} vertices", u32::MAX))?;
+                    base.extend(self.read_vec3(position, count, &format!("{what} POSITION"))?);
+                    if let Some(n) = set.normal {
+                        base_normals.extend(self.read_vec3(n, count, &format!("{what} NORMAL"))?);
+                    }
+                    sets.push(set);
+                    (total - count, count)
+                }
+            };
+            for t in self.triangles(p, count, &what, &mut notes)? {
+                triangles.push(t.map(|i| i + offset as u32));
+            }
+        }
+        if total == 0 {
+            return Err(format!("{} has no vertices", mesh_name(mi, mesh)));
+        }
+        let targets = target_count.unwrap_or(0);
+
+        let has_normals = sets.iter().any(|s| s.normal.is_some());
+        if sets
+            .iter()
+            .any(|s| s.normal.is_none() && s.targets.iter().any(|t| t.1.is_some()))
+        {
+            notes.push(
+                "morph targets have NORMAL deltas for vertices without a base NORMAL; they are ignored"
+                    .into(),
+            );
+        }
+
+        let extras: Option<serde_json::Value> = mesh
+            .extras
+            .as_ref()
+            .and_then(|raw| serde_json::from_str(raw.get()).ok());
+        let target_names: Option<Vec<String>> = extras
+            .as_ref()
+            .and_then(|e| e.get("targetNames"))
+            .and_then(|n| {
+                n.as_array()?
+                    .iter()
+                    .map(|s| s.as_str().map(str::to_owned))
+                    .collect::<Option<Vec<_>>>()
+            })
+            .filter(|n| n.len() == targets);
+        let (animation, times) = self.animation(mi, targets)?;
+
+        let mut frames = Frames::new(total, &triangles);
+        let normals = |n: &[DVec3]| if has_normals { Some(n.to_vec()) } else { None };
+        frames.push(
+            "base".into(),
+            times.base,
+            &base,
+            normals(&base_normals).as_deref(),
+        );
+        for k in 0..targets {
+            let mut positions = base.clone();
+            let mut normals = base_normals.clone();
+            let mut normal_offset = 0;
+            for s in &sets {
+                let (dp, dn) = s.targets.get(k).copied().unwrap_or_default();
+                if let Some(a) = dp {
+                    let what = format!("morph target {k} POSITION");
+                    let delta = self.read_vec3(a, s.count, &what)?;
+                    for (p, d) in positions.iter_mut().skip(s.offset).zip(delta) {
+                        *p += d;
+                    }
+                }
+                if s.normal.is_some() {
+                    if let Some(a) = dn {
+                        let what = format!("morph target {k} NORMAL");
+                        let delta = self.read_vec3(a, s.count, &what)?;
+                        for (n, d) in normals.iter_mut().skip(normal_offset).zip(delta) {
+                            *n += d;
+                        }
+                    }
+                    normal_offset += s.count;
+                }
+            }
+            let label = match &target_names {
+                Some(names) => names.get(k).cloned().unwrap_or_default(),
+                None => format!("target {k}"),
+            };
+            let time = times.targets.get(k).copied().flatten();
+            frames.push(label, time, &positions, has_normals.then_some(normals.as_slice()));
+        }
+
+        let curl = extras
+            .as_ref()
+            .and_then(|e| e.get("pagecurl"))
+            .map(|block| curl_block(block, targets, &mut notes));
+        let primitives = mesh.primitives.len();
+        let mut source = format!(
+            "{}: {primitives} primitive{}",
+            mesh_name(mi, mesh),
+            if primitives == 1 { "" } else { "s" }
+        );
+        if primitives > 1 {
+            source.push_str(&format!(
+                " ({} vertex set{}: primitives sharing accessors share vertices)",
+                sets.len(),
+                if sets.len() == 1 { "" } else { "s" }
+            ));
+        }
+        if targets > 0 {
+            source.push_str(&format!(
+                ", {targets} morph targets; frame 0 is the base shape, frame k is base + target k-1"
+            ));
+        } else {
+            source.push_str(", no morph targets: the base shape is the only frame");
+        }
+        let parts = Parts {
+            kind,
+            source,
+            frames,
+            triangles: triangles.len(),
+            has_normals,
+            time_unit: animation.as_ref().map(|_| "seconds"),
+            animation,
+            curl: curl.as_ref().map(|c| c.report.clone()),
+            notes,
+        };
+        let curl_frames = curl.map(|c| c.frames).unwrap_or_default();
+        Ok(parts.finish(path, 1, &curl_frames))
+    }
+
+    /// Runs the `gltf` crate's validator; what it finds becomes notes. Refuses the one
+    /// problem the validator itself cannot survive (a POSITION index out of range).
+    fn validate(&self, notes: &mut Vec<String>) -> Fallible<()> {
+        use json::validation::Validate as _;
+        let n = self.root.accessors.len();
+        for (mi, m) in self.root.meshes.iter().enumerate() {
+            for (pi, p) in m.primitives.iter().enumerate() {
+                if let Some(i) = p.attributes.get(&Valid(json::mesh::Semantic::Positions)) {
+                    if i.value() >= n {
+                        return Err(format!(
+                            "mesh {mi} primitive {pi}: POSITION refers to accessor {}, but the file has {n} accessors",
+                            i.value()
+                        ));
+                    }
+                }
+            }
+        }
+        let mut problems = Vec::new();
+        self.root
+            .validate(&self.root, json::Path::new, &mut |path, error| {
+                problems.push(format!("{}: {error}", path()));
+            });
+        if !problems.is_empty() {
+            const SHOWN: usize = 3;
+            let more = problems.len().saturating_sub(SHOWN);
+            problems.truncate(SHOWN);
+            notes.push(format!(
+                "glTF validation: {}{}",
+                problems.join("; "),
+                if more > 0 {
+                    format!("; and {more} more")
+                } else {
+                    String::new()
+                }
+            ));
+        }
+        Ok(())
+    }
+
+    /// The first animation channel on the morph weights of a node holding mesh `mesh`, and
+    /// the time at which each frame is shown by a one-hot keyframe.
+    fn animation(&self, mesh: usize, targets: usize) -> Fallible<(Option<AnimationReport>, FrameTimes)> {
+        let mut times = FrameTimes {
+            base: None,
+            targets: vec![None; targets],
+        };
+        if targets == 0 {
+            return Ok((None, times));
+        }
+        let holds = |node: usize| {
+            self.root
+                .nodes
+                .get(node)
+                .is_some_and(|n| n.mesh.is_some_and(|m| m.value() == mesh))
+        };
+        let found = self.root.animations.iter().enumerate().find_map(|(ai, a)| {
+            a.channels.iter().enumerate().find_map(|(ci, c)| {
+                (c.target.path == Valid(json::animation::Property::MorphTargetWeights)
+                    && holds(c.target.node.value()))
+                .then_some((ai, a, ci, c))
+            })
+        });
+        let Some((ai, anim, ci, channel)) = found else {
+            return Ok((None, times));
+        };
+        let what = format!("animation {ai} channel {ci}");
+        let sampler = anim
+            .samplers
+            .get(channel.sampler.value())
+            .ok_or_else(|| format!("{what}: sampler {} does not exist", channel.sampler.value()))?;
+        let (interpolation, per_key) = match sampler.interpolation {
+            Valid(json::animation::Interpolation::Linear) => ("LINEAR", 1),
+            Valid(json::animation::Interpolation::Step) => ("STEP", 1),
+            Valid(json::animation::Interpolation::CubicSpline) => ("CUBICSPLINE", 3),
+            Checked::Invalid => return Err(format!("{what}: unknown interpolation")),
+        };
+        let inputs = self.read(sampler.input.value(), Type::Scalar, &format!("{what} input"))?;
+        let outputs = self.read(sampler.output.value(), Type::Scalar, &format!("{what} output"))?;
+        let keys = inputs.len();
+        if keys.checked_mul(targets * per_key) != Some(outputs.len()) {
+            return Err(format!(
+                "{what}: the output has {} values, expected {keys} keyframes × {targets} targets{}",
+                outputs.len(),
+                if per_key == 3 { " × 3 (CUBICSPLINE)" } else { "" }
+            ));
+        }
+        let (mut one_hot, mut not_one_hot, mut in_order) = (0, Vec::new(), keys == targets);
+        for (k, key) in outputs.chunks_exact(targets * per_key).enumerate() {
+            // CUBICSPLINE stores in-tangents, values and out-tangents: the values are the middle.
+            let weights = key
+                .get(targets * (per_key / 2)..targets * (per_key / 2 + 1))
+                .unwrap_or_default();
+            let ones: Vec<usize> = (0..targets).filter(|&j| weights.get(j) == Some(&1.0)).collect();
+            let zeros = weights.iter().filter(|w| **w == 0.0).count();
+            let time = inputs.get(k).copied();
+            match ones.as_slice() {
+                [j] if zeros == targets - 1 => {
+                    one_hot += 1;
+                    in_order &= *j == k;
+                    if let Some(slot) = times.targets.get_mut(*j) {
+                        slot.get_or_insert(time.unwrap_or(f64::NAN));
+                    }
+                }
+                [] if zeros == targets => {
+                    in_order = false;
+                    times.base.get_or_insert(time.unwrap_or(f64::NAN));
+                }
+                _ => {
+                    in_order = false;
+                    not_one_hot.push(k);
+                }
+            }
+        }
+        let node = channel.target.node.value();
+        Ok((
+            Some(AnimationReport {
+                index: ai,
+                name: anim.name.clone(),
+                node,
+                node_name: self.root.nodes.get(node).and_then(|n| n.name.clone()),
+                interpolation,
+                keyframes: keys,
+                duration: inputs.last().copied(),
+                one_hot,
+                not_one_hot,
+                in_order,
+            }),
+            times,
+        ))
+    }
+}
+
+/// When each frame is shown, from the animation's one-hot keyframes (and an all-zero one for
+/// the base).
+struct FrameTimes {
+    base: Option<f64>,
+    targets: Vec<Option<f64>>,
+}

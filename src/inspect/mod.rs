@@ -1,0 +1,664 @@
+//! Inspecting animated meshes: glTF files with morph targets, OBJ sequences and point caches,
+//! whoever wrote them.
+//!
+//! [`inspect`] reads one file (or the sequence it belongs to), rebuilds every frame and
+//! measures each against frame 0:
+//!
+//! - **edge error**: the largest relative change |ℓ − ℓ₀| / ℓ₀ of any unique triangle edge's
+//!   length from its length ℓ₀ in frame 0 (edges of zero or non-finite length in frame 0 are
+//!   skipped and counted);
+//! - **min height**: the lowest Y of any vertex (every format read here is Y-up: glTF by its
+//!   specification, OBJ sequences and point caches by this project's convention);
+//! - **normal error**: the largest |‖n‖ − 1| of any normal, where the format has normals.
+//!
+//! # What is read
+//!
+//! - **glTF** (`.glb`, `.gltf`; the content decides, not the extension): the first mesh with
+//!   morph targets (the first mesh if none has any), all its primitives. Frame 0 is the base
+//!   shape, frame k (k ≥ 1) is base + target k − 1, for POSITION and NORMAL. Primitives that
+//!   share their POSITION, NORMAL and target accessors share their vertices (counted once);
+//!   primitives with accessors of their own add theirs. Buffers come from the GLB `BIN`
+//!   chunk, `data:` URIs (base64) or relative file URIs (percent-decoded, beside the file).
+//!   Accessors may be sparse, with or without a buffer view, and of any component type glTF
+//!   allows, normalized or not; primitives may be non-indexed. An animation channel on the
+//!   weights of a node holding the mesh is reported: keyframes, interpolation, which
+//!   keyframes are one-hot (exactly one weight 1, the rest 0) and the time each target is
+//!   shown at. Problems the Khronos rules would flag but that do not stop reading (a missing
+//!   `min`, say) become notes.
+//! - **OBJ sequences**: any `NAME_<digits>.obj` (four digits or more) of a sequence, or its
+//!   `NAME.json` sidecar, or `NAME.obj` itself when only the numbered files exist; every
+//!   sibling `NAME_<digits>.obj` is read, in numeric order. A lone OBJ without numbered
+//!   siblings is one frame. Only `v`, `vn` and `f` lines matter (faces may be polygons, fanned
+//!   into triangles; indices may be negative); vertices keep their file order.
+//! - **Point caches**: `.pc2` (little-endian) and `.mdd` (big-endian). Edges come from
+//!   `NAME.obj` beside `NAME.pc2`/`NAME.mdd` when it exists; otherwise only points and
+//!   heights are reported.
+//! - **Curl parameters** written by pagecurl (glTF `mesh.extras.pagecurl`, the OBJ sidecar
+//!   `NAME.json`): t, θ, Ay and ρ of each frame.
+//!
+//! # What is refused, and what is only reported
+//!
+//! Anything that stops the frames from being rebuilt exactly is refused with
+//! [`Error::InvalidInput`] naming the file and what is wrong: a file that cannot be read,
+//! truncated or malformed headers and chunks (checked against the file's length before
+//! anything is allocated), bad JSON, references to objects that do not exist, accessors or
+//! buffer views that reach past their data, wrong accessor types, indices out of range,
+//! counts that disagree (targets and base, frames of a sequence, a cache and its OBJ),
+//! primitive modes other than TRIANGLES, unsupported compression extensions, URIs other than
+//! `data:` and relative paths.
+//!
+//! Reported, not refused, because they are what an inspection is for: non-finite positions
+//! and normals (counted per frame and left out of the measures), degenerate edges, keyframes
+//! that are not one-hot, glTF rule violations that do not stop reading, leftover bytes, and
+//! curl parameters that are malformed or do not match the frames (then left out).
+
+mod cache;
+mod gltf_asset;
+mod measure;
+mod obj;
+
+use crate::{Error, Result};
+use serde::Serialize;
+use std::fmt;
+use std::path::Path;
+
+/// What [`inspect`] finds in a file.
+#[derive(Clone, Debug, Serialize)]
+pub struct Report {
+    /// The file as given.
+    pub file: String,
+    /// What kind of file it is.
+    pub kind: FileKind,
+    /// What was read: which mesh and primitives, which files, which topology.
+    pub source: String,
+    /// The up axis heights are measured along: always `"Y"`.
+    pub up_axis: &'static str,
+    /// Frames rebuilt (for glTF: the base shape plus one per morph target).
+    pub frames: usize,
+    /// Vertices per frame.
+    pub vertices: usize,
+    /// Triangles (after fanning polygons); 0 for a point cache without its OBJ.
+    pub triangles: usize,
+    /// Unique triangle edges.
+    pub edges: usize,
+    /// Edges left out of the edge error: zero or non-finite length in frame 0.
+    pub skipped_edges: usize,
+    /// Whether the frames have normals.
+    pub has_normals: bool,
+    /// What [`FrameReport::time`] counts: `"seconds"` or `"frames"` (PC2 sample times).
+    pub time_unit: Option<&'static str>,
+    /// The glTF animation on the mesh's morph weights, if there is one.
+    pub animation: Option<AnimationReport>,
+    /// pagecurl's curl parameters, if the file carries them.
+    pub curl: Option<CurlReport>,
+    /// Every frame, in order.
+    pub per_frame: Vec<FrameReport>,
+    /// The worst frame of each measure.
+    pub worst: Worst,
+    /// Things worth knowing that did not stop the inspection.
+    pub notes: Vec<String>,
+}
+
+/// The kinds of file [`inspect`] reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FileKind {
+    /// Binary glTF.
+    Glb,
+    /// glTF JSON.
+    Gltf,
+    /// An OBJ sequence (or a single OBJ file).
+    Obj,
+    /// A PC2 point cache.
+    Pc2,
+    /// An MDD point cache.
+    Mdd,
+}
+
+impl FileKind {
+    fn describe(self) -> &'static str {
+        match self {
+            FileKind::Glb => "binary glTF",
+            FileKind::Gltf => "glTF JSON",
+            FileKind::Obj => "OBJ",
+            FileKind::Pc2 => "PC2 point cache",
+            FileKind::Mdd => "MDD point cache",
+        }
+    }
+}
+
+/// One rebuilt frame and its measures.
+#[derive(Clone, Debug, Serialize)]
+pub struct FrameReport {
+    /// 0-based frame number.
+    pub index: usize,
+    /// The frame's name: `base`, a morph target's name, a file name, `sample N`.
+    pub label: String,
+    /// When the frame plays, in [`Report::time_unit`], if the file says.
+    pub time: Option<f64>,
+    /// The largest relative change of any edge's length from frame 0. `None`: no edges.
+    pub max_edge_error: Option<f64>,
+    /// The lowest Y of any finite vertex. `None`: no finite vertex.
+    pub min_height: Option<f64>,
+    /// The largest |‖n‖ − 1| of any finite normal. `None`: no normals.
+    pub max_normal_error: Option<f64>,
+    /// Vertices with a NaN or infinite coordinate (left out of the measures).
+    pub non_finite_positions: usize,
+    /// Normals with a NaN or infinite component (left out of the measures).
+    pub non_finite_normals: usize,
+    /// pagecurl's curl parameters for this frame, if the file carries them.
+    pub curl: Option<FrameCurl>,
+}
+
+/// pagecurl's curl parameters of one frame.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct FrameCurl {
+    /// Turn time t in [0, 1].
+    pub t: f64,
+    /// Cone half-angle θ, radians.
+    pub theta: f64,
+    /// Cone apex Ay, metres, page frame.
+    pub apex_y: f64,
+    /// Rotation ρ about the binding, radians.
+    pub rotation: f64,
+}
+
+/// pagecurl's description of the turn, from the file's curl block.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct CurlReport {
+    /// Layout version of the block.
+    pub version: Option<u64>,
+    /// Page width in metres.
+    pub width: Option<f64>,
+    /// Page height in metres.
+    pub height: Option<f64>,
+    /// Quads across.
+    pub cols: Option<u64>,
+    /// Quads along.
+    pub rows: Option<u64>,
+    /// `flat` or `upright`.
+    pub orientation: Option<String>,
+    /// Playback rate.
+    pub fps: Option<f64>,
+    /// How many frames have their parameters attached.
+    pub frames_with_parameters: usize,
+}
+
+/// The glTF animation that plays the morph targets.
+#[derive(Clone, Debug, Serialize)]
+pub struct AnimationReport {
+    /// Index of the animation.
+    pub index: usize,
+    /// Its name.
+    pub name: Option<String>,
+    /// The node whose weights it drives.
+    pub node: usize,
+    /// That node's name.
+    pub node_name: Option<String>,
+    /// `LINEAR`, `STEP` or `CUBICSPLINE`.
+    pub interpolation: &'static str,
+    /// Keyframes of the channel.
+    pub keyframes: usize,
+    /// Time of the last keyframe, seconds.
+    pub duration: Option<f64>,
+    /// Keyframes whose weights are exactly one 1 and otherwise 0.
+    pub one_hot: usize,
+    /// The keyframes that are not one-hot (an all-zero keyframe, showing the base, is not).
+    pub not_one_hot: Vec<usize>,
+    /// Whether there is one keyframe per target and keyframe k shows target k.
+    pub in_order: bool,
+}
+
+/// One measure's worst frame.
+#[derive(Clone, Debug, Serialize)]
+pub struct Extreme {
+    /// The value.
+    pub value: f64,
+    /// The frame it occurs in.
+    pub frame: usize,
+    /// That frame's label.
+    pub label: String,
+}
+
+/// The worst frame of each measure.
+#[derive(Clone, Debug, Serialize)]
+pub struct Worst {
+    /// The largest edge error.
+    pub max_edge_error: Option<Extreme>,
+    /// The lowest point.
+    pub min_height: Option<Extreme>,
+    /// The largest normal length error.
+    pub max_normal_error: Option<Extreme>,
+    /// Frames with any non-finite position or normal.
+    pub non_finite_frames: usize,
+}
+
+/// Reads an animated mesh and measures every frame. See the [module docs](self) for what is
+/// read, refused and reported.
+pub fn inspect(path: &Path) -> Result<Report> {
+    if path.is_dir() {
+        return Err(invalid(path, "is a folder, not a file"));
+    }
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    match ext.as_deref() {
+        Some("obj" | "json") => obj::inspect(path),
+        Some("pc2") => cache::inspect(path, cache::Kind::Pc2),
+        Some("mdd") => cache::inspect(path, cache::Kind::Mdd),
+        _ => {
+            let bytes = read(path)?;
+            let looks_like_gltf =
+                bytes.starts_with(b"glTF") || bytes.iter().find(|b| !b.is_ascii_whitespace()) == Some(&b'{');
+            if matches!(ext.as_deref(), Some("glb" | "gltf")) || looks_like_gltf {
+                gltf_asset::inspect(path, &bytes)
+            } else if bytes.starts_with(cache::PC2_SIGNATURE) {
+                cache::inspect(path, cache::Kind::Pc2)
+            } else {
+                Err(invalid(
+                    path,
+                    "cannot tell what this is: inspect reads .glb, .gltf, .obj (or an OBJ sequence's .json), .pc2 and .mdd files",
+                ))
+            }
+        }
+    }
+}
+
+/// An [`Error::InvalidInput`] for `path`.
+fn invalid(path: &Path, message: impl Into<String>) -> Error {
+    Error::InvalidInput {
+        path: path.to_owned(),
+        message: message.into(),
+    }
+}
+
+/// Reads a whole file; failures are [`Error::InvalidInput`] (the input cannot be read).
+fn read(path: &Path) -> Result<Vec<u8>> {
+    std::fs::read(path).map_err(|e| invalid(path, format!("cannot read: {e}")))
+}
+
+/// A file name for messages and labels.
+fn file_name(path: &Path) -> String {
+    path.file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| path.display().to_string())
+}
+
+/// The parts of a report the readers fill in; [`Parts::finish`] adds the rest.
+struct Parts {
+    kind: FileKind,
+    source: String,
+    frames: measure::Frames,
+    triangles: usize,
+    has_normals: bool,
+    time_unit: Option<&'static str>,
+    animation: Option<AnimationReport>,
+    curl: Option<CurlReport>,
+    notes: Vec<String>,
+}
+
+impl Parts {
+    /// The report, with curl parameters attached to frames `first_curl_frame..` (one per
+    /// entry of `curl_frames`).
+    fn finish(self, path: &Path, first_curl_frame: usize, curl_frames: &[FrameCurl]) -> Report {
+        let vertices = self.frames.vertices();
+        let edges = self.frames.unique_edges();
+        let skipped_edges = self.frames.skipped_edges();
+        let mut per_frame = self.frames.finish();
+        for (frame, curl) in per_frame.iter_mut().skip(first_curl_frame).zip(curl_frames) {
+            frame.curl = Some(*curl);
+        }
+        let worst = measure::worst(&per_frame);
+        Report {
+            file: path.display().to_string(),
+            kind: self.kind,
+            source: self.source,
+            up_axis: "Y",
+            frames: per_frame.len(),
+            vertices,
+            triangles: self.triangles,
+            edges,
+            skipped_edges,
+            has_normals: self.has_normals,
+            time_unit: self.time_unit,
+            animation: self.animation,
+            curl: self.curl,
+            per_frame,
+            worst,
+            notes: self.notes,
+        }
+    }
+}
+
+/// pagecurl's curl block (`mesh.extras.pagecurl`, or an OBJ sidecar), read leniently.
+struct CurlBlock {
+    report: CurlReport,
+    /// One entry per frame, or empty when the columns are missing or do not fit.
+    frames: Vec<FrameCurl>,
+    /// The `time` column, when it fits.
+    times: Option<Vec<f64>>,
+    /// The `files` list (OBJ sidecar).
+    files: Option<Vec<String>>,
+}
+
+/// Reads a curl block expected to describe `expected` frames. Problems become notes.
+fn curl_block(value: &serde_json::Value, expected: usize, notes: &mut Vec<String>) -> CurlBlock {
+    let num = |v: &serde_json::Value, key: &str| v.get(key).and_then(serde_json::Value::as_f64);
+    let int = |v: &serde_json::Value, key: &str| v.get(key).and_then(serde_json::Value::as_u64);
+    let page = value.get("page").unwrap_or(&serde_json::Value::Null);
+    let mut report = CurlReport {
+        version: int(value, "version"),
+        width: num(page, "width"),
+        height: num(page, "height"),
+        cols: int(page, "cols"),
+        rows: int(page, "rows"),
+        orientation: value
+            .get("orientation")
+            .and_then(serde_json::Value::as_str)
+            .map(str::to_owned),
+        fps: num(value, "fps"),
+        frames_with_parameters: 0,
+    };
+    if report.version.is_some_and(|v| v != 1) {
+        notes.push(format!(
+            "curl parameters: layout version {} (this reader knows version 1)",
+            report.version.unwrap_or_default()
+        ));
+    }
+    let columns = value.get("frames");
+    let column = |name: &str| -> std::result::Result<Vec<f64>, String> {
+        let array = columns
+            .and_then(|c| c.get(name))
+            .and_then(serde_json::Value::as_array)
+            .ok_or_else(|| format!("no frames.{name} column"))?;
+        if array.len() != expected {
+            return Err(format!(
+                "frames.{name} has {} entries for {expected} frames",
+                array.len()
+            ));
+        }
+        array
+            .iter()
+            .map(|v| {
+                v.as_f64()
+                    .ok_or_else(|| format!("frames.{name} holds a non-number"))
+            })
+            .collect()
+    };
+    let frames = match (column("t"), column("theta"), column("apex_y"), column("rotation")) {
+        (Ok(t), Ok(theta), Ok(apex_y), Ok(rotation)) => (0..expected)
+            .map(|k| FrameCurl {
+                t: t[k],
+                theta: theta[k],
+                apex_y: apex_y[k],
+                rotation: rotation[k],
+            })
+            .collect(),
+        (a, b, c, d) => {
+            let why = [a, b, c, d].into_iter().find_map(|r| r.err()).unwrap_or_default();
+            notes.push(format!("curl parameters left out: {why}"));
+            Vec::new()
+        }
+    };
+    report.frames_with_parameters = frames.len();
+    let files = value.get("files").and_then(|f| {
+        f.as_array()?
+            .iter()
+            .map(|n| n.as_str().map(str::to_owned))
+            .collect::<Option<Vec<_>>>()
+    });
+    CurlBlock {
+        report,
+        frames,
+        times: column("time").ok(),
+        files,
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Display: a short aligned table. Up to MAX_ROWS frames are all listed; longer animations list
+// the first and last EDGE_ROWS frames and each measure's worst frame, with "…" where frames are
+// left out (the JSON report always has every frame).
+
+/// Frames listed in full up to this many.
+const MAX_ROWS: usize = 40;
+/// Frames listed at each end of a longer animation.
+const EDGE_ROWS: usize = 5;
+
+fn sci(v: f64) -> String {
+    if v == 0.0 { "0".into() } else { format!("{v:.2e}") }
+}
+
+fn opt(v: Option<f64>, f: fn(f64) -> String) -> String {
+    v.map(f).unwrap_or_else(|| "-".into())
+}
+
+impl Report {
+    /// The frames the table lists.
+    fn rows(&self) -> Vec<usize> {
+        let n = self.per_frame.len();
+        if n <= MAX_ROWS {
+            return (0..n).collect();
+        }
+        let w = &self.worst;
+        let mut rows: Vec<usize> = (0..EDGE_ROWS).chain(n - EDGE_ROWS..n).collect();
+        for e in [&w.max_edge_error, &w.min_height, &w.max_normal_error]
+            .into_iter()
+            .flatten()
+        {
+            rows.push(e.frame);
+        }
+        rows.sort_unstable();
+        rows.dedup();
+        rows
+    }
+
+    fn table(&self) -> Vec<Vec<String>> {
+        let frames = &self.per_frame;
+        let has = |f: fn(&FrameReport) -> bool| frames.iter().any(f);
+        let time = has(|f| f.time.is_some());
+        let edges = has(|f| f.max_edge_error.is_some());
+        let normals = has(|f| f.max_normal_error.is_some());
+        let bad = has(|f| f.non_finite_positions + f.non_finite_normals > 0);
+        let curl = has(|f| f.curl.is_some());
+        let mut header = vec!["frame", "name"];
+        if time {
+            header.push(if self.time_unit == Some("frames") {
+                "at frame"
+            } else {
+                "time s"
+            });
+        }
+        if edges {
+            header.push("edge err");
+        }
+        header.push("min height m");
+        if normals {
+            header.push("normal err");
+        }
+        if bad {
+            header.push("non-finite");
+        }
+        if curl {
+            header.extend(["t", "theta", "apex_y", "rotation"]);
+        }
+        let mut table = vec![header.into_iter().map(String::from).collect::<Vec<_>>()];
+        let mut last = None;
+        for k in self.rows() {
+            if last.is_some_and(|l| l + 1 != k) {
+                table.push(vec!["…".into()]);
+            }
+            last = Some(k);
+            let f = &frames[k];
+            let mut row = vec![k.to_string(), f.label.clone()];
+            if time {
+                row.push(opt(f.time, |t| format!("{t:.4}")));
+            }
+            if edges {
+                row.push(opt(f.max_edge_error, sci));
+            }
+            row.push(opt(f.min_height, sci));
+            if normals {
+                row.push(opt(f.max_normal_error, sci));
+            }
+            if bad {
+                row.push((f.non_finite_positions + f.non_finite_normals).to_string());
+            }
+            if curl {
+                match f.curl {
+                    Some(c) => {
+                        for v in [c.t, c.theta, c.apex_y, c.rotation] {
+                            row.push(format!("{v:.4}"));
+                        }
+                    }
+                    None => row.extend(std::iter::repeat_n("-".to_string(), 4)),
+                }
+            }
+            table.push(row);
+        }
+        table
+    }
+}
+
+impl fmt::Display for Report {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let mut head: Vec<(&str, String)> = vec![
+            ("file", self.file.clone()),
+            ("kind", self.kind.describe().to_string()),
+            ("source", self.source.clone()),
+        ];
+        if let Some(a) = &self.animation {
+            let mut line = format!(
+                "{}{} on node {}{}: {} keyframes, {}, {} of them one-hot",
+                a.index,
+                a.name.as_ref().map(|n| format!(" {n:?}")).unwrap_or_default(),
+                a.node,
+                a.node_name
+                    .as_ref()
+                    .map(|n| format!(" {n:?}"))
+                    .unwrap_or_default(),
+                a.keyframes,
+                a.interpolation,
+                a.one_hot,
+            );
+            if a.in_order {
+                line.push_str(", keyframe k shows target k");
+            }
+            head.push(("animation", line));
+        }
+        if let Some(c) = &self.curl {
+            let mut line = format!(
+                "pagecurl v{}",
+                opt(c.version.map(|v| v as f64), |v| v.to_string())
+            );
+            if let (Some(w), Some(h)) = (c.width, c.height) {
+                line.push_str(&format!(", page {w} × {h} m"));
+            }
+            if let (Some(cols), Some(rows)) = (c.cols, c.rows) {
+                line.push_str(&format!(", {cols} × {rows} quads"));
+            }
+            if let Some(o) = &c.orientation {
+                line.push_str(&format!(", {o}"));
+            }
+            if let Some(fps) = c.fps {
+                line.push_str(&format!(", {fps} fps"));
+            }
+            line.push_str(&format!(", parameters for {} frames", c.frames_with_parameters));
+            head.push(("curl", line));
+        }
+        head.push(("frames", self.frames.to_string()));
+        head.push(("vertices", self.vertices.to_string()));
+        head.push(("triangles", self.triangles.to_string()));
+        let mut edges = self.edges.to_string();
+        if self.skipped_edges > 0 {
+            edges.push_str(&format!(
+                " ({} of zero or non-finite length in frame 0 skipped)",
+                self.skipped_edges
+            ));
+        }
+        head.push(("edges", edges));
+        head.push(("normals", if self.has_normals { "yes" } else { "none" }.into()));
+        head.push(("up axis", "Y (min height is the lowest Y)".into()));
+        let width = head.iter().map(|(k, _)| k.len()).max().unwrap_or(0);
+        for (key, value) in &head {
+            writeln!(f, "{key:<width$}  {value}")?;
+        }
+
+        writeln!(f)?;
+        let table = self.table();
+        let columns = table.iter().map(Vec::len).max().unwrap_or(0);
+        let widths: Vec<usize> = (0..columns)
+            .map(|c| {
+                table
+                    .iter()
+                    .filter(|r| r.len() > 1)
+                    .filter_map(|r| r.get(c))
+                    .map(|s| s.chars().count())
+                    .max()
+                    .unwrap_or(0)
+            })
+            .collect();
+        for row in &table {
+            let mut line = String::new();
+            for (c, (cell, w)) in row.iter().zip(&widths).enumerate() {
+                let pad = w.saturating_sub(cell.chars().count());
+                if c > 0 {
+                    line.push_str("  ");
+                }
+                if c == 1 {
+                    line.push_str(cell);
+                    line.extend(std::iter::repeat_n(' ', pad));
+                } else {
+                    line.extend(std::iter::repeat_n(' ', pad));
+                    line.push_str(cell);
+                }
+            }
+            writeln!(f, "{}", line.trim_end())?;
+        }
+        if self.per_frame.len() > MAX_ROWS {
+            writeln!(
+                f,
+                "({} of {} frames listed: the first and last {EDGE_ROWS} and the worst; --json lists all)",
+                self.rows().len(),
+                self.per_frame.len()
+            )?;
+        }
+
+        writeln!(f)?;
+        let w = &self.worst;
+        let mut tail: Vec<(&str, String)> = Vec::new();
+        let at =
+            |e: &Extreme, unit: &str| format!("{}{unit} in frame {} ({})", sci(e.value), e.frame, e.label);
+        if let Some(e) = &w.max_edge_error {
+            tail.push(("worst edge error", at(e, "")));
+        }
+        if let Some(e) = &w.min_height {
+            tail.push(("lowest point", at(e, " m")));
+        }
+        if let Some(e) = &w.max_normal_error {
+            tail.push(("worst normal", at(e, "")));
+        }
+        if w.non_finite_frames > 0 {
+            tail.push((
+                "non-finite",
+                format!(
+                    "{} of {} frames have NaN or infinite values (left out of the measures)",
+                    w.non_finite_frames,
+                    self.per_frame.len()
+                ),
+            ));
+        }
+        let width = tail.iter().map(|(k, _)| k.len()).max().unwrap_or(0);
+        for (key, value) in &tail {
+            writeln!(f, "{key:<width$}  {value}")?;
+        }
+        if !self.notes.is_empty() {
+            writeln!(f, "notes:")?;
+            for note in &self.notes {
+                writeln!(f, "  - {note}")?;
+            }
+        }
+        Ok(())
+    }
+}
