@@ -1,5 +1,16 @@
 //! Turns: the three curves θ(t), Ay(t), ρ(t) over t ∈ [0, 1], and the rules every turn keeps.
 //!
+//! # The turns
+//!
+//! - Built in ([`Turn::BUILT_IN`], `--turn NAME`): `default` ([`Turn::Default`]), `flick`
+//!   ([`Turn::Flick`]) and `lazy` ([`Turn::Lazy`]), all one construction, [`DefaultTurn`],
+//!   with different knobs ([`DefaultTurn::FLICK`], [`DefaultTurn::LAZY`]); any knobs within
+//!   its documented ranges keep every rule by construction ([`Turn::Custom`]).
+//! - Keyframed ([`Turn::Keyframed`], `--turn FILE`): keys in a TOML or JSON file joined by a
+//!   monotone cubic; see [`keys`] for the format. The curves are C¹ by construction; rules
+//!   1–4 are checked when the file is read (what does not depend on the page) and by
+//!   [`check`] when it is sampled for a page.
+//!
 //! # The rules
 //!
 //! A turn is valid when, at every sampled instant:
@@ -13,7 +24,8 @@
 //! and its curves are C¹ (no jumps in value or rate, so vertices never teleport between
 //! frames), with the lower outer corner lifting first. [`check`] tests rules 1–4 and says
 //! which rule broke, when, and at which vertex; C¹ and the corner are properties of how a
-//! turn is built, and the test suite checks them for every built-in turn.
+//! turn is built, and the test suite checks them for every built-in turn and the example
+//! keyframe files (a keyframe file decides for itself whether its corner lifts first).
 //!
 //! Rules 3 and 4 have closed forms. β is largest at the lower outer corner (W, 0), where the
 //! angle about the apex is largest. A curled point at elevation φ above the page's own plane
@@ -26,6 +38,11 @@ use crate::page::{Page, PageSize};
 use glam::DVec2;
 use std::f64::consts::PI;
 use std::fmt;
+use std::path::Path;
+
+pub mod keys;
+
+pub use keys::{Key, KeyFormat, KeyframeError, Keyframes, MonotoneCubic};
 
 /// A page turn.
 #[derive(Clone, Debug, PartialEq, Default)]
@@ -36,19 +53,60 @@ pub enum Turn {
     Default,
     /// The built-in turn with its knobs changed.
     Custom(DefaultTurn),
+    /// A quick flick, the built-in turn with [`DefaultTurn::FLICK`]'s knobs.
+    Flick,
+    /// A slow, lazy turn, the built-in turn with [`DefaultTurn::LAZY`]'s knobs.
+    Lazy,
+    /// Curves given by keys, usually from a file; see [`keys`].
+    Keyframed(Keyframes),
 }
 
 impl Turn {
-    /// The turn a command line names: a built-in turn's name, or the path of a keyframe file
-    /// (TOML or JSON).
-    pub fn from_arg(arg: &str) -> crate::Result<Turn> {
-        match arg {
-            "default" => Ok(Turn::Default),
-            _ => Err(crate::Error::InvalidInput {
-                path: arg.into(),
-                message: "keyframed turns are not implemented yet".into(),
-            }),
+    /// The names of the built-in turns, as [`Turn::from_arg`] takes them.
+    pub const BUILT_IN: [&'static str; 3] = ["default", "flick", "lazy"];
+
+    /// The built-in turn called `name` (one of [`Turn::BUILT_IN`]), if there is one.
+    #[must_use]
+    pub fn built_in(name: &str) -> Option<Turn> {
+        match name {
+            "default" => Some(Turn::Default),
+            "flick" => Some(Turn::Flick),
+            "lazy" => Some(Turn::Lazy),
+            _ => None,
         }
+    }
+
+    /// The turn a command line names: a built-in turn's name ([`Turn::BUILT_IN`]), or the
+    /// path of a keyframe file, TOML or JSON by its extension (see [`keys`]).
+    ///
+    /// Errors: [`crate::Error::InvalidInput`] for a name that is neither a built-in turn nor
+    /// an existing file (listing the built-in turns), for a file whose extension is not
+    /// `.toml` or `.json`, and for a keyframe file that is not valid (naming the key and the
+    /// field, or the line and column); [`crate::Error::Io`] when the file cannot be read.
+    /// Rules that depend on the page's size are checked later, when the turn is sampled
+    /// ([`check`]).
+    pub fn from_arg(arg: &str) -> crate::Result<Turn> {
+        if let Some(turn) = Turn::built_in(arg) {
+            return Ok(turn);
+        }
+        let path = Path::new(arg);
+        if path.is_file() {
+            return Keyframes::load(path).map(Turn::Keyframed);
+        }
+        let built_in = Turn::BUILT_IN.join(", ");
+        let message = if path.exists() {
+            format!("a folder, not a keyframe file (.toml or .json); the built-in turns are {built_in}")
+        } else if KeyFormat::from_path(path).is_some() || arg.contains(std::path::is_separator) {
+            format!("no such keyframe file; the built-in turns are {built_in}")
+        } else {
+            format!(
+                "no such turn: use a built-in turn ({built_in}) or the path of a keyframe file (.toml or .json)"
+            )
+        };
+        Err(crate::Error::InvalidInput {
+            path: arg.into(),
+            message,
+        })
     }
 
     /// The curl parameters at `t` (clamped to [0, 1]) for a page of the given size.
@@ -57,6 +115,9 @@ impl Turn {
         match self {
             Turn::Default => DefaultTurn::default().params(t, size),
             Turn::Custom(turn) => turn.params(t, size),
+            Turn::Flick => DefaultTurn::FLICK.params(t, size),
+            Turn::Lazy => DefaultTurn::LAZY.params(t, size),
+            Turn::Keyframed(keys) => keys.params(t, size),
         }
     }
 }
@@ -79,14 +140,20 @@ impl Turn {
 ///
 /// The curl supplies the corner's lead: θ(t) solves `corner_elevation(W, θ, Ay) = φ` (the
 /// elevation falls strictly as θ grows, so the root is unique; it is found by bisection to
-/// full precision). What follows, by construction:
+/// full precision). What follows, by construction, for any knobs with 0 ≤ λ ≤ 1, 0 ≤ μ ≤ 1
+/// and a_far, a_near > 0 (the built-in turns [`DefaultTurn::default`], [`DefaultTurn::FLICK`]
+/// and [`DefaultTurn::LAZY`] all are):
 ///
 /// - Flat ends: at t = 0 and 1, ψ = ρ, so φ = 0 and θ = π/2 exactly; ρ(0) = 0, ρ(1) = π.
-/// - Apex below the page: Ay ≤ −a_near · H < 0, scaled with the page height, so a small and
-///   a large page turn alike.
-/// - No scroll: φ < π/2 always, and β at the corner reaches π only as φ → π/2.
-/// - Never below the book: ρ + φ ≤ ψ ≤ π, so the leading corner at most touches the left-hand
-///   page; φ shrinks like (1 − t)³ at the end, so the page lands flat.
+/// - Apex below the page: the bump 16 t² (1 − t)² lies in [0, 1], so Ay lies between
+///   −a_far · H and −a_near · H, both < 0; it scales with the page height, so a small and a
+///   large page turn alike.
+/// - No scroll: the time warp `t + λ t (1 − t)` is increasing (its rate 1 + λ (1 − 2t) ≥
+///   1 − λ ≥ 0) and maps [0, 1] onto itself, so 0 ≤ ψ − ρ = π (S(warp) − S(t)); that gap
+///   grows with λ and is largest at λ = 1, where it peaks at 0.4331 π near t = 0.42. So
+///   φ ≤ 0.434 π μ < π/2 always, and β at the corner reaches π only as φ → π/2.
+/// - Never below the book: ψ ≤ π and ρ + φ ≤ ψ because μ ≤ 1, so the leading corner at most
+///   touches the left-hand page; φ shrinks like (1 − t)³ at the end, so the page lands flat.
 /// - C¹ (indeed smooth): S, the time warp and the apex bump are polynomials, and θ(t) is a
 ///   smooth function of φ and Ay because the elevation's derivative in θ never vanishes.
 /// - The corner lifts first: the corner leads the rotation, so early in the turn it is the
@@ -118,6 +185,48 @@ impl Default for DefaultTurn {
             apex_near: 1.2,
         }
     }
+}
+
+impl DefaultTurn {
+    /// A quick flick (`--turn flick`): the corner is whipped over fast and the page curls hard
+    /// around a near apex, as when a reader flicks a page over with a thumb.
+    ///
+    /// - `lead` 1 (the largest that keeps the rules): the corner's time warp becomes
+    ///   1 − (1 − t)², so ψ is half way over at t ≈ 0.29 instead of 0.5, and the corner
+    ///   stands vertical at t ≈ 0.31 while the page body has rotated only 31° (in the
+    ///   default turn: t ≈ 0.39, 53°). The corner races ahead and the page follows it,
+    ///   which is what reads as a whip.
+    /// - `curl` 0.9: most of that lead is taken up by curling, so the corner stands up to 70°
+    ///   above the page's own plane (39° in the default turn) and the curl is strong. 0.9
+    ///   rather than 1 leaves margins: the corner's wrap β stays at 141° at most on a
+    ///   paperback, clear of a scroll (180°), and the corner keeps a gap of (1 − μ)(ψ − ρ)
+    ///   above the left-hand pages instead of skimming them.
+    /// - `apex_far` 4, `apex_near` 0.8: a nearer apex (0.8 page heights at mid-turn, against
+    ///   1.2) makes the curl more conical: the bottom of the page, where the thumb is, curls
+    ///   much more than the top.
+    pub const FLICK: DefaultTurn = DefaultTurn {
+        lead: 1.0,
+        curl: 0.9,
+        apex_far: 4.0,
+        apex_near: 0.8,
+    };
+
+    /// A slow, lazy turn (`--turn lazy`): the page is lifted gently and rolls over with a soft,
+    /// nearly cylindrical bend, as when a reader turns a page without hurry. Played over more
+    /// frames or at a lower `--fps` it also lasts longer.
+    ///
+    /// - `lead` 0.4: the corner runs only a little ahead of the page, so the page body leans
+    ///   back behind its corner less; the page moves more as one piece.
+    /// - `curl` 0.7: a smaller share of that smaller lead is curl, so the curl is gentle: the
+    ///   corner stands at most 23° above the page's own plane (39° in the default turn).
+    /// - `apex_far` 9, `apex_near` 2: a far apex makes the bend nearly cylindrical, the top
+    ///   of the page curling almost as much as the bottom, with no sharp, conical corner.
+    pub const LAZY: DefaultTurn = DefaultTurn {
+        lead: 0.4,
+        curl: 0.7,
+        apex_far: 9.0,
+        apex_near: 2.0,
+    };
 }
 
 /// The smootherstep 6u⁵ − 15u⁴ + 10u³: 0 → 1 with zero first and second derivatives at both
@@ -265,7 +374,8 @@ const ANGLE_TOLERANCE: f64 = 1e-12;
 /// Checks rules 1–4 (see the module docs) at each time in `times` (each in [0, 1]), plus t = 0
 /// and t = 1, on `page`.
 ///
-/// Returns the first violation found, in time order.
+/// Returns the earliest violation: `times` may come in any order (frames and the instants
+/// between them, say); they are checked in increasing order.
 pub fn check(turn: &Turn, page: &Page, times: impl IntoIterator<Item = f64>) -> Result<(), TurnViolation> {
     check_curves(page, |t| turn.params(t, page.size()), times)
 }
@@ -288,7 +398,10 @@ pub fn check_curves(
     if start.theta != FLAT_THETA || start.rotation != 0.0 {
         return Err(violation(Rule::FlatStart, 0.0, start, None, start.theta));
     }
-    for t in times.into_iter().chain([1.0]) {
+    let mut times: Vec<f64> = times.into_iter().chain([1.0]).collect();
+    times.sort_by(f64::total_cmp);
+    times.dedup();
+    for t in times {
         let p = curves(t);
         if !(p.theta.is_finite() && p.rotation.is_finite()) || p.apex_y.is_nan() || p.apex_y == f64::INFINITY
         {
@@ -356,6 +469,32 @@ mod tests {
         check(&Turn::Default, &page(), times).unwrap();
     }
 
+    #[test]
+    fn every_built_in_turn_keeps_the_rules() {
+        for name in Turn::BUILT_IN {
+            let turn = Turn::built_in(name).unwrap();
+            assert_eq!(Turn::from_arg(name).unwrap(), turn);
+            check(&turn, &page(), (0..=1000).map(|k| k as f64 / 1000.0)).unwrap();
+        }
+    }
+
+    #[test]
+    fn the_corner_leads_the_page_by_less_than_a_right_angle_whatever_the_lead() {
+        // The bound the no-scroll argument of `DefaultTurn` rests on: S(warp) − S(t) < 0.434
+        // for every lead up to 1, largest at lead 1.
+        let gap = |lead: f64| {
+            (0..=100_000)
+                .map(|k| {
+                    let t = k as f64 / 100_000.0;
+                    smootherstep(t + lead * t * (1.0 - t)) - smootherstep(t)
+                })
+                .fold(0.0, f64::max)
+        };
+        let gaps: Vec<f64> = (0..=10).map(|k| gap(k as f64 / 10.0)).collect();
+        assert!(gaps.windows(2).all(|w| w[0] < w[1]), "{gaps:?}");
+        assert!(gaps[10] > 0.433 && gaps[10] < 0.434, "{}", gaps[10]);
+    }
+
     fn dense() -> impl Iterator<Item = f64> {
         (0..=200).map(|k| k as f64 / 200.0)
     }
@@ -380,6 +519,16 @@ mod tests {
             e.to_string().starts_with("page passes below the book at t = 0."),
             "{e}"
         );
+    }
+
+    #[test]
+    fn the_earliest_violation_is_reported_whatever_the_order_of_the_times() {
+        let curves = || altered(|t, p| p.rotation *= 1.0 + 0.4 * (PI * t).sin().powi(2));
+        let sorted = check_curves(&page(), curves(), dense()).unwrap_err();
+        let frames_first = [0.75, 0.6].into_iter().chain(dense());
+        let shuffled = check_curves(&page(), curves(), frames_first).unwrap_err();
+        assert_eq!(shuffled, sorted);
+        assert!(sorted.t < 0.6, "{sorted}");
     }
 
     #[test]
