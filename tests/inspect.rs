@@ -65,9 +65,10 @@ fn own_exports_agree_with_the_exporters_metrics() {
             )
         };
         let report = ok(&file);
-        // glTF: frame 0 is the base shape, then one frame per morph target.
-        let first = usize::from(gltf);
-        assert_eq!(report.frames, summary.frames + first, "{name}");
+        // An animation playing one target per keyframe: the frames are the targets (the base
+        // shape is only the reference of the edge errors), so they match the export's.
+        let first = 0;
+        assert_eq!(report.frames, summary.frames, "{name}");
         assert_eq!(report.per_frame.len(), report.frames);
         assert_eq!(report.vertices, summary.vertices, "{name}");
         assert_eq!(report.triangles, summary.triangles, "{name}");
@@ -112,15 +113,19 @@ fn own_exports_agree_with_the_exporters_metrics() {
             );
         }
         if gltf {
-            assert!(report.per_frame[0].curl.is_none(), "the base has no parameters");
             let a = report.animation.as_ref().expect("animation");
             assert_eq!(a.keyframes, summary.frames);
             assert_eq!(a.one_hot, summary.frames);
             assert!(a.in_order && a.not_one_hot.is_empty());
             assert_eq!(a.interpolation, "LINEAR");
-            assert_eq!(report.per_frame[1].label, "frame_0001");
+            assert_eq!(report.per_frame[0].label, "frame_0001");
+            assert!(
+                report.source.contains("played one per keyframe"),
+                "{}",
+                report.source
+            );
             for k in 0..summary.frames {
-                let t = report.per_frame[k + 1].time.unwrap();
+                let t = report.per_frame[k].time.unwrap();
                 assert!((t - k as f64 / options.fps).abs() < 1e-6);
             }
         } else {
@@ -172,9 +177,9 @@ fn long_animations_list_the_ends_and_the_worst_frames() {
         text.contains(&format!("  {}  {}", worst.frame, worst.label)),
         "{text}"
     );
-    assert!(text.contains("of 62 frames listed"), "{text}");
+    assert!(text.contains("of 61 frames listed"), "{text}");
     let json = serde_json::to_value(&report).unwrap();
-    assert_eq!(json["per_frame"].as_array().unwrap().len(), 62);
+    assert_eq!(json["per_frame"].as_array().unwrap().len(), 61);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -466,20 +471,15 @@ fn an_animation_reports_keyframes_and_which_are_one_hot() {
     let dir = temp_dir();
     let path = dir.path().join("anim.glb");
     for (weights, one_hot, not_one_hot, in_order, times) in [
-        (
-            vec![1., 0., 0., 1.],
-            2,
-            vec![],
-            true,
-            [None, Some(0.0), Some(1.0)],
-        ),
+        // A frame sequence: the frames are the two targets, the base only their reference.
+        (vec![1., 0., 0., 1.], 2, vec![], true, vec![Some(0.0), Some(1.0)]),
         // All zero (the base), one-hot, no 1 at all, a 1 beside another weight.
         (
             vec![0., 0., 1., 0., 0.5, 0.5, 1., 0.5],
             1,
             vec![2, 3],
             false,
-            [Some(0.0), Some(1.0), None],
+            vec![Some(0.0), Some(1.0), None],
         ),
     ] {
         let (mut root, mut bin) = triangle(Deltas::Dense, false);

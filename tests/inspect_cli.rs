@@ -25,8 +25,8 @@ fn inspect_prints_frames_and_vertices() {
     let summary = export_small(dir.path(), "page.glb");
     let (status, stdout, stderr) = run(&["inspect", "page.glb"], dir.path());
     assert!(status.success(), "{stderr}");
-    // The base shape and one frame per morph target.
-    let frames = (summary.frames + 1).to_string();
+    // The animation plays one morph target per frame: the same frames as the export.
+    let frames = summary.frames.to_string();
     assert_eq!(field(&stdout, "frames"), Some(frames.as_str()), "{stdout}");
     let vertices = summary.vertices.to_string();
     assert_eq!(field(&stdout, "vertices"), Some(vertices.as_str()), "{stdout}");

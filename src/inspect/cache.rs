@@ -194,5 +194,5 @@ pub(super) fn inspect(path: &Path, kind: Kind) -> Result<Report> {
         curl: None,
         notes,
     };
-    Ok(parts.finish(path, 0, &[]))
+    Ok(parts.finish(path, 0, &[], false))
 }

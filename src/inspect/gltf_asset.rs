@@ -761,7 +761,17 @@ impl Asset<'_> {
                 if sets.len() == 1 { "" } else { "s" }
             ));
         }
-        if targets > 0 {
+        // An animation that shows one target per keyframe, in order, is a frame sequence: its
+        // frames are the targets, and the base shape (never shown alone) is only the
+        // reference. Otherwise the base shape is frame 0 and target k is frame k + 1.
+        let sequence = animation
+            .as_ref()
+            .is_some_and(|a| targets > 0 && a.in_order && a.not_one_hot.is_empty() && a.keyframes == targets);
+        if sequence {
+            source.push_str(&format!(
+                ", {targets} morph targets played one per keyframe: frame k is target k; edge errors are against the base shape"
+            ));
+        } else if targets > 0 {
             source.push_str(&format!(
                 ", {targets} morph targets; frame 0 is the base shape, frame k is base + target k-1"
             ));
@@ -780,7 +790,7 @@ impl Asset<'_> {
             notes,
         };
         let curl_frames = curl.map(|c| c.frames).unwrap_or_default();
-        Ok(parts.finish(path, 1, &curl_frames))
+        Ok(parts.finish(path, if sequence { 0 } else { 1 }, &curl_frames, sequence))
     }
 
     /// Runs the `gltf` crate's validator; what it finds becomes notes. Refuses the one

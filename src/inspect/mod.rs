@@ -14,8 +14,11 @@
 //! # What is read
 //!
 //! - **glTF** (`.glb`, `.gltf`; the content decides, not the extension): the first mesh with
-//!   morph targets (the first mesh if none has any), all its primitives. Frame 0 is the base
-//!   shape, frame k (k ≥ 1) is base + target k − 1, for POSITION and NORMAL. Primitives that
+//!   morph targets (the first mesh if none has any), all its primitives. When an animation on
+//!   the mesh's node plays the targets one per keyframe, in order (a frame sequence, as
+//!   pagecurl writes), frame k is base + target k and the base shape serves only as the
+//!   reference "frame 0" of the edge errors; otherwise frame 0 is the base shape and frame k
+//!   (k ≥ 1) is base + target k − 1, for POSITION and NORMAL. Primitives that
 //!   share their POSITION, NORMAL and target accessors share their vertices (counted once);
 //!   primitives with accessors of their own add theirs. Buffers come from the GLB `BIN`
 //!   chunk, `data:` URIs (base64) or relative file URIs (percent-decoded, beside the file).
@@ -73,7 +76,9 @@ pub struct Report {
     pub source: String,
     /// The up axis heights are measured along: always `"Y"`.
     pub up_axis: &'static str,
-    /// Frames rebuilt (for glTF: the base shape plus one per morph target).
+    /// Frames rebuilt. For glTF: one per morph target when an animation plays them one per
+    /// keyframe in order (the base shape is then only the reference of the edge errors),
+    /// otherwise the base shape and one per morph target.
     pub frames: usize,
     /// Vertices per frame.
     pub vertices: usize,
@@ -300,12 +305,26 @@ struct Parts {
 
 impl Parts {
     /// The report, with curl parameters attached to frames `first_curl_frame..` (one per
-    /// entry of `curl_frames`).
-    fn finish(self, path: &Path, first_curl_frame: usize, curl_frames: &[FrameCurl]) -> Report {
+    /// entry of `curl_frames`). `reference_only` drops the first frame from the list after it
+    /// has served as the reference of the edge errors (a glTF base shape the animation never
+    /// shows by itself).
+    fn finish(
+        self,
+        path: &Path,
+        first_curl_frame: usize,
+        curl_frames: &[FrameCurl],
+        reference_only: bool,
+    ) -> Report {
         let vertices = self.frames.vertices();
         let edges = self.frames.unique_edges();
         let skipped_edges = self.frames.skipped_edges();
         let mut per_frame = self.frames.finish();
+        if reference_only && per_frame.len() > 1 {
+            per_frame.remove(0);
+            for (i, f) in per_frame.iter_mut().enumerate() {
+                f.index = i;
+            }
+        }
         for (frame, curl) in per_frame.iter_mut().skip(first_curl_frame).zip(curl_frames) {
             frame.curl = Some(*curl);
         }

@@ -359,7 +359,7 @@ pub(super) fn inspect(path: &Path) -> Result<Report> {
         notes,
     };
     let curl_frames = sidecar.map(|s| s.frames).unwrap_or_default();
-    Ok(parts.finish(path, 0, &curl_frames))
+    Ok(parts.finish(path, 0, &curl_frames, false))
 }
 
 #[cfg(test)]
