@@ -4,6 +4,7 @@
 //! and the command line does the same.
 
 mod common;
+#[macro_use]
 mod invariants;
 
 use common::{run, temp_dir};
@@ -32,89 +33,9 @@ fn keyframes(name: &str) -> Keyframes {
     Keyframes::load(fixture(name)).unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
-/// The whole invariant suite of tests/turn.rs, one test per invariant, for one turn.
-macro_rules! keeps_every_invariant {
-    ($module:ident, $turn:expr) => {
-        mod $module {
-            use super::*;
-
-            fn turn() -> Turn {
-                $turn
-            }
-
-            fn curves() -> impl Fn(f64) -> CurlParams {
-                let turn = turn();
-                move |t| turn.params(t, PageSize::default())
-            }
-
-            #[test]
-            fn both_ends_are_exactly_flat() {
-                invariants::ends_are_flat(&page(), &curves()).unwrap();
-            }
-
-            #[test]
-            fn apex_stays_below_the_page_and_scales_with_it() {
-                let turn = turn();
-                let nearest = invariants::apex_is_below_and_scales(|t, size| turn.params(t, size)).unwrap();
-                eprintln!(
-                    "{}: nearest apex {nearest:.3} page heights",
-                    stringify!($module)
-                );
-            }
-
-            #[test]
-            fn no_vertex_wraps_past_half_a_turn() {
-                let worst = invariants::max_wrap(&page(), &curves()).unwrap();
-                eprintln!(
-                    "{}: max β = {:.2}° ({worst:.4} rad)",
-                    stringify!($module),
-                    worst.to_degrees()
-                );
-            }
-
-            #[test]
-            fn no_vertex_passes_below_the_book() {
-                let lowest = invariants::min_height(&page(), &curves()).unwrap();
-                eprintln!("{}: min z = {lowest:e} m", stringify!($module));
-            }
-
-            #[test]
-            fn vertices_never_jump_between_frames() {
-                invariants::never_jumps(&page(), &curves()).unwrap();
-            }
-
-            #[test]
-            fn curves_are_c1() {
-                invariants::curves_are_c1(&curves()).unwrap();
-            }
-
-            #[test]
-            fn the_lower_outer_corner_lifts_first() {
-                let checked = invariants::corner_lifts_first(&page(), &curves()).unwrap();
-                eprintln!(
-                    "{}: corner highest for {checked} of 400 instants",
-                    stringify!($module)
-                );
-            }
-
-            #[test]
-            fn keeps_rules_1_to_4_as_an_export_checks_them() {
-                let options = Options {
-                    turn: turn(),
-                    ..Default::default()
-                };
-                options.animation().unwrap();
-            }
-        }
-    };
-}
-
 keeps_every_invariant!(example_toml, load("turn-example.toml"));
 keeps_every_invariant!(example_json, load("turn-example.json"));
-keeps_every_invariant!(flick, Turn::Flick);
-keeps_every_invariant!(lazy, Turn::Lazy);
-// The suite itself, on the turn tests/turn.rs checks with its own copy.
-keeps_every_invariant!(default, Turn::Default);
+// The built-in turns run the same suite in tests/turn.rs.
 
 /// Each check of the suite fails on a turn that breaks its invariant, so a pass means
 /// something.

@@ -1,6 +1,6 @@
 //! The invariants every turn keeps (DESIGN.md rules 1–6), as checks that work on any curves,
-//! so that a test file can run the whole set on any turn: the same checks, thresholds and
-//! samplings as tests/turn.rs runs on the default turn.
+//! so that a test file can run the whole set on any turn (`keeps_every_invariant!`):
+//! tests/turn.rs runs it on the built-in turns, tests/keyframes.rs on the example files.
 //!
 //! Each check returns what it measured, or `Err` with what broke, so that a test can also
 //! show it failing on a broken turn.
@@ -204,4 +204,83 @@ pub fn corner_lifts_first(page: &Page, curves: &impl Fn(f64) -> CurlParams) -> R
     } else {
         Err(format!("the corner leads for only {checked} samples"))
     }
+}
+
+/// The whole invariant suite, one test per invariant, for one turn. The calling test file
+/// must have `page` and `Turn`, `CurlParams`, `PageSize`, `Options` in scope.
+#[macro_export]
+macro_rules! keeps_every_invariant {
+    ($module:ident, $turn:expr) => {
+        mod $module {
+            use super::*;
+
+            fn turn() -> Turn {
+                $turn
+            }
+
+            fn curves() -> impl Fn(f64) -> CurlParams {
+                let turn = turn();
+                move |t| turn.params(t, PageSize::default())
+            }
+
+            #[test]
+            fn both_ends_are_exactly_flat() {
+                invariants::ends_are_flat(&page(), &curves()).unwrap();
+            }
+
+            #[test]
+            fn apex_stays_below_the_page_and_scales_with_it() {
+                let turn = turn();
+                let nearest = invariants::apex_is_below_and_scales(|t, size| turn.params(t, size)).unwrap();
+                eprintln!(
+                    "{}: nearest apex {nearest:.3} page heights",
+                    stringify!($module)
+                );
+            }
+
+            #[test]
+            fn no_vertex_wraps_past_half_a_turn() {
+                let worst = invariants::max_wrap(&page(), &curves()).unwrap();
+                eprintln!(
+                    "{}: max β = {:.2}° ({worst:.4} rad)",
+                    stringify!($module),
+                    worst.to_degrees()
+                );
+            }
+
+            #[test]
+            fn no_vertex_passes_below_the_book() {
+                let lowest = invariants::min_height(&page(), &curves()).unwrap();
+                eprintln!("{}: min z = {lowest:e} m", stringify!($module));
+            }
+
+            #[test]
+            fn vertices_never_jump_between_frames() {
+                invariants::never_jumps(&page(), &curves()).unwrap();
+            }
+
+            #[test]
+            fn curves_are_c1() {
+                invariants::curves_are_c1(&curves()).unwrap();
+            }
+
+            #[test]
+            fn the_lower_outer_corner_lifts_first() {
+                let checked = invariants::corner_lifts_first(&page(), &curves()).unwrap();
+                eprintln!(
+                    "{}: corner highest for {checked} of 400 instants",
+                    stringify!($module)
+                );
+            }
+
+            #[test]
+            fn keeps_rules_1_to_4_as_an_export_checks_them() {
+                let options = Options {
+                    turn: turn(),
+                    ..Default::default()
+                };
+                options.animation().unwrap();
+            }
+        }
+    };
 }
