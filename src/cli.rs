@@ -1,7 +1,7 @@
 //! Argument parsing and error reporting for the `pagecurl` binary.
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use pagecurl::{Control, Error, Format, Grid, Interpolation, Options, Orientation, PageSize, limits};
+use pagecurl::{Control, Error, Format, Grid, Interpolation, Options, Orientation, PageSize, Turn, limits};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -310,7 +310,14 @@ fn export(args: ExportArgs) -> ExitCode {
         progress: Some(&report_progress),
         cancel: Some(interrupt_flag()),
     };
-    let result = pagecurl::export_with(&args.output, &options, &control);
+    let result = pagecurl::export_with(&args.output, &options, &control).map_err(|e| match e {
+        // A keyframe file that breaks a rule: say which file.
+        Error::Turn(violation) if Turn::built_in(&args.turn).is_none() => Error::InvalidInput {
+            path: PathBuf::from(&args.turn),
+            message: format!("invalid turn: {violation}"),
+        },
+        e => e,
+    });
     progress.finish();
     match result {
         Ok(summary) => {

@@ -109,6 +109,19 @@ impl Turn {
         })
     }
 
+    /// A short name for the turn, as stored in the exports' curl parameters: a built-in
+    /// turn's name, `custom` for changed knobs, a keyframe file's `name` (or `keyframes`).
+    #[must_use]
+    pub fn label(&self) -> String {
+        match self {
+            Turn::Default => "default".into(),
+            Turn::Custom(_) => "custom".into(),
+            Turn::Flick => "flick".into(),
+            Turn::Lazy => "lazy".into(),
+            Turn::Keyframed(keys) => keys.name().unwrap_or("keyframes").into(),
+        }
+    }
+
     /// The curl parameters at `t` (clamped to [0, 1]) for a page of the given size.
     #[must_use]
     pub fn params(&self, t: f64, size: PageSize) -> CurlParams {
@@ -328,12 +341,12 @@ impl fmt::Display for TurnViolation {
         match self.rule {
             Rule::NotFinite => write!(
                 f,
-                "curves are not finite at t = {t} (θ = {}, Ay = {}, ρ = {})",
+                "curves are not finite at t = {t:.3} (θ = {}, Ay = {}, ρ = {})",
                 p.theta, p.apex_y, p.rotation
             ),
             Rule::ThetaRange => write!(
                 f,
-                "cone angle θ = {:.4} rad at t = {t} is outside (0, π/2]",
+                "cone angle θ = {:.4} rad at t = {t:.3} is outside (0, π/2]",
                 p.theta
             ),
             Rule::FlatStart => write!(
@@ -348,16 +361,16 @@ impl fmt::Display for TurnViolation {
             ),
             Rule::ApexInPage => write!(
                 f,
-                "cone apex must lie below the page (Ay < 0), got Ay = {} m at t = {t}",
+                "cone apex must lie below the page (Ay < 0), got Ay = {} m at t = {t:.3}",
                 p.apex_y
             ),
             Rule::Scroll => {
-                write!(f, "page winds into a scroll at t = {t} (")?;
+                write!(f, "page winds into a scroll at t = {t:.3} (")?;
                 at_vertex(f)?;
                 write!(f, "β = {:.1}° > 180°)", self.value.to_degrees())
             }
             Rule::BelowBook => {
-                write!(f, "page passes below the book at t = {t} (")?;
+                write!(f, "page passes below the book at t = {t:.3} (")?;
                 at_vertex(f)?;
                 write!(f, "z = {:.6} m)", self.value)
             }

@@ -62,6 +62,7 @@ pub(crate) struct Metadata {
     /// Layout version of this block.
     version: u32,
     page: PageInfo,
+    turn: String,
     orientation: &'static str,
     direction: &'static str,
     reverse: bool,
@@ -114,6 +115,7 @@ impl Metadata {
                 cols: page.grid().cols,
                 rows: page.grid().rows,
             },
+            turn: options.turn.label(),
             orientation: options.orientation.name(),
             direction: options.direction.name(),
             reverse: options.reverse,
