@@ -11,7 +11,7 @@
 //! 1. [`Page`]: a two-sided grid of quads over W × H metres ([`page`]).
 //! 2. [`Turn`]: the curves θ(t), Ay(t), ρ(t) and the rules they keep ([`turn`]).
 //! 3. [`Animation`]: the turn sampled at N frames, validated ([`sample`]).
-//! 4. An exporter streams the frames to disk ([`export`]).
+//! 4. An exporter streams the frames to disk ([`mod@export`]).
 //!
 //! ```no_run
 //! let summary = pagecurl::export("page.glb", &pagecurl::Options::default())?;

@@ -78,7 +78,7 @@ impl Animation {
     /// backwards (from t = 1 to t = 0: turning back a page) if `reverse`.
     ///
     /// Checks `frames` and `fps` against [`limits`] and the turn against the rules of
-    /// [`crate::turn`] at every frame and at [`CHECK_SAMPLES`] instants between.
+    /// [`crate::turn`] at every frame and at 1024 instants between.
     pub fn new(page: Page, turn: &Turn, frames: usize, fps: f64, reverse: bool) -> Result<Animation> {
         check_sampling(frames, fps)?;
         let last = (frames - 1) as f64;

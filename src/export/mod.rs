@@ -1,6 +1,6 @@
 //! Writers: animated glTF 2.0 (`.glb`, `.gltf` + `.bin`) and OBJ sequences.
 //!
-//! Every writer streams frames from an [`Animation`], so memory does not grow with the number
+//! Every writer streams frames from an [`Animation`](crate::Animation), so memory does not grow with the number
 //! of frames, and writes each file under a temporary name in the destination folder, renaming
 //! it into place only once everything is written: a failed export leaves whatever was there
 //! before untouched.
