@@ -8,7 +8,8 @@ twice (once as .glb, once as an .obj sequence, with the same options):
     pagecurl export -o out/page.obj
     blender --background --factory-startup --python-exit-code 1 \
         --python scripts/blender_check.py -- \
-        --glb out/page.glb --obj-dir out --obj-stem page [--frames-to-check 0,15,30]
+        --glb out/page.glb --obj-dir out --obj-stem page [--frames-to-check 0,15,30] \
+        [--expect-prints 64x96]
 
 Everything after the lone `--` belongs to this script; Blender ignores it.
 The script exits 0 when every check passes and 1 when any fails. It catches
@@ -19,13 +20,27 @@ flag is a safety net, because without it an exception that escaped a
 Blender's factory-startup scene (Cube, Camera, Light) is emptied first.
 
 What it checks:
-  1. The .glb imports as exactly one mesh object whose non-basis shape keys
-     are the glTF morph targets (same count as frames, same names as the
-     mesh's extras.targetNames), animated by an action on the shape keys.
+  1. The .glb imports as exactly one mesh object (Blender merges the glTF
+     mesh's primitives, one per part of the page, into one mesh) with every
+     vertex of the glb's POSITION accessor, one material slot per primitive
+     in order (`paper front`, `paper back`, and `paper rim` when the file's
+     extras give a thickness above 0), each slot on as many faces as its
+     primitive has triangles; with --expect-prints WxH the front and back
+     materials take their Base Color from an image of that size and the rim
+     from none, without it no material has an image. Its non-basis shape
+     keys are the glTF morph targets (same count as frames, same names as
+     the mesh's extras.targetNames), animated by an action on the shape keys.
   2. At the Blender frame that corresponds to glTF time k/fps, the evaluated
      mesh (world space, converted back to glTF's Y-up axes) matches the
      vertices of OBJ frame file k+1 to within --tolerance metres.
-  3. The OBJ frame files (first, middle, last and the checked ones) import
+  3. With --expect-prints: at the first and the last frame, seen from above
+     as Blender's Top view shows it (X to the right, Y up the screen), the
+     side facing up reads the right way round through Blender's UVs: the
+     image pixel under the face nearest each quadrant centre has the colour
+     of that quadrant of fixtures/front.png (front) or fixtures/back.jpg
+     (back). The front faces up at the first frame and the back at the last
+     (the other way round when extras.pagecurl.reverse is true).
+  4. The OBJ frame files (first, middle, last and the checked ones) import
      with Blender's OBJ importer and all have the same vertex count.
 
 Options:
@@ -35,6 +50,8 @@ Options:
   --frames-to-check LIST  comma-separated 0-based frame indices
                           (default: first, middle and last)
   --tolerance METRES      largest allowed position difference (default 1e-4)
+  --expect-prints WxH     the export was printed with --front fixtures/front.png
+                          --back fixtures/back.jpg, whose size is W x H pixels
 """
 
 import argparse
@@ -217,6 +234,151 @@ def nearest_map(from_points, to_points):
     return index, dist
 
 
+# The quadrant colours of the test prints (sRGB bytes), each read the right
+# way round: fixtures/front.png and fixtures/back.jpg.
+PRINT_COLOURS = {
+    "front": {"top-left": ("red", (220, 30, 30)), "top-right": ("green", (30, 180, 30)),
+              "bottom-left": ("blue", (30, 30, 220)), "bottom-right": ("yellow", (230, 210, 20))},
+    "back": {"top-left": ("orange", (240, 120, 0)), "top-right": ("purple", (120, 0, 160)),
+             "bottom-left": ("teal", (0, 160, 160)), "bottom-right": ("grey", (90, 90, 90))},
+}
+PRINT_TOLERANCE = 40.0  # sRGB distance (0..255 per channel); JPEG and filtering stay far below
+
+
+def parse_size(text):
+    """'64x96' -> (64, 96)."""
+    w, h = text.lower().split("x")
+    return int(w), int(h)
+
+
+def base_color_image(material):
+    """The image of an Image Texture node upstream of a Principled BSDF's Base
+    Color input (both importers link it directly), or None."""
+    if material is None or not material.use_nodes or material.node_tree is None:
+        return None
+    for node in material.node_tree.nodes:
+        if node.type != "BSDF_PRINCIPLED":
+            continue
+        stack = [link.from_node for link in node.inputs["Base Color"].links]
+        seen = set()
+        while stack:
+            upstream = stack.pop()
+            if upstream.name in seen:
+                continue
+            seen.add(upstream.name)
+            if upstream.type == "TEX_IMAGE" and upstream.image is not None:
+                return upstream.image
+            for socket in upstream.inputs:
+                stack.extend(link.from_node for link in socket.links)
+    return None
+
+
+def check_slots_and_images(checks, obj, want_slots, expect_prints, where):
+    """Material slot names in order; printed slots (the first two) have a
+    Base Color image of expect_prints size, the others (and all of them when
+    expect_prints is None) none. Returns {slot index: image}."""
+    slots = [s.material.name if s.material else None for s in obj.material_slots]
+    checks.record(f"{where}: material slots {want_slots}", slots == list(want_slots), f"Blender has {slots}")
+    images = {i: base_color_image(s.material) for i, s in enumerate(obj.material_slots)}
+    described = "; ".join(
+        f"{slots[i]}: " + (f"image '{im.name}' {im.size[0]}x{im.size[1]}" if im else "no image")
+        for i, im in images.items())
+    if expect_prints:
+        printed_ok = all(images.get(i) is not None and tuple(images[i].size) == tuple(expect_prints)
+                         for i in (0, 1))
+        rest_ok = all(im is None for i, im in images.items() if i > 1)
+        checks.record(f"{where}: front and back take Base Color from a {expect_prints[0]}x{expect_prints[1]} "
+                      "image, the rim from none", printed_ok and rest_ok, described)
+    else:
+        checks.record(f"{where}: no material has an image (plain paper)",
+                      all(im is None for im in images.values()), described)
+    return images
+
+
+def evaluated_faces(obj):
+    """The evaluated mesh in world space (Blender axes): per face its material
+    index, centre, unit normal and mean UV (active UV map), as numpy arrays."""
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    evaluated = obj.evaluated_get(depsgraph)
+    mesh = evaluated.to_mesh()
+    try:
+        n_v, n_p, n_l = len(mesh.vertices), len(mesh.polygons), len(mesh.loops)
+        co = numpy.empty(n_v * 3)
+        mesh.vertices.foreach_get("co", co)
+        matrix = numpy.array(evaluated.matrix_world, dtype=numpy.float64)
+        world = co.reshape(-1, 3) @ matrix[:3, :3].T + matrix[:3, 3]
+        loop_vertex = numpy.empty(n_l, dtype=numpy.int64)
+        mesh.loops.foreach_get("vertex_index", loop_vertex)
+        uv = numpy.zeros(n_l * 2)
+        if mesh.uv_layers.active is not None:
+            mesh.uv_layers.active.data.foreach_get("uv", uv)
+        uv = uv.reshape(-1, 2)
+        start = numpy.empty(n_p, dtype=numpy.int64)
+        total = numpy.empty(n_p, dtype=numpy.int64)
+        material = numpy.empty(n_p, dtype=numpy.int64)
+        mesh.polygons.foreach_get("loop_start", start)
+        mesh.polygons.foreach_get("loop_total", total)
+        mesh.polygons.foreach_get("material_index", material)
+        centre = numpy.empty((n_p, 3))
+        normal = numpy.empty((n_p, 3))
+        uv_centre = numpy.empty((n_p, 2))
+        for p in range(n_p):
+            loops = range(start[p], start[p] + total[p])
+            pts = world[loop_vertex[start[p]:start[p] + total[p]]]
+            centre[p] = pts.mean(axis=0)
+            # Newell's normal of the (possibly non-planar) polygon, in world space.
+            nx = ny = nz = 0.0
+            for i in range(len(pts)):
+                a, b = pts[i], pts[(i + 1) % len(pts)]
+                nx += (a[1] - b[1]) * (a[2] + b[2])
+                ny += (a[2] - b[2]) * (a[0] + b[0])
+                nz += (a[0] - b[0]) * (a[1] + b[1])
+            length = math.sqrt(nx * nx + ny * ny + nz * nz) or 1.0
+            normal[p] = (nx / length, ny / length, nz / length)
+            uv_centre[p] = uv[list(loops)].mean(axis=0)
+        return {"material": material, "centre": centre, "normal": normal, "uv": uv_centre}
+    finally:
+        evaluated.to_mesh_clear()
+
+
+def check_print_from_above(checks, label, faces, slot, image, face):
+    """Seen from above (Blender's Top view: X right, Y up the screen), the
+    faces of material `slot` must face up (+Z) and show the `face` print the
+    right way round: at each quadrant centre of the page on the screen, the
+    image pixel under the nearest face's mean UV has that quadrant's colour."""
+    mine = faces["material"] == slot
+    up = mine & (faces["normal"][:, 2] > 0.999)
+    checks.record(f"{label}: every '{face}' face faces up (+Z)", mine.any() and up.sum() == mine.sum(),
+                  f"{int(up.sum())} of {int(mine.sum())} faces have normal z > 0.999")
+    if not up.any() or image is None:
+        return
+    width, height = image.size
+    pixels = numpy.empty(width * height * 4, dtype=numpy.float32)
+    image.pixels.foreach_get(pixels)  # byte images: value / 255, row 0 at the bottom
+    pixels = pixels.reshape(height, width, 4)
+    centres, uvs = faces["centre"][up], faces["uv"][up]
+    x0, y0 = centres[:, 0].min(), centres[:, 1].min()
+    x1, y1 = centres[:, 0].max(), centres[:, 1].max()
+    palette = [(f"{f} {name}", rgb) for f in ("front", "back") for name, rgb in PRINT_COLOURS[f].values()]
+    results, ok = [], True
+    for quadrant, fx, fy in (("top-left", 0.25, 0.75), ("top-right", 0.75, 0.75),
+                             ("bottom-left", 0.25, 0.25), ("bottom-right", 0.75, 0.25)):
+        target = numpy.array([x0 + fx * (x1 - x0), y0 + fy * (y1 - y0)])
+        nearest = int(numpy.argmin(((centres[:, :2] - target) ** 2).sum(axis=1)))
+        u, v = uvs[nearest]
+        col = min(width - 1, max(0, int(u * width)))
+        row = min(height - 1, max(0, int(v * height)))
+        rgb = pixels[row, col, :3] * 255.0
+        want_name, want_rgb = PRINT_COLOURS[face][quadrant]
+        seen = min(palette, key=lambda entry: numpy.linalg.norm(rgb - numpy.array(entry[1])))[0]
+        d = float(numpy.linalg.norm(rgb - numpy.array(want_rgb)))
+        good = seen == f"{face} {want_name}" and d <= PRINT_TOLERANCE
+        ok = ok and good
+        results.append(f"{quadrant} uv ({u:.3f}, {v:.3f}) ({', '.join(str(int(round(c))) for c in rgb)}) = {seen}"
+                       + ("" if good else f" (want {face} {want_name})"))
+    checks.record(f"{label}: seen from above the {face} print reads the right way round", ok, "; ".join(results))
+
+
 def obj_import_operator():
     """Blender 3.4's C++ OBJ importer (wm.obj_import) or, on older Blenders,
     the Python add-on's import_scene.obj. Both convert OBJ's Y-up to Z-up."""
@@ -247,6 +409,8 @@ def parse_args(argv):
         help="comma-separated 0-based frame indices (default: first,middle,last)",
     )
     parser.add_argument("--tolerance", type=float, default=1e-4, help="metres (default: 1e-4)")
+    parser.add_argument("--expect-prints", type=parse_size, default=None, metavar="WxH",
+                        help="printed with fixtures/front.png and back.jpg of W x H pixels")
     return parser.parse_args(argv)
 
 
@@ -317,6 +481,25 @@ def run(args, checks):
         return
     obj = mesh_objects[0]
     say(f"mesh '{obj.name}': {len(obj.data.vertices)} vertices, {len(obj.data.polygons)} faces")
+
+    # One primitive per part of the page, sharing one POSITION accessor:
+    # Blender merges them into one mesh with one material slot per primitive.
+    primitives = meshes[0].get("primitives", []) if meshes else []
+    position_count = doc["accessors"][primitives[0]["attributes"]["POSITION"]]["count"] if primitives else -1
+    checks.record("Blender mesh has every vertex of the glb (POSITION count)",
+                  len(obj.data.vertices) == position_count,
+                  f"{len(obj.data.vertices)} vs {position_count} in the glb")
+    material_names = [doc["materials"][p["material"]]["name"] for p in primitives]
+    extras = (meshes[0].get("extras") or {}).get("pagecurl") or {}
+    thickness = float((extras.get("page") or {}).get("thickness", 0.0))
+    want_slots = ["paper front", "paper back"] + (["paper rim"] if thickness > 0 else [])
+    checks.record("glb primitives' materials are the parts of the page", material_names == want_slots,
+                  f"{material_names} (extras thickness {thickness:g} m)")
+    images = check_slots_and_images(checks, obj, material_names, args.expect_prints, "glb")
+    counts = numpy.bincount([p.material_index for p in obj.data.polygons], minlength=len(primitives))
+    want_counts = [doc["accessors"][p["indices"]]["count"] // 3 for p in primitives]
+    checks.record("each slot is on as many faces as its primitive has triangles",
+                  list(counts) == want_counts, f"Blender {list(counts)} vs glb {want_counts}")
 
     shape_keys = obj.data.shape_keys
     if not checks.record("mesh has shape keys", shape_keys is not None):
@@ -434,7 +617,17 @@ def run(args, checks):
             f"max |diff| {diff:.3e} m (tolerance {args.tolerance:g})",
         )
 
-    # ---- 3. OBJ import -------------------------------------------------------
+    # ---- 3. the prints, seen from above ---------------------------------------
+    if args.expect_prints:
+        reverse = bool(extras.get("reverse", False))
+        first_face, last_face = ("back", "front") if reverse else ("front", "back")
+        slot_of = {"front": 0, "back": 1}
+        for label, k, face in (("first frame", 0, first_face), ("last frame", frame_count - 1, last_face)):
+            set_scene_time(scene, blender_frame_of(k) + nudge)
+            check_print_from_above(checks, f"glb {label}", evaluated_faces(obj), slot_of[face],
+                                   images.get(slot_of[face]), face)
+
+    # ---- 4. OBJ import -------------------------------------------------------
     op_name, import_obj = obj_import_operator()
     to_import = sorted(set(frames) | {0, (len(obj_files) - 1) // 2, len(obj_files) - 1})
     counts = {}
@@ -450,6 +643,12 @@ def run(args, checks):
             f"({time.time() - started:.2f} s)")
         if not meshes_in:
             checks.record(f"{os.path.basename(path)} imports a mesh", False)
+        elif k == to_import[0]:
+            # The same parts as material groups (names with '_'), and the
+            # prints through map_Kd; checked on the first file only, because
+            # later imports reuse or suffix the materials already loaded.
+            check_slots_and_images(checks, meshes_in[0], [m.replace(" ", "_") for m in material_names],
+                                   args.expect_prints, os.path.basename(path))
         # Leave the scene as it was for the next file.
         for o in objs:
             bpy.data.objects.remove(o, do_unlink=True)

@@ -3,11 +3,22 @@
 //
 //   npm ci --prefix scripts/threejs_check
 //   node scripts/threejs_check/check.mjs out/page.glb [--screenshot out.png]
-//        [--frames N] [--fps F] [--interpolation linear|step] [--no-render] [--timeout S]
+//        [--frames N] [--fps F] [--interpolation linear|step] [--size WxH]
+//        [--direction ltr|rtl] [--reverse] [--thickness MM] [--prints]
+//        [--no-render] [--timeout S]
 //
-// --frames, --fps and --interpolation are what the file is expected to hold; they default
-// to `pagecurl export`'s defaults (31, 30, linear), so pass the same values given to the
-// export. Serves index.html, three's module files and the .glb from a local HTTP server on
+// --frames, --fps, --interpolation, --size, --direction, --reverse and --thickness are what
+// the file is expected to hold; they default to `pagecurl export`'s defaults (31, 30,
+// linear, 0.108x0.175, ltr, not reversed, 0), so pass the same values given to the export
+// (--size takes pagecurl's units: 0.21x0.297, 210mmx297mm, 8.5inx11in). --prints says the
+// export was printed with `--front fixtures/front.png --back fixtures/back.jpg`: the
+// materials must carry those textures, and the first and last frames are rendered from
+// straight above and the four quadrant colours of each print checked on the screen
+// (without it, no material may have a texture). With --screenshot OUT.png the mid-turn
+// view goes to OUT.png and, with --prints, the two views from above to OUT-first.png and
+// OUT-last.png.
+//
+// Serves index.html, three's module files and the .glb from a local HTTP server on
 // 127.0.0.1, opens the page in Debian's Chromium (headless, --disable-gpu: WebGL, if any,
 // is SwiftShader) through playwright-core, and prints one line per check. Any request to
 // another origin is refused. CHROMIUM=/path overrides /usr/bin/chromium.
@@ -28,12 +39,21 @@ const CHROMIUM = process.env.CHROMIUM ?? '/usr/bin/chromium';
 function usage(msg) {
   if (msg) console.error(`check.mjs: ${msg}`);
   console.error('usage: node check.mjs PAGE.glb [--screenshot OUT.png] [--frames N] [--fps F] ' +
-    '[--interpolation linear|step] [--no-render] [--timeout SECONDS]');
+    '[--interpolation linear|step] [--size WxH] [--direction ltr|rtl] [--reverse] [--thickness MM] ' +
+    '[--prints] [--no-render] [--timeout SECONDS]');
   process.exit(2);
 }
 
+// A length as pagecurl's --size takes it: a number with an optional unit (metres when none).
+function parseLength(text) {
+  const m = /^([0-9]*\.?[0-9]+(?:e[-+]?[0-9]+)?)(mm|cm|m|in)?$/i.exec(text.trim());
+  if (!m) return NaN;
+  return Number(m[1]) * { mm: 1e-3, cm: 1e-2, m: 1, in: 0.0254 }[(m[2] ?? 'm').toLowerCase()];
+}
+
 function parseArgs(argv) {
-  const opts = { glb: null, screenshot: null, frames: 31, fps: 30, interpolation: 'linear', render: true, timeout: 120 };
+  const opts = { glb: null, screenshot: null, frames: 31, fps: 30, interpolation: 'linear', render: true, timeout: 120,
+    width: 0.108, height: 0.175, direction: 'ltr', reverse: false, thickness: 0, prints: false };
   for (let i = 0; i < argv.length; i++) {
     const a = argv[i];
     const value = () => { if (i + 1 >= argv.length) usage(`${a} needs a value`); return argv[++i]; };
@@ -41,6 +61,15 @@ function parseArgs(argv) {
     else if (a === '--frames') opts.frames = Number(value());
     else if (a === '--fps') opts.fps = Number(value());
     else if (a === '--interpolation') opts.interpolation = value().toLowerCase();
+    else if (a === '--size') {
+      const parts = value().split('x');
+      if (parts.length !== 2) usage('--size must be WxH, like 0.108x0.175 or 210mmx297mm');
+      [opts.width, opts.height] = parts.map(parseLength);
+      if (!(opts.width > 0 && opts.height > 0)) usage('--size must be WxH, like 0.108x0.175 or 210mmx297mm');
+    } else if (a === '--direction') opts.direction = value().toLowerCase();
+    else if (a === '--reverse') opts.reverse = true;
+    else if (a === '--thickness') opts.thickness = Number(value());
+    else if (a === '--prints') opts.prints = true;
     else if (a === '--no-render') opts.render = false;
     else if (a === '--timeout') opts.timeout = Number(value());
     else if (a === '-h' || a === '--help') usage();
@@ -53,6 +82,9 @@ function parseArgs(argv) {
   if (!(opts.fps > 0)) usage('--fps must be a positive number');
   if (!['linear', 'step'].includes(opts.interpolation)) usage('--interpolation must be linear or step');
   if (!(opts.timeout > 0)) usage('--timeout must be positive');
+  if (!['ltr', 'rtl'].includes(opts.direction)) usage('--direction must be ltr or rtl');
+  if (!(opts.thickness >= 0)) usage('--thickness must be a number of millimetres >= 0');
+  if (opts.prints && !opts.render) usage('--prints needs rendering (drop --no-render)');
   if (opts.screenshot && !opts.render) usage('--screenshot needs rendering (drop --no-render)');
   return opts;
 }
@@ -135,7 +167,8 @@ async function main() {
     });
     page.on('response', (r) => { if (r.status() >= 400 && !r.url().endsWith('/favicon.ico')) problems.push(`HTTP ${r.status()} for ${r.url()}`); });
 
-    const q = new URLSearchParams({ glb: '/model.glb', bytes: String(fs.statSync(glbPath).size), fps: String(opts.fps), frames: String(opts.frames), interpolation: opts.interpolation, render: opts.render ? '1' : '0' });
+    const q = new URLSearchParams({ glb: '/model.glb', bytes: String(fs.statSync(glbPath).size), fps: String(opts.fps), frames: String(opts.frames), interpolation: opts.interpolation, render: opts.render ? '1' : '0',
+      pagew: String(opts.width), pageh: String(opts.height), direction: opts.direction, reverse: opts.reverse ? '1' : '0', thickness: String(opts.thickness / 1000), prints: opts.prints ? '1' : '0' });
     await page.goto(`${origin}/index.html?${q}`, { waitUntil: 'load', timeout: opts.timeout * 1000 });
     await page.waitForFunction(() => window.__pagecurlCheck?.done === true, null, { timeout: opts.timeout * 1000, polling: 100 });
     state = await page.evaluate(() => window.__pagecurlCheck);
@@ -151,25 +184,33 @@ async function main() {
   for (const p of problems) checks.push({ name: p, ok: false, detail: '' });
   if (!state) checks.push({ name: 'page reported results', ok: false, detail: 'no results from the page' });
 
+  // The mid-turn view to OUT.png; the printed page from above to OUT-first.png, OUT-last.png.
+  const written = [];
   if (opts.screenshot && state) {
-    if (state.image) {
-      const png = Buffer.from(state.image.replace(/^data:image\/png;base64,/, ''), 'base64');
-      await fsp.mkdir(path.dirname(path.resolve(opts.screenshot)), { recursive: true });
-      await fsp.writeFile(opts.screenshot, png);
-    } else {
-      console.log(`note: no screenshot written (WebGL: ${state.info?.webgl ?? 'unknown'})`);
+    const ext = path.extname(opts.screenshot);
+    const stem = opts.screenshot.slice(0, opts.screenshot.length - ext.length);
+    const names = { mid: opts.screenshot, first: `${stem}-first${ext || '.png'}`, last: `${stem}-last${ext || '.png'}` };
+    for (const [key, file] of Object.entries(names)) {
+      const data = state.images?.[key];
+      if (!data) continue;
+      await fsp.mkdir(path.dirname(path.resolve(file)), { recursive: true });
+      await fsp.writeFile(file, Buffer.from(data.replace(/^data:image\/png;base64,/, ''), 'base64'));
+      written.push(`${key} ${file}`);
     }
+    if (!written.length) console.log(`note: no screenshot written (WebGL: ${state.info?.webgl ?? 'unknown'})`);
   }
 
-  console.log(`three.js check of ${opts.glb} (expect ${opts.frames} frames at ${opts.fps} fps, ${opts.interpolation})`);
+  const expect = [`${opts.frames} frames at ${opts.fps} fps`, opts.interpolation, `${opts.width}x${opts.height} m`, opts.direction,
+    ...(opts.reverse ? ['reversed'] : []), ...(opts.thickness > 0 ? [`${opts.thickness} mm thick`] : []), ...(opts.prints ? ['printed'] : [])];
+  console.log(`three.js check of ${opts.glb} (expect ${expect.join(', ')})`);
   for (const c of checks) console.log(`${c.ok ? 'ok  ' : 'FAIL'} ${c.name}${c.detail ? ` — ${c.detail}` : ''}`);
   for (const n of notes) console.log(`note: ${n}`);
   const info = state?.info ?? {};
   if (info.vertices !== undefined) console.log(`info: ${info.vertices} vertices, ${info.triangles} triangles, loaded in ${info.loadMs} ms`);
   if (info.boxes) console.log(`info: middle frame box ${info.boxes.middle}`);
   console.log(`info: WebGL: ${info.webgl ?? 'unknown'}`);
-  if (info.render) console.log(`info: rendered frame ${info.render.frame}: ${(100 * info.render.paperFraction).toFixed(1)}% paper pixels, mean luma ${info.render.paperMeanLuma.toFixed(0)}`);
-  if (opts.screenshot && state?.image) console.log(`info: screenshot ${opts.screenshot}`);
+  if (info.render) console.log(`info: rendered frame ${info.render.frame}: page on ${(100 * info.render.pageFraction).toFixed(1)}% of pixels, ${(100 * info.render.paperFraction).toFixed(1)}% paper-coloured, mean luma ${info.render.paperMeanLuma.toFixed(0)}`);
+  for (const w of written) console.log(`info: screenshot ${w}`);
   const failed = checks.filter((c) => !c.ok).length;
   console.log(`info: took ${((Date.now() - started) / 1000).toFixed(1)} s`);
   console.log(`${checks.length - failed} passed, ${failed} failed`);
