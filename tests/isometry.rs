@@ -83,6 +83,13 @@ fn every_obj_edge_is_within_the_chord_bound() {
 /// The grids of the convergence tests: the spacing halves at each step.
 const GRIDS: [(u32, u32); 3] = [(4, 6), (8, 12), (16, 24)];
 
+/// Exports the default turn on a `cols` × `rows` grid into `dir`.
+fn export_grid(dir: &std::path::Path, cols: u32, rows: u32) -> std::path::PathBuf {
+    let path = dir.join(format!("g{cols}.glb"));
+    pagecurl::export(&path, &options(cols, rows)).unwrap();
+    path
+}
+
 /// True when each error is about four times the next: second-order convergence.
 fn falls_four_times(errors: &[f64]) -> bool {
     errors
@@ -96,8 +103,7 @@ fn edge_error_falls_four_times_when_the_grid_spacing_halves() {
     let errors: Vec<f64> = GRIDS
         .into_iter()
         .map(|(c, r)| {
-            let path = dir.path().join(format!("g{c}.glb"));
-            pagecurl::export(&path, &options(c, r)).unwrap();
+            let path = export_grid(dir.path(), c, r);
             let w = worst(&gltf_reports(&path));
             assert_eq!(w.failures, 0, "grid {c}x{r}: {w:?}");
             w.max_shortening
@@ -147,8 +153,7 @@ fn the_check_catches_the_arcsin_form_with_the_apex_inside_the_page() {
     let errors: Vec<f64> = GRIDS
         .into_iter()
         .map(|(c, r)| {
-            let path = dir.path().join(format!("g{c}.glb"));
-            pagecurl::export(&path, &options(c, r)).unwrap();
+            let path = export_grid(dir.path(), c, r);
             let asset = load_gltf(&path);
             let rest: Vec<DVec3> = asset.base.iter().map(|v| to_page_frame(*v)).collect();
             let wrong: Vec<DVec3> = rest.iter().map(|p| arcsin_form(*p, theta, apex_y)).collect();

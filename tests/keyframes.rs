@@ -12,7 +12,7 @@ use invariants::{page, page_of, samples};
 use pagecurl::curl::CurlParams;
 use pagecurl::turn::{self, Key, KeyframeError, Keyframes, MonotoneCubic, Rule};
 use pagecurl::{Error, Options, PageSize, Turn};
-use std::f64::consts::{FRAC_PI_2, PI};
+use std::f64::consts::FRAC_PI_2;
 use std::path::PathBuf;
 
 fn fixture(name: &str) -> PathBuf {
@@ -37,40 +37,13 @@ keeps_every_invariant!(example_toml, load("turn-example.toml"));
 keeps_every_invariant!(example_json, load("turn-example.json"));
 // The built-in turns run the same suite in tests/turn.rs.
 
-/// Each check of the suite fails on a turn that breaks its invariant, so a pass means
-/// something.
+/// The checks of the suite fail on keyframed turns that break their invariants (tests/turn.rs
+/// shows each check failing on hand-made curves).
 mod the_checks_can_fail {
     use super::*;
 
     fn curves(turn: Turn) -> impl Fn(f64) -> CurlParams {
         move |t| turn.params(t, PageSize::default())
-    }
-
-    #[test]
-    fn on_a_page_that_lands_curled() {
-        let lands_curled = |t: f64| CurlParams {
-            theta: FRAC_PI_2 - 0.4 * t,
-            apex_y: -0.5,
-            rotation: PI * t,
-        };
-        assert!(invariants::ends_are_flat(&page(), &lands_curled).is_err());
-    }
-
-    #[test]
-    fn on_an_apex_in_the_page_or_one_that_does_not_scale() {
-        let inside = |t: f64, size: PageSize| {
-            let mut p = Turn::Default.params(t, size);
-            if (0.4..0.6).contains(&t) {
-                p.apex_y = 0.01;
-            }
-            p
-        };
-        assert!(invariants::apex_is_below_and_scales(inside).is_err());
-        let in_metres = |t: f64, size: PageSize| CurlParams {
-            apex_y: -1.0,
-            ..Turn::Default.params(t, size)
-        };
-        assert!(invariants::apex_is_below_and_scales(in_metres).is_err());
     }
 
     #[test]
@@ -86,17 +59,6 @@ mod the_checks_can_fail {
         let lowest = invariants::min_height_over(&page(), &curves(turn.clone()), 201);
         assert!(lowest < -1e-3, "min z = {lowest}");
         assert!(invariants::min_height(&page(), &curves(turn)).is_err());
-    }
-
-    #[test]
-    fn on_a_near_jump() {
-        // ConeCurl's first phase, sin(π/2 · t^0.05).
-        let jumpy = |t: f64| CurlParams {
-            theta: FRAC_PI_2 - 1.2 * (FRAC_PI_2 * t.powf(0.05)).sin(),
-            apex_y: -0.3,
-            rotation: PI * t,
-        };
-        assert!(invariants::never_jumps(&page(), &jumpy).is_err());
     }
 
     #[test]
