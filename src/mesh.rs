@@ -82,6 +82,8 @@ pub struct MeshLayout {
     direction: Direction,
     half_thickness: f32,
     rim: Vec<Segment>,
+    /// Each part with its triangles, in the order they are written.
+    triangles: Vec<(Part, Vec<[u32; 3]>)>,
 }
 
 impl MeshLayout {
@@ -94,12 +96,14 @@ impl MeshLayout {
         } else {
             Vec::new()
         };
+        let triangles = part_triangles(&page, direction, &rim);
         MeshLayout {
             page,
             orientation,
             direction,
             half_thickness: (0.5 * thickness) as f32,
             rim,
+            triangles,
         }
     }
 
@@ -130,39 +134,17 @@ impl MeshLayout {
     /// The parts present, in the order their triangles are written.
     #[must_use]
     pub fn parts(&self) -> Vec<Part> {
-        let mut parts = vec![Part::Front, Part::Back];
-        if self.has_rim() {
-            parts.push(Part::Rim);
-        }
-        parts
+        self.triangles.iter().map(|(part, _)| *part).collect()
     }
 
-    /// The triangles of one part, counter-clockwise seen from outside.
+    /// The triangles of one part, counter-clockwise seen from outside (empty for a part the
+    /// page does not have).
     #[must_use]
-    pub fn triangles(&self, part: Part) -> Vec<[u32; 3]> {
-        let g = self.page.grid_vertex_count() as u32;
-        let all = self.page.triangles();
-        let half = all.len() / 2;
-        let mut tris: Vec<[u32; 3]> = match part {
-            Part::Front => all[..half].to_vec(),
-            Part::Back => all[half..].to_vec(),
-            Part::Rim => {
-                let first = 2 * g;
-                (0..self.rim.len() as u32)
-                    .flat_map(|s| {
-                        // front(a), front(b), back(b), back(a): see `fill`.
-                        let q = first + 4 * s;
-                        [[q + 3, q + 2, q + 1], [q + 3, q + 1, q]]
-                    })
-                    .collect()
-            }
-        };
-        if self.direction == Direction::Rtl {
-            for t in &mut tris {
-                t.swap(1, 2);
-            }
-        }
-        tris
+    pub fn triangles(&self, part: Part) -> &[[u32; 3]] {
+        self.triangles
+            .iter()
+            .find(|(p, _)| *p == part)
+            .map_or(&[], |(_, t)| t.as_slice())
     }
 
     /// Texture coordinates of every vertex (glTF convention: origin top-left, v down).
@@ -268,6 +250,30 @@ pub fn check_thickness(animation: &Animation, thickness: f64) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// Every part's triangles, counter-clockwise seen from outside: the faces' from the page grid,
+/// the rim's two per segment; all wound the other way for a mirrored (right-to-left) page.
+fn part_triangles(page: &Page, direction: Direction, rim: &[Segment]) -> Vec<(Part, Vec<[u32; 3]>)> {
+    let g = page.grid_vertex_count() as u32;
+    let mut faces = page.triangles();
+    let back = faces.split_off(faces.len() / 2);
+    let mut parts = vec![(Part::Front, faces), (Part::Back, back)];
+    if !rim.is_empty() {
+        let first = 2 * g;
+        let quads = (0..rim.len() as u32).flat_map(|s| {
+            // front(a), front(b), back(b), back(a): see `MeshLayout::fill`.
+            let q = first + 4 * s;
+            [[q + 3, q + 2, q + 1], [q + 3, q + 1, q]]
+        });
+        parts.push((Part::Rim, quads.collect()));
+    }
+    if direction == Direction::Rtl {
+        for t in parts.iter_mut().flat_map(|(_, t)| t.iter_mut()) {
+            t.swap(1, 2);
+        }
+    }
+    parts
 }
 
 /// The grid's boundary segments, counter-clockwise seen from the front at rest.

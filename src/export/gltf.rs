@@ -488,7 +488,7 @@ impl Prepared<'_> {
 
         for part in layout.parts() {
             bytes.clear();
-            for i in layout.triangles(part).into_iter().flatten() {
+            for &i in layout.triangles(part).iter().flatten() {
                 if wide {
                     bytes.extend_from_slice(&i.to_le_bytes());
                 } else {
