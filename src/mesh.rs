@@ -175,9 +175,23 @@ impl MeshLayout {
     /// If the buffers do not hold [`MeshLayout::vertex_count`] vertices, or `frame` one per
     /// grid vertex.
     pub fn fill(&self, frame: &FrameBuf, positions: &mut [Vec3], normals: &mut [Vec3]) -> f32 {
+        assert!(positions.len() == self.vertex_count() && normals.len() == self.vertex_count());
+        self.fill_with(frame, |i, p, n| {
+            positions[i] = p;
+            normals[i] = n;
+        })
+    }
+
+    /// [`MeshLayout::fill`], handing each vertex's index, position and normal to `emit`
+    /// instead of storing them, so that a writer can turn them into what it writes (deltas,
+    /// bounds) in the same pass over memory. Vertices come in index order.
+    ///
+    /// # Panics
+    /// If `frame` does not hold one point per grid vertex.
+    #[inline]
+    pub fn fill_with(&self, frame: &FrameBuf, mut emit: impl FnMut(usize, Vec3, Vec3)) -> f32 {
         let g = self.page.grid_vertex_count();
         assert_eq!(frame.positions.len(), g);
-        assert!(positions.len() == self.vertex_count() && normals.len() == self.vertex_count());
         let h = self.half_thickness;
         let lift = Vec3::new(0.0, 0.0, h);
         let mirror = match self.direction {
@@ -185,17 +199,15 @@ impl MeshLayout {
             Direction::Rtl => Vec3::new(-1.0, 1.0, 1.0),
         };
         let out = |v: Vec3| self.orientation.map(v * mirror);
-        let (faces, rim_pos) = positions.split_at_mut(2 * g);
-        let (faces_n, rim_nrm) = normals.split_at_mut(2 * g);
         let mut lowest = f32::INFINITY;
-        for i in 0..g {
-            let (p, n) = (frame.positions[i] + lift, frame.normals[i]);
-            let (front, back) = (p + h * n, p - h * n);
-            lowest = lowest.min(front.z).min(back.z);
-            faces[i] = out(front);
-            faces[g + i] = out(back);
-            faces_n[i] = out(n);
-            faces_n[g + i] = out(-n);
+        // Each face in turn, so that vertices come in index order.
+        for (face, sign) in [(0, 1.0f32), (g, -1.0)] {
+            for i in 0..g {
+                let (p, n) = (frame.positions[i] + lift, frame.normals[i] * sign);
+                let q = p + h * n;
+                lowest = lowest.min(q.z);
+                emit(face + i, out(q), out(n));
+            }
         }
         for (k, s) in self.rim.iter().enumerate() {
             let (a, b) = (s.a as usize, s.b as usize);
@@ -207,8 +219,7 @@ impl MeshLayout {
                 .cross(corners[0] - corners[3])
                 .normalize_or_zero();
             for (c, corner) in corners.iter().enumerate() {
-                rim_pos[4 * k + c] = out(*corner);
-                rim_nrm[4 * k + c] = out(normal);
+                emit(2 * g + 4 * k + c, out(*corner), out(normal));
             }
         }
         lowest

@@ -225,18 +225,29 @@ pub fn measure(page: &Page, positions: &[Vec3], params: CurlParams) -> FrameMetr
     }
 }
 
-/// The largest |‖aᵢ − bᵢ‖ − rest| / rest over pairs, in `f64`. Written with four independent
-/// running maxima so that the loop vectorises.
+/// The largest |‖aᵢ − bᵢ‖ − rest| / rest over pairs.
+///
+/// In `f32`, with eight independent running maxima and plain comparisons (no NaN-aware
+/// `max`), so that the loop vectorises: this runs on every edge of every frame. Its own
+/// rounding is about 3e-7 of the result's scale, far below the errors it measures; the test
+/// suite checks lengths in `f64` on the re-imported files.
 fn max_relative_error(a: &[Vec3], b: &[Vec3], rest: f64) -> f64 {
-    const LANES: usize = 4;
-    let error = |p: Vec3, q: Vec3| (p.as_dvec3().distance(q.as_dvec3()) - rest).abs();
-    let mut lanes = [0.0f64; LANES];
-    let (head_a, tail_a) = a.split_at(a.len() / LANES * LANES);
-    for (ca, cb) in head_a.chunks_exact(LANES).zip(b.chunks_exact(LANES)) {
+    const LANES: usize = 8;
+    let rest32 = rest as f32;
+    let error = |p: Vec3, q: Vec3| {
+        let d = p - q;
+        ((d.x * d.x + d.y * d.y + d.z * d.z).sqrt() - rest32).abs()
+    };
+    let mut lanes = [0.0f32; LANES];
+    let whole = a.len().min(b.len()) / LANES * LANES;
+    for (ca, cb) in a[..whole].chunks_exact(LANES).zip(b[..whole].chunks_exact(LANES)) {
         for l in 0..LANES {
-            lanes[l] = lanes[l].max(error(ca[l], cb[l]));
+            let e = error(ca[l], cb[l]);
+            if e > lanes[l] {
+                lanes[l] = e;
+            }
         }
     }
-    let tail = tail_a.iter().zip(&b[head_a.len()..]).map(|(p, q)| error(*p, *q));
-    lanes.into_iter().chain(tail).fold(0.0, f64::max) / rest
+    let tail = a[whole..].iter().zip(&b[whole..]).map(|(p, q)| error(*p, *q));
+    f64::from(lanes.into_iter().chain(tail).fold(0.0, f32::max)) / rest
 }

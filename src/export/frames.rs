@@ -48,10 +48,37 @@ impl<'a> Source<'a> {
     /// Computes frame `k` of the exported mesh into `s`; returns its metrics, with the
     /// lowest height taken over the exported vertices (both faces of a thick page).
     pub(crate) fn frame(&self, k: usize, s: &mut Scratch) -> FrameMetrics {
-        self.animation.sample_into(k, &mut s.frame);
-        let mut metrics = self.animation.measure(k, &s.frame);
-        metrics.min_height = f64::from(self.layout.fill(&s.frame, &mut s.positions, &mut s.normals));
+        let (positions, normals) = (&mut s.positions, &mut s.normals);
+        self.frame_with(k, &mut s.frame, |i, p, n| {
+            positions[i] = p;
+            normals[i] = n;
+        })
+    }
+
+    /// [`Source::frame`], handing each exported vertex (index, position, normal) to `emit`
+    /// instead of storing it; `frame` is working space.
+    pub(crate) fn frame_with(
+        &self,
+        k: usize,
+        frame: &mut FrameBuf,
+        emit: impl FnMut(usize, Vec3, Vec3),
+    ) -> FrameMetrics {
+        let lowest = self.geometry_with(k, frame, emit);
+        let mut metrics = self.animation.measure(k, frame);
+        metrics.min_height = f64::from(lowest);
         metrics
+    }
+
+    /// [`Source::frame_with`] without the metrics, for a second pass over frames already
+    /// measured; returns the lowest height.
+    pub(crate) fn geometry_with(
+        &self,
+        k: usize,
+        frame: &mut FrameBuf,
+        emit: impl FnMut(usize, Vec3, Vec3),
+    ) -> f32 {
+        self.animation.sample_into(k, frame);
+        self.layout.fill_with(frame, emit)
     }
 }
 

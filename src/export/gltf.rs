@@ -18,7 +18,7 @@ use super::frames::{Metadata, Source};
 use super::images::{self, Image};
 use super::{Control, Interpolation, Summary, file_stem, frame_label, io_error, stream, write_vec3s};
 use crate::mesh::{MeshLayout, Part};
-use crate::sample::{Animation, FrameMetrics};
+use crate::sample::{Animation, FrameBuf, FrameMetrics};
 use crate::{Error, Format, Options, Result, limits};
 use glam::Vec3;
 use gltf_json as json;
@@ -29,6 +29,7 @@ use serde::Serialize;
 use std::collections::BTreeMap;
 use std::io::{self, Write};
 use std::path::Path;
+use std::sync::Mutex;
 use std::sync::atomic::AtomicU64;
 
 /// GLB header (magic, version, length) plus a chunk header, in bytes.
@@ -212,17 +213,16 @@ fn prepare<'a>(
     let (work, done) = (2 * frames as u64, AtomicU64::new(0));
     let first_pass: Vec<(FrameMetrics, Bounds)> = (0..frames)
         .into_par_iter()
-        .map_init(
-            || source.scratch(),
-            |s, k| {
-                control.tick(&done, work)?;
-                let metrics = source.frame(k, s);
-                for (p, b) in s.positions.iter_mut().zip(&base.0) {
-                    *p -= *b;
-                }
-                Ok((metrics, bounds_of(&s.positions)))
-            },
-        )
+        .map_init(FrameBuf::default, |frame, k| {
+            control.tick(&done, work)?;
+            let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+            let metrics = source.frame_with(k, frame, |i, p, _| {
+                let d = p - base.0[i];
+                lo = lo.min(d);
+                hi = hi.max(d);
+            });
+            Ok((metrics, (lo.to_array().to_vec(), hi.to_array().to_vec())))
+        })
         .collect::<io::Result<_>>()
         .map_err(|e| io_error(Path::new("<export>"), e))?;
     let (metrics, target_bounds): (Vec<_>, Vec<_>) = first_pass.into_iter().unzip();
@@ -529,21 +529,33 @@ impl Prepared<'_> {
         }
 
         let done = AtomicU64::new(frames as u64);
-        let base = &self.base;
+        let (base, verts) = (&self.base, layout.vertex_count());
+        // Target buffers go back to a pool once written, so that each frame reuses memory
+        // already mapped instead of faulting in a fresh allocation.
+        let pool: Mutex<Vec<Vec<Vec3>>> = Mutex::new(Vec::new());
         stream::ordered(
             frames,
             stream::batch_len(24 * layout.vertex_count()),
-            || source.scratch(),
-            |s, k| {
-                source.frame(k, s);
-                let mut target = Vec::with_capacity(2 * s.positions.len());
-                target.extend(s.positions.iter().zip(&base.0).map(|(p, b)| *p - *b));
-                target.extend(s.normals.iter().zip(&base.1).map(|(n, b)| *n - *b));
+            FrameBuf::default,
+            |frame, k| {
+                let mut target = pool
+                    .lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .pop()
+                    .unwrap_or_default();
+                target.resize(2 * verts, Vec3::ZERO);
+                let (positions, normals) = target.split_at_mut(verts);
+                source.geometry_with(k, frame, |i, p, n| {
+                    positions[i] = p - base.0[i];
+                    normals[i] = n - base.1[i];
+                });
                 Ok(target)
             },
             |_, target| {
                 control.tick(&done, 2 * frames as u64)?;
-                write_vec3s(w, &target)
+                write_vec3s(w, &target)?;
+                pool.lock().unwrap_or_else(|e| e.into_inner()).push(target);
+                Ok(())
             },
         )
     }
