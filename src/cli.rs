@@ -121,18 +121,19 @@ struct ExportArgs {
     #[arg(long, value_name = "MM", default_value = "0", hide_default_value = true, value_parser = parse_thickness, allow_hyphen_values = true)]
     thickness: f64,
 
-    /// Image printed on the front (PNG or JPEG), read with the binding on its left (its
-    /// top-left is the page's top-left); embedded in a .glb, copied beside a .gltf or .obj.
+    /// Image printed on the front (PNG or JPEG): the side up at the start, reading the right
+    /// way round as the page lies (ltr: its top-left at the top of the binding). Embedded in
+    /// a .glb, copied beside other outputs.
     #[arg(long, value_name = "IMAGE")]
     front: Option<PathBuf>,
 
-    /// Image printed on the back (PNG or JPEG), read after the turn, with the binding on its
-    /// right.
+    /// Image printed on the back (PNG or JPEG): the side up after the turn, reading the
+    /// right way round as the page lands (ltr: its top-left at the top of the outer edge).
     #[arg(long, value_name = "IMAGE")]
     back: Option<PathBuf>,
 
-    /// How glTF playback blends between frames [default: linear]. glTF output only: an OBJ
-    /// sequence holds frames, not playback.
+    /// How glTF playback blends between frames [default: linear]. glTF output only: OBJ
+    /// sequences and point caches hold frames, not playback.
     #[arg(long, value_enum)]
     interpolation: Option<InterpolationArg>,
 
