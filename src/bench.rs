@@ -362,14 +362,7 @@ fn obj(out: &mut dyn Write, plan: &Plan, dir: &Path) -> std::io::Result<()> {
     };
     let t = race(plan.rounds, &mut [&mut single, &mut all]);
     let (t_one, t_all) = (t[0], t[1]);
-    for f in std::fs::read_dir(dir)? {
-        let f = f?.path();
-        if f.file_name()
-            .is_some_and(|n| n.to_string_lossy().starts_with("bench"))
-        {
-            std::fs::remove_file(f)?;
-        }
-    }
+    clean(dir, "bench")?;
     writeln!(out, "## OBJ sequence export\n")?;
     writeln!(
         out,

@@ -113,12 +113,6 @@ impl MeshLayout {
         &self.page
     }
 
-    /// Whether the page has a rim (a thickness above zero).
-    #[must_use]
-    pub fn has_rim(&self) -> bool {
-        !self.rim.is_empty()
-    }
-
     /// All vertices: two faces and the rim.
     #[must_use]
     pub fn vertex_count(&self) -> usize {

@@ -328,21 +328,6 @@ impl Page {
         }
         out
     }
-
-    /// The unique edges of one side's triangulation (horizontal, vertical and diagonal), as
-    /// pairs of grid vertex indices.
-    pub fn edges(&self) -> impl Iterator<Item = (u32, u32)> + '_ {
-        let (cols, rows) = (self.grid.cols, self.grid.rows);
-        (0..=rows).flat_map(move |j| {
-            (0..=cols).flat_map(move |i| {
-                let here = self.index(i, j);
-                let right = (i < cols).then(|| (here, self.index(i + 1, j)));
-                let up = (j < rows).then(|| (here, self.index(i, j + 1)));
-                let diag = (i < cols && j < rows).then(|| (here, self.index(i + 1, j + 1)));
-                [right, up, diag].into_iter().flatten()
-            })
-        })
-    }
 }
 
 #[cfg(test)]
@@ -360,15 +345,30 @@ mod tests {
         .unwrap()
     }
 
+    /// The edges `sample::measure` measures: along x, along y, and each quad's (+x, +y)
+    /// diagonal, as pairs of grid vertex indices.
+    fn measured_edges(p: &Page) -> impl Iterator<Item = (u32, u32)> + '_ {
+        let (cols, rows) = (p.grid.cols, p.grid.rows);
+        (0..=rows).flat_map(move |j| {
+            (0..=cols).flat_map(move |i| {
+                let here = p.index(i, j);
+                let right = (i < cols).then(|| (here, p.index(i + 1, j)));
+                let up = (j < rows).then(|| (here, p.index(i, j + 1)));
+                let diag = (i < cols && j < rows).then(|| (here, p.index(i + 1, j + 1)));
+                [right, up, diag].into_iter().flatten()
+            })
+        })
+    }
+
     #[test]
     fn counts_agree_with_buffers() {
         let p = page();
         assert_eq!(p.rest_points().len(), 20);
         assert_eq!(p.vertex_count(), 40);
         assert_eq!(p.triangles().len(), p.triangle_count());
-        // Every triangle edge appears in `edges` (as an undirected pair of grid indices).
+        // Every triangle edge is one that `sample::measure` measures.
         let g = p.grid_vertex_count() as u32;
-        let edges: std::collections::HashSet<(u32, u32)> = p.edges().collect();
+        let edges: std::collections::HashSet<(u32, u32)> = measured_edges(&p).collect();
         // 3 × 5 horizontal, 4 × 4 vertical, 3 × 4 diagonal.
         assert_eq!(edges.len(), 15 + 16 + 12);
         for t in p.triangles() {

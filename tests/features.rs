@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{check_edges, load_gltf, load_obj, run, temp_dir};
+use common::{check_edges, load_gltf, load_obj, read_json, run, temp_dir, to_page_frame};
 use glam::{DVec3, Vec3};
 use pagecurl::{Direction, Grid, Options, PageSize};
 use std::path::{Path, PathBuf};
@@ -66,8 +66,7 @@ fn a_glb_embeds_both_prints_and_each_side_uses_its_own() {
 fn a_gltf_and_an_obj_sequence_copy_the_prints_beside_them() {
     let dir = temp_dir();
     pagecurl::export(dir.path().join("book.gltf"), &printed()).unwrap();
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.path().join("book.gltf")).unwrap()).unwrap();
+    let json: serde_json::Value = read_json(&dir.path().join("book.gltf"));
     let uris: Vec<&str> = json["images"]
         .as_array()
         .unwrap()
@@ -388,7 +387,7 @@ fn the_faces_stay_one_thickness_apart_and_the_mid_surface_is_isometric() {
         asset.parts.iter().map(|p| p.0.as_str()).collect::<Vec<_>>(),
         ["paper front", "paper back", "paper rim"]
     );
-    let to_page = |v: Vec3| DVec3::new(v.x as f64, -v.z as f64, v.y as f64);
+    let to_page = to_page_frame;
     let (base, _) = asset.frame(0);
     let rest: Vec<DVec3> = (0..g)
         .map(|i| (to_page(base[i]) + to_page(base[g + i])) / 2.0)
@@ -635,13 +634,12 @@ fn point_caches_hold_every_frame_in_the_base_obj_vertex_order() {
                 .collect();
             assert_eq!(cache.times, want);
         }
-        let sidecar: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(dir.path().join("cache.json")).unwrap()).unwrap();
+        let sidecar: serde_json::Value = read_json(&dir.path().join("cache.json"));
         let (theta, apex) = (
             common::column(&sidecar, "theta"),
             common::column(&sidecar, "apex_y"),
         );
-        let to_page = |v: &Vec3| DVec3::new(v.x as f64, -v.z as f64, v.y as f64);
+        let to_page = |v: &Vec3| to_page_frame(*v);
         // The front face's triangles (the first part of the base OBJ) are the mid-surface
         // offset by h/2: compare their mid-surface with the rest page.
         let g = 7 * 10;

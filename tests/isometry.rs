@@ -59,8 +59,7 @@ fn every_gltf_edge_is_within_the_chord_bound() {
 fn every_obj_edge_is_within_the_chord_bound() {
     let dir = temp_dir();
     pagecurl::export(dir.path().join("page.obj"), &Options::default()).unwrap();
-    let sidecar: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.path().join("page.json")).unwrap()).unwrap();
+    let sidecar: serde_json::Value = common::read_json(&dir.path().join("page.json"));
     let (theta, apex_y) = (
         common::column(&sidecar, "theta"),
         common::column(&sidecar, "apex_y"),

@@ -111,8 +111,7 @@ fn positions_round_trip_bit_for_bit_and_match_the_gltf_order() {
 fn the_sidecar_lists_every_frame_with_its_parameters() {
     let dir = temp_dir();
     pagecurl::export(dir.path().join("turn.obj"), &small()).unwrap();
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.path().join("turn.json")).unwrap()).unwrap();
+    let json: serde_json::Value = common::read_json(&dir.path().join("turn.json"));
     let files: Vec<&str> = json["files"]
         .as_array()
         .unwrap()

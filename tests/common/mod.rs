@@ -178,6 +178,12 @@ impl GltfAsset {
     }
 }
 
+/// A JSON file (a `.gltf`, a sidecar), parsed.
+pub fn read_json(path: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
 pub fn column(pagecurl: &serde_json::Value, name: &str) -> Vec<f64> {
     pagecurl["frames"][name]
         .as_array()
