@@ -101,7 +101,8 @@ impl Options {
     pub fn animation(&self) -> Result<Animation> {
         let page = Page::new(self.size, self.grid)?;
         let animation = Animation::new(page, &self.turn, self.frames, self.fps, self.reverse)?;
-        mesh::check_thickness(&animation, self.thickness)?;
+        let times = animation.frames().iter().map(|f| f.t);
+        mesh::check_thickness(&self.turn, page.size(), times, self.thickness)?;
         Ok(animation)
     }
 

@@ -11,8 +11,12 @@ pub const FPS: RangeInclusive<f64> = 0.001..=1000.0;
 pub const GRID_QUADS: RangeInclusive<u32> = 1..=4096;
 /// Length of either side of the page, in metres.
 pub const PAGE_SIDE_M: RangeInclusive<f64> = 0.001..=10.0;
-/// Page thickness, in metres.
+/// Page thickness, in metres: 0 (a bare sheet), or from [`THICKNESS_MIN_M`] up.
 pub const THICKNESS_M: RangeInclusive<f64> = 0.0..=0.01;
+/// The thinnest page that is not a bare sheet, in metres: 1 µm, a tenth of the thinnest
+/// tissue paper. Thinner faces would lie within `f32` rounding of each other, and their
+/// offsets and rim normals would vanish.
+pub const THICKNESS_MIN_M: f64 = 1e-6;
 /// The largest `.glb` file, or `.gltf` + `.bin` pair, this tool writes: the GLB container
 /// stores its lengths as 32-bit integers, and `.bin` buffers beyond that do not load in most
 /// engines either.
@@ -28,6 +32,16 @@ pub(crate) fn describe_range<T: std::fmt::Display>(range: &RangeInclusive<T>, un
         format!(" {unit}")
     };
     format!("{} to {}{unit}", range.start(), range.end())
+}
+
+/// A number for a message: as written (`-1`, `25`, `0.5`) unless it is so small or so large
+/// that it would take many zeros, then in scientific notation (`1e-300`, `-1e308`).
+pub(crate) fn short_number(x: f64) -> String {
+    if x.is_finite() && x != 0.0 && !(1e-4..1e15).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        x.to_string()
+    }
 }
 
 /// A byte count for people: `1.5 GiB`.

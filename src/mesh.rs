@@ -17,8 +17,10 @@
 //! the two faces' UVs swap their u direction, so that nothing reads mirrored.
 
 use crate::export::Orientation;
+use crate::page::PageSize;
 use crate::page::{Page, Side};
-use crate::sample::{Animation, FrameBuf};
+use crate::sample::FrameBuf;
+use crate::turn::{self, Turn};
 use crate::{Error, Result, limits};
 use glam::Vec3;
 
@@ -208,10 +210,9 @@ impl MeshLayout {
             let (pa, pb) = (frame.positions[a] + lift, frame.positions[b] + lift);
             let (na, nb) = (frame.normals[a], frame.normals[b]);
             let corners = [pa + h * na, pb + h * nb, pb - h * nb, pa - h * na];
-            // Outward: along the edge × from the back face to the front one.
-            let normal = (corners[1] - corners[0])
-                .cross(corners[0] - corners[3])
-                .normalize_or_zero();
+            // Outward: along the edge × from the back face to the front one. That second
+            // side is 2h·na; na stands in for it so a thin page's normal does not underflow.
+            let normal = (corners[1] - corners[0]).cross(na).normalize_or_zero();
             for (c, corner) in corners.iter().enumerate() {
                 emit(2 * g + 4 * k + c, out(*corner), out(normal));
             }
@@ -220,39 +221,43 @@ impl MeshLayout {
     }
 }
 
-/// Checks a page thickness (metres) against [`limits::THICKNESS_M`] and against the turn:
-/// the faces sit h/2 either side of the mid-surface, so they stay apart only while h/2 is
-/// below the tightest radius of curvature of the curl, `|Ay| tan θ` (at the page point nearest
-/// the apex).
-pub fn check_thickness(animation: &Animation, thickness: f64) -> Result<()> {
-    if !(thickness.is_finite() && limits::THICKNESS_M.contains(&thickness)) {
+/// Checks a page thickness (metres) against [`limits::THICKNESS_M`] and
+/// [`limits::THICKNESS_MIN_M`], and against the turn: the faces sit h/2 either side of the
+/// mid-surface, so they stay apart only while h/2 is below the tightest radius of curvature of
+/// the curl, `|Ay| tan θ` (at the page point nearest the apex), at every instant of the turn
+/// ([`turn::tightest_radius`]) and at the sampled `times`.
+pub fn check_thickness(
+    turn: &Turn,
+    size: PageSize,
+    times: impl IntoIterator<Item = f64>,
+    thickness: f64,
+) -> Result<()> {
+    let in_range = thickness == 0.0 || thickness >= limits::THICKNESS_MIN_M;
+    if !(thickness.is_finite() && limits::THICKNESS_M.contains(&thickness) && in_range) {
         return Err(Error::invalid(
             "thickness",
-            format!("{} mm", thickness * 1e3),
+            format!("{} mm", limits::short_number(thickness * 1e3)),
             format!(
-                "{} to {} mm",
-                limits::THICKNESS_M.start() * 1e3,
+                "0 (no thickness) or {} to {} mm",
+                limits::THICKNESS_MIN_M * 1e3,
                 limits::THICKNESS_M.end() * 1e3
             ),
         ));
     }
-    for f in animation.frames() {
-        let p = f.params;
-        if p.is_flat() || thickness == 0.0 {
-            continue;
-        }
-        let radius = -p.apex_y * p.theta.tan();
-        if 0.5 * thickness >= radius {
-            return Err(Error::InvalidOption {
-                option: "thickness",
-                message: format!(
-                    "{} mm is too thick for this turn: at t = {} the curl's tightest radius is {:.2} mm, and the faces would cross unless the thickness is under twice that",
-                    thickness * 1e3,
-                    f.t,
-                    radius * 1e3
-                ),
-            });
-        }
+    if thickness == 0.0 {
+        return Ok(());
+    }
+    if let Some((radius, t)) = turn::tightest_radius(turn, size, times)
+        && 0.5 * thickness >= radius
+    {
+        return Err(Error::InvalidOption {
+            option: "thickness",
+            message: format!(
+                "{} mm is too thick for this turn: at t = {t:.3} the curl's tightest radius is {:.2} mm, and the faces would cross unless the thickness is under twice that",
+                thickness * 1e3,
+                radius * 1e3
+            ),
+        });
     }
     Ok(())
 }

@@ -12,10 +12,6 @@ use crate::turn::{self, Turn};
 use crate::{Error, Result, limits};
 use glam::{DVec2, Vec2, Vec3};
 
-/// Extra instants, evenly spread over [0, 1], at which a turn is checked beyond the sampled
-/// frames, so that a turn is valid between frames too.
-const CHECK_SAMPLES: usize = 1024;
-
 /// Frames of more vertices than this are computed on several threads, in chunks of this many.
 const PARALLEL_CHUNK: usize = 1 << 14;
 
@@ -77,8 +73,8 @@ impl Animation {
     /// Samples `turn` on `page` at `frames` instants (both ends included) played at `fps`;
     /// backwards (from t = 1 to t = 0: turning back a page) if `reverse`.
     ///
-    /// Checks `frames` and `fps` against [`limits`] and the turn against the rules of
-    /// [`crate::turn`] at every frame and at 1024 instants between.
+    /// Checks `frames` and `fps` against [`limits`], and the turn against the rules of
+    /// [`crate::turn`] on its whole curves ([`turn::check`]) and at every frame.
     pub fn new(page: Page, turn: &Turn, frames: usize, fps: f64, reverse: bool) -> Result<Animation> {
         check_sampling(frames, fps)?;
         let last = (frames - 1) as f64;
@@ -97,8 +93,8 @@ impl Animation {
                 }
             })
             .collect();
-        let dense = (0..CHECK_SAMPLES).map(|k| k as f64 / (CHECK_SAMPLES - 1) as f64);
-        turn::check(turn, &page, frames.iter().map(|f| f.t).chain(dense))?;
+        turn::check(turn, &page)?;
+        turn::check_at(turn, &page, frames.iter().map(|f| f.t))?;
         let rest = page.rest_points().iter().map(|p| p.as_vec2()).collect();
         Ok(Animation {
             page,

@@ -13,7 +13,7 @@
 //!
 //! # The rules
 //!
-//! A turn is valid when, at every sampled instant:
+//! A turn is valid when, at every instant t ∈ [0, 1] (not only at the instants it is sampled):
 //!
 //! 1. it starts and ends flat: θ(0) = θ(1) = π/2, ρ(0) = 0, ρ(1) = π;
 //! 2. the apex lies below the page's bottom edge: Ay(t) < 0;
@@ -22,8 +22,9 @@
 //! 4. no point passes below the book: z' ≥ 0 everywhere (the other pages lie in z = 0);
 //!
 //! and its curves are C¹ (no jumps in value or rate, so vertices never teleport between
-//! frames), with the lower outer corner lifting first. [`check`] tests rules 1–4 and says
-//! which rule broke, when, and at which vertex; C¹ and the corner are properties of how a
+//! frames), with the lower outer corner lifting first. [`check`] decides rules 1–4 on the
+//! curves themselves (exactly between the keys of a keyframed turn) and says which rule broke,
+//! when, and at which vertex; C¹ and the corner are properties of how a
 //! turn is built, and the test suite checks them for every built-in turn and the example
 //! keyframe files (a keyframe file decides for itself whether its corner lifts first).
 //!
@@ -326,7 +327,10 @@ pub struct TurnViolation {
     /// The grid vertex (front-side index, see [`crate::page`]) where it is worst, if the rule
     /// is about points.
     pub vertex: Option<usize>,
-    /// The offending value: θ, Ay or z in metres, β in radians, as the rule says.
+    /// The offending value, as the rule says: θ in radians, Ay in metres, β in radians; for
+    /// [`Rule::BelowBook`], the lowest vertex's height z in metres (negative), or, for a page
+    /// turned so far past the left-hand pages that it comes up above them again, the lower
+    /// outer corner's angle from the right-hand pages in radians (more than π).
     pub value: f64,
 }
 
@@ -369,10 +373,19 @@ impl fmt::Display for TurnViolation {
                 at_vertex(f)?;
                 write!(f, "β = {:.1}° > 180°)", self.value.to_degrees())
             }
+            Rule::BelowBook if self.value < 0.0 => {
+                write!(f, "page passes below the book at t = {t:.3} (")?;
+                at_vertex(f)?;
+                write!(f, "z = {:.3e} m)", self.value)
+            }
             Rule::BelowBook => {
                 write!(f, "page passes below the book at t = {t:.3} (")?;
                 at_vertex(f)?;
-                write!(f, "z = {:.6} m)", self.value)
+                write!(
+                    f,
+                    "turned {:.1}° from the right-hand pages, through the left-hand ones at 180°)",
+                    self.value.to_degrees()
+                )
             }
         }
     }
@@ -384,64 +397,243 @@ impl std::error::Error for TurnViolation {}
 /// room for floating-point rounding, nothing more.
 const ANGLE_TOLERANCE: f64 = 1e-12;
 
+/// Instants at which a built-in turn is sampled by [`check`], beyond its frames: a safety net
+/// under the proof that its construction keeps every rule (see [`DefaultTurn`]).
+const BUILT_IN_SAMPLES: usize = 4096;
+
+/// The narrowest stretch of turn time that [`check`] splits a keyframed turn into while it
+/// looks for a violation. A stretch this narrow whose ends keep every rule is accepted: within
+/// it the curves move by their rate times 2⁻²⁴ of the turn at most, about 2e-7 rad for a
+/// quick turn.
+const NARROWEST: f64 = 1.0 / (1u64 << 24) as f64;
+
+/// Checks rules 1–4 (see the module docs) on `turn`'s curves themselves, for `page`: whether
+/// a turn is valid does not depend on where it is sampled.
+///
+/// - A keyframed turn is decided exactly between its keys. Each of its curves is monotone
+///   from key to key ([`MonotoneCubic`]), so on any stretch of time inside one piece the
+///   curves lie between their values at the stretch's ends; and the wrap β and the corner's
+///   elevation φ both grow as θ falls and as the apex nears the page. That bounds β and
+///   ρ + φ over a whole stretch from its two ends; a stretch whose bounds keep the rules is
+///   valid throughout, any other is halved until a violation is found at an instant or the
+///   stretch is narrower than 2⁻²⁴ of the turn. θ's range, the apex and ρ ≥ 0 need only the
+///   keys (the pieces never overshoot them).
+/// - A built-in turn ([`Turn::Default`], [`Turn::Flick`], [`Turn::Lazy`], [`Turn::Custom`])
+///   keeps the rules by construction when its knobs are in their documented ranges (see
+///   [`DefaultTurn`]); it is sampled at 4096 instants as a safety net, which is also all that
+///   stands between [`Turn::Custom`] knobs outside those ranges and a broken turn.
+///
+/// Returns the earliest violation found.
+pub fn check(turn: &Turn, page: &Page) -> Result<(), TurnViolation> {
+    match turn {
+        Turn::Keyframed(keys) => check_keyframed(keys, page),
+        _ => check_at(turn, page, uniform(BUILT_IN_SAMPLES)),
+    }
+}
+
+/// `n` instants evenly spread over [0, 1], both ends included.
+fn uniform(n: usize) -> impl Iterator<Item = f64> {
+    (0..n).map(move |k| k as f64 / (n - 1) as f64)
+}
+
 /// Checks rules 1–4 (see the module docs) at each time in `times` (each in [0, 1]), plus t = 0
-/// and t = 1, on `page`.
+/// and t = 1, on `page`: only at those instants. [`check`] decides on the whole curves.
 ///
 /// Returns the earliest violation: `times` may come in any order (frames and the instants
 /// between them, say); they are checked in increasing order.
-pub fn check(turn: &Turn, page: &Page, times: impl IntoIterator<Item = f64>) -> Result<(), TurnViolation> {
+pub fn check_at(turn: &Turn, page: &Page, times: impl IntoIterator<Item = f64>) -> Result<(), TurnViolation> {
     check_curves(page, |t| turn.params(t, page.size()), times)
 }
 
-/// [`check`] for curves given as a function from t to the curl parameters.
+/// [`check_at`] for curves given as a function from t to the curl parameters.
 pub fn check_curves(
     page: &Page,
     curves: impl Fn(f64) -> CurlParams,
     times: impl IntoIterator<Item = f64>,
 ) -> Result<(), TurnViolation> {
-    let size = page.size();
-    let violation = |rule, t, params, vertex, value| TurnViolation {
-        rule,
-        t,
-        params,
-        vertex,
-        value,
-    };
-    let start = curves(0.0);
-    if start.theta != FLAT_THETA || start.rotation != 0.0 {
-        return Err(violation(Rule::FlatStart, 0.0, start, None, start.theta));
-    }
+    check_ends(&curves, 0.0)?;
     let mut times: Vec<f64> = times.into_iter().chain([1.0]).collect();
     times.sort_by(f64::total_cmp);
     times.dedup();
     for t in times {
-        let p = curves(t);
-        if !(p.theta.is_finite() && p.rotation.is_finite()) || p.apex_y.is_nan() || p.apex_y == f64::INFINITY
-        {
-            return Err(violation(Rule::NotFinite, t, p, None, f64::NAN));
-        }
-        if !(p.theta > 0.0 && p.theta <= FLAT_THETA) {
-            return Err(violation(Rule::ThetaRange, t, p, None, p.theta));
-        }
-        if p.apex_y >= 0.0 {
-            return Err(violation(Rule::ApexInPage, t, p, None, p.apex_y));
-        }
-        let corner = page.index(page.grid().cols, 0) as usize;
-        let beta = curl::wrap_angle(DVec2::new(size.width, 0.0), p.theta, p.apex_y);
-        if !p.is_flat() && beta > PI + ANGLE_TOLERANCE {
-            return Err(violation(Rule::Scroll, t, p, Some(corner), beta));
-        }
-        let elevation = curl::corner_elevation(size.width, p.theta, p.apex_y);
-        if p.rotation < -ANGLE_TOLERANCE || p.rotation + elevation > PI + ANGLE_TOLERANCE {
-            let (vertex, z) = lowest_vertex(page, p);
-            return Err(violation(Rule::BelowBook, t, p, Some(vertex), z));
-        }
+        check_instant(page, t, curves(t))?;
     }
-    let end = curves(1.0);
-    if end.theta != FLAT_THETA || (end.rotation - PI).abs() > ANGLE_TOLERANCE {
-        return Err(violation(Rule::FlatEnd, 1.0, end, None, end.theta));
+    check_ends(&curves, 1.0)
+}
+
+/// Rule 1 at `t` = 0 (a flat start on the right) or 1 (a flat end on the left).
+fn check_ends(curves: impl Fn(f64) -> CurlParams, t: f64) -> Result<(), TurnViolation> {
+    let p = curves(t);
+    let violation = |rule| TurnViolation {
+        rule,
+        t,
+        params: p,
+        vertex: None,
+        value: p.theta,
+    };
+    if t == 0.0 && (p.theta != FLAT_THETA || p.rotation != 0.0) {
+        return Err(violation(Rule::FlatStart));
+    }
+    if t == 1.0 && (p.theta != FLAT_THETA || (p.rotation - PI).abs() > ANGLE_TOLERANCE) {
+        return Err(violation(Rule::FlatEnd));
     }
     Ok(())
+}
+
+/// Rules 2–4 (and finite, in-range values) at one instant.
+fn check_instant(page: &Page, t: f64, p: CurlParams) -> Result<(), TurnViolation> {
+    let size = page.size();
+    let violation = |rule, vertex, value| TurnViolation {
+        rule,
+        t,
+        params: p,
+        vertex,
+        value,
+    };
+    if !(p.theta.is_finite() && p.rotation.is_finite()) || p.apex_y.is_nan() || p.apex_y == f64::INFINITY {
+        return Err(violation(Rule::NotFinite, None, f64::NAN));
+    }
+    if !(p.theta > 0.0 && p.theta <= FLAT_THETA) {
+        return Err(violation(Rule::ThetaRange, None, p.theta));
+    }
+    if p.apex_y >= 0.0 {
+        return Err(violation(Rule::ApexInPage, None, p.apex_y));
+    }
+    let corner = page.index(page.grid().cols, 0) as usize;
+    let beta = curl::wrap_angle(DVec2::new(size.width, 0.0), p.theta, p.apex_y);
+    if !p.is_flat() && beta > PI + ANGLE_TOLERANCE {
+        return Err(violation(Rule::Scroll, Some(corner), beta));
+    }
+    let elevation = curl::corner_elevation(size.width, p.theta, p.apex_y);
+    if p.rotation < -ANGLE_TOLERANCE || p.rotation + elevation > PI + ANGLE_TOLERANCE {
+        // The lowest vertex when the page dips below z = 0; the corner when it is turned so
+        // far past the left-hand pages that it comes up above them again (ρ = 400°, say).
+        let (vertex, z) = lowest_vertex(page, p);
+        return Err(if z < 0.0 {
+            violation(Rule::BelowBook, Some(vertex), z)
+        } else {
+            violation(Rule::BelowBook, Some(corner), p.rotation + elevation)
+        });
+    }
+    Ok(())
+}
+
+/// Whether the rules hold throughout a stretch of a turn on which every curve is monotone,
+/// known only by its curl parameters `a` and `b` at its two ends (see [`check`]).
+fn stretch_keeps_the_rules(width: f64, a: CurlParams, b: CurlParams) -> bool {
+    let theta = a.theta.min(b.theta);
+    let apex_y = a.apex_y.max(b.apex_y);
+    let rotation = (a.rotation.min(b.rotation), a.rotation.max(b.rotation));
+    if !(theta > 0.0 && a.theta.max(b.theta) <= FLAT_THETA && apex_y < 0.0) {
+        return false;
+    }
+    let flat = theta == FLAT_THETA;
+    let beta = curl::wrap_angle(DVec2::new(width, 0.0), theta, apex_y);
+    let elevation = curl::corner_elevation(width, theta, apex_y);
+    (flat || beta <= PI + ANGLE_TOLERANCE)
+        && rotation.0 >= -ANGLE_TOLERANCE
+        && rotation.1 + elevation <= PI + ANGLE_TOLERANCE
+}
+
+/// [`check`] for a keyframed turn: exact at the keys, certified between them.
+fn check_keyframed(keys: &Keyframes, page: &Page) -> Result<(), TurnViolation> {
+    let size = page.size();
+    let curves = |t: f64| keys.params(t, size);
+    check_ends(curves, 0.0)?;
+    let times: Vec<f64> = keys.keys().iter().map(|k| k.t).collect();
+    for piece in times.windows(2) {
+        certify(
+            piece[0],
+            piece[1],
+            curves,
+            |a, b| stretch_keeps_the_rules(size.width, a, b),
+            |t, p| check_instant(page, t, p),
+        )?;
+    }
+    check_instant(page, 1.0, curves(1.0))?;
+    check_ends(curves, 1.0)
+}
+
+/// Decides a rule over [t0, t1], a stretch on which every curve is monotone: `instant` checks
+/// one instant, `stretch` says whether the rule holds throughout a stretch known by its ends'
+/// parameters (a sufficient test). Stretches that `stretch` cannot clear are halved, earliest
+/// first, down to [`NARROWEST`]; so the first error `instant` returns is the earliest
+/// violation. t1 itself is left to the caller (it starts the next stretch).
+fn certify<E>(
+    t0: f64,
+    t1: f64,
+    curves: impl Fn(f64) -> CurlParams,
+    stretch: impl Fn(CurlParams, CurlParams) -> bool,
+    instant: impl Fn(f64, CurlParams) -> Result<(), E>,
+) -> Result<(), E> {
+    let mut todo = vec![(t0, curves(t0), t1, curves(t1))];
+    while let Some((a, pa, b, pb)) = todo.pop() {
+        // Everything before `a` is cleared, so a violation at `a` is the earliest one.
+        instant(a, pa)?;
+        if stretch(pa, pb) || b - a <= NARROWEST {
+            continue;
+        }
+        let m = 0.5 * (a + b);
+        let pm = curves(m);
+        todo.push((m, pm, b, pb));
+        todo.push((a, pa, m, pm));
+    }
+    Ok(())
+}
+
+/// The tightest radius of curvature of the curl, `|Ay| tan θ` (at the page point nearest the
+/// apex), over the whole turn, with the time at which it is reached; `None` for a turn that
+/// never curls. Exact between the keys of a keyframed turn, as [`check`] is; over 4096
+/// instants and `times` for a built-in one.
+#[must_use]
+pub fn tightest_radius(
+    turn: &Turn,
+    size: PageSize,
+    times: impl IntoIterator<Item = f64>,
+) -> Option<(f64, f64)> {
+    let curves = |t: f64| turn.params(t, size);
+    let tightest = std::cell::Cell::new(None::<(f64, f64)>);
+    let consider = |t: f64, p: CurlParams| {
+        if let Some(r) = curl_radius(p)
+            && tightest.get().is_none_or(|(best, _)| r < best)
+        {
+            tightest.set(Some((r, t)));
+        }
+        Ok::<(), std::convert::Infallible>(())
+    };
+    let Turn::Keyframed(keys) = turn else {
+        for t in uniform(BUILT_IN_SAMPLES).chain(times) {
+            let _ = consider(t, curves(t));
+        }
+        return tightest.get();
+    };
+    // A first guess from 64 instants per piece; then each piece is searched for anything
+    // tighter: on a monotone stretch the radius is at least |max Ay| tan(min θ), and stretches
+    // whose bound is below the tightest radius found so far are halved (see `certify`).
+    let key_times: Vec<f64> = keys.keys().iter().map(|k| k.t).collect();
+    for piece in key_times.windows(2) {
+        for k in 0..=64 {
+            let t = piece[0] + (piece[1] - piece[0]) * f64::from(k) / 64.0;
+            let _ = consider(t, curves(t));
+        }
+    }
+    let clear = |a: CurlParams, b: CurlParams| {
+        let bound = CurlParams {
+            theta: a.theta.min(b.theta),
+            apex_y: a.apex_y.max(b.apex_y),
+            rotation: 0.0,
+        };
+        curl_radius(bound).is_none_or(|r| tightest.get().is_some_and(|(best, _)| r >= best * (1.0 - 1e-9)))
+    };
+    for piece in key_times.windows(2) {
+        let _ = certify(piece[0], piece[1], curves, clear, consider);
+    }
+    tightest.get()
+}
+
+/// The curl's tightest radius of curvature `|Ay| tan θ`, `None` for a flat page.
+fn curl_radius(p: CurlParams) -> Option<f64> {
+    (!p.is_flat()).then(|| -p.apex_y * p.theta.tan())
 }
 
 /// The grid vertex with the lowest z' and that height, for error messages.
@@ -479,7 +671,7 @@ mod tests {
     #[test]
     fn default_turn_keeps_the_rules() {
         let times = (0..=1000).map(|k| k as f64 / 1000.0);
-        check(&Turn::Default, &page(), times).unwrap();
+        check_at(&Turn::Default, &page(), times).unwrap();
     }
 
     #[test]
@@ -487,7 +679,7 @@ mod tests {
         for name in Turn::BUILT_IN {
             let turn = Turn::built_in(name).unwrap();
             assert_eq!(Turn::from_arg(name).unwrap(), turn);
-            check(&turn, &page(), (0..=1000).map(|k| k as f64 / 1000.0)).unwrap();
+            check(&turn, &page()).unwrap();
         }
     }
 

@@ -662,3 +662,46 @@ fn point_caches_hold_every_frame_in_the_base_obj_vertex_order() {
         }
     }
 }
+
+#[test]
+fn the_thinnest_page_has_unit_normals_on_its_faces_and_rim() {
+    // 1 µm: the rim's quads are a micrometre wide, and their normals must not vanish.
+    let dir = temp_dir();
+    let path = dir.path().join("thin.glb");
+    let options = Options {
+        thickness: pagecurl::limits::THICKNESS_MIN_M,
+        ..small()
+    };
+    pagecurl::export(&path, &options).unwrap();
+    let asset = load_gltf(&path);
+    let g = 7 * 10; // grid vertices of one face
+    for k in 0..asset.targets.len() {
+        let (positions, normals) = asset.frame(k);
+        for (i, n) in normals.iter().enumerate() {
+            assert!(
+                (n.length() - 1.0).abs() < 1e-5,
+                "frame {k} vertex {i}: |n| = {}",
+                n.length()
+            );
+        }
+        // A rim quad's first corner is a front vertex; the rim's normal is square to it.
+        for quad in (2 * g..positions.len()).step_by(4) {
+            let front = (0..g)
+                .find(|&i| positions[i] == positions[quad])
+                .expect("corner on the front");
+            let dot = normals[quad].dot(normals[front]);
+            assert!(
+                dot.abs() < 1e-4,
+                "frame {k} rim vertex {quad}: n · n_front = {dot}"
+            );
+        }
+    }
+    // Thinner than that, other than 0, is refused before anything is written.
+    let thinner = Options {
+        thickness: 1e-303,
+        ..small()
+    };
+    let e = pagecurl::export(dir.path().join("thinner.glb"), &thinner).unwrap_err();
+    assert!(e.to_string().contains("or 0.001 to 10 mm (got 9.99"), "{e}");
+    assert!(!dir.path().join("thinner.glb").exists());
+}

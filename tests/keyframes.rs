@@ -135,8 +135,7 @@ fn the_example_and_the_built_in_turns_keep_the_rules_on_every_paper_size() {
     for paper in pagecurl::PAPERS {
         let page = page_of(paper.size);
         for turn in [&example, &Turn::Default, &Turn::Flick, &Turn::Lazy] {
-            turn::check(turn, &page, samples(4001))
-                .unwrap_or_else(|e| panic!("{}: {turn:?}: {e}", paper.name));
+            turn::check(turn, &page).unwrap_or_else(|e| panic!("{}: {turn:?}: {e}", paper.name));
         }
     }
 }
@@ -152,7 +151,7 @@ fn the_example_keeps_the_rules_on_portrait_and_square_pages_and_is_refused_on_a_
         (1.0, 1.5),
     ] {
         let page = page_of(PageSize { width, height });
-        turn::check(&turn, &page, samples(4001)).unwrap_or_else(|e| panic!("{width} × {height}: {e}"));
+        turn::check(&turn, &page).unwrap_or_else(|e| panic!("{width} × {height}: {e}"));
     }
     // A 3:2 landscape page curls further round the same cone (Ay is in page heights, the
     // corner's angle about the apex grows with W/H): its corner dips under the left pages.
@@ -160,7 +159,7 @@ fn the_example_keeps_the_rules_on_portrait_and_square_pages_and_is_refused_on_a_
         width: 0.3,
         height: 0.2,
     });
-    let e = turn::check(&turn, &wide, samples(4001)).unwrap_err();
+    let e = turn::check(&turn, &wide).unwrap_err();
     assert_eq!(e.rule, Rule::BelowBook, "{e}");
 }
 
@@ -408,6 +407,17 @@ const BAD_TURNS: &[(&str, Expect)] = &[
         ),
     ),
     (
+        "between-samples.toml",
+        Expect::Check(
+            Rule::BelowBook,
+            &["page passes below the book at t = 0.500 (", "vertex "],
+        ),
+    ),
+    (
+        "apex-too-far.toml",
+        Expect::Load(&["key 2: apex must be negative and at least -1000", "got -1e308"]),
+    ),
+    (
         "apex-in-page.toml",
         Expect::Load(&["key 3: apex must be negative", "got 0.2"]),
     ),
@@ -644,4 +654,173 @@ fn cli_refuses_an_unknown_turn_listing_the_built_ins() {
         "{stderr}"
     );
     assert_eq!(files_in(dir.path()), 0);
+}
+
+/// A valid turn with one more key at `t` (between keys at 0.5 and 0.5001, which hold the
+/// page still), with the values given.
+fn with_bad_key(t: f64, theta_deg: f64, apex: f64, rotation_deg: f64) -> Turn {
+    let keys = vec![
+        key(0.0, 90.0, -6.0, 0.0),
+        key(0.25, 60.0, -3.0, 45.0),
+        key(0.5, 60.0, -3.0, 90.0),
+        key(t, theta_deg, apex, rotation_deg),
+        key(0.5001, 60.0, -3.0, 90.0),
+        key(0.75, 60.0, -3.0, 135.0),
+        key(1.0, 90.0, -6.0, 180.0),
+    ];
+    Turn::Keyframed(Keyframes::new(None, keys).unwrap())
+}
+
+/// An instant in (0.5, 0.5001), a stretch that the 1024 instants at which turns used to be
+/// checked miss (the nearest are 0.49951 and 0.50049).
+const BETWEEN: f64 = 0.500_037;
+
+#[test]
+fn a_rule_broken_between_the_sampled_instants_is_found() {
+    let page = page();
+    let past_left = with_bad_key(BETWEEN, 60.0, -3.0, 400.0);
+    let scroll = with_bad_key(BETWEEN, 4.0, -0.05, 90.0);
+    for (turn, rule) in [(&past_left, Rule::BelowBook), (&scroll, Rule::Scroll)] {
+        // Sampled at 1024 instants, as the turn used to be checked, the break is missed:
+        // the spike is narrower than the spacing.
+        turn::check_at(turn, &page, samples(1024)).unwrap();
+        let e = turn::check(turn, &page).unwrap_err();
+        assert_eq!(e.rule, rule, "{e}");
+        assert!(e.t <= BETWEEN && e.t > 0.5, "{e}");
+    }
+    let e = turn::check(&past_left, &page).unwrap_err();
+    assert!(
+        e.to_string()
+            .starts_with("page passes below the book at t = 0.500 (vertex "),
+        "{e}"
+    );
+}
+
+#[test]
+fn whether_a_turn_is_valid_does_not_depend_on_how_many_frames_it_has() {
+    let page = page();
+    for turn in [
+        with_bad_key(BETWEEN, 60.0, -3.0, 400.0),
+        with_bad_key(BETWEEN, 4.0, -0.05, 90.0),
+    ] {
+        let refusals: Vec<String> = [2, 31, 10_000]
+            .into_iter()
+            .map(|frames| {
+                let options = Options {
+                    turn: turn.clone(),
+                    frames,
+                    ..Default::default()
+                };
+                options.animation().unwrap_err().to_string()
+            })
+            .collect();
+        assert!(refusals.windows(2).all(|w| w[0] == w[1]), "{refusals:#?}");
+        assert_eq!(
+            refusals[0],
+            Error::Turn(turn::check(&turn, &page).unwrap_err()).to_string()
+        );
+    }
+}
+
+#[test]
+fn the_curve_check_agrees_with_dense_sampling_on_random_turns() {
+    // Random keyframed turns, valid and not: the curve check refuses every turn that a dense
+    // sampling (40 001 instants) finds breaking a rule, and whatever it refuses breaks the
+    // rule at the instant it names. Some turns it refuses slip through 1024 samples.
+    let page = page();
+    let mut random = lcg(0x5eed_cafe);
+    let (mut refused, mut missed_by_sparse) = (0, 0);
+    for _ in 0..300 {
+        let inner = 1 + (random() * 4.0) as usize;
+        let mut times: Vec<f64> = (0..inner).map(|_| 0.05 + 0.9 * random()).collect();
+        times.sort_by(f64::total_cmp);
+        times.dedup();
+        let mut keys = vec![key(0.0, 90.0, -6.0, 0.0)];
+        for (i, &t) in times.iter().enumerate() {
+            let progress = (i + 1) as f64 / (times.len() + 1) as f64;
+            let theta = 5.0 + 85.0 * random();
+            let apex = -(0.05 + 3.0 * random());
+            let rotation = 180.0 * progress + 40.0 * (random() - 0.5);
+            keys.push(key(t, theta, apex, rotation));
+        }
+        keys.push(key(1.0, 90.0, -6.0, 180.0));
+        let turn = Turn::Keyframed(Keyframes::new(None, keys).unwrap());
+        let decided = turn::check(&turn, &page);
+        let dense = turn::check_at(&turn, &page, samples(40_001));
+        if dense.is_err() {
+            assert!(
+                decided.is_err(),
+                "dense sampling finds {dense:?}, the curve check nothing"
+            );
+        }
+        if let Err(e) = decided {
+            refused += 1;
+            // The named instant really breaks the rule.
+            turn::check_at(&turn, &page, [e.t]).unwrap_err();
+            if turn::check_at(&turn, &page, samples(1024)).is_ok() {
+                missed_by_sparse += 1;
+            }
+        }
+    }
+    assert!(refused > 30 && refused < 270, "{refused} of 300 refused");
+    eprintln!("{refused} of 300 random turns refused; {missed_by_sparse} of them pass 1024 samples");
+}
+
+#[test]
+fn the_tightest_radius_is_found_between_the_keys() {
+    // A dip in θ between sample instants: the tightest radius is at the dip, not at a sample.
+    let turn = with_bad_key(BETWEEN, 20.0, -1.0, 90.0);
+    let size = PageSize::default();
+    let (radius, t) = turn::tightest_radius(&turn, size, []).unwrap();
+    let at_key = turn.params(BETWEEN, size);
+    let expected = -at_key.apex_y * at_key.theta.tan();
+    assert!(
+        (radius - expected).abs() <= 1e-12 * expected,
+        "{radius} at {t}, key gives {expected}"
+    );
+    let dense = samples(40_001)
+        .map(|t| turn.params(t, size))
+        .filter(|p| !p.is_flat())
+        .map(|p| -p.apex_y * p.theta.tan())
+        .fold(f64::INFINITY, f64::min);
+    assert!(radius <= dense, "{radius} > dense {dense}");
+}
+
+#[test]
+fn an_apex_too_far_away_to_compute_is_refused_with_its_range() {
+    let keys = vec![
+        key(0.0, 90.0, -6.0, 0.0),
+        key(0.5, 45.0, -1e308, 90.0),
+        key(1.0, 90.0, -6.0, 180.0),
+    ];
+    let e = Keyframes::new(None, keys).unwrap_err();
+    let message = e.to_string();
+    assert!(
+        message.contains("key 2") && message.contains("-1000"),
+        "{message}"
+    );
+    // The farthest allowed apex still gives finite frames.
+    let keys = vec![
+        key(0.0, 90.0, -6.0, 0.0),
+        key(0.5, 0.05, -1000.0, 90.0),
+        key(1.0, 90.0, -6.0, 180.0),
+    ];
+    let turn = Turn::Keyframed(Keyframes::new(None, keys).unwrap());
+    let animation = Options {
+        turn,
+        ..Default::default()
+    }
+    .animation()
+    .unwrap();
+    for k in 0..animation.frames().len() {
+        let frame = animation.sample(k);
+        assert!(
+            frame
+                .positions
+                .iter()
+                .chain(&frame.normals)
+                .all(|v| v.is_finite()),
+            "frame {k}"
+        );
+    }
 }

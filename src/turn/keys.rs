@@ -9,7 +9,7 @@
 //! |---|---|---|---|
 //! | `t` | turn time | 0 to 1, strictly increasing from key to key | when |
 //! | `theta_deg` | degrees | more than 0, at most 90 | the cone's half-angle θ; 90 is flat, smaller curls more |
-//! | `apex` | page heights | negative | the cone's apex Ay on the binding: −1.5 is 1.5 page heights below the page's bottom edge |
+//! | `apex` | page heights | negative, down to −1000 | the cone's apex Ay on the binding: −1.5 is 1.5 page heights below the page's bottom edge |
 //! | `rotation_deg` | degrees | 0 at the first key, 180 at the last | the rotation ρ about the binding: 0 lies on the right, 180 on the left |
 //!
 //! TOML: one `[[key]]` table per key, and an optional `name`:
@@ -47,12 +47,12 @@
 //!
 //! Each with the key's number (1-based) and the field: at least 2 keys; every value finite;
 //! `t` in [0, 1] and strictly increasing; the first key at t = 0 and the last at t = 1; θ in
-//! (0°, 90°]; the apex negative; and the turn starting and ending flat (rule 1): the first key
-//! has θ = 90° and ρ = 0°, the last θ = 90° and ρ = 180°. What depends on the page's size and
-//! on the curves between the keys (rules 3 and 4: no scroll, nothing below the book, which
-//! also refuses a ρ outside 0°–180°; and rule 2 once more, after scaling) is checked when the
-//! turn is sampled for a page, by [`crate::turn::check`], which names the rule, the time and
-//! the vertex.
+//! (0°, 90°]; the apex negative and at least −1000 page heights ([`APEX_FARTHEST`]); and the
+//! turn starting and ending flat (rule 1): the first key has θ = 90° and ρ = 0°, the last
+//! θ = 90° and ρ = 180°. What depends on the page's size and on the curves between the keys
+//! (rules 3 and 4: no scroll, nothing below the book, which also refuses a ρ outside 0°–180°;
+//! and rule 2 once more, after scaling) is decided on the whole curves, between the keys as
+//! well as at them, by [`crate::turn::check`], which names the rule, the time and the vertex.
 //!
 //! # Between the keys
 //!
@@ -89,6 +89,11 @@ pub struct Key {
     /// Rotation ρ about the binding in degrees: 0 lies on the right, 180 on the left.
     pub rotation_deg: f64,
 }
+
+/// The farthest apex a key may give, in page heights. A page curled round so far an apex is
+/// a cylinder of radius |Ay| tan θ; beyond this the apex's distance would swamp the page's own
+/// coordinates in the `f32` kernel (and at 1e308 page heights it overflows to infinity).
+pub const APEX_FARTHEST: f64 = -1000.0;
 
 /// The field names of a [`Key`], as a file spells them.
 const FIELDS: [&str; 4] = ["t", "theta_deg", "apex", "rotation_deg"];
@@ -398,13 +403,13 @@ fn validate(keys: &[Key]) -> Result<(), KeyframeError> {
                 ),
             ));
         }
-        if key.apex >= 0.0 {
+        if !(key.apex < 0.0 && key.apex >= APEX_FARTHEST) {
             return Err(error(
                 n,
                 "apex",
                 format!(
-                    "apex must be negative (in page heights below the page's bottom edge, like -1.5), got {}",
-                    key.apex
+                    "apex must be negative and at least {APEX_FARTHEST} (in page heights below the page's bottom edge, like -1.5), got {}",
+                    crate::limits::short_number(key.apex)
                 ),
             ));
         }
