@@ -36,6 +36,10 @@ enum Command {
     /// Export a page turn. The format comes from the output's extension.
     #[command(after_help = EXIT_CODES)]
     Export(ExportArgs),
+    /// Draw a page turn as pictures: a contact sheet of frames (PNG) or an animated PNG,
+    /// rendered from the exported mesh (prints, thickness and all) without a 3D program.
+    #[command(after_help = EXIT_CODES)]
+    Preview(PreviewArgs),
     /// Inspect an animated mesh: a .glb/.gltf with morph targets, an OBJ sequence (give any
     /// of its frames) or a point cache (.pc2, .mdd); frames, vertices, triangles and, per
     /// frame, edge-length error against the first frame, lowest point and normal length error.
@@ -83,6 +87,58 @@ struct ExportArgs {
     #[arg(short, long, value_name = "PATH")]
     output: PathBuf,
 
+    #[command(flatten)]
+    turn: TurnArgs,
+
+    /// Print nothing on success and show no progress bar (errors still go to stderr).
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+#[derive(Args)]
+struct PreviewArgs {
+    /// Output picture: NAME.png (a contact sheet, or with --animate an animated PNG) or
+    /// NAME.apng (an animated PNG).
+    #[arg(short, long, value_name = "PATH")]
+    output: PathBuf,
+
+    /// Where the camera looks from: reader (in front of the book, 40° up), above, below,
+    /// spine (along the binding: the turn's profile), or AZIMUTH,ELEVATION in degrees
+    /// [default: reader].
+    #[arg(long, value_name = "VIEW", default_value = "reader", hide_default_value = true, value_parser = pagecurl::preview::View::parse, allow_hyphen_values = true)]
+    view: pagecurl::preview::View,
+
+    /// Pictures on the contact sheet, evenly spread over the turn [default: 9; 1 to 100].
+    #[arg(long, value_name = "N", default_value_t = 9, hide_default_value = true)]
+    shots: usize,
+
+    /// Pictures per row of the contact sheet [default: as square as the shots allow].
+    #[arg(long, value_name = "N")]
+    columns: Option<usize>,
+
+    /// Size of each picture in pixels [default: 320x240; each 16 to 4096].
+    #[arg(long, value_name = "WxH", value_parser = parse_cell, default_value = "320x240", hide_default_value = true)]
+    cell: (u32, u32),
+
+    /// Write every frame as an animated PNG playing at --fps, instead of a contact sheet.
+    #[arg(long)]
+    animate: bool,
+
+    /// Leave out the playback time printed on each picture of the contact sheet.
+    #[arg(long)]
+    no_labels: bool,
+
+    #[command(flatten)]
+    turn: TurnArgs,
+
+    /// Print nothing on success.
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+/// The options that shape a turn and its mesh, shared by `export` and `preview`.
+#[derive(Args)]
+struct TurnArgs {
     /// Frames sampled, both ends included [default: 31; 2 to 10000].
     #[arg(long, value_name = "N", default_value = "31", hide_default_value = true, value_parser = parse_frames, allow_hyphen_values = true)]
     frames: usize,
@@ -151,10 +207,6 @@ struct ExportArgs {
         hide_default_value = true
     )]
     turn: String,
-
-    /// Print nothing on success and show no progress bar (errors still go to stderr).
-    #[arg(short, long)]
-    quiet: bool,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -247,6 +299,7 @@ pub(crate) fn run() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Export(args) => export(args),
+        Command::Preview(args) => preview(args),
         Command::Bench(args) => bench(args),
         Command::Inspect { file, json } => inspect(&file, json),
         Command::BenchExport { output, frames } => {
@@ -262,7 +315,7 @@ pub(crate) fn run() -> ExitCode {
 }
 
 fn export(args: ExportArgs) -> ExitCode {
-    if let (Ok(format), Some(_)) = (Format::from_path(&args.output), args.interpolation) {
+    if let (Ok(format), Some(_)) = (Format::from_path(&args.output), args.turn.interpolation) {
         if !format.plays() {
             return report(&Error::InvalidOption {
                 option: "interpolation",
@@ -273,37 +326,9 @@ fn export(args: ExportArgs) -> ExitCode {
             });
         }
     }
-    let turn = match pagecurl::Turn::from_arg(&args.turn) {
-        Ok(turn) => turn,
+    let options = match args.turn.options() {
+        Ok(options) => options,
         Err(e) => return report(&e),
-    };
-    let size = match (&args.size, &args.paper) {
-        (Some(size), _) => *size,
-        (None, Some(name)) => PageSize::paper(name).expect("clap checked the name"),
-        (None, None) => PageSize::default(),
-    };
-    let options = Options {
-        turn,
-        direction: match args.direction {
-            DirectionArg::Ltr => pagecurl::Direction::Ltr,
-            DirectionArg::Rtl => pagecurl::Direction::Rtl,
-        },
-        reverse: args.reverse,
-        thickness: args.thickness,
-        front_image: args.front.clone(),
-        back_image: args.back.clone(),
-        size,
-        grid: args.grid,
-        frames: args.frames,
-        fps: args.fps,
-        interpolation: match args.interpolation.unwrap_or(InterpolationArg::Linear) {
-            InterpolationArg::Linear => Interpolation::Linear,
-            InterpolationArg::Step => Interpolation::Step,
-        },
-        orientation: match args.orientation {
-            OrientationArg::Flat => Orientation::Flat,
-            OrientationArg::Upright => Orientation::Upright,
-        },
     };
     let progress = Progress::new(!args.quiet);
     let report_progress = |done: u64, total: u64| progress.update(done, total);
@@ -313,11 +338,7 @@ fn export(args: ExportArgs) -> ExitCode {
     };
     let result = pagecurl::export_with(&args.output, &options, &control).map_err(|e| match e {
         // A keyframe file that breaks a rule: say which file.
-        Error::Turn(violation) if Turn::built_in(&args.turn).is_none() => Error::InvalidInput {
-            path: PathBuf::from(&args.turn),
-            message: format!("invalid turn: {violation}"),
-        },
-        e => e,
+        e => args.turn.name_the_file(e),
     });
     progress.finish();
     match result {
@@ -338,6 +359,103 @@ fn export(args: ExportArgs) -> ExitCode {
         }
         Err(e) => report(&e),
     }
+}
+
+impl TurnArgs {
+    /// The library's options these arguments give.
+    fn options(&self) -> Result<Options, Error> {
+        let turn = pagecurl::Turn::from_arg(&self.turn)?;
+        let size = match (&self.size, &self.paper) {
+            (Some(size), _) => *size,
+            (None, Some(name)) => PageSize::paper(name).expect("clap checked the name"),
+            (None, None) => PageSize::default(),
+        };
+        Ok(Options {
+            turn,
+            direction: match self.direction {
+                DirectionArg::Ltr => pagecurl::Direction::Ltr,
+                DirectionArg::Rtl => pagecurl::Direction::Rtl,
+            },
+            reverse: self.reverse,
+            thickness: self.thickness,
+            front_image: self.front.clone(),
+            back_image: self.back.clone(),
+            size,
+            grid: self.grid,
+            frames: self.frames,
+            fps: self.fps,
+            interpolation: match self.interpolation.unwrap_or(InterpolationArg::Linear) {
+                InterpolationArg::Linear => Interpolation::Linear,
+                InterpolationArg::Step => Interpolation::Step,
+            },
+            orientation: match self.orientation {
+                OrientationArg::Flat => Orientation::Flat,
+                OrientationArg::Upright => Orientation::Upright,
+            },
+        })
+    }
+
+    /// A keyframe file that breaks a rule: the error names the file.
+    fn name_the_file(&self, e: Error) -> Error {
+        match e {
+            Error::Turn(violation) if Turn::built_in(&self.turn).is_none() => Error::InvalidInput {
+                path: PathBuf::from(&self.turn),
+                message: format!("invalid turn: {violation}"),
+            },
+            e => e,
+        }
+    }
+}
+
+fn preview(args: PreviewArgs) -> ExitCode {
+    let options = match args.turn.options() {
+        Ok(options) => options,
+        Err(e) => return report(&e),
+    };
+    let preview = pagecurl::preview::Preview {
+        view: args.view,
+        cell: args.cell,
+        shots: args.shots,
+        columns: args.columns,
+        animate: args.animate,
+        labels: !args.no_labels,
+    };
+    match pagecurl::preview::preview(&args.output, &options, &preview) {
+        Ok(summary) => {
+            if !args.quiet {
+                println!(
+                    "wrote {}: {} {}, {} × {} pixels, {} bytes",
+                    args.output.display(),
+                    summary.pictures,
+                    if summary.animated {
+                        "frames (animated PNG)"
+                    } else {
+                        "pictures (contact sheet)"
+                    },
+                    summary.size.0,
+                    summary.size.1,
+                    summary.bytes
+                );
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => report(&args.turn.name_the_file(e)),
+    }
+}
+
+fn parse_cell(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = split_pair(s)?;
+    let side = &limits::PREVIEW_SIDE;
+    let parse = |v: &str, what: &str| {
+        v.trim_end_matches("px").parse::<u32>().map_err(|_| {
+            format!(
+                "{what} must be a whole number of pixels from {} to {} (got '{v}')",
+                side.start(),
+                side.end()
+            )
+        })
+    };
+    Ok((parse(w, "width")?, parse(h, "height")?))
 }
 
 fn inspect(file: &std::path::Path, json: bool) -> ExitCode {

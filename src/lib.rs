@@ -30,6 +30,7 @@ pub mod kernel;
 pub mod limits;
 pub mod mesh;
 pub mod page;
+pub mod preview;
 pub mod sample;
 pub mod turn;
 

@@ -24,6 +24,11 @@ pub const GLTF_MAX_BYTES: u64 = u32::MAX as u64;
 /// The largest OBJ sequence (all frames together) or point cache this tool writes.
 pub const OBJ_MAX_BYTES: u64 = 64 << 30;
 
+/// Width or height of one preview picture, in pixels.
+pub const PREVIEW_SIDE: RangeInclusive<u32> = 16..=4096;
+/// Pictures on a preview's contact sheet.
+pub const PREVIEW_SHOTS: RangeInclusive<usize> = 1..=100;
+
 /// "`lo` to `hi` `unit`", for error messages and help texts.
 pub(crate) fn describe_range<T: std::fmt::Display>(range: &RangeInclusive<T>, unit: &str) -> String {
     let unit = if unit.is_empty() {

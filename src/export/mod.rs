@@ -6,6 +6,7 @@
 //! before untouched.
 
 mod atomic;
+pub(crate) use atomic::Staging;
 mod cache;
 mod frames;
 pub(crate) mod gltf;
@@ -280,7 +281,7 @@ pub fn write_glb(writer: &mut (impl Write + Send), options: &Options) -> Result<
 
 /// The folder an output goes to, after checking that it exists, that a file can be created
 /// in it, and that `path` is not itself a folder; before any work is done.
-fn destination_dir(path: &Path) -> Result<PathBuf> {
+pub(crate) fn destination_dir(path: &Path) -> Result<PathBuf> {
     refuse_folder(path)?;
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_owned(),

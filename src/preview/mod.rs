@@ -1,0 +1,628 @@
+//! Pictures of a turn without a 3D program: a contact sheet of frames (PNG) or the whole turn
+//! as an animated PNG, drawn by a small software rasterizer from the exported mesh itself.
+//!
+//! What is drawn is what an export holds: the same vertices, normals, texture coordinates,
+//! parts and prints, frame by frame, seen through a perspective camera that keeps the whole
+//! turn in view (the same camera for every frame). Back faces are culled, as engines do for
+//! single-sided materials; surfaces are depth-tested and lit with the mesh's own normals (a
+//! key light from above the reader's left shoulder, a fill light and an ambient term). The
+//! book's resting pages are drawn as a grey bed on both sides of the binding, just below the
+//! page, so the page is seen against the book it turns over. Pictures are rendered at twice
+//! their size and filtered down.
+//!
+//! The camera works in the page frame (x away from the binding, y along it, z up out of the
+//! book), whatever `--orientation` the export would use: orientation only changes how a file
+//! stores the same book. See [`View`].
+
+mod font;
+mod raster;
+
+use crate::export::Orientation;
+use crate::mesh::{MeshLayout, Part};
+use crate::sample::FrameBuf;
+use crate::{Error, Options, Result};
+use glam::{Vec2, Vec3};
+use raster::{Canvas, Fragment, Projected, srgb8_to_linear};
+use std::path::{Path, PathBuf};
+
+/// Where the camera looks at the book from.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[non_exhaustive]
+pub enum View {
+    /// From the reader's seat: in front of the book's bottom edge, 40° up, a little to the
+    /// left (azimuth −20°).
+    #[default]
+    Reader,
+    /// Straight down on the open book, the page's top edge at the top of the picture.
+    Above,
+    /// Straight up from under the book (through it: the bed is not drawn).
+    Below,
+    /// Along the binding from the bottom edge, 8° up: the turn's profile.
+    Spine,
+    /// Any direction: azimuth (degrees, 0 in front of the bottom edge, positive to the right,
+    /// towards the page's start side) and elevation (degrees above the book, −90 to 90).
+    Orbit {
+        /// Degrees about the book's vertical axis; 0 faces the bottom edge.
+        azimuth: f64,
+        /// Degrees above the book's plane.
+        elevation: f64,
+    },
+}
+
+impl View {
+    /// The named views, as [`View::parse`] takes them.
+    pub const NAMES: [&'static str; 4] = ["reader", "above", "below", "spine"];
+
+    /// A view's name (case-insensitive, one of [`View::NAMES`]) or `AZ,EL` in degrees.
+    pub fn parse(s: &str) -> std::result::Result<View, String> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "reader" => return Ok(View::Reader),
+            "above" => return Ok(View::Above),
+            "below" => return Ok(View::Below),
+            "spine" => return Ok(View::Spine),
+            _ => {}
+        }
+        let bad = || {
+            format!(
+                "expected one of {} or AZIMUTH,ELEVATION in degrees (elevation -90 to 90), like 30,45 (got '{s}')",
+                View::NAMES.join(", ")
+            )
+        };
+        let (az, el) = s.split_once(',').ok_or_else(bad)?;
+        let (azimuth, elevation): (f64, f64) = (
+            az.trim().parse().map_err(|_| bad())?,
+            el.trim().parse().map_err(|_| bad())?,
+        );
+        if !(azimuth.is_finite() && elevation.is_finite() && (-90.0..=90.0).contains(&elevation)) {
+            return Err(bad());
+        }
+        Ok(View::Orbit { azimuth, elevation })
+    }
+
+    /// (azimuth, elevation) in degrees.
+    fn angles(self) -> (f64, f64) {
+        match self {
+            View::Reader => (-20.0, 40.0),
+            View::Above => (0.0, 90.0),
+            View::Below => (0.0, -90.0),
+            View::Spine => (0.0, 8.0),
+            View::Orbit { azimuth, elevation } => (azimuth, elevation),
+        }
+    }
+}
+
+/// What a preview draws. Override single fields with `Preview { shots: 6, ..Default::default() }`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Preview {
+    /// Where the camera looks from. Default: [`View::Reader`].
+    pub view: View,
+    /// Width × height of each picture in pixels; see [`crate::limits::PREVIEW_SIDE`].
+    /// Default: 320 × 240.
+    pub cell: (u32, u32),
+    /// Frames on a contact sheet, evenly spread over the turn, both ends included; see
+    /// [`crate::limits::PREVIEW_SHOTS`]. Default: 9.
+    pub shots: usize,
+    /// Pictures per row of a contact sheet. Default: none (as square a sheet as the shots
+    /// allow).
+    pub columns: Option<usize>,
+    /// Write every frame of the export as an animated PNG (APNG) that plays at the export's
+    /// fps, instead of a contact sheet. Default: false.
+    pub animate: bool,
+    /// Label each picture of a contact sheet with its playback time in seconds. Default: true.
+    pub labels: bool,
+}
+
+impl Default for Preview {
+    fn default() -> Self {
+        Preview {
+            view: View::default(),
+            cell: (320, 240),
+            shots: 9,
+            columns: None,
+            animate: false,
+            labels: true,
+        }
+    }
+}
+
+/// An 8-bit RGB picture.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Picture {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Rows from the top, three bytes (sRGB red, green, blue) a pixel.
+    pub rgb: Vec<u8>,
+}
+
+impl Picture {
+    /// The pixel at (x, y) from the top-left.
+    #[must_use]
+    pub fn pixel(&self, x: u32, y: u32) -> [u8; 3] {
+        let i = 3 * (y * self.width + x) as usize;
+        [self.rgb[i], self.rgb[i + 1], self.rgb[i + 2]]
+    }
+}
+
+/// What a preview wrote.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PreviewSummary {
+    /// The file written.
+    pub path: PathBuf,
+    /// Pictures drawn: shots on a sheet, or frames of an animation.
+    pub pictures: usize,
+    /// Whether the file is an animated PNG (else a contact sheet).
+    pub animated: bool,
+    /// The written image's width and height in pixels.
+    pub size: (u32, u32),
+    /// Bytes written.
+    pub bytes: u64,
+}
+
+/// Pictures rendered at this many times their size in each direction, then filtered down.
+const SUPERSAMPLE: u32 = 2;
+
+/// Draws the turn `options` describe as `preview` says and writes it to `path` (a `.png`;
+/// with [`Preview::animate`] an animated PNG, `.png` or `.apng`). Written under a temporary
+/// name and renamed into place, as exports are.
+pub fn preview(path: impl AsRef<Path>, options: &Options, preview: &Preview) -> Result<PreviewSummary> {
+    let path = path.as_ref();
+    check(preview)?;
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    let animate = preview.animate || ext.as_deref() == Some("apng");
+    if !matches!(ext.as_deref(), Some("png" | "apng")) {
+        return Err(Error::InvalidOption {
+            option: "output",
+            message: format!(
+                "a preview is a PNG picture: use a .png or .apng extension (got {})",
+                path.display()
+            ),
+        });
+    }
+    crate::export::destination_dir(path)?;
+    let (pictures, delay) = if animate {
+        (render_frames(options, preview)?, Some(options.fps))
+    } else {
+        (vec![contact_sheet(options, preview)?], None)
+    };
+    let size = (pictures[0].width, pictures[0].height);
+    let count = if animate { pictures.len() } else { preview.shots };
+    let mut staging = crate::export::Staging::default();
+    let bytes = staging.write(path, |w| write_png(w, &pictures, delay))?;
+    staging.commit()?;
+    Ok(PreviewSummary {
+        path: path.to_owned(),
+        pictures: count,
+        animated: animate,
+        size,
+        bytes,
+    })
+}
+
+fn check(preview: &Preview) -> Result<()> {
+    let side = &crate::limits::PREVIEW_SIDE;
+    for (name, value) in [("width", preview.cell.0), ("height", preview.cell.1)] {
+        if !side.contains(&value) {
+            return Err(Error::invalid(
+                "cell",
+                format!("{value} px"),
+                format!("a {name} of {} to {} px", side.start(), side.end()),
+            ));
+        }
+    }
+    let shots = &crate::limits::PREVIEW_SHOTS;
+    if !shots.contains(&preview.shots) {
+        return Err(Error::invalid(
+            "shots",
+            preview.shots,
+            crate::limits::describe_range(shots, ""),
+        ));
+    }
+    if let Some(columns) = preview.columns
+        && !(1..=preview.shots).contains(&columns)
+    {
+        return Err(Error::invalid(
+            "columns",
+            columns,
+            format!("1 to the number of shots ({})", preview.shots),
+        ));
+    }
+    Ok(())
+}
+
+/// `preview.shots` frames of the turn, evenly spread, on one sheet.
+pub fn contact_sheet(options: &Options, preview: &Preview) -> Result<Picture> {
+    check(preview)?;
+    let shots = Options {
+        frames: preview.shots.max(2),
+        ..options.clone()
+    };
+    let mut frames = render_frames(&shots, preview)?;
+    if preview.shots == 1 {
+        frames.truncate(1);
+    }
+    // Shot k of S is at k / (S − 1) of the turn, which lasts (frames − 1) / fps seconds.
+    let duration = (options.frames - 1) as f64 / options.fps;
+    let time = |k: usize| k as f64 / (shots.frames - 1) as f64 * duration;
+    let columns = preview
+        .columns
+        .unwrap_or_else(|| (frames.len() as f64).sqrt().ceil() as usize);
+    let rows = frames.len().div_ceil(columns);
+    let (w, h) = preview.cell;
+    let gap = 4;
+    let width = columns as u32 * (w + gap) + gap;
+    let height = rows as u32 * (h + gap) + gap;
+    let mut sheet = Picture {
+        width,
+        height,
+        rgb: vec![255; (width * height * 3) as usize],
+    };
+    for (k, frame) in frames.iter().enumerate() {
+        let (x0, y0) = (
+            gap + (k % columns) as u32 * (w + gap),
+            gap + (k / columns) as u32 * (h + gap),
+        );
+        for y in 0..h {
+            let src = 3 * (y * w) as usize;
+            let dst = 3 * ((y0 + y) * width + x0) as usize;
+            sheet.rgb[dst..dst + 3 * w as usize].copy_from_slice(&frame.rgb[src..src + 3 * w as usize]);
+        }
+        if preview.labels {
+            let label = format!("{:.2} s", time(k));
+            let scale = (h / 120).max(1);
+            let (lx, ly) = (x0 + w - font::width(&label, scale) - 4 * scale, y0 + 4 * scale);
+            font::draw(&label, lx, ly, scale, |x, y| {
+                let i = 3 * (y * width + x) as usize;
+                sheet.rgb[i..i + 3].copy_from_slice(&[40, 40, 40]);
+            });
+        }
+    }
+    Ok(sheet)
+}
+
+/// Every frame of the export `options` describe, drawn as `preview` says (its `shots` and
+/// `columns` aside).
+pub fn render_frames(options: &Options, preview: &Preview) -> Result<Vec<Picture>> {
+    check(preview)?;
+    let animation = options.animation()?;
+    let layout = options.layout(&animation);
+    let prints = Prints::load(options)?;
+    let uvs: Vec<Vec2> = layout.uvs().into_iter().map(Vec2::from).collect();
+    let camera = Camera::new(&animation, preview);
+    let n = layout.vertex_count();
+    let (mut positions, mut normals) = (vec![Vec3::ZERO; n], vec![Vec3::ZERO; n]);
+    let mut frame = FrameBuf::default();
+    let mut pictures = Vec::with_capacity(animation.frames().len());
+    for k in 0..animation.frames().len() {
+        animation.sample_into(k, &mut frame);
+        layout.fill(&frame, &mut positions, &mut normals);
+        let to_page = |v: Vec3| match options.orientation {
+            Orientation::Flat => Vec3::new(v.x, -v.z, v.y),
+            Orientation::Upright => v,
+        };
+        for (p, nrm) in positions.iter_mut().zip(normals.iter_mut()) {
+            *p = to_page(*p);
+            *nrm = to_page(*nrm);
+        }
+        pictures.push(camera.draw(&layout, &positions, &normals, &uvs, &prints));
+    }
+    Ok(pictures)
+}
+
+/// The decoded prints, by part.
+struct Prints {
+    front: Option<Texture>,
+    back: Option<Texture>,
+}
+
+impl Prints {
+    fn load(options: &Options) -> Result<Prints> {
+        let read = |path: &Option<PathBuf>| -> Result<Option<Texture>> {
+            path.as_ref().map(|p| Texture::read(p)).transpose()
+        };
+        Ok(Prints {
+            front: read(&options.front_image)?,
+            back: read(&options.back_image)?,
+        })
+    }
+
+    fn of(&self, part: Part) -> Option<&Texture> {
+        match part {
+            Part::Front => self.front.as_ref(),
+            Part::Back => self.back.as_ref(),
+            Part::Rim => None,
+        }
+    }
+}
+
+/// A print, decoded to linear RGB.
+struct Texture {
+    width: u32,
+    height: u32,
+    texels: Vec<Vec3>,
+}
+
+impl Texture {
+    fn read(path: &Path) -> Result<Texture> {
+        let (width, height, rgb) = decode_rgb(path)?;
+        let texels = rgb
+            .chunks_exact(3)
+            .map(|c| {
+                Vec3::new(
+                    srgb8_to_linear(c[0]),
+                    srgb8_to_linear(c[1]),
+                    srgb8_to_linear(c[2]),
+                )
+            })
+            .collect();
+        Ok(Texture {
+            width,
+            height,
+            texels,
+        })
+    }
+
+    /// Bilinear sample at `uv` (origin top-left), clamped at the edges.
+    fn sample(&self, uv: Vec2) -> Vec3 {
+        let x = (uv.x * self.width as f32 - 0.5).clamp(0.0, (self.width - 1) as f32);
+        let y = (uv.y * self.height as f32 - 0.5).clamp(0.0, (self.height - 1) as f32);
+        let (x0, y0) = (x.floor() as u32, y.floor() as u32);
+        let (x1, y1) = ((x0 + 1).min(self.width - 1), (y0 + 1).min(self.height - 1));
+        let (fx, fy) = (x - x0 as f32, y - y0 as f32);
+        let at = |x: u32, y: u32| self.texels[(y * self.width + x) as usize];
+        let top = at(x0, y0).lerp(at(x1, y0), fx);
+        let bottom = at(x0, y1).lerp(at(x1, y1), fx);
+        top.lerp(bottom, fy)
+    }
+}
+
+/// Plain paper, the rim a little darker (linear RGB).
+const PAPER: Vec3 = Vec3::new(0.86, 0.83, 0.76);
+const RIM: Vec3 = Vec3::new(0.62, 0.58, 0.50);
+const BED: Vec3 = Vec3::new(0.30, 0.31, 0.33);
+
+/// A perspective camera fitted to the whole turn.
+struct Camera {
+    eye: Vec3,
+    right: Vec3,
+    up: Vec3,
+    forward: Vec3,
+    /// Pixels per unit of tan(angle off axis).
+    focal: f32,
+    centre: Vec2,
+    size: (u32, u32),
+    /// The page's width and height, for the bed.
+    page: (f32, f32),
+    bed: bool,
+    light: Vec3,
+    fill: Vec3,
+}
+
+impl Camera {
+    fn new(animation: &crate::sample::Animation, preview: &Preview) -> Camera {
+        let size = animation.page().size();
+        let (w, h) = (size.width as f32, size.height as f32);
+        // The turn sweeps a half cylinder over the binding: x in [−W, W], y in [0, H],
+        // z in [0, W]. The camera keeps all of that box in view in every frame.
+        let corners: Vec<Vec3> = (0..8)
+            .map(|k| {
+                Vec3::new(
+                    if k & 1 == 0 { -w } else { w },
+                    if k & 2 == 0 { 0.0 } else { h },
+                    if k & 4 == 0 { 0.0 } else { w },
+                )
+            })
+            .collect();
+        let target = Vec3::new(0.0, 0.5 * h, 0.5 * w);
+        let (az, el) = preview.view.angles();
+        let (az, el) = (az.to_radians() as f32, el.to_radians() as f32);
+        // From the target towards the eye: azimuth 0 is in front of the bottom edge (−y).
+        let back = Vec3::new(az.sin() * el.cos(), -az.cos() * el.cos(), el.sin());
+        let forward = -back;
+        // Screen up: the book's up (+z), or the page's top (+y) looking straight down or up.
+        let world_up = if el.abs() > 89f32.to_radians() {
+            Vec3::Y
+        } else {
+            Vec3::Z
+        };
+        let right = forward.cross(world_up).normalize();
+        let up = right.cross(forward);
+        let (cw, ch) = preview.cell;
+        let (sw, sh) = (cw * SUPERSAMPLE, ch * SUPERSAMPLE);
+        let fov = 30f32.to_radians();
+        let focal = 0.5 * sh as f32 / (0.5 * fov).tan();
+        let mut camera = Camera {
+            eye: target,
+            right,
+            up,
+            forward,
+            focal,
+            centre: Vec2::new(0.5 * sw as f32, 0.5 * sh as f32),
+            size: (sw, sh),
+            page: (w, h),
+            bed: el > 0.0,
+            light: Vec3::new(-0.35, -0.45, 0.82).normalize(),
+            fill: Vec3::new(0.6, 0.2, 0.4).normalize(),
+        };
+        // The nearest distance at which the box's projection fits in 92% of the picture,
+        // by bisection (the projection shrinks as the camera backs away), then the picture
+        // centred on the box.
+        let extent = Vec3::new(w, 0.5 * h, 0.5 * w).length();
+        let fits = |camera: &Camera| {
+            let (lo, hi) = camera.bounds(&corners);
+            let margin = 0.04 * sw.min(sh) as f32;
+            hi.x - lo.x <= sw as f32 - 2.0 * margin && hi.y - lo.y <= sh as f32 - 2.0 * margin
+        };
+        let (mut near, mut far) = (1.01 * extent, 100.0 * extent);
+        for _ in 0..40 {
+            let mid = 0.5 * (near + far);
+            camera.eye = target + back * mid;
+            if fits(&camera) {
+                far = mid;
+            } else {
+                near = mid;
+            }
+        }
+        camera.eye = target + back * far;
+        let (lo, hi) = camera.bounds(&corners);
+        camera.centre += Vec2::new(0.5 * sw as f32, 0.5 * sh as f32) - 0.5 * (lo + hi);
+        camera
+    }
+
+    /// The pixel bounding box of `points`.
+    fn bounds(&self, points: &[Vec3]) -> (Vec2, Vec2) {
+        points
+            .iter()
+            .map(|&p| self.project(p, Vec3::Z, Vec2::ZERO).pixel)
+            .fold(
+                (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY)),
+                |(lo, hi), p| (lo.min(p), hi.max(p)),
+            )
+    }
+
+    fn project(&self, p: Vec3, normal: Vec3, uv: Vec2) -> Projected {
+        let d = p - self.eye;
+        let depth = d.dot(self.forward);
+        let pixel = Vec2::new(
+            self.centre.x + self.focal * d.dot(self.right) / depth,
+            self.centre.y - self.focal * d.dot(self.up) / depth,
+        );
+        Projected {
+            pixel,
+            depth,
+            normal,
+            uv,
+        }
+    }
+
+    fn shade(&self, base: Vec3, normal: Vec3) -> Vec3 {
+        // Lit on the side the camera sees (back faces are culled, so that is the normal's).
+        let key = normal.dot(self.light).max(0.0);
+        let fill = normal.dot(self.fill).max(0.0);
+        base * (0.28 + 0.72 * key + 0.18 * fill)
+    }
+
+    fn draw(
+        &self,
+        layout: &MeshLayout,
+        positions: &[Vec3],
+        normals: &[Vec3],
+        uvs: &[Vec2],
+        prints: &Prints,
+    ) -> Picture {
+        let mut canvas = Canvas::new(self.size.0, self.size.1, |y| {
+            Vec3::new(0.80, 0.82, 0.86).lerp(Vec3::new(0.55, 0.57, 0.62), y)
+        });
+        if self.bed {
+            // The resting pages, both sides of the binding, a hair below the page.
+            let (w, h) = self.page;
+            let z = -2e-3 * h;
+            let corners = [
+                Vec3::new(-w, 0.0, z),
+                Vec3::new(w, 0.0, z),
+                Vec3::new(w, h, z),
+                Vec3::new(-w, h, z),
+            ];
+            let v = corners.map(|c| self.project(c, Vec3::Z, Vec2::ZERO));
+            let shade = |f: &Fragment| self.shade(BED, f.normal);
+            canvas.triangle([v[0], v[1], v[2]], &shade);
+            canvas.triangle([v[0], v[2], v[3]], &shade);
+        }
+        for part in layout.parts() {
+            let texture = prints.of(part);
+            let colour = if part == Part::Rim { RIM } else { PAPER };
+            let shade = |f: &Fragment| {
+                let base = texture.map_or(colour, |t| t.sample(f.uv));
+                self.shade(base, f.normal)
+            };
+            for tri in layout.triangles(part) {
+                let v = tri.map(|i| {
+                    let i = i as usize;
+                    self.project(positions[i], normals[i], uvs[i])
+                });
+                // Counter-clockwise seen from outside: on screen too, when it faces the camera.
+                canvas.triangle(v, &shade);
+            }
+        }
+        Picture {
+            width: self.size.0 / SUPERSAMPLE,
+            height: self.size.1 / SUPERSAMPLE,
+            rgb: canvas.downsample_srgb(SUPERSAMPLE),
+        }
+    }
+}
+
+/// Writes `pictures` as one PNG, or as an animated PNG at `fps` when `fps` is given.
+fn write_png(w: &mut dyn std::io::Write, pictures: &[Picture], fps: Option<f64>) -> std::io::Result<()> {
+    let first = &pictures[0];
+    let mut encoder = png::Encoder::new(w, first.width, first.height);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder.set_compression(png::Compression::High);
+    let to_io = |e: png::EncodingError| match e {
+        png::EncodingError::IoError(e) => e,
+        e => std::io::Error::other(e),
+    };
+    if let Some(fps) = fps {
+        encoder.set_animated(pictures.len() as u32, 0).map_err(to_io)?;
+        // The frame delay as a fraction: milliseconds over 1000, which every player reads.
+        let ms = (1000.0 / fps).round().clamp(1.0, f64::from(u16::MAX)) as u16;
+        encoder.set_frame_delay(ms, 1000).map_err(to_io)?;
+    }
+    let mut writer = encoder.write_header().map_err(to_io)?;
+    for picture in pictures {
+        writer.write_image_data(&picture.rgb).map_err(to_io)?;
+    }
+    writer.finish().map_err(to_io)
+}
+
+/// Reads and decodes a PNG or JPEG print to 8-bit RGB.
+fn decode_rgb(path: &Path) -> Result<(u32, u32, Vec<u8>)> {
+    let invalid = |message: String| Error::InvalidInput {
+        path: path.to_owned(),
+        message,
+    };
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    if bytes.starts_with(b"\x89PNG") {
+        let mut decoder = png::Decoder::new(std::io::Cursor::new(&bytes));
+        decoder.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
+        let mut reader = decoder
+            .read_info()
+            .map_err(|e| invalid(format!("is not a readable PNG image: {e}")))?;
+        let mut buf = vec![0; reader.output_buffer_size().unwrap_or(0)];
+        let info = reader
+            .next_frame(&mut buf)
+            .map_err(|e| invalid(format!("is not a readable PNG image: {e}")))?;
+        let (w, h) = (info.width, info.height);
+        let pixels = &buf[..info.buffer_size()];
+        let rgb = match info.color_type {
+            png::ColorType::Rgb => pixels.to_vec(),
+            png::ColorType::Rgba => pixels.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect(),
+            png::ColorType::Grayscale => pixels.iter().flat_map(|&g| [g, g, g]).collect(),
+            png::ColorType::GrayscaleAlpha => {
+                pixels.chunks_exact(2).flat_map(|p| [p[0], p[0], p[0]]).collect()
+            }
+            png::ColorType::Indexed => {
+                return Err(invalid("has a palette the decoder did not expand".into()));
+            }
+        };
+        Ok((w, h, rgb))
+    } else {
+        use zune_jpeg::zune_core::bytestream::ZCursor;
+        use zune_jpeg::zune_core::colorspace::ColorSpace;
+        use zune_jpeg::zune_core::options::DecoderOptions;
+        let options = DecoderOptions::default().jpeg_set_out_colorspace(ColorSpace::RGB);
+        let mut decoder = zune_jpeg::JpegDecoder::new_with_options(ZCursor::new(&bytes), options);
+        let rgb = decoder
+            .decode()
+            .map_err(|e| invalid(format!("is not a readable JPEG image: {e}")))?;
+        let info = decoder
+            .info()
+            .ok_or_else(|| invalid("is not a readable JPEG image".into()))?;
+        Ok((u32::from(info.width), u32::from(info.height), rgb))
+    }
+}
