@@ -336,10 +336,8 @@ fn export(args: ExportArgs) -> ExitCode {
         progress: Some(&report_progress),
         cancel: Some(interrupt_flag()),
     };
-    let result = pagecurl::export_with(&args.output, &options, &control).map_err(|e| match e {
-        // A keyframe file that breaks a rule: say which file.
-        e => args.turn.name_the_file(e),
-    });
+    let result =
+        pagecurl::export_with(&args.output, &options, &control).map_err(|e| args.turn.name_the_file(e));
     progress.finish();
     match result {
         Ok(summary) => {
