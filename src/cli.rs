@@ -17,15 +17,59 @@ const EXIT_IO: u8 = 4;
 /// Exit status: interrupted (Ctrl-C, SIGTERM or SIGHUP), as shells report a SIGINT.
 const EXIT_INTERRUPTED: u8 = 130;
 
-const EXIT_CODES: &str = "Exit status: 0 success, 2 usage error (bad option or combination), \
-3 invalid input, 4 I/O error (cannot read or write a file), 130 interrupted. \
-A failed or interrupted export leaves existing files as they were.";
+const MAIN_HELP: &str = "Formats (from the output's extension): .glb, .gltf (+ .bin): animated glTF 2.0; \
+.obj: an OBJ sequence (NAME_0001.obj …, NAME.mtl, NAME.json); .pc2, .mdd: point caches with a \
+base NAME.obj; .png, .apng: pictures (pagecurl preview).
+
+Examples:
+  pagecurl export -o page.glb                          a one-second turn, animated glTF
+  pagecurl export -o page.obj --paper a5               an OBJ sequence of an A5 page
+  pagecurl export -o card.glb --thickness 1.5mm        a card page
+  pagecurl preview -o turn.png --turn flick            a contact sheet of the flick
+  pagecurl inspect page.glb                            frames, vertices and errors of a file
+
+Exit status: 0 success, 2 usage error (bad option or combination), 3 invalid input, \
+4 I/O error (cannot read or write a file), 130 interrupted.";
+
+const EXPORT_HELP: &str = "Examples:
+  pagecurl export -o page.glb                                a one-second turn
+  pagecurl export -o page.gltf --frames 61 --fps 60          .gltf + .bin, 61 frames at 60 fps
+  pagecurl export -o page.obj --paper a4 --grid 32x48        an OBJ sequence of an A4 page
+  pagecurl export -o page.pc2 --thickness 0.1mm              a point cache with a base OBJ
+  pagecurl export -o manga.glb --direction rtl --paper b6-jis --front p1.png --back p2.jpg
+  pagecurl export -o mine.glb --turn my-turn.toml            your own curves (see fixtures/turn-example.toml)
+
+Exit status: 0 success, 2 usage error (bad option or combination), 3 invalid input, \
+4 I/O error (cannot read or write a file), 130 interrupted. A failed or interrupted export \
+leaves existing files as they were.";
+
+const PREVIEW_HELP: &str = "Examples:
+  pagecurl preview -o turn.png                               9 moments of the default turn
+  pagecurl preview -o flick.png --turn flick --view spine    the flick's profile along the binding
+  pagecurl preview -o page.png --front p1.png --view above --shots 4 --columns 4
+  pagecurl preview -o turn.apng --cell 160x120               every frame, as an animated PNG
+
+Exit status: 0 success, 2 usage error (bad option or combination), 3 invalid input, \
+4 I/O error (cannot read or write a file), 130 interrupted. A failed preview leaves an \
+existing picture as it was.";
+
+const INSPECT_HELP: &str = "Examples:
+  pagecurl inspect page.glb                 a table of every frame
+  pagecurl inspect page_0001.obj --json     an OBJ sequence, as JSON
+
+Exit status: 0 success, 2 usage error, 3 the file is not a valid animated mesh, \
+4 I/O error (cannot read a file), 130 interrupted.";
 
 /// Long work shows a progress bar on a terminal once it has run this long.
 const PROGRESS_AFTER: Duration = Duration::from_millis(500);
 
 #[derive(Parser)]
-#[command(name = "pagecurl", version, about = "Page-turn animations for 3D books, exported as animated glTF 2.0 or OBJ sequences.", after_help = EXIT_CODES)]
+#[command(
+    name = "pagecurl",
+    version,
+    about = "Page-turn animations for 3D books, exported as animated glTF 2.0, OBJ sequences and PC2/MDD point caches, and drawn as pictures.",
+    after_help = MAIN_HELP
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -33,17 +77,17 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Export a page turn. The format comes from the output's extension.
-    #[command(after_help = EXIT_CODES)]
+    /// Export a page turn: .glb, .gltf, .obj, .pc2 or .mdd, from the output's extension.
+    #[command(after_help = EXPORT_HELP)]
     Export(ExportArgs),
     /// Draw a page turn as pictures: a contact sheet of frames (PNG) or an animated PNG,
     /// rendered from the exported mesh (prints, thickness and all) without a 3D program.
-    #[command(after_help = EXIT_CODES)]
+    #[command(after_help = PREVIEW_HELP)]
     Preview(PreviewArgs),
     /// Inspect an animated mesh: a .glb/.gltf with morph targets, an OBJ sequence (give any
     /// of its frames) or a point cache (.pc2, .mdd); frames, vertices, triangles and, per
     /// frame, edge-length error against the first frame, lowest point and normal length error.
-    #[command(after_help = EXIT_CODES)]
+    #[command(after_help = INSPECT_HELP)]
     Inspect {
         /// The file to inspect.
         #[arg(value_name = "FILE")]
@@ -153,14 +197,14 @@ struct TurnArgs {
     grid: Grid,
 
     /// Page width × height, each a number with an optional unit mm, cm, m or in (metres
-    /// when there is none): 0.108x0.175, 148mmx210mm, 6inx9in [default: 0.108x0.175, a
-    /// paperback; each 1 mm to 10 m].
+    /// when there is none; a unit after the pair alone applies to both): 0.108x0.175,
+    /// 148x210mm, 6inx9in [default: 0.108x0.175, a paperback; each 1 mm to 10 m].
     #[arg(long, value_name = "WxH", value_parser = parse_size, allow_hyphen_values = true, conflicts_with = "paper")]
     size: Option<PageSize>,
 
-    /// A named paper size (portrait): paperback (108 × 175 mm), a4, a5, a6, b5, b6-jis,
+    /// A named paper size (portrait, any case): paperback (108 × 175 mm), a4, a5, a6, b5, b6-jis,
     /// letter, legal, trade (6 × 9 in), digest (5.5 × 8.5 in), comic (6.625 × 10.25 in).
-    #[arg(long, value_name = "NAME", value_parser = clap::builder::PossibleValuesParser::new(pagecurl::PAPERS.iter().map(|p| p.name)), hide_possible_values = true)]
+    #[arg(long, value_name = "NAME", value_parser = clap::builder::PossibleValuesParser::new(pagecurl::PAPERS.iter().map(|p| p.name)), hide_possible_values = true, ignore_case = true)]
     paper: Option<String>,
 
     /// Reading direction: ltr pages start on the right and land on the left; rtl (Arabic,
@@ -172,9 +216,10 @@ struct TurnArgs {
     #[arg(long)]
     reverse: bool,
 
-    /// Page thickness in millimetres: above 0, the page gets two faces offset from its
-    /// mid-surface and a closed rim, like card or a board book [default: 0; 0 to 10].
-    #[arg(long, value_name = "MM", default_value = "0", hide_default_value = true, value_parser = parse_thickness, allow_hyphen_values = true)]
+    /// Page thickness: millimetres, or a length with a unit (0.1mm, 100um, 1.5 mm); above 0,
+    /// the page gets two faces offset from its mid-surface and a closed rim, like card or a
+    /// board book [default: 0; 0, or 0.001 to 10 mm].
+    #[arg(long, value_name = "LENGTH", default_value = "0", hide_default_value = true, value_parser = parse_thickness, allow_hyphen_values = true)]
     thickness: f64,
 
     /// Image printed on the front (PNG or JPEG): the side up at the start, reading the right
@@ -286,9 +331,9 @@ fn parse_size(s: &str) -> Result<PageSize, String> {
 
 fn parse_thickness(s: &str) -> Result<f64, String> {
     let range = &limits::THICKNESS_M;
-    s.trim().parse::<f64>().map(|mm| mm / 1000.0).map_err(|_| {
+    pagecurl::page::parse_length(s, pagecurl::page::Unit::MILLIMETRE).ok_or_else(|| {
         format!(
-            "must be a number of millimetres from {} to {} (got '{s}')",
+            "must be a thickness from {} to {} mm: a number of millimetres, or with a unit mm, um, cm, m or in, like 0.1mm (got '{s}')",
             range.start() * 1e3,
             range.end() * 1e3
         )

@@ -50,8 +50,9 @@ const fn mm(width: f64, height: f64) -> PageSize {
 
 const fn inches(width: f64, height: f64) -> PageSize {
     PageSize {
-        width: width * 0.0254,
-        height: height * 0.0254,
+        // As `Unit` converts: 254 × 10⁻⁴ metres an inch, rounded once.
+        width: width * 254.0 / 1e4,
+        height: height * 254.0 / 1e4,
     }
 }
 
@@ -125,37 +126,135 @@ impl PageSize {
     }
 
     /// Parses `WxH`, each a number with an optional unit: `mm`, `cm`, `m` or `in` (metres
-    /// when there is none): `0.108x0.175`, `148mmx210mm`, `6inx9in`, `21cmx29.7cm`. Ranges are
-    /// not checked here ([`Page::new`] does).
+    /// when there is none): `0.108x0.175`, `148mmx210mm`, `6inx9in`, `21cmx29.7cm`. A unit
+    /// after the pair alone applies to both: `148x210mm` is 148 mm × 210 mm. Ranges are not
+    /// checked here ([`Page::new`] does).
     pub fn parse(s: &str) -> std::result::Result<PageSize, String> {
         let (w, h) = s.split_once(['x', 'X', '×']).ok_or_else(|| {
-            format!("expected WIDTHxHEIGHT, like 0.108x0.175, 148mmx210mm or 6inx9in (got '{s}')")
+            format!("expected WIDTHxHEIGHT, like 0.108x0.175, 148x210mm or 6inx9in (got '{s}')")
         })?;
+        let (w, h) = (w.trim(), h.trim());
+        let bad = |side: &str, what: &str| {
+            format!(
+                "page {what} must be a length from {} to {} m: a number with an optional unit mm, cm, m or in (got '{side}')",
+                crate::limits::PAGE_SIDE_M.start(),
+                crate::limits::PAGE_SIDE_M.end()
+            )
+        };
+        let (width, width_unit) = split_unit(w).ok_or_else(|| bad(w, "width"))?;
+        let (height, height_unit) = split_unit(h).ok_or_else(|| bad(h, "height"))?;
+        // A bare number before a unit takes that unit: 148x210mm.
+        let width_unit = width_unit.or(height_unit);
         Ok(PageSize {
-            width: parse_length(w.trim(), "width")?,
-            height: parse_length(h.trim(), "height")?,
+            width: width_unit
+                .unwrap_or(Unit::METRE)
+                .of(width)
+                .ok_or_else(|| bad(w, "width"))?,
+            height: height_unit
+                .unwrap_or(Unit::METRE)
+                .of(height)
+                .ok_or_else(|| bad(h, "height"))?,
         })
     }
 }
 
-/// A length in metres from a number with an optional unit suffix.
-fn parse_length(s: &str, what: &str) -> std::result::Result<f64, String> {
-    const UNITS: [(&str, f64); 4] = [("mm", 1e-3), ("cm", 1e-2), ("in", 0.0254), ("m", 1.0)];
-    let (number, scale) = UNITS
+/// A length unit: `factor × 10^exponent` metres. A decimal number of a decimal unit converts
+/// by moving its decimal point, so 14.8 cm, 148 mm and 0.148 m are the same metres.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Unit {
+    factor: f64,
+    exponent: i32,
+}
+
+impl Unit {
+    /// The metre.
+    pub const METRE: Unit = Unit {
+        factor: 1.0,
+        exponent: 0,
+    };
+    /// The millimetre.
+    pub const MILLIMETRE: Unit = Unit {
+        factor: 1.0,
+        exponent: -3,
+    };
+
+    /// The number written `number` (as Rust parses an `f64`) of this unit, in metres.
+    #[must_use]
+    pub fn of(self, number: &str) -> Option<f64> {
+        let number = number.trim();
+        let value: f64 = number.parse().ok()?;
+        if number.contains(['e', 'E']) || !value.is_finite() {
+            return Some(value * self.factor * 10f64.powi(self.exponent));
+        }
+        // Correctly rounded once: "14.8e-2" is the double nearest 0.148. An inch's 254 goes
+        // in first (exactly, for the lengths people write), as the paper presets do.
+        let digits = if self.factor == 1.0 {
+            number.to_owned()
+        } else {
+            (value * self.factor).to_string()
+        };
+        format!("{digits}e{}", self.exponent).parse().ok()
+    }
+}
+
+/// Length units a command line may use.
+const UNITS: [(&str, Unit); 6] = [
+    ("mm", Unit::MILLIMETRE),
+    (
+        "cm",
+        Unit {
+            factor: 1.0,
+            exponent: -2,
+        },
+    ),
+    (
+        "in",
+        Unit {
+            factor: 254.0,
+            exponent: -4,
+        },
+    ),
+    (
+        "um",
+        Unit {
+            factor: 1.0,
+            exponent: -6,
+        },
+    ),
+    (
+        "µm",
+        Unit {
+            factor: 1.0,
+            exponent: -6,
+        },
+    ),
+    ("m", Unit::METRE),
+];
+
+/// Splits a length into its number's text and its unit (`None`: no unit), checking that the
+/// number parses. Units are matched in any case (`MM`, `In`).
+fn split_unit(s: &str) -> Option<(&str, Option<Unit>)> {
+    let s = s.trim();
+    let (number, unit) = UNITS
         .iter()
-        .find_map(|(unit, scale)| s.strip_suffix(unit).map(|n| (n, *scale)))
-        .unwrap_or((s, 1.0));
-    number
-        .trim()
-        .parse::<f64>()
-        .map(|v| v * scale)
-        .map_err(|_| {
-            format!(
-                "page {what} must be a length from {} to {} m: a number with an optional unit mm, cm, m or in (got '{s}')",
-                crate::limits::PAGE_SIDE_M.start(),
-                crate::limits::PAGE_SIDE_M.end()
-            )
+        .find_map(|(name, unit)| {
+            let cut = s.len().checked_sub(name.len())?;
+            (s.is_char_boundary(cut) && s[cut..].to_lowercase() == *name).then(|| (&s[..cut], Some(*unit)))
         })
+        .unwrap_or((s, None));
+    let number = number.trim();
+    number.parse::<f64>().ok()?;
+    Some((number, unit))
+}
+
+/// A length in metres from a number with an optional unit (`mm`, `cm`, `m`, `in`, `um` or
+/// `µm`, in any case), in `default` units when it has none: `parse_length("1.5mm",
+/// Unit::MILLIMETRE)` and `parse_length("1.5", Unit::MILLIMETRE)` are both 0.0015. `None`
+/// when it is not a number.
+#[must_use]
+pub fn parse_length(s: &str, default: Unit) -> Option<f64> {
+    let (number, unit) = split_unit(s)?;
+    unit.unwrap_or(default).of(number)
 }
 
 /// How many quads the page is split into.

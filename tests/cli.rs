@@ -77,3 +77,81 @@ fn a_bad_option_is_named_with_its_range_and_writes_nothing() {
         );
     }
 }
+
+/// The bytes `pagecurl export -o NAME ARGS…` writes.
+fn export_bytes(args: &[&str]) -> Vec<u8> {
+    let dir = temp_dir();
+    let mut full = vec!["export", "-o", "page.glb", "--frames", "3", "--grid", "2x3"];
+    full.extend(args);
+    let (status, _, stderr) = run(&full, dir.path());
+    assert!(status.success(), "{args:?}: {stderr}");
+    std::fs::read(dir.path().join("page.glb")).unwrap()
+}
+
+#[test]
+fn lengths_take_units_as_people_write_them() {
+    // A thickness with a unit is the same as the bare millimetres.
+    let thick = export_bytes(&["--thickness", "1.5"]);
+    for same in ["1.5mm", "1.5 mm", "1500um", "0.15cm", "1.5MM"] {
+        assert!(
+            export_bytes(&["--thickness", same]) == thick,
+            "--thickness {same}"
+        );
+    }
+    // 1.5 m is far over the 10 mm limit: refused, not read as millimetres.
+    let dir = temp_dir();
+    let (status, _, stderr) = run(&["export", "-o", "p.glb", "--thickness", "1.5m"], dir.path());
+    assert_eq!(status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("(got 1500 mm)"), "{stderr}");
+    // A unit after the pair applies to both sides; paper names in any case.
+    let a5 = export_bytes(&["--paper", "a5"]);
+    for same in [
+        vec!["--size", "148x210mm"],
+        vec!["--size", "148mmx210mm"],
+        vec!["--size", "14.8x21cm"],
+        vec!["--paper", "A5"],
+    ] {
+        assert!(export_bytes(&same) == a5, "{same:?}");
+    }
+    // A bare pair is still metres; inches as the presets hold them.
+    assert!(export_bytes(&["--size", "0.148x0.210"]) == a5);
+    assert!(export_bytes(&["--size", "6x9in"]) == export_bytes(&["--paper", "Trade"]));
+}
+
+#[test]
+fn every_example_in_the_help_runs_as_written() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dir = temp_dir();
+    // The files the examples name.
+    for (from, to) in [
+        ("fixtures/front.png", "p1.png"),
+        ("fixtures/back.jpg", "p2.jpg"),
+        ("fixtures/turn-example.toml", "my-turn.toml"),
+    ] {
+        std::fs::copy(root.join(from), dir.path().join(to)).unwrap();
+    }
+    let mut examples = Vec::new();
+    for help in [
+        &["--help"][..],
+        &["export", "--help"],
+        &["preview", "--help"],
+        &["inspect", "--help"],
+    ] {
+        let (status, stdout, _) = run(help, dir.path());
+        assert!(status.success());
+        let found: Vec<String> = stdout
+            .lines()
+            .filter_map(|l| l.strip_prefix("  pagecurl "))
+            .map(|l| l.split("   ").next().unwrap().trim().to_owned())
+            .collect();
+        assert!(found.len() >= 2, "{help:?} has no examples:\n{stdout}");
+        examples.extend(found);
+    }
+    // Exports first, so that the inspect examples find their files.
+    examples.sort_by_key(|e| e.starts_with("inspect"));
+    for example in &examples {
+        let args: Vec<&str> = example.split_whitespace().collect();
+        let (status, _, stderr) = run(&args, dir.path());
+        assert!(status.success(), "pagecurl {example}: {stderr}");
+    }
+}
