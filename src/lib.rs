@@ -25,6 +25,7 @@
 pub mod curl;
 mod error;
 pub mod export;
+pub mod input;
 pub mod inspect;
 pub mod kernel;
 pub mod limits;

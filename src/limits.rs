@@ -20,6 +20,44 @@ pub const GLTF_MAX_BYTES: u64 = u32::MAX as u64;
 /// The largest OBJ sequence (all frames together) or point cache this tool writes.
 pub const OBJ_MAX_BYTES: u64 = 64 << 30;
 
+/// The largest image (`--front`, `--back`) read, in bytes. An image within
+/// [`IMAGE_MAX_PIXELS`] is far smaller when compressed; the bytes are held in memory and
+/// embedded or copied as they are.
+pub const IMAGE_MAX_BYTES: u64 = 256 << 20;
+/// The longest side of an image, in pixels: the largest texture size GPUs commonly support
+/// (and WebGL's usual maximum).
+pub const IMAGE_MAX_SIDE: u32 = 16_384;
+/// The most pixels an image may have (8192 × 8192). Images are decoded in full to check
+/// them; a JPEG's decoder holds its pixels (3 bytes each) and, when it is progressive, its
+/// coefficients (2 bytes per sample): at most about 600 MiB at this size. PNGs are decoded a
+/// row at a time.
+pub const IMAGE_MAX_PIXELS: u64 = 1 << 26;
+/// The largest keyframe file (`--turn FILE`), in bytes: room for over ten thousand keys.
+pub const KEYFRAMES_MAX_BYTES: u64 = 1 << 20;
+/// The largest file `inspect` reads whole as a `.glb` (or before it can tell the kind):
+/// a GLB stores its length in 32 bits.
+pub const INSPECT_GLB_MAX_BYTES: u64 = u32::MAX as u64;
+/// The largest glTF JSON `inspect` parses (a `.gltf`, or a GLB's JSON chunk), in bytes;
+/// pagecurl's own 10000-frame `.gltf` has 5.6 MB. Its objects are also counted against
+/// [`INSPECT_MEMORY_BYTES`] before it is parsed.
+pub const INSPECT_JSON_MAX_BYTES: u64 = 64 << 20;
+/// The most bytes of buffers (a GLB's BIN chunk, `.bin` files, `data:` URIs) one glTF asset
+/// may have, all buffers together: what a GLB can hold.
+pub const INSPECT_BUFFERS_MAX_BYTES: u64 = u32::MAX as u64;
+/// The largest OBJ file `inspect` reads (a frame of a sequence, or a point cache's base).
+/// Its vertices and faces also count against [`INSPECT_MEMORY_BYTES`].
+pub const INSPECT_OBJ_MAX_BYTES: u64 = 2 << 30;
+/// The largest OBJ sidecar (`NAME.json`) `inspect` reads.
+pub const INSPECT_SIDECAR_MAX_BYTES: u64 = 64 << 20;
+/// The largest point cache `inspect` reads: the largest pagecurl writes. It is read as a
+/// stream, one sample at a time.
+pub const INSPECT_CACHE_MAX_BYTES: u64 = OBJ_MAX_BYTES;
+/// The working memory `inspect` may use for what it rebuilds from a file (vertices, normals,
+/// triangles, edges, accessor values, per-frame reports, parsed JSON), estimated from the
+/// file's counts before anything is allocated; the file's own bytes come on top. Enough for
+/// about 16 million vertices: pagecurl's exports up to a 2800 × 2800 grid.
+pub const INSPECT_MEMORY_BYTES: u64 = 4 << 30;
+
 /// "`lo` to `hi` `unit`", for error messages and help texts.
 pub(crate) fn describe_range<T: std::fmt::Display>(range: &RangeInclusive<T>, unit: &str) -> String {
     let unit = if unit.is_empty() {

@@ -90,23 +90,32 @@ impl Turn {
             return Ok(turn);
         }
         let path = Path::new(arg);
-        if path.is_file() {
-            return Keyframes::load(path).map(Turn::Keyframed);
-        }
         let built_in = Turn::BUILT_IN.join(", ");
-        let message = if path.exists() {
-            format!("a folder, not a keyframe file (.toml or .json); the built-in turns are {built_in}")
-        } else if KeyFormat::from_path(path).is_some() || arg.contains(std::path::is_separator) {
-            format!("no such keyframe file; the built-in turns are {built_in}")
-        } else {
-            format!(
-                "no such turn: use a built-in turn ({built_in}) or the path of a keyframe file (.toml or .json)"
-            )
+        // `metadata` does not open the file, so it cannot block on a FIFO.
+        let message = match std::fs::metadata(path) {
+            Ok(meta) if meta.is_file() => return Keyframes::load(path).map(Turn::Keyframed),
+            Ok(meta) => format!(
+                "is {}, not a keyframe file (.toml or .json); the built-in turns are {built_in}",
+                crate::input::describe(&meta)
+            ),
+            Err(e) if !crate::input::is_missing(&e) => return Err(crate::Error::io(path, e)),
+            Err(_) => Turn::missing_message(arg, path, &built_in),
         };
         Err(crate::Error::InvalidInput {
             path: arg.into(),
             message,
         })
+    }
+
+    /// Why `arg`, naming no file, is not a turn.
+    fn missing_message(arg: &str, path: &Path, built_in: &str) -> String {
+        if KeyFormat::from_path(path).is_some() || arg.contains(std::path::is_separator) {
+            format!("no such keyframe file; the built-in turns are {built_in}")
+        } else {
+            format!(
+                "no such turn: use a built-in turn ({built_in}) or the path of a keyframe file (.toml or .json)"
+            )
+        }
     }
 
     /// A short name for the turn, as stored in the exports' curl parameters: a built-in

@@ -227,8 +227,10 @@ impl Keyframes {
         Keyframes::new(file.name, file.key)
     }
 
-    /// Reads keys from JSON text (`{"name": ..., "keys": [...]}`, the name optional).
+    /// Reads keys from JSON text (`{"name": ..., "keys": [...]}`, the name optional). A
+    /// byte order mark before the text is skipped, as TOML's reader does.
     pub fn from_json(text: &str) -> Result<Keyframes, KeyframeError> {
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let file: JsonFile = serde_json::from_str(text).map_err(|e| {
             let (line, column) = (e.line(), e.column());
             let full = e.to_string();
@@ -244,8 +246,12 @@ impl Keyframes {
 
     /// Reads a keyframe file, TOML or JSON by its extension.
     ///
-    /// Errors: [`Error::InvalidInput`] naming the file for any other extension, text that is
-    /// not UTF-8, or a [`KeyframeError`]; [`Error::Io`] if the file cannot be read.
+    /// The file is opened as [`crate::input`] says: a regular file of at most
+    /// [`crate::limits::KEYFRAMES_MAX_BYTES`].
+    ///
+    /// Errors: [`Error::InvalidInput`] naming the file for any other extension, a file that
+    /// does not exist, is not a regular file or is too large, text that is not UTF-8, or a
+    /// [`KeyframeError`]; [`Error::Io`] if the file exists but cannot be read.
     pub fn load(path: impl AsRef<Path>) -> Result<Keyframes> {
         let path = path.as_ref();
         let invalid = |message: String| Error::InvalidInput {
@@ -257,7 +263,7 @@ impl Keyframes {
                 "cannot tell the format of a keyframe file: use a .toml or .json extension".into(),
             ));
         };
-        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+        let bytes = crate::input::read(path, "the keyframe file", crate::input::Kind::Keyframes)?;
         let text = String::from_utf8(bytes).map_err(|e| {
             invalid(format!(
                 "not UTF-8 text (invalid byte at offset {})",
