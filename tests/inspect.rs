@@ -4,7 +4,7 @@
 mod common;
 
 use base64::Engine as _;
-use common::temp_dir;
+use common::{Rng, mutate, temp_dir};
 use pagecurl::inspect::{Report, inspect};
 use pagecurl::{Error, Grid, Options};
 use serde_json::{Value, json};
@@ -767,7 +767,7 @@ fn broken_gltf_is_refused_with_a_reason() {
         ),
         (
             // A zero-filled base is bounded by a fixed limit, not by data.
-            "a sparse accessor without a buffer view may have at most 16777216 elements",
+            "a sparse accessor without a buffer view may have at most 65536 elements",
             Box::new(|r, _| {
                 r["accessors"][0] = json!({"componentType": 5126, "count": 1u64 << 30, "type": "VEC3",
                     "min": [0, 0, 0], "max": [0, 0, 0],
@@ -993,109 +993,6 @@ fn broken_point_caches_are_refused_before_allocating() {
 
 // ---------------------------------------------------------------------------------------------
 // (e) Seeded mutation fuzz: inspect returns Ok or Err, never panics.
-
-/// xorshift64*: small, seeded, good enough to pick mutations.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
-    }
-
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
-}
-
-/// Numbers that break assumptions when they replace a number in a text file.
-const NASTY_NUMBERS: &[&str] = &[
-    "0",
-    "1",
-    "-1",
-    "3",
-    "7",
-    "99",
-    "255",
-    "65536",
-    "4294967295",
-    "4294967296",
-    "18446744073709551615",
-    "1e300",
-    "-1e300",
-    "nan",
-    "inf",
-    "0.5",
-    "-0",
-];
-
-/// Integers that break assumptions when they replace a 32-bit word of a binary header.
-const NASTY_WORDS: &[u32] = &[0, 1, 3, 4, 12, 0x7fff_ffff, 0x8000_0000, 0xffff_ffff, 0xffff_fff0];
-
-fn mutate(rng: &mut Rng, bytes: &mut Vec<u8>, text: bool) {
-    for _ in 0..1 + rng.below(3) {
-        let len = bytes.len();
-        match rng.below(if text { 7 } else { 6 }) {
-            0 => {
-                for _ in 0..1 + rng.below(4) {
-                    let i = rng.below(len);
-                    if let Some(b) = bytes.get_mut(i) {
-                        *b ^= 1 << rng.below(8);
-                    }
-                }
-            }
-            1 => bytes.truncate(rng.below(len + 1)),
-            2 => {
-                let at = rng.below(len + 1);
-                let n = 1 + rng.below(8);
-                let insert: Vec<u8> = (0..n).map(|_| rng.next() as u8).collect();
-                bytes.splice(at..at, insert);
-            }
-            3 | 4 => {
-                // A big integer over a 32-bit word, mostly in the header.
-                let limit = if rng.below(4) == 0 { len } else { len.min(64) };
-                let at = rng.below(limit / 4 + 1) * 4;
-                let word = NASTY_WORDS[rng.below(NASTY_WORDS.len())];
-                let word = if rng.below(2) == 0 {
-                    word.to_le_bytes()
-                } else {
-                    word.to_be_bytes()
-                };
-                for (k, b) in word.iter().enumerate() {
-                    if let Some(slot) = bytes.get_mut(at + k) {
-                        *slot = *b;
-                    }
-                }
-            }
-            5 => {
-                let at = rng.below(len + 1);
-                let end = (at + 1 + rng.below(16)).min(len);
-                if at < end {
-                    bytes.drain(at..end);
-                }
-            }
-            _ => {
-                // Replace one number of the text with a nasty one.
-                let starts: Vec<usize> = (0..len)
-                    .filter(|&i| {
-                        bytes[i].is_ascii_digit() && (i == 0 || !bytes[i - 1].is_ascii_alphanumeric())
-                    })
-                    .collect();
-                if starts.is_empty() {
-                    continue;
-                }
-                let start = starts[rng.below(starts.len())];
-                let end = (start..len)
-                    .find(|&i| !(bytes[i].is_ascii_digit() || bytes[i] == b'.'))
-                    .unwrap_or(len);
-                let nasty = NASTY_NUMBERS[rng.below(NASTY_NUMBERS.len())];
-                bytes.splice(start..end, nasty.bytes());
-            }
-        }
-    }
-}
 
 /// Replaces a file's contents in place. Not `fs::write`: truncating a file to zero and
 /// rewriting it makes ext4 flush it on close (`auto_da_alloc`), which costs milliseconds a

@@ -4,9 +4,10 @@
 //! The header's counts are checked against the file's length before anything is allocated,
 //! and samples are read one at a time, so memory holds two frames whatever the cache's size.
 
-use super::measure::Frames;
-use super::{FileKind, Parts, Report, file_name, invalid};
+use super::measure::{self, Frames};
+use super::{FileKind, Parts, Report, WHAT, file_name, invalid};
 use crate::Result;
+use crate::input::{self, Kind as InputKind};
 use glam::DVec3;
 use std::io::{BufReader, Read};
 use std::path::Path;
@@ -41,10 +42,16 @@ fn word(bytes: &[u8], at: usize, big_endian: bool) -> [u8; 4] {
 
 /// Inspects a point cache.
 pub(super) fn inspect(path: &Path, kind: Kind) -> Result<Report> {
-    let cannot = |e: std::io::Error| invalid(path, format!("cannot read: {e}"));
-    let file = std::fs::File::open(path).map_err(cannot)?;
-    let len = file.metadata().map_err(cannot)?.len();
-    let mut reader = BufReader::new(file);
+    let cannot = |e: std::io::Error| {
+        crate::Error::io(
+            path,
+            std::io::Error::new(e.kind(), format!("cannot read {WHAT}: {e}")),
+        )
+    };
+    let file = input::open(path, WHAT, InputKind::PointCache)?;
+    let len = file.len();
+    // At most `len` bytes are read: the header's counts are checked against it.
+    let mut reader = BufReader::new(file.into_file());
     let name = match kind {
         Kind::Pc2 => "PC2",
         Kind::Mdd => "MDD",
@@ -122,7 +129,8 @@ pub(super) fn inspect(path: &Path, kind: Kind) -> Result<Report> {
             ));
         }
     }
-    // Both fit in memory now: bounded by the file's length.
+    measure::check_memory(points, 0, samples).map_err(|m| invalid(path, m))?;
+    // Both fit in memory now: bounded by the file's length and the budget.
     let (samples, points) = (samples as usize, points as usize);
     let times: Vec<f64> = match kind {
         Kind::Pc2 => (0..samples).map(|k| start + k as f64 * rate).collect(),
@@ -137,7 +145,9 @@ pub(super) fn inspect(path: &Path, kind: Kind) -> Result<Report> {
     };
 
     let obj_path = path.with_extension("obj");
-    let (triangles, topology) = if obj_path.is_file() {
+    // An OBJ beside the cache is read if there is anything by its name (a FIFO or a folder
+    // there is refused, not passed over).
+    let (triangles, topology) = if std::fs::metadata(&obj_path).is_ok() {
         let obj = super::obj::read(&obj_path)?;
         if obj.positions.len() != points {
             return Err(invalid(
@@ -160,6 +170,8 @@ pub(super) fn inspect(path: &Path, kind: Kind) -> Result<Report> {
         (Vec::new(), topology)
     };
 
+    measure::check_memory(points as u64, triangles.len() as u64, samples as u64)
+        .map_err(|m| invalid(path, m))?;
     let mut frames = Frames::new(points, &triangles);
     let mut bytes = vec![0u8; 12 * points];
     let mut positions = vec![DVec3::ZERO; points];

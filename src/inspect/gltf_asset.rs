@@ -6,22 +6,46 @@
 //! length read from the file, and its accessor reader computes `stride * (count - 1)`
 //! unchecked, either of which panics on a malformed file in a debug build, and its
 //! validator indexes `accessors` with a primitive's POSITION index before checking it.
+//!
+//! Every count that drives an allocation is checked first: against the bytes that back it
+//! (an accessor against its buffer view, a buffer against its file), and against inspect's
+//! memory budget ([`crate::limits::INSPECT_MEMORY_BYTES`]): the JSON's objects before it is
+//! parsed, each accessor's values before they are read, and the mesh's vertices, triangles
+//! and frames before they are rebuilt. An accessor without a buffer view (sparse, starting
+//! from zeros) is backed by no data at all: it may only stand where another, backed count
+//! fixes its size (a morph target's or a NORMAL's count must be the POSITION's, an
+//! animation output's the keyframes' times the targets'), or else hold at most
+//! [`MAX_ZERO_FILLED`] elements, all such accessors together.
+//!
+//! Buffers in files of their own are read only from the asset's folder or below, unless
+//! [`InspectOptions::allow_outside`] says otherwise.
 
-use super::measure::Frames;
-use super::{AnimationReport, FileKind, Parts, Report, curl_block, invalid};
-use crate::Result;
+use super::measure::{self, Frames};
+use super::{AnimationReport, FileKind, InspectOptions, Parts, Report, curl_block, invalid};
+use crate::input::{self, Kind};
+use crate::{Error, Result};
 use base64::Engine as _;
 use glam::DVec3;
 use gltf::json;
 use json::accessor::{ComponentType, Type};
 use json::validation::Checked::{self, Valid};
-use std::cell::OnceCell;
+use std::cell::{Cell, OnceCell, RefCell};
 use std::io::Read as _;
-use std::path::Path;
+use std::path::{Component, Path};
 
-/// A sparse accessor without a buffer view starts from zeros; it may have at most this many
-/// elements (the only accessor whose size is not bounded by the data in the file).
-const MAX_ZERO_FILLED: u64 = 1 << 24;
+/// Sparse accessors without a buffer view start from zeros, backed by no data. Where no
+/// other count fixes their size (a base POSITION, indices, an animation's times), all of
+/// them together may have at most this many elements.
+pub(super) const MAX_ZERO_FILLED: u64 = 1 << 16;
+
+/// Working memory per byte of glTF JSON once parsed, in bytes: numbers in `min`, `max` and
+/// extras become 32-byte values (a number may take two bytes: `0,`), their vectors may
+/// have twice the room they need, and the mesh's extras are parsed a second time.
+const JSON_BYTE_COST: u64 = 48;
+/// Working memory per JSON object or array once parsed, in bytes: the largest of glTF's
+/// structures (a node, an accessor, a primitive with its attribute map) with room to spare;
+/// `{}` is a whole node.
+const JSON_OBJECT_COST: u64 = 320;
 
 /// Extensions that move vertex data out of accessors, which this reader cannot decode.
 const COMPRESSION: &[&str] = &["KHR_draco_mesh_compression", "EXT_meshopt_compression"];
@@ -30,7 +54,7 @@ type Fallible<T> = std::result::Result<T, String>;
 
 /// Inspects a glTF asset whose bytes are `bytes`: GLB if they start with the GLB magic, glTF
 /// JSON otherwise.
-pub(super) fn inspect(path: &Path, bytes: &[u8]) -> Result<Report> {
+pub(super) fn inspect(path: &Path, bytes: &[u8], options: &InspectOptions) -> Result<Report> {
     let glb = bytes.starts_with(b"glTF");
     let mut notes = Vec::new();
     let (json_bytes, bin) = if glb {
@@ -38,6 +62,7 @@ pub(super) fn inspect(path: &Path, bytes: &[u8]) -> Result<Report> {
     } else {
         (bytes, None)
     };
+    check_json(json_bytes).map_err(|m| invalid(path, m))?;
     let root: json::Root = json::deserialize::from_slice(json_bytes)
         .map_err(|e| invalid(path, format!("bad glTF JSON: {e}")))?;
     let asset = Asset {
@@ -46,9 +71,36 @@ pub(super) fn inspect(path: &Path, bytes: &[u8]) -> Result<Report> {
         root,
         bin,
         glb,
+        allow_outside: options.allow_outside,
+        loaded: Cell::new(bin.map_or(0, |b| b.len() as u64)),
+        zero_filled: Cell::new(0),
+        io_error: RefCell::new(None),
     };
     let kind = if glb { FileKind::Glb } else { FileKind::Gltf };
-    asset.report(path, kind, notes).map_err(|m| invalid(path, m))
+    asset
+        .report(path, kind, notes)
+        .map_err(|m| asset.io_error.take().unwrap_or_else(|| invalid(path, m)))
+}
+
+/// Refuses glTF JSON that is larger than [`crate::limits::INSPECT_JSON_MAX_BYTES`] or whose
+/// objects and arrays would need more than inspect's memory budget once parsed.
+fn check_json(json: &[u8]) -> Fallible<()> {
+    let limit = crate::limits::INSPECT_JSON_MAX_BYTES;
+    let len = json.len() as u64;
+    if len > limit {
+        return Err(format!(
+            "the glTF JSON has {len} bytes, over the {} limit",
+            crate::limits::human_bytes(limit)
+        ));
+    }
+    // Every object or array starts with one of these bytes (so do some bytes in strings:
+    // the count is an upper bound).
+    let objects = json.iter().filter(|b| matches!(b, b'{' | b'[')).count() as u64;
+    measure::check_bytes(
+        len.saturating_mul(JSON_BYTE_COST)
+            .saturating_add(objects.saturating_mul(JSON_OBJECT_COST)),
+        &format!("the glTF JSON ({objects} objects and arrays in {len} bytes)"),
+    )
 }
 
 fn le_u32(bytes: &[u8], at: usize) -> Option<u32> {
@@ -189,6 +241,18 @@ fn component(bytes: &[u8], at: usize, ct: ComponentType, normalized: bool) -> Op
     })
 }
 
+/// An accessor whose elements [`Asset::locate`] has checked against their data.
+struct Located<'a> {
+    acc: &'a json::Accessor,
+    ct: ComponentType,
+    dims: usize,
+    count: usize,
+    /// The buffer view's bytes, the stride and the first element's offset; `None`: zeros.
+    source: Option<(&'a [u8], usize, usize)>,
+    /// The elements of unfixed zero-filled accessors, this one's included.
+    zero_filled: u64,
+}
+
 /// Vertices that one or more primitives share: the same POSITION, NORMAL and target
 /// accessors.
 #[derive(PartialEq)]
@@ -209,6 +273,15 @@ struct Asset<'a> {
     glb: bool,
     /// Buffers loaded from URIs, on first use.
     buffers: Vec<OnceCell<Vec<u8>>>,
+    /// Whether buffer files outside the asset's folder may be read.
+    allow_outside: bool,
+    /// Bytes of buffers held so far (the BIN chunk and every buffer loaded).
+    loaded: Cell<u64>,
+    /// Elements of zero-filled accessors read so far whose count nothing else fixes.
+    zero_filled: Cell<u64>,
+    /// A buffer file that exists but could not be read: an I/O error, reported as such
+    /// rather than as a problem of the asset.
+    io_error: RefCell<Option<Error>>,
 }
 
 impl Asset<'_> {
@@ -245,6 +318,15 @@ impl Asset<'_> {
 
     /// Loads a buffer's URI: a base64 `data:` URI or a relative file path.
     fn load(&self, i: usize, uri: &str, len: usize) -> Fallible<Vec<u8>> {
+        let limit = crate::limits::INSPECT_BUFFERS_MAX_BYTES;
+        let total = self.loaded.get().saturating_add(len as u64);
+        if total > limit {
+            return Err(format!(
+                "buffer {i}: byteLength {len} brings the asset's buffers to {total} bytes, over the {} limit",
+                crate::limits::human_bytes(limit)
+            ));
+        }
+        self.loaded.set(total);
         if let Some(rest) = uri.strip_prefix("data:") {
             let Some((meta, payload)) = rest.split_once(',') else {
                 return Err(format!("buffer {i}: malformed data URI (no ',')"));
@@ -262,7 +344,7 @@ impl Asset<'_> {
                 .map_err(|e| format!("buffer {i}: the data URI is not valid base64: {e}"));
         }
         let scheme = uri.split_once(':').is_some_and(|(s, _)| !s.contains('/'));
-        if scheme || uri.starts_with('/') || uri.starts_with('\\') {
+        if scheme {
             return Err(format!(
                 "buffer {i}: URI {uri:?} is not a relative path; inspect reads data: URIs and files beside the glTF"
             ));
@@ -270,16 +352,62 @@ impl Asset<'_> {
         let name =
             percent_decode(uri).ok_or_else(|| format!("buffer {i}: URI {uri:?} has a malformed %-escape"))?;
         let file = self.dir.join(&name);
-        let cannot = |e: std::io::Error| format!("buffer {i}: cannot read {name}: {e}");
-        let meta = std::fs::metadata(&file).map_err(cannot)?;
-        if !meta.is_file() {
-            return Err(format!("buffer {i}: {name} is not a file"));
+        if !self.allow_outside {
+            self.check_inside(&name, &file)
+                .map_err(|why| format!("buffer {i}: URI {uri:?} {why}; inspect reads only files in the asset's folder or below (--allow-outside reads it)"))?;
         }
-        let mut data = Vec::new();
-        std::fs::File::open(&file)
-            .and_then(|f| f.take(len as u64).read_to_end(&mut data))
-            .map_err(cannot)?;
+        let opened = input::open(&file, &name, Kind::Buffer).map_err(|e| self.read_error(i, e))?;
+        // Only what byteLength asks for, and no more than the file has.
+        let mut data = Vec::with_capacity(len.min(usize::try_from(opened.len()).unwrap_or(usize::MAX)));
+        opened
+            .into_file()
+            .take(len as u64)
+            .read_to_end(&mut data)
+            .map_err(|e| self.read_error(i, Error::io(&file, e)))?;
         Ok(data)
+    }
+
+    /// Why a buffer file `name` (as the URI gives it, decoded), at `file`, is not in the
+    /// asset's folder or below, if it is not: an absolute path, `..` leading out of the
+    /// folder, or a symbolic link on the way that leads out of it.
+    fn check_inside(&self, name: &str, file: &Path) -> std::result::Result<(), &'static str> {
+        let mut depth = 0usize;
+        for part in Path::new(name).components() {
+            match part {
+                Component::Prefix(_) | Component::RootDir => return Err("is an absolute path"),
+                Component::CurDir => {}
+                Component::ParentDir => {
+                    depth = depth.checked_sub(1).ok_or("leads out of the asset's folder")?;
+                }
+                Component::Normal(_) => depth += 1,
+            }
+        }
+        // Within the folder by name; a link may still lead elsewhere. (A file that does not
+        // exist is left to the read to report.)
+        let dir = if self.dir.as_os_str().is_empty() {
+            Path::new(".")
+        } else {
+            self.dir
+        };
+        if let (Ok(dir), Ok(target)) = (dir.canonicalize(), file.canonicalize()) {
+            if !target.starts_with(&dir) {
+                return Err("leads out of the asset's folder through a symbolic link");
+            }
+        }
+        Ok(())
+    }
+
+    /// A buffer file that cannot be read, as a message; an I/O error is also kept, to be
+    /// reported as such.
+    fn read_error(&self, i: usize, e: Error) -> String {
+        let message = match &e {
+            Error::InvalidInput { message, .. } => format!("buffer {i}: {message}"),
+            other => format!("buffer {i}: {other}"),
+        };
+        if matches!(e, Error::Io { .. }) {
+            self.io_error.replace(Some(e));
+        }
+        message
     }
 
     /// Buffer view `i`'s bytes and its byte stride.
@@ -317,9 +445,33 @@ impl Asset<'_> {
         })
     }
 
-    /// Accessor `i`'s elements, flattened (count × components), converted to `f64`.
-    /// `want` is the type it must have; `what` names it in messages.
-    fn read(&self, i: usize, want: Type, what: &str) -> Fallible<Vec<f64>> {
+    /// The elements of zero-filled accessors whose count nothing else fixes, with `acc`'s
+    /// (when it is one); refused over [`MAX_ZERO_FILLED`].
+    fn zero_filled(&self, acc: &json::Accessor) -> Fallible<u64> {
+        let before = self.zero_filled.get();
+        if acc.buffer_view.is_some() || acc.sparse.is_none() {
+            return Ok(before);
+        }
+        let total = before.saturating_add(acc.count.0);
+        if total > MAX_ZERO_FILLED {
+            return Err(format!(
+                "a sparse accessor without a buffer view may have at most {MAX_ZERO_FILLED} elements (count is {}{}): no data backs them, and no other count fixes them here",
+                acc.count.0,
+                if before > 0 {
+                    format!(", {total} with the others")
+                } else {
+                    String::new()
+                }
+            ));
+        }
+        Ok(total)
+    }
+
+    /// Where accessor `i`'s elements are, after checking its type against `want` and its
+    /// count against the data that backs it; nothing is allocated. `what` names it in
+    /// messages. `fixed`: the caller has checked the accessor's count against another,
+    /// backed count (see the [module docs](self)), which then bounds a zero-filled accessor.
+    fn locate(&self, i: usize, want: Type, what: &str, fixed: bool) -> Fallible<Located<'_>> {
         let acc = self.accessor(i, what)?;
         let fail = |m: String| format!("{what}: accessor {i}: {m}");
         let Valid(t) = acc.type_ else {
@@ -341,9 +493,14 @@ impl Asset<'_> {
             ));
         }
         let dims = t.multiplicity();
-        let (csize, elem) = (ct.size(), ct.size() * dims);
+        let elem = ct.size() * dims;
         let count = size(acc.count.0, || fail("count".into()))?;
-        let mut values = match acc.buffer_view {
+        let zero_filled = if fixed {
+            self.zero_filled.get()
+        } else {
+            self.zero_filled(acc).map_err(fail)?
+        };
+        let source = match acc.buffer_view {
             Some(v) => {
                 let (data, stride) = self.view(v.value()).map_err(fail)?;
                 let stride = stride.unwrap_or(elem);
@@ -366,10 +523,45 @@ impl Asset<'_> {
                         )));
                     }
                 }
+                Some((data, stride, start))
+            }
+            None if acc.sparse.is_some() => None,
+            None => return Err(fail("has neither a bufferView nor sparse values".into())),
+        };
+        Ok(Located {
+            acc,
+            ct,
+            dims,
+            count,
+            source,
+            zero_filled,
+        })
+    }
+
+    /// Accessor `i`'s elements, flattened (count × components), converted to `f64`, after
+    /// [`Asset::locate`]'s checks and the memory budget's.
+    fn read(&self, i: usize, want: Type, what: &str, fixed: bool) -> Fallible<Vec<f64>> {
+        let fail = |m: String| format!("{what}: accessor {i}: {m}");
+        let Located {
+            acc,
+            ct,
+            dims,
+            count,
+            source,
+            zero_filled,
+        } = self.locate(i, want, what, fixed)?;
+        // The values, as `f64`, before they are allocated: a byte of data may become 8.
+        measure::check_bytes(
+            (count as u64).saturating_mul(dims as u64).saturating_mul(8),
+            &fail(format!("{count} elements")),
+        )?;
+        self.zero_filled.set(zero_filled);
+        let mut values = match source {
+            Some((data, stride, start)) => {
                 let mut values = Vec::with_capacity(count * dims);
                 for k in 0..count {
                     for c in 0..dims {
-                        let at = start + k * stride + c * csize;
+                        let at = start + k * stride + c * ct.size();
                         values.push(
                             component(data, at, ct, acc.normalized)
                                 .ok_or_else(|| fail("element out of range".into()))?,
@@ -378,15 +570,7 @@ impl Asset<'_> {
                 }
                 values
             }
-            None if acc.sparse.is_some() => {
-                if acc.count.0 > MAX_ZERO_FILLED {
-                    return Err(fail(format!(
-                        "a sparse accessor without a buffer view may have at most {MAX_ZERO_FILLED} elements (count is {count})"
-                    )));
-                }
-                vec![0.0; count * dims]
-            }
-            None => return Err(fail("has neither a bufferView nor sparse values".into())),
+            None => vec![0.0; count * dims],
         };
         if let Some(sparse) = &acc.sparse {
             self.apply_sparse(sparse, &mut values, count, ct, acc.normalized, dims)
@@ -463,15 +647,16 @@ impl Asset<'_> {
 
     /// A VEC3 accessor of exactly `count` elements, as points. The count is compared
     /// before anything is read, so a zero-filled sparse accessor is never larger than the
-    /// vertices.
-    fn read_vec3(&self, i: usize, count: usize, what: &str) -> Fallible<Vec<DVec3>> {
+    /// vertices. `fixed`: `count` comes from another accessor (the base POSITION), not from
+    /// this one.
+    fn read_vec3(&self, i: usize, count: usize, what: &str, fixed: bool) -> Fallible<Vec<DVec3>> {
         let declared = self.accessor(i, what)?.count.0;
         if declared != count as u64 {
             return Err(format!(
                 "{what}: accessor {i} has {declared} elements, the vertices number {count}"
             ));
         }
-        let values = self.read(i, Type::Vec3, what)?;
+        let values = self.read(i, Type::Vec3, what, fixed)?;
         if values.len() != 3 * count {
             return Err(format!(
                 "{what}: accessor {i} has {} elements, the vertices number {count}",
@@ -507,7 +692,7 @@ impl Asset<'_> {
                         i.value()
                     ));
                 }
-                let values = self.read(i.value(), Type::Scalar, what)?;
+                let values = self.read(i.value(), Type::Scalar, what, false)?;
                 let mut flat = Vec::with_capacity(values.len());
                 for (k, v) in values.into_iter().enumerate() {
                     // Exact: unsigned integers of at most 32 bits.
@@ -647,22 +832,39 @@ impl Asset<'_> {
             let existing = sets
                 .iter()
                 .position(|s| (s.position, s.normal, &s.targets) == (set.position, set.normal, &set.targets));
+            // The working memory of the mesh so far with this primitive, before its vertices
+            // and triangles are read: its counts, as the file declares them.
+            let declared = self.accessor(position, &format!("{what} POSITION"))?.count.0;
+            let new_vertices = if existing.is_some() { 0 } else { declared };
+            let vertices = (total as u64).saturating_add(new_vertices);
+            if vertices > u64::from(u32::MAX) {
+                return Err(format!("{what}: more than {} vertices", u32::MAX));
+            }
+            if existing.is_none() {
+                // Backed by data first (a zero-filled POSITION is not), then the budget.
+                self.locate(position, Type::Vec3, &format!("{what} POSITION"), false)?;
+            }
+            let new_triangles = match p.indices {
+                Some(i) => self.accessor(i.value(), &what)?.count.0 / 3,
+                None => declared / 3,
+            };
+            measure::check_memory(
+                vertices,
+                (triangles.len() as u64).saturating_add(new_triangles),
+                set.targets.len() as u64 + 1,
+            )
+            .map_err(|m| format!("{what} POSITION: accessor {position}: the mesh's {m}"))?;
             let (offset, count) = match existing.and_then(|i| sets.get(i)) {
                 Some(s) => (s.offset, s.count),
                 None => {
-                    let count = size(
-                        self.accessor(position, &format!("{what} POSITION"))?.count.0,
-                        || format!("{what} POSITION count"),
-                    )?;
+                    let count = size(declared, || format!("{what} POSITION count"))?;
                     set.offset = total;
                     set.count = count;
-                    total = total
-                        .checked_add(count)
-                        .filter(|t| *t <= u32::MAX as usize)
-                        .ok_or_else(|| format!("{what}: more than {} vertices", u32::MAX))?;
-                    base.extend(self.read_vec3(position, count, &format!("{what} POSITION"))?);
+                    // At most u32::MAX in all: checked above.
+                    total += count;
+                    base.extend(self.read_vec3(position, count, &format!("{what} POSITION"), false)?);
                     if let Some(n) = set.normal {
-                        base_normals.extend(self.read_vec3(n, count, &format!("{what} NORMAL"))?);
+                        base_normals.extend(self.read_vec3(n, count, &format!("{what} NORMAL"), true)?);
                     }
                     sets.push(set);
                     (total - count, count)
@@ -720,7 +922,7 @@ impl Asset<'_> {
                 let (dp, dn) = s.targets.get(k).copied().unwrap_or_default();
                 if let Some(a) = dp {
                     let what = format!("morph target {k} POSITION");
-                    let delta = self.read_vec3(a, s.count, &what)?;
+                    let delta = self.read_vec3(a, s.count, &what, true)?;
                     for (p, d) in positions.iter_mut().skip(s.offset).zip(delta) {
                         *p += d;
                     }
@@ -728,7 +930,7 @@ impl Asset<'_> {
                 if s.normal.is_some() {
                     if let Some(a) = dn {
                         let what = format!("morph target {k} NORMAL");
-                        let delta = self.read_vec3(a, s.count, &what)?;
+                        let delta = self.read_vec3(a, s.count, &what, true)?;
                         for (n, d) in normals.iter_mut().skip(normal_offset).zip(delta) {
                             *n += d;
                         }
@@ -869,16 +1071,25 @@ impl Asset<'_> {
             Valid(json::animation::Interpolation::CubicSpline) => ("CUBICSPLINE", 3),
             Checked::Invalid => return Err(format!("{what}: unknown interpolation")),
         };
-        let inputs = self.read(sampler.input.value(), Type::Scalar, &format!("{what} input"))?;
-        let outputs = self.read(sampler.output.value(), Type::Scalar, &format!("{what} output"))?;
+        let inputs = self.read(
+            sampler.input.value(),
+            Type::Scalar,
+            &format!("{what} input"),
+            false,
+        )?;
         let keys = inputs.len();
-        if keys.checked_mul(targets * per_key) != Some(outputs.len()) {
+        // The output's count is compared before it is read: then it is fixed by the
+        // keyframes and the targets.
+        let output = sampler.output.value();
+        let declared = self.accessor(output, &format!("{what} output"))?.count.0;
+        let expected = keys.checked_mul(targets).and_then(|n| n.checked_mul(per_key));
+        if expected.map(|n| n as u64) != Some(declared) {
             return Err(format!(
-                "{what}: the output has {} values, expected {keys} keyframes × {targets} targets{}",
-                outputs.len(),
+                "{what}: the output has {declared} values, expected {keys} keyframes × {targets} targets{}",
                 if per_key == 3 { " × 3 (CUBICSPLINE)" } else { "" }
             ));
         }
+        let outputs = self.read(output, Type::Scalar, &format!("{what} output"), true)?;
         let (mut one_hot, mut not_one_hot, mut in_order) = (0, Vec::new(), keys == targets);
         for (k, key) in outputs.chunks_exact(targets * per_key).enumerate() {
             // CUBICSPLINE stores in-tangents, values and out-tangents: the values are the middle.

@@ -3,6 +3,45 @@
 use super::{Extreme, FrameReport, Worst};
 use glam::DVec3;
 
+/// Working memory per vertex, in bytes, while a mesh is rebuilt and measured: the base
+/// positions and normals, one frame's positions and normals, and the values of the accessor
+/// being read (as `f64`, then as points), 24 bytes each.
+const VERTEX_BYTES: u64 = 8 * 24;
+/// Working memory per triangle, in bytes: the triangle and its indices as read, its three
+/// edges before they are made unique (8 bytes each) and after (16 bytes each), rounded up.
+const TRIANGLE_BYTES: u64 = 128;
+/// Working memory per frame, in bytes: its report, label and time, rounded up.
+const FRAME_BYTES: u64 = 256;
+
+/// Refuses a mesh of `vertices` vertices (normals included), `triangles` triangles and
+/// `frames` frames when rebuilding and measuring it would need more than
+/// [`crate::limits::INSPECT_MEMORY_BYTES`]. Called with the counts a file declares, before
+/// anything of that size is allocated.
+pub(super) fn check_memory(vertices: u64, triangles: u64, frames: u64) -> Result<(), String> {
+    let need = vertices
+        .saturating_mul(VERTEX_BYTES)
+        .saturating_add(triangles.saturating_mul(TRIANGLE_BYTES))
+        .saturating_add(frames.saturating_mul(FRAME_BYTES));
+    check_bytes(
+        need,
+        &format!("{vertices} vertices, {triangles} triangles and {frames} frames"),
+    )
+}
+
+/// Refuses `bytes` of working memory for `what` when they are over
+/// [`crate::limits::INSPECT_MEMORY_BYTES`].
+pub(super) fn check_bytes(bytes: u64, what: &str) -> Result<(), String> {
+    let budget = crate::limits::INSPECT_MEMORY_BYTES;
+    if bytes > budget {
+        return Err(format!(
+            "{what} would need about {} of memory, over inspect's budget of {}",
+            crate::limits::human_bytes(bytes),
+            crate::limits::human_bytes(budget)
+        ));
+    }
+    Ok(())
+}
+
 /// The unique edges of a mesh and their lengths in frame 0, and the frames measured so far.
 ///
 /// Frames are pushed one at a time, so a reader can stream them: only frame 0's edge lengths

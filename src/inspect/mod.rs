@@ -21,7 +21,8 @@
 //!   (k ≥ 1) is base + target k − 1, for POSITION and NORMAL. Primitives that
 //!   share their POSITION, NORMAL and target accessors share their vertices (counted once);
 //!   primitives with accessors of their own add theirs. Buffers come from the GLB `BIN`
-//!   chunk, `data:` URIs (base64) or relative file URIs (percent-decoded, beside the file).
+//!   chunk, `data:` URIs (base64) or relative file URIs (percent-decoded, beside the file;
+//!   a URI that leads out of the asset's folder is refused, see [`InspectOptions`]).
 //!   Accessors may be sparse, with or without a buffer view, and of any component type glTF
 //!   allows, normalized or not; primitives may be non-indexed. An animation channel on the
 //!   weights of a node holding the mesh is reported: keyframes, interpolation, which
@@ -42,13 +43,22 @@
 //! # What is refused, and what is only reported
 //!
 //! Anything that stops the frames from being rebuilt exactly is refused with
-//! [`Error::InvalidInput`] naming the file and what is wrong: a file that cannot be read,
+//! [`Error::InvalidInput`] naming the file and what is wrong: a file that is missing, not a
+//! regular file (a FIFO, a device, a folder) or larger than its kind allows (every file is
+//! opened as [`crate::input`] says; a file that exists but cannot be read is an
+//! [`Error::Io`]), counts that would need more than [`crate::limits::INSPECT_MEMORY_BYTES`]
+//! of working memory (checked before the memory is allocated, naming the accessor or the
+//! counts), a buffer URI leading out of the asset's folder,
 //! truncated or malformed headers and chunks (checked against the file's length before
 //! anything is allocated), bad JSON, references to objects that do not exist, accessors or
 //! buffer views that reach past their data, wrong accessor types, indices out of range,
 //! counts that disagree (targets and base, frames of a sequence, a cache and its OBJ),
 //! primitive modes other than TRIANGLES, unsupported compression extensions, URIs other than
 //! `data:` and relative paths.
+//!
+//! The report's text ([`Report`]'s `Display`) escapes control characters in everything that
+//! came from the file (names, labels, notes; see [`crate::input::printable`]); its JSON is
+//! escaped by the serialiser.
 //!
 //! Reported, not refused, because they are what an inspection is for: non-finite positions
 //! and normals (counted per frame and left out of the measures), degenerate edges, keyframes
@@ -60,6 +70,7 @@ mod gltf_asset;
 mod measure;
 mod obj;
 
+use crate::input::{self, Kind, printable};
 use crate::{Error, Result};
 use serde::Serialize;
 use std::fmt;
@@ -238,12 +249,27 @@ pub struct Worst {
     pub non_finite_frames: usize,
 }
 
-/// Reads an animated mesh and measures every frame. See the [module docs](self) for what is
-/// read, refused and reported.
+/// How [`inspect_with`] reads a file.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct InspectOptions {
+    /// Read glTF buffers whose URI is an absolute path or leads out of the asset's folder
+    /// (`../data.bin`, after percent-decoding), or that a symbolic link in the folder leads
+    /// out of it to. Default: false: such buffers are refused, naming the URI, so that a
+    /// file cannot make `inspect` read (and report on) files elsewhere.
+    pub allow_outside: bool,
+}
+
+/// Reads an animated mesh and measures every frame, with the default [`InspectOptions`].
+/// See the [module docs](self) for what is read, refused and reported.
 pub fn inspect(path: &Path) -> Result<Report> {
-    if path.is_dir() {
-        return Err(invalid(path, "is a folder, not a file"));
-    }
+    inspect_with(path, &InspectOptions::default())
+}
+
+/// How many bytes of a file of unknown kind are looked at to tell its kind.
+const SNIFF_BYTES: usize = 4096;
+
+/// [`inspect`] with options.
+pub fn inspect_with(path: &Path, options: &InspectOptions) -> Result<Report> {
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
@@ -253,12 +279,19 @@ pub fn inspect(path: &Path) -> Result<Report> {
         Some("pc2") => cache::inspect(path, cache::Kind::Pc2),
         Some("mdd") => cache::inspect(path, cache::Kind::Mdd),
         _ => {
-            let bytes = read(path)?;
-            let looks_like_gltf =
-                bytes.starts_with(b"glTF") || bytes.iter().find(|b| !b.is_ascii_whitespace()) == Some(&b'{');
-            if matches!(ext.as_deref(), Some("glb" | "gltf")) || looks_like_gltf {
-                gltf_asset::inspect(path, &bytes)
-            } else if bytes.starts_with(cache::PC2_SIGNATURE) {
+            let mut file = input::open(path, WHAT, Kind::Glb)?;
+            let head = file.peek(path, WHAT, SNIFF_BYTES)?;
+            let glb = head.starts_with(b"glTF");
+            let json = head.iter().find(|b| !b.is_ascii_whitespace()) == Some(&b'{');
+            if glb || json || matches!(ext.as_deref(), Some("glb" | "gltf")) {
+                let file = if glb {
+                    file
+                } else {
+                    file.narrow(path, WHAT, Kind::GltfJson)?
+                };
+                let bytes = file.read_all(path, WHAT)?;
+                gltf_asset::inspect(path, &bytes, options)
+            } else if head.starts_with(cache::PC2_SIGNATURE) {
                 cache::inspect(path, cache::Kind::Pc2)
             } else {
                 Err(invalid(
@@ -270,6 +303,9 @@ pub fn inspect(path: &Path) -> Result<Report> {
     }
 }
 
+/// How messages name the file given to inspect.
+const WHAT: &str = "the file";
+
 /// An [`Error::InvalidInput`] for `path`.
 fn invalid(path: &Path, message: impl Into<String>) -> Error {
     Error::InvalidInput {
@@ -278,9 +314,9 @@ fn invalid(path: &Path, message: impl Into<String>) -> Error {
     }
 }
 
-/// Reads a whole file; failures are [`Error::InvalidInput`] (the input cannot be read).
-fn read(path: &Path) -> Result<Vec<u8>> {
-    std::fs::read(path).map_err(|e| invalid(path, format!("cannot read: {e}")))
+/// Reads a whole file of `kind`, as [`crate::input`] says.
+fn read(path: &Path, kind: Kind) -> Result<Vec<u8>> {
+    input::read(path, WHAT, kind)
 }
 
 /// A file name for messages and labels.
@@ -510,7 +546,7 @@ impl Report {
             }
             last = Some(k);
             let f = &frames[k];
-            let mut row = vec![k.to_string(), f.label.clone()];
+            let mut row = vec![k.to_string(), printable(&f.label).into_owned()];
             if time {
                 row.push(opt(f.time, |t| format!("{t:.4}")));
             }
@@ -601,7 +637,7 @@ impl fmt::Display for Report {
         head.push(("up axis", "Y (min height is the lowest Y)".into()));
         let width = head.iter().map(|(k, _)| k.len()).max().unwrap_or(0);
         for (key, value) in &head {
-            writeln!(f, "{key:<width$}  {value}")?;
+            writeln!(f, "{key:<width$}  {}", printable(value))?;
         }
 
         writeln!(f)?;
@@ -647,8 +683,14 @@ impl fmt::Display for Report {
         writeln!(f)?;
         let w = &self.worst;
         let mut tail: Vec<(&str, String)> = Vec::new();
-        let at =
-            |e: &Extreme, unit: &str| format!("{}{unit} in frame {} ({})", sci(e.value), e.frame, e.label);
+        let at = |e: &Extreme, unit: &str| {
+            format!(
+                "{}{unit} in frame {} ({})",
+                sci(e.value),
+                e.frame,
+                printable(&e.label)
+            )
+        };
         if let Some(e) = &w.max_edge_error {
             tail.push(("worst edge error", at(e, "")));
         }
@@ -675,7 +717,7 @@ impl fmt::Display for Report {
         if !self.notes.is_empty() {
             writeln!(f, "notes:")?;
             for note in &self.notes {
-                writeln!(f, "  - {note}")?;
+                writeln!(f, "  - {}", printable(note))?;
             }
         }
         Ok(())

@@ -5,9 +5,10 @@
 //! faces first use them and drops unused ones, while a point cache's point i is the file's
 //! i-th `v` line; reading the lines directly also lets errors name the line.
 
-use super::measure::Frames;
-use super::{FileKind, Parts, Report, curl_block, file_name, invalid};
+use super::measure::{self, Frames};
+use super::{FileKind, Parts, Report, WHAT, curl_block, file_name, invalid};
 use crate::Result;
+use crate::input::{self, Kind};
 use glam::DVec3;
 use std::path::{Path, PathBuf};
 
@@ -21,7 +22,7 @@ pub(super) struct Obj {
 
 /// Reads and parses an OBJ file.
 pub(super) fn read(path: &Path) -> Result<Obj> {
-    let bytes = super::read(path)?;
+    let bytes = super::read(path, Kind::Obj)?;
     parse(&bytes).map_err(|m| invalid(path, m))
 }
 
@@ -50,7 +51,8 @@ fn numbers<'a>(
 }
 
 /// Parses OBJ text: `v`, `vn` and `f` lines (with `\` line continuations and `#` comments);
-/// everything else is ignored.
+/// everything else is ignored. What it holds is counted against inspect's memory budget as
+/// it grows (a face of a few bytes makes a triangle of many).
 pub(super) fn parse(bytes: &[u8]) -> std::result::Result<Obj, String> {
     let mut obj = Obj {
         positions: Vec::new(),
@@ -82,9 +84,23 @@ pub(super) fn parse(bytes: &[u8]) -> std::result::Result<Obj, String> {
         let mut tokens = content
             .split(|b| b.is_ascii_whitespace())
             .filter(|t| !t.is_empty());
+        let counts = |obj: &Obj| {
+            measure::check_memory(
+                (obj.positions.len() + obj.normals.len()) as u64,
+                obj.triangles.len() as u64,
+                1,
+            )
+            .map_err(|m| format!("line {line}: {m}"))
+        };
         match tokens.next() {
-            Some(b"v") => obj.positions.push(numbers(tokens, line, "v")?),
-            Some(b"vn") => obj.normals.push(numbers(tokens, line, "vn")?),
+            Some(b"v") => {
+                obj.positions.push(numbers(tokens, line, "v")?);
+                counts(&obj)?;
+            }
+            Some(b"vn") => {
+                obj.normals.push(numbers(tokens, line, "vn")?);
+                counts(&obj)?;
+            }
             Some(b"f") => {
                 let mut corners: Vec<u32> = Vec::new();
                 for token in tokens {
@@ -99,6 +115,7 @@ pub(super) fn parse(bytes: &[u8]) -> std::result::Result<Obj, String> {
                             )
                         })?;
                     let defined = obj.positions.len();
+                    let too_large = || format!("line {line}: vertex index {index} is too large");
                     let index = match index {
                         0 => return Err(format!("line {line}: vertex index 0 (OBJ counts from 1)")),
                         i if i < 0 => usize::try_from(defined as i64 + i).map_err(|_| {
@@ -107,18 +124,15 @@ pub(super) fn parse(bytes: &[u8]) -> std::result::Result<Obj, String> {
                             )
                         })?,
                         i => {
-                            let i = usize::try_from(i - 1)
-                                .map_err(|_| format!("line {line}: vertex index {i} is too large"))?;
+                            let i = usize::try_from(i - 1).map_err(|_| too_large())?;
                             if largest.is_none_or(|(l, _)| i > l) {
                                 largest = Some((i, line));
                             }
                             i
                         }
                     };
-                    corners.push(
-                        u32::try_from(index)
-                            .map_err(|_| format!("line {line}: vertex index {index} is too large"))?,
-                    );
+                    // The message quotes the index as the file has it (1-based, or negative).
+                    corners.push(u32::try_from(index).map_err(|_| too_large())?);
                 }
                 if corners.len() < 3 {
                     return Err(format!(
@@ -130,6 +144,7 @@ pub(super) fn parse(bytes: &[u8]) -> std::result::Result<Obj, String> {
                 for pair in corners.get(1..).unwrap_or_default().windows(2) {
                     obj.triangles.push([first, pair[0], pair[1]]);
                 }
+                counts(&obj)?;
             }
             _ => {}
         }
@@ -209,12 +224,14 @@ pub(super) fn inspect(path: &Path) -> Result<Report> {
         .rsplit_once('_')
         .filter(|_| !is_json)
         .and_then(|(prefix, _)| frame_digits(&name, prefix).map(|_| prefix.to_owned()));
-    if (numbered.is_some() || is_json) && !path.is_file() {
-        return Err(super::read(path)
-            .err()
-            .unwrap_or_else(|| invalid(path, "cannot read")));
+    // The file given must be one that can be read (it is read below, or is the sidecar); a
+    // NAME.obj may also be missing, when only its numbered frames exist.
+    let exists = std::fs::metadata(path).is_ok();
+    if exists || numbered.is_some() || is_json {
+        let kind = if is_json { Kind::Sidecar } else { Kind::Obj };
+        input::open(path, WHAT, kind)?;
     }
-    let lone = numbered.is_none() && !is_json && path.is_file();
+    let lone = numbered.is_none() && !is_json && exists;
     let prefix = numbered.unwrap_or_else(|| stem.clone());
     let files = sequence(&dir, &prefix)?;
     let mut notes = Vec::new();
@@ -257,10 +274,10 @@ pub(super) fn inspect(path: &Path) -> Result<Report> {
 
     // The sidecar, if any: its problems are notes, not errors.
     let sidecar_path = dir.join(format!("{prefix}.json"));
-    let sidecar = if lone || !sidecar_path.is_file() {
+    let sidecar = if lone || std::fs::metadata(&sidecar_path).is_err() {
         None
     } else {
-        match std::fs::read(&sidecar_path)
+        match input::read(&sidecar_path, "the sidecar", Kind::Sidecar)
             .map_err(|e| e.to_string())
             .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).map_err(|e| e.to_string()))
         {
@@ -295,6 +312,13 @@ pub(super) fn inspect(path: &Path) -> Result<Report> {
                 if obj.positions.is_empty() {
                     return Err(invalid(file, "holds no vertices"));
                 }
+                // Every frame has as many vertices and faces as the first.
+                measure::check_memory(
+                    (obj.positions.len() + obj.normals.len()) as u64,
+                    obj.triangles.len() as u64,
+                    files.len() as u64,
+                )
+                .map_err(|m| invalid(path, format!("the sequence of {} files: {m}", files.len())))?;
                 let mut f = Frames::new(obj.positions.len(), &obj.triangles);
                 f.push(file_name(file), time, &obj.positions, normals);
                 frames = Some((f, obj));
