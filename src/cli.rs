@@ -1,7 +1,9 @@
 //! Argument parsing and error reporting for the `pagecurl` binary.
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use pagecurl::input::printable;
 use pagecurl::{Control, Error, Format, Grid, Interpolation, Options, Orientation, PageSize, Turn, limits};
+use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -16,9 +18,15 @@ const EXIT_INPUT: u8 = 3;
 const EXIT_IO: u8 = 4;
 /// Exit status: interrupted (Ctrl-C, SIGTERM or SIGHUP), as shells report a SIGINT.
 const EXIT_INTERRUPTED: u8 = 130;
+/// Exit status: standard output was closed before everything was written to it (`| head`),
+/// as shells report a command ended by SIGPIPE (128 + 13): quietly, as such a command ends,
+/// and with the status a `set -o pipefail` script expects of a cut-short writer.
+const EXIT_BROKEN_PIPE: u8 = 141;
 
 const EXIT_CODES: &str = "Exit status: 0 success, 2 usage error (bad option or combination), \
-3 invalid input, 4 I/O error (cannot read or write a file), 130 interrupted. \
+3 invalid input (a file that is missing, not a regular file, too large or not valid), \
+4 I/O error (a file that exists cannot be read, or cannot be written), 130 interrupted, \
+141 standard output closed early. \
 A failed or interrupted export leaves existing files as they were.";
 
 /// Long work shows a progress bar on a terminal once it has run this long.
@@ -47,6 +55,11 @@ enum Command {
         /// Print the report as JSON.
         #[arg(long)]
         json: bool,
+        /// Read buffers a glTF names by an absolute path or a path leading out of its
+        /// folder (with `..`); without it they are refused, and only files in the asset's
+        /// folder or below are read.
+        #[arg(long)]
+        allow_outside: bool,
     },
     /// Measure the kernel and the exporters (the figures of BENCHMARKS.md) and print a
     /// report in Markdown.
@@ -248,12 +261,16 @@ pub(crate) fn run() -> ExitCode {
     match cli.command {
         Command::Export(args) => export(args),
         Command::Bench(args) => bench(args),
-        Command::Inspect { file, json } => inspect(&file, json),
+        Command::Inspect {
+            file,
+            json,
+            allow_outside,
+        } => inspect(&file, json, allow_outside),
         Command::BenchExport { output, frames } => {
             match crate::bench::export_and_report_peak(&output, frames) {
                 Ok(()) => ExitCode::SUCCESS,
                 Err(e) => {
-                    eprintln!("error: {e}");
+                    say(format_args!("error: {e}"));
                     ExitCode::from(EXIT_IO)
                 }
             }
@@ -322,39 +339,84 @@ fn export(args: ExportArgs) -> ExitCode {
     progress.finish();
     match result {
         Ok(summary) => {
-            if !args.quiet {
-                println!(
-                    "wrote {} ({}): {} frames, {} vertices, {} bytes, max edge error {:.2e}, min z {:.2e} m",
-                    args.output.display(),
-                    summary.format.name(),
-                    summary.frames,
-                    summary.vertices,
-                    summary.bytes,
-                    summary.metrics.max_edge_error,
-                    summary.metrics.min_height,
-                );
+            if args.quiet {
+                return ExitCode::SUCCESS;
             }
-            ExitCode::SUCCESS
+            let output = args.output.display().to_string();
+            let line = format!(
+                "wrote {} ({}): {} frames, {} vertices, {} bytes, max edge error {:.2e}, min z {:.2e} m\n",
+                printable(&output),
+                summary.format.name(),
+                summary.frames,
+                summary.vertices,
+                summary.bytes,
+                summary.metrics.max_edge_error,
+                summary.metrics.min_height,
+            );
+            let context = format!("wrote {}, but cannot write the summary", printable(&output));
+            match write_stdout(&line, &context) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(code) => code,
+            }
         }
         Err(e) => report(&e),
     }
 }
 
-fn inspect(file: &std::path::Path, json: bool) -> ExitCode {
-    match pagecurl::inspect::inspect(file) {
+fn inspect(file: &std::path::Path, json: bool, allow_outside: bool) -> ExitCode {
+    // Inspecting writes no file: an interrupt may end it at once, with the status the help
+    // gives.
+    exit_on_interrupt();
+    let options = pagecurl::inspect::InspectOptions { allow_outside };
+    match pagecurl::inspect::inspect_with(file, &options) {
         Ok(report) => {
-            if json {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&report).expect("report serialises")
-                );
+            let text = if json {
+                // Serialising plain numbers and strings cannot fail; should it, say so.
+                match serde_json::to_string_pretty(&report) {
+                    Ok(text) => pagecurl::input::printable_json(&text).into_owned() + "\n",
+                    Err(e) => {
+                        say(format_args!("error: cannot write the report as JSON: {e}"));
+                        return ExitCode::from(1);
+                    }
+                }
             } else {
-                print!("{report}");
+                report.to_string()
+            };
+            match write_stdout(&text, "cannot write the report") {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(code) => code,
             }
-            ExitCode::SUCCESS
         }
         Err(e) => report(&e),
     }
+}
+
+/// Writes `text` to standard output. A closed pipe ends the program quietly with
+/// [`EXIT_BROKEN_PIPE`]; any other failure (a full disk) is reported on stderr, after
+/// `context`, and gives [`EXIT_IO`].
+fn write_stdout(text: &str, context: &str) -> Result<(), ExitCode> {
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Err(ExitCode::from(EXIT_BROKEN_PIPE)),
+        Err(e) => {
+            say(format_args!("error: {context} to standard output: {e}"));
+            Err(ExitCode::from(EXIT_IO))
+        }
+    }
+}
+
+/// Writes one line to stderr. Should stderr itself fail there is nowhere left to report it,
+/// so the failure is ignored (where `eprintln!` would panic).
+fn say(message: std::fmt::Arguments<'_>) {
+    let _ = writeln!(std::io::stderr().lock(), "{message}");
+}
+
+/// Ctrl-C, SIGTERM or SIGHUP end the program at once with [`EXIT_INTERRUPTED`].
+fn exit_on_interrupt() {
+    // Without a handler the signal's default action ends the program all the same, only
+    // with another status.
+    let _ = ctrlc::set_handler(|| std::process::exit(i32::from(EXIT_INTERRUPTED)));
 }
 
 fn bench(args: BenchArgs) -> ExitCode {
@@ -372,7 +434,7 @@ fn bench(args: BenchArgs) -> ExitCode {
                 temp.path().to_owned()
             }
             Err(e) => {
-                eprintln!("error: cannot make a temporary folder: {e}");
+                say(format_args!("error: cannot make a temporary folder: {e}"));
                 return ExitCode::from(EXIT_IO);
             }
         },
@@ -380,7 +442,7 @@ fn bench(args: BenchArgs) -> ExitCode {
     match crate::bench::run(&plan, &dir, &args.only) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: benchmark: {e}");
+            say(format_args!("error: benchmark: {e}"));
             ExitCode::from(EXIT_IO)
         }
     }
@@ -445,10 +507,12 @@ impl Progress {
 }
 
 /// Prints `e` on stderr, naming the option where there is one, and returns its exit status.
+/// Messages quote names, fields and paths from files: control characters in them are
+/// escaped ([`printable`]), so that nothing read from a file reaches the terminal as is.
 fn report(e: &Error) -> ExitCode {
     let code = match e {
         Error::InvalidOption { option, message } => {
-            eprintln!("error: --{option}: {message}");
+            say(format_args!("error: --{option}: {}", printable(message)));
             return ExitCode::from(EXIT_USAGE);
         }
         Error::UnknownFormat { .. } | Error::TooLarge { .. } => EXIT_USAGE,
@@ -457,6 +521,6 @@ fn report(e: &Error) -> ExitCode {
         Error::Cancelled => EXIT_INTERRUPTED,
         _ => 1,
     };
-    eprintln!("error: {e}");
+    say(format_args!("error: {}", printable(&e.to_string())));
     ExitCode::from(code)
 }
