@@ -72,6 +72,10 @@ fn every_refusal_in_the_readme_holds() {
             dir.path().join("Cargo.toml"),
         )
         .unwrap();
+        for entry in std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/broken")).unwrap() {
+            let entry = entry.unwrap();
+            std::fs::copy(entry.path(), dir.path().join(entry.file_name())).unwrap();
+        }
         let before = listing(dir.path());
         let mut args = vec!["export"];
         args.extend(row.args.iter().map(String::as_str));
