@@ -1,7 +1,9 @@
 //! Argument parsing and error reporting for the `pagecurl` binary.
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use pagecurl::input::printable;
 use pagecurl::{Control, Error, Format, Grid, Interpolation, Options, Orientation, PageSize, Turn, limits};
+use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -16,6 +18,10 @@ const EXIT_INPUT: u8 = 3;
 const EXIT_IO: u8 = 4;
 /// Exit status: interrupted (Ctrl-C, SIGTERM or SIGHUP), as shells report a SIGINT.
 const EXIT_INTERRUPTED: u8 = 130;
+/// Exit status: standard output was closed before everything was written to it (`| head`),
+/// as shells report a command ended by SIGPIPE (128 + 13): quietly, as such a command ends,
+/// and with the status a `set -o pipefail` script expects of a cut-short writer.
+const EXIT_BROKEN_PIPE: u8 = 141;
 
 const MAIN_HELP: &str = "Formats (from the output's extension): .glb, .gltf (+ .bin): animated glTF 2.0; \
 .obj: an OBJ sequence (NAME_0001.obj …, NAME.mtl, NAME.json); .pc2, .mdd: point caches with a \
@@ -28,8 +34,10 @@ Examples:
   pagecurl preview -o turn.png --turn flick            a contact sheet of the flick
   pagecurl inspect page.glb                            frames, vertices and errors of a file
 
-Exit status: 0 success, 2 usage error (bad option or combination), 3 invalid input, \
-4 I/O error (cannot read or write a file), 130 interrupted.";
+Exit status: 0 success, 2 usage error (bad option or combination), 3 invalid input \
+(a file that is missing, not a regular file, too large or not valid), 4 I/O error (a file \
+that exists cannot be read, or cannot be written), 130 interrupted, 141 standard output \
+closed early.";
 
 const EXPORT_HELP: &str = "Examples:
   pagecurl export -o page.glb                                a one-second turn
@@ -39,9 +47,11 @@ const EXPORT_HELP: &str = "Examples:
   pagecurl export -o manga.glb --direction rtl --paper b6-jis --front p1.png --back p2.jpg
   pagecurl export -o mine.glb --turn my-turn.toml            your own curves (see fixtures/turn-example.toml)
 
-Exit status: 0 success, 2 usage error (bad option or combination), 3 invalid input, \
-4 I/O error (cannot read or write a file), 130 interrupted. A failed or interrupted export \
-leaves existing files as they were.";
+Exit status: 0 success, 2 usage error (bad option or combination), 3 invalid input \
+(a file that is missing, not a regular file, too large or not valid), 4 I/O error (a file \
+that exists cannot be read, or cannot be written), 130 interrupted, 141 standard output \
+closed early. A failed or interrupted export leaves existing files as \
+they were.";
 
 const PREVIEW_HELP: &str = "Examples:
   pagecurl preview -o turn.png                               9 moments of the default turn
@@ -49,16 +59,19 @@ const PREVIEW_HELP: &str = "Examples:
   pagecurl preview -o page.png --front p1.png --view above --shots 4 --columns 4
   pagecurl preview -o turn.apng --cell 160x120               every frame, as an animated PNG
 
-Exit status: 0 success, 2 usage error (bad option or combination), 3 invalid input, \
-4 I/O error (cannot read or write a file), 130 interrupted. A failed preview leaves an \
-existing picture as it was.";
+Exit status: 0 success, 2 usage error (bad option or combination), 3 invalid input \
+(a file that is missing, not a regular file, too large or not valid), 4 I/O error (a file \
+that exists cannot be read, or cannot be written), 130 interrupted, 141 standard output \
+closed early. A failed preview leaves an existing picture as it \
+was.";
 
 const INSPECT_HELP: &str = "Examples:
   pagecurl inspect page.glb                 a table of every frame
   pagecurl inspect page_0001.obj --json     an OBJ sequence, as JSON
 
-Exit status: 0 success, 2 usage error, 3 the file is not a valid animated mesh, \
-4 I/O error (cannot read a file), 130 interrupted.";
+Exit status: 0 success, 2 usage error, 3 the file is missing, not a regular file, too large \
+or not a valid animated mesh, 4 I/O error (a file that exists cannot be read), 130 \
+interrupted, 141 standard output closed early.";
 
 /// Long work shows a progress bar on a terminal once it has run this long.
 const PROGRESS_AFTER: Duration = Duration::from_millis(500);
@@ -95,6 +108,11 @@ enum Command {
         /// Print the report as JSON.
         #[arg(long)]
         json: bool,
+        /// Read buffers a glTF names by an absolute path or a path leading out of its
+        /// folder (with `..`); without it they are refused, and only files in the asset's
+        /// folder or below are read.
+        #[arg(long)]
+        allow_outside: bool,
     },
     /// Measure the kernel and the exporters (the figures of BENCHMARKS.md) and print a
     /// report in Markdown.
@@ -346,12 +364,16 @@ pub(crate) fn run() -> ExitCode {
         Command::Export(args) => export(args),
         Command::Preview(args) => preview(args),
         Command::Bench(args) => bench(args),
-        Command::Inspect { file, json } => inspect(&file, json),
+        Command::Inspect {
+            file,
+            json,
+            allow_outside,
+        } => inspect(&file, json, allow_outside),
         Command::BenchExport { output, frames } => {
             match crate::bench::export_and_report_peak(&output, frames) {
                 Ok(()) => ExitCode::SUCCESS,
                 Err(e) => {
-                    eprintln!("error: {e}");
+                    say(format_args!("error: {e}"));
                     ExitCode::from(EXIT_IO)
                 }
             }
@@ -386,19 +408,25 @@ fn export(args: ExportArgs) -> ExitCode {
     progress.finish();
     match result {
         Ok(summary) => {
-            if !args.quiet {
-                println!(
-                    "wrote {} ({}): {} frames, {} vertices, {} bytes, max edge error {:.2e}, min z {:.2e} m",
-                    args.output.display(),
-                    summary.format.name(),
-                    summary.frames,
-                    summary.vertices,
-                    summary.bytes,
-                    summary.metrics.max_edge_error,
-                    summary.metrics.min_height,
-                );
+            if args.quiet {
+                return ExitCode::SUCCESS;
             }
-            ExitCode::SUCCESS
+            let output = args.output.display().to_string();
+            let line = format!(
+                "wrote {} ({}): {} frames, {} vertices, {} bytes, max edge error {:.2e}, min z {:.2e} m\n",
+                printable(&output),
+                summary.format.name(),
+                summary.frames,
+                summary.vertices,
+                summary.bytes,
+                summary.metrics.max_edge_error,
+                summary.metrics.min_height,
+            );
+            let context = format!("wrote {}, but cannot write the summary", printable(&output));
+            match write_stdout(&line, &context) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(code) => code,
+            }
         }
         Err(e) => report(&e),
     }
@@ -465,22 +493,27 @@ fn preview(args: PreviewArgs) -> ExitCode {
     };
     match pagecurl::preview::preview(&args.output, &options, &preview) {
         Ok(summary) => {
-            if !args.quiet {
-                println!(
-                    "wrote {}: {} {}, {} × {} pixels, {} bytes",
-                    args.output.display(),
-                    summary.pictures,
-                    if summary.animated {
-                        "frames (animated PNG)"
-                    } else {
-                        "pictures (contact sheet)"
-                    },
-                    summary.size.0,
-                    summary.size.1,
-                    summary.bytes
-                );
+            if args.quiet {
+                return ExitCode::SUCCESS;
             }
-            ExitCode::SUCCESS
+            let output = args.output.display().to_string();
+            let output = printable(&output);
+            let line = format!(
+                "wrote {output}: {} {}, {} × {} pixels, {} bytes\n",
+                summary.pictures,
+                if summary.animated {
+                    "frames (animated PNG)"
+                } else {
+                    "pictures (contact sheet)"
+                },
+                summary.size.0,
+                summary.size.1,
+                summary.bytes
+            );
+            match write_stdout(&line, &format!("wrote {output}, but cannot write the summary")) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(code) => code,
+            }
         }
         Err(e) => report(&args.turn.name_the_file(e)),
     }
@@ -501,21 +534,60 @@ fn parse_cell(s: &str) -> Result<(u32, u32), String> {
     Ok((parse(w, "width")?, parse(h, "height")?))
 }
 
-fn inspect(file: &std::path::Path, json: bool) -> ExitCode {
-    match pagecurl::inspect::inspect(file) {
+fn inspect(file: &std::path::Path, json: bool, allow_outside: bool) -> ExitCode {
+    // Inspecting writes no file: an interrupt may end it at once, with the status the help
+    // gives.
+    exit_on_interrupt();
+    let options = pagecurl::inspect::InspectOptions { allow_outside };
+    match pagecurl::inspect::inspect_with(file, &options) {
         Ok(report) => {
-            if json {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&report).expect("report serialises")
-                );
+            let text = if json {
+                // Serialising plain numbers and strings cannot fail; should it, say so.
+                match serde_json::to_string_pretty(&report) {
+                    Ok(text) => pagecurl::input::printable_json(&text).into_owned() + "\n",
+                    Err(e) => {
+                        say(format_args!("error: cannot write the report as JSON: {e}"));
+                        return ExitCode::from(1);
+                    }
+                }
             } else {
-                print!("{report}");
+                report.to_string()
+            };
+            match write_stdout(&text, "cannot write the report") {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(code) => code,
             }
-            ExitCode::SUCCESS
         }
         Err(e) => report(&e),
     }
+}
+
+/// Writes `text` to standard output. A closed pipe ends the program quietly with
+/// [`EXIT_BROKEN_PIPE`]; any other failure (a full disk) is reported on stderr, after
+/// `context`, and gives [`EXIT_IO`].
+fn write_stdout(text: &str, context: &str) -> Result<(), ExitCode> {
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Err(ExitCode::from(EXIT_BROKEN_PIPE)),
+        Err(e) => {
+            say(format_args!("error: {context} to standard output: {e}"));
+            Err(ExitCode::from(EXIT_IO))
+        }
+    }
+}
+
+/// Writes one line to stderr. Should stderr itself fail there is nowhere left to report it,
+/// so the failure is ignored (where `eprintln!` would panic).
+fn say(message: std::fmt::Arguments<'_>) {
+    let _ = writeln!(std::io::stderr().lock(), "{message}");
+}
+
+/// Ctrl-C, SIGTERM or SIGHUP end the program at once with [`EXIT_INTERRUPTED`].
+fn exit_on_interrupt() {
+    // Without a handler the signal's default action ends the program all the same, only
+    // with another status.
+    let _ = ctrlc::set_handler(|| std::process::exit(i32::from(EXIT_INTERRUPTED)));
 }
 
 fn bench(args: BenchArgs) -> ExitCode {
@@ -533,7 +605,7 @@ fn bench(args: BenchArgs) -> ExitCode {
                 temp.path().to_owned()
             }
             Err(e) => {
-                eprintln!("error: cannot make a temporary folder: {e}");
+                say(format_args!("error: cannot make a temporary folder: {e}"));
                 return ExitCode::from(EXIT_IO);
             }
         },
@@ -541,7 +613,7 @@ fn bench(args: BenchArgs) -> ExitCode {
     match crate::bench::run(&plan, &dir, &args.only) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: benchmark: {e}");
+            say(format_args!("error: benchmark: {e}"));
             ExitCode::from(EXIT_IO)
         }
     }
@@ -606,10 +678,12 @@ impl Progress {
 }
 
 /// Prints `e` on stderr, naming the option where there is one, and returns its exit status.
+/// Messages quote names, fields and paths from files: control characters in them are
+/// escaped ([`printable`]), so that nothing read from a file reaches the terminal as is.
 fn report(e: &Error) -> ExitCode {
     let code = match e {
         Error::InvalidOption { option, message } => {
-            eprintln!("error: --{option}: {message}");
+            say(format_args!("error: --{option}: {}", printable(message)));
             return ExitCode::from(EXIT_USAGE);
         }
         Error::UnknownFormat { .. } | Error::TooLarge { .. } => EXIT_USAGE,
@@ -618,6 +692,6 @@ fn report(e: &Error) -> ExitCode {
         Error::Cancelled => EXIT_INTERRUPTED,
         _ => 1,
     };
-    eprintln!("error: {e}");
+    say(format_args!("error: {}", printable(&e.to_string())));
     ExitCode::from(code)
 }

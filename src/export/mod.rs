@@ -10,7 +10,7 @@ pub(crate) use atomic::Staging;
 mod cache;
 mod frames;
 pub(crate) mod gltf;
-mod images;
+pub(crate) mod images;
 pub(crate) mod obj;
 mod stream;
 

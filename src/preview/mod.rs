@@ -320,14 +320,42 @@ struct Prints {
 }
 
 impl Prints {
+    /// The prints `options` name, read and checked as an export reads them, then decoded.
     fn load(options: &Options) -> Result<Prints> {
-        let read = |path: &Option<PathBuf>| -> Result<Option<Texture>> {
-            path.as_ref().map(|p| Texture::read(p)).transpose()
+        let mut prints = Prints {
+            front: None,
+            back: None,
         };
-        Ok(Prints {
-            front: read(&options.front_image)?,
-            back: read(&options.back_image)?,
-        })
+        for image in crate::export::images::load(options)? {
+            let path = match image.part {
+                Part::Back => &options.back_image,
+                _ => &options.front_image,
+            };
+            let (width, height, rgb) = image.rgb().map_err(|message| Error::InvalidInput {
+                path: path.clone().unwrap_or_default(),
+                message,
+            })?;
+            let texels = rgb
+                .chunks_exact(3)
+                .map(|c| {
+                    Vec3::new(
+                        srgb8_to_linear(c[0]),
+                        srgb8_to_linear(c[1]),
+                        srgb8_to_linear(c[2]),
+                    )
+                })
+                .collect();
+            let texture = Some(Texture {
+                width,
+                height,
+                texels,
+            });
+            match image.part {
+                Part::Back => prints.back = texture,
+                _ => prints.front = texture,
+            }
+        }
+        Ok(prints)
     }
 
     fn of(&self, part: Part) -> Option<&Texture> {
@@ -347,25 +375,6 @@ struct Texture {
 }
 
 impl Texture {
-    fn read(path: &Path) -> Result<Texture> {
-        let (width, height, rgb) = decode_rgb(path)?;
-        let texels = rgb
-            .chunks_exact(3)
-            .map(|c| {
-                Vec3::new(
-                    srgb8_to_linear(c[0]),
-                    srgb8_to_linear(c[1]),
-                    srgb8_to_linear(c[2]),
-                )
-            })
-            .collect();
-        Ok(Texture {
-            width,
-            height,
-            texels,
-        })
-    }
-
     /// Bilinear sample at `uv` (origin top-left), clamped at the edges.
     fn sample(&self, uv: Vec2) -> Vec3 {
         let x = (uv.x * self.width as f32 - 0.5).clamp(0.0, (self.width - 1) as f32);
@@ -578,51 +587,4 @@ fn write_png(w: &mut dyn std::io::Write, pictures: &[Picture], fps: Option<f64>)
         writer.write_image_data(&picture.rgb).map_err(to_io)?;
     }
     writer.finish().map_err(to_io)
-}
-
-/// Reads and decodes a PNG or JPEG print to 8-bit RGB.
-fn decode_rgb(path: &Path) -> Result<(u32, u32, Vec<u8>)> {
-    let invalid = |message: String| Error::InvalidInput {
-        path: path.to_owned(),
-        message,
-    };
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    if bytes.starts_with(b"\x89PNG") {
-        let mut decoder = png::Decoder::new(std::io::Cursor::new(&bytes));
-        decoder.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
-        let mut reader = decoder
-            .read_info()
-            .map_err(|e| invalid(format!("is not a readable PNG image: {e}")))?;
-        let mut buf = vec![0; reader.output_buffer_size().unwrap_or(0)];
-        let info = reader
-            .next_frame(&mut buf)
-            .map_err(|e| invalid(format!("is not a readable PNG image: {e}")))?;
-        let (w, h) = (info.width, info.height);
-        let pixels = &buf[..info.buffer_size()];
-        let rgb = match info.color_type {
-            png::ColorType::Rgb => pixels.to_vec(),
-            png::ColorType::Rgba => pixels.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect(),
-            png::ColorType::Grayscale => pixels.iter().flat_map(|&g| [g, g, g]).collect(),
-            png::ColorType::GrayscaleAlpha => {
-                pixels.chunks_exact(2).flat_map(|p| [p[0], p[0], p[0]]).collect()
-            }
-            png::ColorType::Indexed => {
-                return Err(invalid("has a palette the decoder did not expand".into()));
-            }
-        };
-        Ok((w, h, rgb))
-    } else {
-        use zune_jpeg::zune_core::bytestream::ZCursor;
-        use zune_jpeg::zune_core::colorspace::ColorSpace;
-        use zune_jpeg::zune_core::options::DecoderOptions;
-        let options = DecoderOptions::default().jpeg_set_out_colorspace(ColorSpace::RGB);
-        let mut decoder = zune_jpeg::JpegDecoder::new_with_options(ZCursor::new(&bytes), options);
-        let rgb = decoder
-            .decode()
-            .map_err(|e| invalid(format!("is not a readable JPEG image: {e}")))?;
-        let info = decoder
-            .info()
-            .ok_or_else(|| invalid("is not a readable JPEG image".into()))?;
-        Ok((u32::from(info.width), u32::from(info.height), rgb))
-    }
 }
