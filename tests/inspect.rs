@@ -1136,3 +1136,44 @@ fn mutated_files_never_panic() {
         start.elapsed().as_secs_f64()
     );
 }
+
+#[test]
+fn a_thick_page_is_measured_on_its_paper_and_on_its_faces_as_the_export_measures_it() {
+    let dir = temp_dir();
+    let options = Options {
+        thickness: 1.5e-3,
+        ..small()
+    };
+    for name in ["card.glb", "card.obj"] {
+        let summary = pagecurl::export(dir.path().join(name), &options).unwrap();
+        let file = if name.ends_with(".obj") {
+            dir.path().join("card_0005.obj")
+        } else {
+            dir.path().join(name)
+        };
+        let report = ok(&file);
+        let paper = report
+            .worst
+            .paper_edge_error
+            .as_ref()
+            .expect("paper measured")
+            .value;
+        let faces = report.worst.max_edge_error.as_ref().unwrap().value;
+        // The paper is what the export measures on its mid-surface; the faces bend more.
+        assert!(
+            (paper - summary.metrics.max_edge_error).abs() < 1e-6,
+            "{name}: paper {paper} vs the export's {}",
+            summary.metrics.max_edge_error
+        );
+        assert!(faces > 2.0 * paper, "{name}: faces {faces}, paper {paper}");
+        let text = report.to_string();
+        for part in ["paper err", "face err", "paper edge error", "face edge error"] {
+            assert!(text.contains(part), "{name} lacks {part}:\n{text}");
+        }
+    }
+    // A bare sheet: its faces are the paper, one figure.
+    let summary = pagecurl::export(dir.path().join("sheet.glb"), &small()).unwrap();
+    let report = ok(&dir.path().join("sheet.glb"));
+    assert!(report.worst.paper_edge_error.is_none());
+    assert!((report.worst.max_edge_error.unwrap().value - summary.metrics.max_edge_error).abs() < 1e-6);
+}

@@ -906,7 +906,14 @@ impl Asset<'_> {
             .filter(|n| n.len() == targets);
         let (animation, times) = self.animation(mi, targets)?;
 
+        let curl = extras
+            .as_ref()
+            .and_then(|e| e.get("pagecurl"))
+            .map(|block| curl_block(block, targets, &mut notes));
         let mut frames = Frames::new(total, &triangles);
+        if let Some(g) = curl.as_ref().and_then(|c| super::face_vertices(&c.report)) {
+            frames.pair_faces(g);
+        }
         let normals = |n: &[DVec3]| if has_normals { Some(n.to_vec()) } else { None };
         frames.push(
             "base".into(),
@@ -946,10 +953,6 @@ impl Asset<'_> {
             frames.push(label, time, &positions, has_normals.then_some(normals.as_slice()));
         }
 
-        let curl = extras
-            .as_ref()
-            .and_then(|e| e.get("pagecurl"))
-            .map(|block| curl_block(block, targets, &mut notes));
         let primitives = mesh.primitives.len();
         let mut source = format!(
             "{}: {primitives} primitive{}",

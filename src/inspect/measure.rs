@@ -55,6 +55,9 @@ pub(super) struct Frames {
     unique_edges: usize,
     skipped_edges: usize,
     has_edges: bool,
+    /// For a two-faced page: the vertices of one face (its twin on the other face is `g`
+    /// further on), and the mid-surface's unique edges with their lengths in frame 0.
+    faces: Option<(usize, Vec<(u32, u32, f64)>)>,
     reports: Vec<FrameReport>,
 }
 
@@ -77,7 +80,22 @@ impl Frames {
             pending,
             edges: Vec::new(),
             skipped_edges: 0,
+            faces: None,
             reports: Vec::new(),
+        }
+    }
+
+    /// Says that the mesh is a page with two faces in pagecurl's layout: vertex `i` of the
+    /// front (`i < g`) and vertex `g + i` of the back are the same grid point, the faces its
+    /// thickness apart (0 for a bare sheet). Then every frame is also measured on the paper
+    /// itself, the mid-surface halfway between the faces ([`FrameReport::paper_edge_error`]):
+    /// what the curl keeps unstretched, where the faces of a thick page bend by about κh/2.
+    /// Ignored unless it is called before the first frame and the mesh has 2g vertices or
+    /// more; dropped at frame 0 if the two faces are not a constant distance apart there, or
+    /// coincide (a bare sheet, whose edge error is its paper's).
+    pub(super) fn pair_faces(&mut self, g: usize) {
+        if self.reports.is_empty() && g > 0 && 2 * g <= self.vertices {
+            self.faces = Some((g, Vec::new()));
         }
     }
 
@@ -108,6 +126,33 @@ impl Frames {
     ) {
         debug_assert_eq!(positions.len(), self.vertices);
         let point = |i: u32| positions.get(i as usize).copied();
+        let mid = |g: usize, i: u32| {
+            let (a, b) = (positions.get(i as usize)?, positions.get(g + i as usize)?);
+            Some(0.5 * (*a + *b))
+        };
+        if self.reports.is_empty()
+            && let Some((g, rest)) = &mut self.faces
+        {
+            let g = *g;
+            let gaps: Vec<f64> = (0..g).map(|i| positions[i].distance(positions[g + i])).collect();
+            let (lo, hi) = gaps
+                .iter()
+                .fold((f64::INFINITY, 0.0f64), |(lo, hi), &d| (lo.min(d), hi.max(d)));
+            // Faces that coincide are the paper itself: the edge error says it all.
+            if hi > 1e-9 && hi - lo <= 1e-6 * (1.0 + hi) {
+                for &(a, b) in &self.pending {
+                    if (b as usize) < g
+                        && let (Some(p), Some(q)) = (mid(g, a), mid(g, b))
+                        && p.distance(q).is_finite()
+                        && p.distance(q) > 0.0
+                    {
+                        rest.push((a, b, p.distance(q)));
+                    }
+                }
+            } else {
+                self.faces = None;
+            }
+        }
         if self.reports.is_empty() {
             for (a, b) in std::mem::take(&mut self.pending) {
                 match (point(a), point(b)) {
@@ -125,6 +170,18 @@ impl Frames {
                     let length = p.distance(q);
                     if length.is_finite() {
                         worst = worst.max((length - rest).abs() / rest);
+                    }
+                }
+            }
+            worst
+        });
+        let paper_edge_error = self.faces.as_ref().map(|(g, rest)| {
+            let mut worst = 0.0f64;
+            for &(a, b, length0) in rest {
+                if let (Some(p), Some(q)) = (mid(*g, a), mid(*g, b)) {
+                    let length = p.distance(q);
+                    if length.is_finite() {
+                        worst = worst.max((length - length0).abs() / length0);
                     }
                 }
             }
@@ -150,6 +207,7 @@ impl Frames {
             label,
             time,
             max_edge_error,
+            paper_edge_error,
             min_height,
             max_normal_error,
             non_finite_positions,
@@ -183,6 +241,7 @@ pub(super) fn worst(frames: &[FrameReport]) -> Worst {
     };
     Worst {
         max_edge_error: pick(|f| f.max_edge_error, |a, b| a > b),
+        paper_edge_error: pick(|f| f.paper_edge_error, |a, b| a > b),
         min_height: pick(|f| f.min_height, |a, b| a < b),
         max_normal_error: pick(|f| f.max_normal_error, |a, b| a > b),
         non_finite_frames: frames

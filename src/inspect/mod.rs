@@ -154,6 +154,10 @@ pub struct FrameReport {
     pub time: Option<f64>,
     /// The largest relative change of any edge's length from frame 0. `None`: no edges.
     pub max_edge_error: Option<f64>,
+    /// The largest relative change of a paper edge (the page's mid-surface, halfway between
+    /// its two faces) from frame 0, for a page in pagecurl's layout (see the curl block);
+    /// what the curl keeps unstretched. A thick page's faces bend by about κh/2 more.
+    pub paper_edge_error: Option<f64>,
     /// The lowest Y of any finite vertex. `None`: no finite vertex.
     pub min_height: Option<f64>,
     /// The largest |‖n‖ − 1| of any finite normal. `None`: no normals.
@@ -192,6 +196,8 @@ pub struct CurlReport {
     pub cols: Option<u64>,
     /// Quads along.
     pub rows: Option<u64>,
+    /// Page thickness in metres.
+    pub thickness: Option<f64>,
     /// `flat` or `upright`.
     pub orientation: Option<String>,
     /// Playback rate.
@@ -239,8 +245,10 @@ pub struct Extreme {
 /// The worst frame of each measure.
 #[derive(Clone, Debug, Serialize)]
 pub struct Worst {
-    /// The largest edge error.
+    /// The largest edge error, over every edge of the mesh as written.
     pub max_edge_error: Option<Extreme>,
+    /// The largest paper (mid-surface) edge error.
+    pub paper_edge_error: Option<Extreme>,
     /// The lowest point.
     pub min_height: Option<Extreme>,
     /// The largest normal length error.
@@ -386,6 +394,13 @@ impl Parts {
     }
 }
 
+/// The vertices of one face of a page in pagecurl's layout, from its curl block's grid:
+/// (cols + 1)(rows + 1).
+fn face_vertices(curl: &CurlReport) -> Option<usize> {
+    let (cols, rows) = (curl.cols?, curl.rows?);
+    usize::try_from(cols.checked_add(1)?.checked_mul(rows.checked_add(1)?)?).ok()
+}
+
 /// pagecurl's curl block (`mesh.extras.pagecurl`, or an OBJ sidecar), read leniently.
 struct CurlBlock {
     report: CurlReport,
@@ -408,6 +423,7 @@ fn curl_block(value: &serde_json::Value, expected: usize, notes: &mut Vec<String
         height: num(page, "height"),
         cols: int(page, "cols"),
         rows: int(page, "rows"),
+        thickness: num(page, "thickness"),
         orientation: value
             .get("orientation")
             .and_then(serde_json::Value::as_str)
@@ -514,6 +530,7 @@ impl Report {
         let has = |f: fn(&FrameReport) -> bool| frames.iter().any(f);
         let time = has(|f| f.time.is_some());
         let edges = has(|f| f.max_edge_error.is_some());
+        let paper = has(|f| f.paper_edge_error.is_some());
         let normals = has(|f| f.max_normal_error.is_some());
         let bad = has(|f| f.non_finite_positions + f.non_finite_normals > 0);
         let curl = has(|f| f.curl.is_some());
@@ -525,8 +542,11 @@ impl Report {
                 "time s"
             });
         }
+        if paper {
+            header.push("paper err");
+        }
         if edges {
-            header.push("edge err");
+            header.push(if paper { "face err" } else { "edge err" });
         }
         header.push("min height m");
         if normals {
@@ -549,6 +569,9 @@ impl Report {
             let mut row = vec![k.to_string(), printable(&f.label).into_owned()];
             if time {
                 row.push(opt(f.time, |t| format!("{t:.4}")));
+            }
+            if paper {
+                row.push(opt(f.paper_edge_error, sci));
             }
             if edges {
                 row.push(opt(f.max_edge_error, sci));
@@ -691,8 +714,16 @@ impl fmt::Display for Report {
                 printable(&e.label)
             )
         };
+        if let Some(e) = &w.paper_edge_error {
+            tail.push(("paper edge error", at(e, " (mid-surface, keyframes)")));
+        }
         if let Some(e) = &w.max_edge_error {
-            tail.push(("worst edge error", at(e, "")));
+            let name = if w.paper_edge_error.is_some() {
+                "face edge error"
+            } else {
+                "worst edge error"
+            };
+            tail.push((name, at(e, " (every edge as written, keyframes)")));
         }
         if let Some(e) = &w.min_height {
             tail.push(("lowest point", at(e, " m")));

@@ -320,6 +320,9 @@ pub(super) fn inspect(path: &Path) -> Result<Report> {
                 )
                 .map_err(|m| invalid(path, format!("the sequence of {} files: {m}", files.len())))?;
                 let mut f = Frames::new(obj.positions.len(), &obj.triangles);
+                if let Some(g) = sidecar.as_ref().and_then(|c| super::face_vertices(&c.report)) {
+                    f.pair_faces(g);
+                }
                 f.push(file_name(file), time, &obj.positions, normals);
                 frames = Some((f, obj));
             }
