@@ -42,6 +42,9 @@ pub(super) fn check_bytes(bytes: u64, what: &str) -> Result<(), String> {
     Ok(())
 }
 
+/// An edge `(a, b)` and its length in frame 0.
+type Edge = (u32, u32, f64);
+
 /// The unique edges of a mesh and their lengths in frame 0, and the frames measured so far.
 ///
 /// Frames are pushed one at a time, so a reader can stream them: only frame 0's edge lengths
@@ -51,13 +54,13 @@ pub(super) struct Frames {
     /// Unique edges `(a, b)` with `a < b`, until frame 0 arrives.
     pending: Vec<(u32, u32)>,
     /// Edges with a finite, non-zero length in frame 0: `(a, b, length)`.
-    edges: Vec<(u32, u32, f64)>,
+    edges: Vec<Edge>,
     unique_edges: usize,
     skipped_edges: usize,
     has_edges: bool,
     /// For a two-faced page: the vertices of one face (its twin on the other face is `g`
     /// further on), and the mid-surface's unique edges with their lengths in frame 0.
-    faces: Option<(usize, Vec<(u32, u32, f64)>)>,
+    faces: Option<(usize, Vec<Edge>)>,
     reports: Vec<FrameReport>,
 }
 
