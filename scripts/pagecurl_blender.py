@@ -10,8 +10,11 @@ FILE is any of pagecurl's exports:
   or the base page.obj
 
 Everything after the lone `--` belongs to this script. With `--background` it
-runs without a window (add `--save OUT.blend` to keep the result). It opens the
-turn in an empty scene, or adds it to the .blend named before `--python`.
+runs without a window: add `--save OUT.blend` to keep the result, or let
+Blender's own arguments after `--python FILE` render it (`-a`, `-f 16`). It
+opens the turn in Blender's startup scene, without its Cube and with its
+camera moved to where a reader sits, or adds it to the .blend named before
+`--python`. Exit status 1 (in the background) when the file cannot be opened.
 
 What it does:
   1. Reads the frame rate and frame count from the file: glTF
@@ -51,6 +54,7 @@ does the same for the current scene.
 
 import argparse
 import json
+import math
 import os
 import re
 import struct
@@ -454,6 +458,28 @@ def unregister():
 # --------------------------------------------------------------------------
 
 
+def aim_camera(scene, camera, obj):
+    """Put the camera where a reader sits, at the bottom edge of the book and
+    45 degrees up, far enough back that the whole turn (its first, middle and
+    last frame) fills the view."""
+    from mathutils import Vector
+
+    points = []
+    for frame in (scene.frame_start, (scene.frame_start + scene.frame_end) // 2, scene.frame_end):
+        scene.frame_set(frame)
+        evaluated = obj.evaluated_get(bpy.context.evaluated_depsgraph_get())
+        points += [evaluated.matrix_world @ v.co for v in evaluated.data.vertices]
+    scene.frame_set(scene.frame_start)
+    low = Vector([min(p[i] for p in points) for i in range(3)])
+    high = Vector([max(p[i] for p in points) for i in range(3)])
+    centre, radius = (low + high) / 2, (high - low).length / 2
+    forward = Vector((0.0, 1.0, -1.0)).normalized()  # Blender's Z is up, the page's top is +Y
+    distance = 1.1 * radius / math.sin(min(camera.data.angle_x, camera.data.angle_y) / 2)
+    camera.location = centre - forward * distance
+    camera.rotation_euler = forward.to_track_quat("-Z", "Y").to_euler()
+    camera.data.clip_start = min(camera.data.clip_start, distance / 10)
+
+
 def frame_views_on(obj):
     """In the window, point every 3D view at the page (once the UI is up)."""
 
@@ -484,15 +510,19 @@ def main(argv):
         args = parser.parse_args(argv)
     except SystemExit as stop:
         return 0 if stop.code in (0, None) else 2
-    if not bpy.data.filepath:
-        # Blender's startup scene (its Cube hides a 10 cm page): start empty.
-        for o in list(bpy.context.scene.objects):
+    scene = bpy.context.scene
+    startup = not bpy.data.filepath
+    if startup:
+        # Blender's startup scene: its Cube would hide a 10 cm page.
+        for o in [o for o in scene.objects if o.type == "MESH"]:
             bpy.data.objects.remove(o, do_unlink=True)
     try:
         obj, _ = load(args.file, start=args.start)
     except (TurnError, OSError, ValueError) as error:
         say(f"error: {error}")
         return 1
+    if startup and scene.camera:
+        aim_camera(scene, scene.camera, obj)
     if args.save:
         bpy.ops.wm.save_as_mainfile(filepath=os.path.abspath(args.save))
         say(f"saved {args.save}")
@@ -505,5 +535,5 @@ def main(argv):
 
 if __name__ == "__main__":
     status = main(sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else [])
-    if bpy.app.background:
-        sys.exit(status)
+    if bpy.app.background and status:
+        sys.exit(status)  # on success Blender goes on with the arguments after --python
