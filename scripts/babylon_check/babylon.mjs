@@ -16,6 +16,7 @@ export { AnimationKeyInterpolation } from '@babylonjs/core/Animations/animationK
 export { ShaderMaterial } from '@babylonjs/core/Materials/shaderMaterial.js';
 export { StandardMaterial } from '@babylonjs/core/Materials/standardMaterial.js';
 export { RenderTargetTexture } from '@babylonjs/core/Materials/Textures/renderTargetTexture.js';
+export { Camera } from '@babylonjs/core/Cameras/camera.js';
 export { UniversalCamera } from '@babylonjs/core/Cameras/universalCamera.js';
 export { HemisphericLight } from '@babylonjs/core/Lights/hemisphericLight.js';
 export { DirectionalLight } from '@babylonjs/core/Lights/directionalLight.js';

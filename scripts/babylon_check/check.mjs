@@ -263,13 +263,20 @@ async function main() {
   for (const p of problems) checks.push({ name: p, ok: false, detail: '' });
   if (!state) checks.push({ name: 'page reported results', ok: false, detail: 'no results from the page' });
 
+  // The mid-turn view to OUT.png; a printed page from above to OUT-first.png, OUT-last.png.
   const written = [];
-  if (opts.screenshot && state?.images?.mid) {
-    await fsp.mkdir(path.dirname(path.resolve(opts.screenshot)), { recursive: true });
-    await fsp.writeFile(opts.screenshot, Buffer.from(state.images.mid.replace(/^data:image\/png;base64,/, ''), 'base64'));
-    written.push(opts.screenshot);
-  } else if (opts.screenshot) {
-    console.log(`note: no screenshot written (WebGL: ${state?.info?.webgl ?? 'unknown'})`);
+  if (opts.screenshot && state) {
+    const ext = path.extname(opts.screenshot);
+    const stem = opts.screenshot.slice(0, opts.screenshot.length - ext.length);
+    const names = { mid: opts.screenshot, first: `${stem}-first${ext || '.png'}`, last: `${stem}-last${ext || '.png'}` };
+    for (const [key, file] of Object.entries(names)) {
+      const data = state.images?.[key];
+      if (!data) continue;
+      await fsp.mkdir(path.dirname(path.resolve(file)), { recursive: true });
+      await fsp.writeFile(file, Buffer.from(data.replace(/^data:image\/png;base64,/, ''), 'base64'));
+      written.push(`${key} ${file}`);
+    }
+    if (!written.length) console.log(`note: no screenshot written (WebGL: ${state.info?.webgl ?? 'unknown'})`);
   }
 
   console.log(`Babylon.js ${state?.info?.babylon ?? ''} check of ${opts.file} (expect ${state?.info?.expect ?? '?'})`);
