@@ -234,10 +234,11 @@ struct TurnArgs {
     #[arg(long)]
     reverse: bool,
 
-    /// Page thickness: millimetres, or a length with a unit (0.1mm, 100um, 1.5 mm); above 0,
-    /// the page gets two faces offset from its mid-surface and a closed rim, like card or a
-    /// board book [default: 0; 0, or 0.001 to 10 mm].
-    #[arg(long, value_name = "LENGTH", default_value = "0", hide_default_value = true, value_parser = parse_thickness, allow_hyphen_values = true)]
+    /// Page thickness: millimetres, or a length with a unit (0.1mm, 100um, 1.5 mm). The
+    /// page is a thin closed solid (two faces and a rim) that renders right everywhere; 0 is
+    /// the bare sheet, two coincident single-sided faces, right only where back faces are
+    /// culled [default: 0.1 (mm, common paper); 0, or 0.001 to 10 mm].
+    #[arg(long, value_name = "LENGTH", default_value = "0.1", hide_default_value = true, value_parser = parse_thickness, allow_hyphen_values = true)]
     thickness: f64,
 
     /// Image printed on the front (PNG or JPEG): the side up at the start, reading the right

@@ -45,6 +45,9 @@ pub use crate::page::{Grid, PAPERS, Page, PageSize, Paper};
 pub use crate::sample::{Animation, FrameMetrics};
 pub use crate::turn::Turn;
 
+/// The default page thickness in metres: 0.1 mm, common 80 g/m² office and book paper.
+pub const DEFAULT_THICKNESS_M: f64 = 1e-4;
+
 /// Everything that shapes an export. Override single fields with
 /// `Options { frames: 61, ..Default::default() }`.
 #[derive(Clone, Debug, PartialEq)]
@@ -68,8 +71,11 @@ pub struct Options {
     pub direction: Direction,
     /// Play the turn backwards: turning back a page. Default: false.
     pub reverse: bool,
-    /// Page thickness in metres; 0 gives two coincident faces, more gives two faces offset
-    /// from the mid-surface and a closed rim. See [`limits::THICKNESS_M`]. Default: 0.
+    /// Page thickness in metres: the page is a thin closed solid, its two faces offset
+    /// ±h/2 from the mid-surface and joined by a rim, so it renders right in every renderer
+    /// (culling or not, ray traced or not). 0 gives the bare sheet: two coincident
+    /// single-sided faces. See [`limits::THICKNESS_M`]. Default: [`DEFAULT_THICKNESS_M`],
+    /// 0.1 mm.
     pub thickness: f64,
     /// An image (PNG or JPEG) printed on the front: embedded in a `.glb`, copied beside a
     /// `.gltf` or an OBJ sequence. Its top-left is the page's top-left as the front is read.
@@ -91,7 +97,7 @@ impl Default for Options {
             turn: Turn::default(),
             direction: Direction::default(),
             reverse: false,
-            thickness: 0.0,
+            thickness: DEFAULT_THICKNESS_M,
             front_image: None,
             back_image: None,
         }

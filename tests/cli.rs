@@ -16,7 +16,7 @@ fn default_export_needs_no_options_and_prints_one_summary_line() {
     for part in [
         "(glb)",
         "31 frames",
-        "1850 vertices",
+        "2330 vertices",
         &format!("{bytes} bytes"),
         "max edge error",
         "min z",

@@ -16,6 +16,8 @@ fn small() -> Options {
     Options {
         grid: Grid { cols: 6, rows: 9 },
         frames: 9,
+        // The bare sheet: its two faces are the paper (thick pages have their own tests).
+        thickness: 0.0,
         ..Options::default()
     }
 }

@@ -4,6 +4,15 @@
 
 mod common;
 
+/// The default options with the bare sheet: its two faces are the paper (thick pages have
+/// their own tests in tests/features.rs).
+fn sheet() -> pagecurl::Options {
+    pagecurl::Options {
+        thickness: 0.0,
+        ..pagecurl::Options::default()
+    }
+}
+
 use common::{GltfAsset, load_gltf, temp_dir};
 use glam::{DVec2, DVec3, Vec3};
 use pagecurl::curl;
@@ -88,7 +97,7 @@ fn check_playback(options: &Options, asset: &GltfAsset) {
 #[test]
 fn playback_at_each_keyframe_time_reproduces_the_exact_curl() {
     for name in ["page.glb", "page.gltf"] {
-        let options = Options::default();
+        let options = sheet();
         let (_dir, asset) = export(&options, name);
         check_playback(&options, &asset);
     }
@@ -97,7 +106,7 @@ fn playback_at_each_keyframe_time_reproduces_the_exact_curl() {
         fps: 24.0,
         grid: Grid { cols: 5, rows: 7 },
         orientation: Orientation::Upright,
-        ..Options::default()
+        ..sheet()
     };
     let (_dir, asset) = export(&options, "upright.glb");
     check_playback(&options, &asset);
@@ -105,10 +114,7 @@ fn playback_at_each_keyframe_time_reproduces_the_exact_curl() {
 
 #[test]
 fn linear_blends_neighbouring_frames_and_step_holds_them() {
-    let options = Options {
-        frames: 5,
-        ..Options::default()
-    };
+    let options = Options { frames: 5, ..sheet() };
     let (_dir, linear) = export(&options, "linear.glb");
     assert_eq!(linear.interpolation, gltf::animation::Interpolation::Linear);
     let mid = 1.5 / options.fps;
@@ -137,7 +143,7 @@ fn linear_blends_neighbouring_frames_and_step_holds_them() {
 
 #[test]
 fn extras_name_the_targets_and_carry_the_curl_parameters() {
-    let options = Options::default();
+    let options = sheet();
     let (_dir, asset) = export(&options, "page.glb");
     let names: Vec<&str> = asset.mesh_extras["targetNames"]
         .as_array()
@@ -173,7 +179,7 @@ fn extras_name_the_targets_and_carry_the_curl_parameters() {
 fn each_side_has_its_own_outward_normals_and_reads_the_right_way_round() {
     let options = Options {
         grid: Grid { cols: 4, rows: 6 },
-        ..Options::default()
+        ..sheet()
     };
     let (_dir, asset) = export(&options, "page.glb");
     let grid = asset.base.len() / 2;
@@ -222,7 +228,7 @@ fn each_side_has_its_own_outward_normals_and_reads_the_right_way_round() {
 
 #[test]
 fn the_page_starts_on_plus_x_and_lands_face_down_on_minus_x() {
-    let (_dir, asset) = export(&Options::default(), "page.glb");
+    let (_dir, asset) = export(&sheet(), "page.glb");
     let (first, _) = asset.frame(0);
     let (last, last_n) = asset.frame(30);
     assert!(first.iter().all(|p| p.x >= 0.0 && p.y == 0.0));
@@ -244,7 +250,7 @@ fn the_page_starts_on_plus_x_and_lands_face_down_on_minus_x() {
 #[test]
 fn same_options_give_the_same_bytes() {
     let dir = temp_dir();
-    let options = Options::default();
+    let options = sheet();
     let (a, b) = (dir.path().join("a.glb"), dir.path().join("b.glb"));
     pagecurl::export(&a, &options).unwrap();
     pagecurl::export(&b, &options).unwrap();

@@ -14,6 +14,8 @@ fn small() -> Options {
     Options {
         grid: Grid { cols: 4, rows: 6 },
         frames: 9,
+        // The bare sheet: its two faces are the paper (thick pages have their own tests).
+        thickness: 0.0,
         ..Options::default()
     }
 }

@@ -30,10 +30,13 @@ fn inspect_prints_frames_and_vertices() {
     assert_eq!(field(&stdout, "frames"), Some(frames.as_str()), "{stdout}");
     let vertices = summary.vertices.to_string();
     assert_eq!(field(&stdout, "vertices"), Some(vertices.as_str()), "{stdout}");
+    // A page of the default thickness: its paper and its faces, each named.
     for part in [
-        "worst edge error",
+        "paper edge error",
+        "face edge error",
         "frame_0007",
-        "edge err",
+        "paper err",
+        "face err",
         "min height",
         "up axis",
     ] {

@@ -10,6 +10,8 @@ use pagecurl::{Grid, Options};
 fn options(cols: u32, rows: u32) -> Options {
     Options {
         grid: Grid { cols, rows },
+        // The bare sheet: its two faces are the paper (thick pages have their own tests).
+        thickness: 0.0,
         ..Options::default()
     }
 }
@@ -43,7 +45,7 @@ fn every_gltf_edge_is_within_the_chord_bound() {
     let dir = temp_dir();
     for name in ["page.glb", "page.gltf"] {
         let path = dir.path().join(name);
-        pagecurl::export(&path, &Options::default()).unwrap();
+        pagecurl::export(&path, &options(24, 36)).unwrap();
         let w = worst(&gltf_reports(&path));
         assert_eq!(w.failures, 0, "{name}: {w:?}");
         assert!(
@@ -58,7 +60,7 @@ fn every_gltf_edge_is_within_the_chord_bound() {
 #[test]
 fn every_obj_edge_is_within_the_chord_bound() {
     let dir = temp_dir();
-    pagecurl::export(dir.path().join("page.obj"), &Options::default()).unwrap();
+    pagecurl::export(dir.path().join("page.obj"), &options(24, 36)).unwrap();
     let sidecar: serde_json::Value = common::read_json(&dir.path().join("page.json"));
     let (theta, apex_y) = (
         common::column(&sidecar, "theta"),

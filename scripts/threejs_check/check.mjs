@@ -9,7 +9,7 @@
 //
 // --frames, --fps, --interpolation, --size, --direction, --reverse and --thickness are what
 // the file is expected to hold; they default to `pagecurl export`'s defaults (31, 30,
-// linear, 0.108x0.175, ltr, not reversed, 0), so pass the same values given to the export
+// linear, 0.108x0.175, ltr, not reversed, 0.1 mm), so pass the same values given to the export
 // (--size takes pagecurl's units: 0.21x0.297, 210mmx297mm, 8.5inx11in). --prints says the
 // export was printed with `--front fixtures/front.png --back fixtures/back.jpg`: the
 // materials must carry those textures, and the first and last frames are rendered from
@@ -53,7 +53,7 @@ function parseLength(text) {
 
 function parseArgs(argv) {
   const opts = { glb: null, screenshot: null, frames: 31, fps: 30, interpolation: 'linear', render: true, timeout: 120,
-    width: 0.108, height: 0.175, direction: 'ltr', reverse: false, thickness: 0, prints: false };
+    width: 0.108, height: 0.175, direction: 'ltr', reverse: false, thickness: 0.1, prints: false };
   for (let i = 0; i < argv.length; i++) {
     const a = argv[i];
     const value = () => { if (i + 1 >= argv.length) usage(`${a} needs a value`); return argv[++i]; };
