@@ -74,6 +74,48 @@ struct Segment {
     b: u32,
 }
 
+/// The counts of a [`MeshLayout`], known without building it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MeshSize {
+    /// Vertices of one face's grid.
+    pub grid_vertices: usize,
+    /// All vertices: two faces and the rim.
+    pub vertices: usize,
+    /// All triangles.
+    pub triangles: usize,
+    /// Triangles of each part, in the order they are written.
+    pub parts: [(Part, usize); 3],
+}
+
+impl MeshSize {
+    /// The counts of the mesh of `page` with thickness `thickness` metres.
+    #[must_use]
+    pub fn of(page: &Page, thickness: f64) -> MeshSize {
+        let grid = page.grid();
+        // The rim: one segment per quad edge on the page's boundary.
+        let segments = if thickness > 0.0 {
+            2 * (grid.cols as usize + grid.rows as usize)
+        } else {
+            0
+        };
+        let face = page.triangle_count() / 2;
+        MeshSize {
+            grid_vertices: page.grid_vertex_count(),
+            vertices: page.vertex_count() + 4 * segments,
+            triangles: page.triangle_count() + 2 * segments,
+            parts: [(Part::Front, face), (Part::Back, face), (Part::Rim, 2 * segments)],
+        }
+    }
+
+    /// The parts present and their triangle counts, in the order they are written.
+    pub fn present_parts(&self) -> impl Iterator<Item = (Part, usize)> + '_ {
+        self.parts
+            .iter()
+            .copied()
+            .filter(|(part, n)| *part != Part::Rim || *n > 0)
+    }
+}
+
 /// The exported mesh of one page.
 #[derive(Clone, Debug)]
 pub struct MeshLayout {
@@ -123,6 +165,22 @@ impl MeshLayout {
     #[must_use]
     pub fn triangle_count(&self) -> usize {
         self.page.triangle_count() + 2 * self.rim.len()
+    }
+
+    /// The counts of this mesh.
+    #[must_use]
+    pub fn size(&self) -> MeshSize {
+        let face = self.page.triangle_count() / 2;
+        MeshSize {
+            grid_vertices: self.page.grid_vertex_count(),
+            vertices: self.vertex_count(),
+            triangles: self.triangle_count(),
+            parts: [
+                (Part::Front, face),
+                (Part::Back, face),
+                (Part::Rim, 2 * self.rim.len()),
+            ],
+        }
     }
 
     /// The parts present, in the order their triangles are written.
@@ -321,6 +379,24 @@ mod tests {
 
     fn page() -> Page {
         Page::new(PageSize::default(), Grid { cols: 4, rows: 6 }).unwrap()
+    }
+
+    #[test]
+    fn mesh_sizes_are_those_of_the_built_mesh() {
+        for thickness in [0.0, 0.001] {
+            let layout = MeshLayout::new(page(), Orientation::Upright, Direction::Ltr, thickness);
+            let size = MeshSize::of(&page(), thickness);
+            assert_eq!(size, layout.size());
+            assert_eq!(size.vertices, layout.vertex_count());
+            assert_eq!(size.triangles, layout.triangle_count());
+            assert_eq!(size.grid_vertices, page().grid_vertex_count());
+            let parts: Vec<(Part, usize)> = layout
+                .parts()
+                .into_iter()
+                .map(|p| (p, layout.triangles(p).len()))
+                .collect();
+            assert_eq!(size.present_parts().collect::<Vec<_>>(), parts);
+        }
     }
 
     #[test]
