@@ -451,7 +451,7 @@ fn report(e: &Error) -> ExitCode {
             eprintln!("error: --{option}: {message}");
             return ExitCode::from(EXIT_USAGE);
         }
-        Error::UnknownFormat { .. } | Error::TooLarge { .. } => EXIT_USAGE,
+        Error::UnknownFormat { .. } | Error::TooLarge { .. } | Error::MemoryBudget { .. } => EXIT_USAGE,
         Error::Turn(_) | Error::InvalidInput { .. } => EXIT_INPUT,
         Error::Io { .. } | Error::OutputFolder { .. } => EXIT_IO,
         Error::Cancelled => EXIT_INTERRUPTED,

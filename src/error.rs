@@ -33,6 +33,27 @@ pub enum Error {
         /// The largest size allowed.
         limit: u64,
     },
+    /// The export would need more memory than [`crate::limits::MEMORY_BUDGET`]: even one
+    /// frame at a time does not fit.
+    #[error(
+        "--grid {}x{} with --frames {frames}: exporting .{format} needs at least {} of memory, over the {} memory budget; use a coarser --grid",
+        grid.cols,
+        grid.rows,
+        crate::limits::human_bytes(*needed),
+        crate::limits::human_bytes(*budget)
+    )]
+    MemoryBudget {
+        /// The output format.
+        format: &'static str,
+        /// The grid asked for.
+        grid: crate::Grid,
+        /// The frames asked for.
+        frames: usize,
+        /// The least memory the export would need, in bytes.
+        needed: u64,
+        /// The budget, in bytes.
+        budget: u64,
+    },
     /// The output path names no format this library writes.
     #[error("output: cannot tell the format of {}: use a .glb, .gltf, .obj, .pc2 or .mdd extension", path.display())]
     UnknownFormat {

@@ -20,6 +20,14 @@ pub const GLTF_MAX_BYTES: u64 = u32::MAX as u64;
 /// The largest OBJ sequence (all frames together) or point cache this tool writes.
 pub const OBJ_MAX_BYTES: u64 = 64 << 30;
 
+/// The memory an export may take, in bytes, whatever the number of cores: frames are batched
+/// to fit it, and an export that does not fit even one frame at a time is refused before any
+/// work is done. 1 GiB leaves room for the importing application and the page cache on a
+/// small machine or CI runner, and still takes every grid the glTF size limit allows at a
+/// few frames up to about 2048 × 2048; larger batches would not make exports faster, as
+/// writing is then bound by the disk.
+pub const MEMORY_BUDGET: u64 = 1 << 30;
+
 /// "`lo` to `hi` `unit`", for error messages and help texts.
 pub(crate) fn describe_range<T: std::fmt::Display>(range: &RangeInclusive<T>, unit: &str) -> String {
     let unit = if unit.is_empty() {

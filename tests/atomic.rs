@@ -3,31 +3,11 @@
 
 mod common;
 
-use common::temp_dir;
+use common::{Snapshot, snapshot, temp_dir};
 use pagecurl::{Control, Error, Grid, Options};
-use std::collections::BTreeMap;
-use std::path::Path;
 use std::process::{Command, Stdio};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
-
-/// File names and contents.
-type Snapshot = BTreeMap<String, Vec<u8>>;
-
-/// Every file in `dir` with its contents.
-fn snapshot(dir: &Path) -> Snapshot {
-    std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.is_file())
-        .map(|p| {
-            (
-                p.file_name().unwrap().to_string_lossy().into_owned(),
-                std::fs::read(&p).unwrap(),
-            )
-        })
-        .collect()
-}
 
 fn small(frames: usize) -> Options {
     Options {
@@ -115,7 +95,7 @@ fn kill_mid_export(signal: &str) -> (Option<i32>, Snapshot, Snapshot) {
     loop {
         let writing = std::fs::read_dir(dir.path()).unwrap().any(|e| {
             let e = e.unwrap();
-            e.file_name().to_string_lossy().starts_with(".page.glb.") && e.metadata().unwrap().len() > 1 << 20
+            e.file_name().to_string_lossy().starts_with(".pagecurl-") && e.metadata().unwrap().len() > 1 << 20
         });
         if writing {
             break;
@@ -155,7 +135,7 @@ fn a_killed_cli_export_leaves_the_earlier_file_intact() {
     assert_eq!(after.get("page.glb"), before.get("page.glb"));
     for name in after.keys().filter(|n| *n != "page.glb") {
         assert!(
-            name.starts_with(".page.glb.") && name.ends_with(".tmp"),
+            name.starts_with(".pagecurl-") && name.ends_with(".tmp"),
             "unexpected file {name}"
         );
     }

@@ -13,10 +13,11 @@
 
 use super::atomic::Staging;
 use super::frames::Source;
-use super::images;
-use super::obj::{ObjText, stage_companions};
+use super::images::Image;
+use super::memory::{Needs, Plan};
+use super::obj::{ObjText, TextPlan, companion_paths, stage_companions};
 use super::{Control, Format, Summary, file_stem, io_error, stream};
-use crate::mesh::MeshLayout;
+use crate::mesh::MeshSize;
 use crate::sample::Animation;
 use crate::{Options, Result};
 use std::io;
@@ -24,11 +25,23 @@ use std::path::Path;
 use std::sync::atomic::AtomicU64;
 
 /// The exact size of a cache file.
-pub(crate) fn cache_bytes(format: Format, layout: &MeshLayout, frames: usize) -> u64 {
-    let body = 12 * layout.vertex_count() as u64 * frames as u64;
+pub(crate) fn cache_bytes(format: Format, size: &MeshSize, frames: usize) -> u64 {
+    let body = 12 * size.vertices as u64 * frames as u64;
     match format {
         Format::Mdd => 8 + 4 * frames as u64 + body,
         _ => 32 + body,
+    }
+}
+
+/// The memory a point cache of `size` needs, beyond [`Needs::common`]: per frame its sample
+/// (24 bytes a grid vertex), its positions and normals (24 bytes a vertex) and its points as
+/// written (12 bytes a vertex); and the base OBJ, written as one frame of an OBJ sequence.
+pub(crate) fn needs(size: &MeshSize) -> Needs {
+    let base = TextPlan::of(size).needs(size);
+    let frame = 24 * size.grid_vertices as u64 + 36 * size.vertices as u64;
+    Needs {
+        fixed: base.fixed + base.per_frame.saturating_sub(frame),
+        per_frame: frame,
     }
 }
 
@@ -61,15 +74,20 @@ pub(crate) fn export(
     path: &Path,
     animation: &Animation,
     options: &Options,
+    images: &[Image],
+    plan: Plan,
     control: &Control,
 ) -> Result<Summary> {
     let source = Source::new(animation, options);
-    let images = images::load(options)?;
     let frames = source.frames();
     let stem = file_stem(path);
     let base_name = format!("{stem}.obj");
-    let mtl_name = format!("{stem}.mtl");
-    let text = ObjText::new(&source, mtl_name.clone());
+    let base_path = path.with_file_name(&base_name);
+    super::check_destinations(
+        [path, base_path.as_path()]
+            .into_iter()
+            .chain(companion_paths(path, images).iter().map(|p| p.as_path())),
+    )?;
 
     let mut staging = Staging::default();
     let mut metrics = Vec::with_capacity(frames);
@@ -79,7 +97,7 @@ pub(crate) fn export(
         w.write_all(&header(format, &source))?;
         stream::ordered(
             frames,
-            stream::batch_len(12 * source.layout.vertex_count()),
+            plan,
             || source.scratch(),
             |s, k| {
                 control.check()?;
@@ -103,8 +121,11 @@ pub(crate) fn export(
             },
         )
     })?;
-    let (_, base) = text.frame(0, &mut source.scratch());
-    bytes += staging.write(&path.with_file_name(&base_name), |w| w.write_all(&base))?;
+    let text = ObjText::new(&source, format!("{stem}.mtl"), control).map_err(|e| io_error(path, e))?;
+    bytes += staging.write(&base_path, |w| {
+        let (_, base) = text.produce(0, &mut text.scratch());
+        text.write(0, base, w, control)
+    })?;
     let cache_name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
@@ -113,7 +134,7 @@ pub(crate) fn export(
         &mut staging,
         path,
         &source,
-        &images,
+        images,
         &metrics,
         vec![cache_name, base_name],
     )?;

@@ -14,9 +14,12 @@ pub(crate) struct Source<'a> {
     pub(crate) layout: MeshLayout,
 }
 
-/// One thread's working space for [`Source::frame`].
+/// One thread's working space for [`Source::frame`] (the default holds only the sample, for
+/// [`Source::frame_with`]).
+#[derive(Default)]
 pub(crate) struct Scratch {
-    frame: FrameBuf,
+    /// The frame's sample, page frame.
+    pub(crate) frame: FrameBuf,
     /// The frame's vertex positions, output coordinates.
     pub(crate) positions: Vec<Vec3>,
     /// The frame's vertex normals, output coordinates.

@@ -11,20 +11,21 @@
 //! The file is streamed in two passes over the frames: the first finds every POSITION
 //! accessor's exact bounds (glTF requires them before the data, in the JSON) and the
 //! metrics, the second writes the bytes. Frames are computed, not stored, so memory stays
-//! flat however long the animation.
+//! flat however long the animation, and batched within the memory budget (see
+//! [`super::memory`]). Every long loop checks for cancellation between frames or pieces.
 
 use super::atomic::Staging;
 use super::frames::{Metadata, Source};
-use super::images::{self, Image};
+use super::images::Image;
+use super::memory::{Needs, Plan};
 use super::{Control, Interpolation, Summary, file_stem, frame_label, io_error, stream, write_vec3s};
-use crate::mesh::{MeshLayout, Part};
+use crate::mesh::{MeshSize, Part};
 use crate::sample::{Animation, FrameBuf, FrameMetrics};
 use crate::{Error, Format, Options, Result, limits};
 use glam::Vec3;
 use gltf_json as json;
 use json::validation::Checked::Valid;
 use json::validation::USize64;
-use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::io::{self, Write};
@@ -35,6 +36,9 @@ use std::sync::atomic::AtomicU64;
 /// GLB header (magic, version, length) plus a chunk header, in bytes.
 const GLB_HEADER: u64 = 12;
 const CHUNK_HEADER: u64 = 8;
+
+/// Vertices, triangles or floats written as one piece between checks for cancellation.
+const PIECE: usize = 1 << 16;
 
 /// Off-white paper, as linear RGBA (sRGB about 245, 241, 232).
 const PAPER_COLOR: [f32; 4] = [0.913, 0.879, 0.807, 1.0];
@@ -60,22 +64,21 @@ fn pad4(n: u64) -> u64 {
 }
 
 /// Whether vertex indices need 32 bits (16-bit indices may not use 65535, the restart value).
-fn wide_indices(layout: &MeshLayout) -> bool {
-    layout.vertex_count() > usize::from(u16::MAX)
+fn wide_indices(vertices: usize) -> bool {
+    vertices > usize::from(u16::MAX)
 }
 
 /// Bytes of one part's index data, before padding.
-fn index_bytes(layout: &MeshLayout, triangles: usize) -> u64 {
-    3 * triangles as u64 * if wide_indices(layout) { 4 } else { 2 }
+fn index_bytes(vertices: usize, triangles: usize) -> u64 {
+    3 * triangles as u64 * if wide_indices(vertices) { 4 } else { 2 }
 }
 
 /// The binary buffer's exact length without images, as [`prepare`] lays it out.
-fn bin_len(layout: &MeshLayout, frames: usize) -> u64 {
-    let (verts, frames) = (layout.vertex_count() as u64, frames as u64);
-    let indices: u64 = layout
-        .parts()
-        .iter()
-        .map(|p| pad4(index_bytes(layout, layout.triangles(*p).len())))
+fn bin_len(size: &MeshSize, frames: usize) -> u64 {
+    let (verts, frames) = (size.vertices as u64, frames as u64);
+    let indices: u64 = size
+        .present_parts()
+        .map(|(_, n)| pad4(index_bytes(size.vertices, n)))
         .sum();
     let vec3_bytes = 12 * verts;
     let (positions_normals, uvs) = (2 * vec3_bytes, 8 * verts);
@@ -83,12 +86,25 @@ fn bin_len(layout: &MeshLayout, frames: usize) -> u64 {
     indices + positions_normals + uvs + times + weights + 2 * frames * vec3_bytes
 }
 
+/// Each frame adds two accessors, two buffer views, a name and a row of extras to the JSON.
+const JSON_PER_FRAME: u64 = 2048;
+
 /// An upper bound on the size of the whole asset (JSON and binary, images aside), cheap
 /// enough to check before any work is done.
-pub(crate) fn estimated_bytes(layout: &MeshLayout, frames: usize) -> u64 {
-    // Each frame adds two accessors, two buffer views, a name and a row of extras to the JSON.
-    const JSON_PER_FRAME: u64 = 2048;
-    GLB_HEADER + 2 * CHUNK_HEADER + (64 << 10) + JSON_PER_FRAME * frames as u64 + bin_len(layout, frames)
+pub(crate) fn estimated_bytes(size: &MeshSize, frames: usize) -> u64 {
+    GLB_HEADER + 2 * CHUNK_HEADER + (64 << 10) + JSON_PER_FRAME * frames as u64 + bin_len(size, frames)
+}
+
+/// The memory a glTF export of `size` needs, beyond [`Needs::common`]: the base frame (24
+/// bytes a vertex), the UVs while they are written (12), the JSON (its objects and its text,
+/// twice [`JSON_PER_FRAME`] a frame); and per frame in flight its sample (24 bytes a grid
+/// vertex) and its target's deltas (24 bytes a vertex).
+pub(crate) fn needs(size: &MeshSize, frames: usize) -> Needs {
+    let verts = size.vertices as u64;
+    Needs {
+        fixed: 36 * verts + 2 * JSON_PER_FRAME * frames as u64,
+        per_frame: 24 * size.grid_vertices as u64 + 24 * verts,
+    }
 }
 
 #[derive(Serialize)]
@@ -184,19 +200,22 @@ pub(crate) struct Prepared<'a> {
     base: (Vec<Vec3>, Vec<Vec3>),
     /// Every frame's metrics.
     metrics: Vec<FrameMetrics>,
+    /// How frames are batched.
+    plan: Plan,
 }
 
 /// Plans the asset: runs the first pass over the frames and builds the JSON.
 fn prepare<'a>(
     animation: &'a Animation,
     options: &'a Options,
+    images: Vec<Image>,
     companions: Option<&Companions>,
+    plan: Plan,
     control: &Control,
 ) -> Result<Prepared<'a>> {
     use json::accessor::{ComponentType as C, Type as T};
     use json::buffer::Target;
     let source = Source::new(animation, options);
-    let images = images::load(options)?;
     let embed_images = companions.is_none();
     let layout = &source.layout;
     let frames = source.frames();
@@ -211,10 +230,13 @@ fn prepare<'a>(
         (s.positions, s.normals)
     };
     let (work, done) = (2 * frames as u64, AtomicU64::new(0));
-    let first_pass: Vec<(FrameMetrics, Bounds)> = (0..frames)
-        .into_par_iter()
-        .map_init(FrameBuf::default, |frame, k| {
-            control.tick(&done, work)?;
+    let (mut metrics, mut target_bounds) = (Vec::with_capacity(frames), Vec::with_capacity(frames));
+    stream::ordered(
+        frames,
+        plan,
+        FrameBuf::default,
+        |frame, k| {
+            control.check()?;
             let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
             let metrics = source.frame_with(k, frame, |i, p, _| {
                 let d = p - base.0[i];
@@ -222,10 +244,15 @@ fn prepare<'a>(
                 hi = hi.max(d);
             });
             Ok((metrics, (lo.to_array().to_vec(), hi.to_array().to_vec())))
-        })
-        .collect::<io::Result<_>>()
-        .map_err(|e| io_error(Path::new("<export>"), e))?;
-    let (metrics, target_bounds): (Vec<_>, Vec<_>) = first_pass.into_iter().unzip();
+        },
+        |_, (m, bounds): (FrameMetrics, Bounds)| {
+            control.tick(&done, work)?;
+            metrics.push(m);
+            target_bounds.push(bounds);
+            Ok(())
+        },
+    )
+    .map_err(|e: io::Error| io_error(Path::new("<export>"), e))?;
 
     let mut root = json::Root {
         asset: json::Asset {
@@ -240,7 +267,7 @@ fn prepare<'a>(
     } else {
         0
     };
-    let bin_len = bin_len(layout, frames) + image_bytes;
+    let bin_len = bin_len(&layout.size(), frames) + image_bytes;
     let buffer = root.push(json::Buffer {
         byte_length: USize64(bin_len),
         name: None,
@@ -250,13 +277,13 @@ fn prepare<'a>(
     });
     let mut views = Views { buffer, offset: 0 };
 
-    let index_type = if wide_indices(layout) { C::U32 } else { C::U16 };
+    let index_type = if wide_indices(verts) { C::U32 } else { C::U16 };
     let mut part_indices = Vec::new();
     for part in layout.parts() {
         let count = layout.triangles(part).len();
         let view = views.view(
             &mut root,
-            index_bytes(layout, count),
+            index_bytes(verts, count),
             Some(Target::ElementArrayBuffer),
         );
         part_indices.push((
@@ -415,6 +442,7 @@ fn prepare<'a>(
         bin_len,
         base,
         metrics,
+        plan,
     })
 }
 
@@ -482,36 +510,50 @@ impl Prepared<'_> {
         let source = &self.source;
         let layout = &source.layout;
         let frames = source.frames();
-        let wide = wide_indices(layout);
+        let wide = wide_indices(layout.vertex_count());
         let mut bytes = Vec::new();
-        let pad = |bytes: &mut Vec<u8>| bytes.resize(pad4(bytes.len() as u64) as usize, 0);
+        let pad = |w: &mut (dyn Write + Send), len: usize| {
+            w.write_all(&[0; 3][..(pad4(len as u64) as usize - len)])
+        };
 
         for part in layout.parts() {
-            bytes.clear();
-            for &i in layout.triangles(part).iter().flatten() {
-                if wide {
-                    bytes.extend_from_slice(&i.to_le_bytes());
-                } else {
-                    bytes.extend_from_slice(&(i as u16).to_le_bytes());
+            let triangles = layout.triangles(part);
+            for piece in triangles.chunks(PIECE) {
+                control.check()?;
+                bytes.clear();
+                for &i in piece.iter().flatten() {
+                    if wide {
+                        bytes.extend_from_slice(&i.to_le_bytes());
+                    } else {
+                        bytes.extend_from_slice(&(i as u16).to_le_bytes());
+                    }
                 }
+                w.write_all(&bytes)?;
             }
-            pad(&mut bytes);
+            pad(w, index_bytes(layout.vertex_count(), triangles.len()) as usize)?;
+        }
+        for values in [&self.base.0, &self.base.1] {
+            for piece in values.chunks(PIECE) {
+                control.check()?;
+                write_vec3s(w, piece)?;
+            }
+        }
+        let uvs = layout.uvs();
+        for piece in uvs.chunks(PIECE) {
+            control.check()?;
+            bytes.clear();
+            for uv in piece {
+                bytes.extend_from_slice(&uv[0].to_le_bytes());
+                bytes.extend_from_slice(&uv[1].to_le_bytes());
+            }
             w.write_all(&bytes)?;
         }
-        write_vec3s(w, &self.base.0)?;
-        write_vec3s(w, &self.base.1)?;
-        bytes.clear();
-        for uv in layout.uvs() {
-            bytes.extend_from_slice(&uv[0].to_le_bytes());
-            bytes.extend_from_slice(&uv[1].to_le_bytes());
-        }
-        w.write_all(&bytes)?;
+        drop(uvs);
         if self.embed_images {
             for image in &self.images {
-                bytes.clear();
-                bytes.extend_from_slice(&image.bytes);
-                pad(&mut bytes);
-                w.write_all(&bytes)?;
+                control.check()?;
+                w.write_all(&image.bytes)?;
+                pad(w, image.bytes.len())?;
             }
         }
 
@@ -521,6 +563,7 @@ impl Prepared<'_> {
         }
         w.write_all(&bytes)?;
         for k in 0..frames {
+            control.check()?;
             bytes.clear();
             for j in 0..frames {
                 bytes.extend_from_slice(&(if j == k { 1.0f32 } else { 0.0 }).to_le_bytes());
@@ -535,9 +578,10 @@ impl Prepared<'_> {
         let pool: Mutex<Vec<Vec<Vec3>>> = Mutex::new(Vec::new());
         stream::ordered(
             frames,
-            stream::batch_len(24 * layout.vertex_count()),
+            self.plan,
             FrameBuf::default,
             |frame, k| {
+                control.check()?;
                 let mut target = pool
                     .lock()
                     .unwrap_or_else(|e| e.into_inner())
@@ -566,9 +610,11 @@ pub(crate) fn write_glb(
     w: &mut (impl Write + Send),
     animation: &Animation,
     options: &Options,
+    images: Vec<Image>,
+    plan: Plan,
 ) -> Result<Summary> {
     let control = Control::default();
-    let prepared = prepare(animation, options, None, &control)?;
+    let prepared = prepare(animation, options, images, None, plan, &control)?;
     let total = prepared.glb_len();
     prepared.check_size(Format::Glb, total)?;
     prepared
@@ -588,12 +634,16 @@ pub(crate) fn export_glb(
     path: &Path,
     animation: &Animation,
     options: &Options,
+    images: Vec<Image>,
+    plan: Plan,
     control: &Control,
 ) -> Result<Summary> {
-    let prepared = prepare(animation, options, None, control)?;
+    super::check_destinations([path])?;
+    let prepared = prepare(animation, options, images, None, plan, control)?;
     prepared.check_size(Format::Glb, prepared.glb_len())?;
     let mut staging = Staging::default();
     let bytes = staging.write(path, |w| prepared.write_glb(w, control))?;
+    control.check().map_err(|e| io_error(path, e))?;
     let files = staging.commit()?;
     Ok(Summary::new(
         Format::Glb,
@@ -610,6 +660,8 @@ pub(crate) fn export_gltf(
     path: &Path,
     animation: &Animation,
     options: &Options,
+    images: Vec<Image>,
+    plan: Plan,
     control: &Control,
 ) -> Result<Summary> {
     let stem = file_stem(path);
@@ -618,8 +670,17 @@ pub(crate) fn export_gltf(
         stem,
     };
     let bin_path = path.with_file_name(&companions.bin);
-    super::refuse_folder(&bin_path)?;
-    let prepared = prepare(animation, options, Some(&companions), control)?;
+    let image_paths: Vec<_> = images
+        .iter()
+        .map(|i| path.with_file_name(i.file_name(&companions.stem)))
+        .collect();
+    super::check_destinations(
+        [bin_path.as_path()]
+            .into_iter()
+            .chain(image_paths.iter().map(|p| p.as_path()))
+            .chain([path]),
+    )?;
+    let prepared = prepare(animation, options, images, Some(&companions), plan, control)?;
     let image_bytes: u64 = prepared.images.iter().map(|i| i.bytes.len() as u64).sum();
     prepared.check_size(
         Format::Gltf,
@@ -627,12 +688,11 @@ pub(crate) fn export_gltf(
     )?;
     let mut staging = Staging::default();
     let mut bytes = staging.write(&bin_path, |w| prepared.write_bin(w, control))?;
-    for image in &prepared.images {
-        bytes += staging.write(&path.with_file_name(image.file_name(&companions.stem)), |w| {
-            w.write_all(&image.bytes)
-        })?;
+    for (image, image_path) in prepared.images.iter().zip(&image_paths) {
+        bytes += staging.write(image_path, |w| w.write_all(&image.bytes))?;
     }
     bytes += staging.write(path, |w| w.write_all(&prepared.json))?;
+    control.check().map_err(|e| io_error(path, e))?;
     let files = staging.commit()?;
     Ok(Summary::new(
         Format::Gltf,

@@ -22,6 +22,11 @@ impl Image {
     }
 }
 
+/// The bytes `images` hold together.
+pub(crate) fn bytes(images: &[Image]) -> u64 {
+    images.iter().map(|i| i.bytes.len() as u64).sum()
+}
+
 /// Reads and checks the images `options` name.
 pub(crate) fn load(options: &Options) -> Result<Vec<Image>> {
     let mut images = Vec::new();

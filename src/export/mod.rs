@@ -1,18 +1,27 @@
-//! Writers: animated glTF 2.0 (`.glb`, `.gltf` + `.bin`) and OBJ sequences.
+//! Writers: animated glTF 2.0 (`.glb`, `.gltf` + `.bin`), OBJ sequences and point caches.
 //!
-//! Every writer streams frames from an [`Animation`](crate::Animation), so memory does not grow with the number
-//! of frames, and writes each file under a temporary name in the destination folder, renaming
-//! it into place only once everything is written: a failed export leaves whatever was there
-//! before untouched.
+//! Every writer streams frames from an [`Animation`](crate::Animation) in batches sized to
+//! fit [`crate::limits::MEMORY_BUDGET`], so memory grows neither with the number of frames
+//! nor with the number of cores, and an export that cannot fit is refused before any work is
+//! done. Each file is written under a temporary name in the destination folder, and the
+//! files of an export are put in place as a set only once all are written: a failed export
+//! leaves the earlier set whole, and removes only files an earlier export of its own listed.
+//! Output names are checked first: UTF-8, nothing OBJ syntax cannot hold, no file name too
+//! long for the file system.
 
 mod atomic;
 mod cache;
 mod frames;
 pub(crate) mod gltf;
 mod images;
+mod memory;
 pub(crate) mod obj;
 mod stream;
 
+#[doc(hidden)]
+pub use atomic::{CommitStep, inject_commit_fault};
+
+use crate::mesh::MeshSize;
 use crate::sample::FrameMetrics;
 use crate::{Error, Options, Result};
 use glam::Vec3;
@@ -144,8 +153,10 @@ pub struct Summary {
 pub struct Control<'a> {
     /// Called as the export goes, with (work done, total work), in frames. Default: none.
     pub progress: Option<&'a (dyn Fn(u64, u64) + Sync)>,
-    /// Once this is true, the export stops before its next frame, removes its temporary files
-    /// and returns [`Error::Cancelled`]. Default: none.
+    /// Once this is true, the export stops before its next frame or piece of work (every
+    /// long loop checks it, well within a second), removes its temporary files and returns
+    /// [`Error::Cancelled`]; raised before the files are put in place, nothing changes.
+    /// Default: none.
     pub cancel: Option<&'a AtomicBool>,
 }
 
@@ -235,21 +246,34 @@ pub fn export(path: impl AsRef<Path>, options: &Options) -> Result<Summary> {
 pub fn export_with(path: impl AsRef<Path>, options: &Options, control: &Control) -> Result<Summary> {
     let path = path.as_ref();
     let format = Format::from_path(path)?;
+    check_output_name(path, format)?;
     let page = crate::Page::new(options.size, options.grid)?;
     crate::sample::check_sampling(options.frames, options.fps)?;
-    let layout =
-        crate::mesh::MeshLayout::new(page, options.orientation, options.direction, options.thickness);
+    let size = MeshSize::of(&page, options.thickness);
+    check_size(format, &size, options.frames)?;
+    plan_memory(format, &size, options, 0)?;
+    check_destination_dir(path)?;
+    let cancelled = |e| io_error(path, e);
+    control.check().map_err(cancelled)?;
+    let animation = options.animation()?;
+    let images = images::load(options)?;
+    let plan = plan_memory(format, &size, options, images::bytes(&images))?;
+    control.check().map_err(cancelled)?;
+    match format {
+        Format::Glb => gltf::export_glb(path, &animation, options, images, plan, control),
+        Format::Gltf => gltf::export_gltf(path, &animation, options, images, plan, control),
+        Format::Obj => obj::export(path, &animation, options, &images, plan, control),
+        Format::Pc2 | Format::Mdd => cache::export(format, path, &animation, options, &images, plan, control),
+    }
+}
+
+/// Refuses an output larger than its format (or this tool) allows, before any work is done.
+fn check_size(format: Format, size: &MeshSize, frames: usize) -> Result<()> {
     let (bytes, limit) = match format {
-        Format::Glb | Format::Gltf => (
-            gltf::estimated_bytes(&layout, options.frames),
-            crate::limits::GLTF_MAX_BYTES,
-        ),
-        Format::Obj => (
-            obj::estimated_bytes(&layout, options.frames),
-            crate::limits::OBJ_MAX_BYTES,
-        ),
+        Format::Glb | Format::Gltf => (gltf::estimated_bytes(size, frames), crate::limits::GLTF_MAX_BYTES),
+        Format::Obj => (obj::estimated_bytes(size, frames), crate::limits::OBJ_MAX_BYTES),
         Format::Pc2 | Format::Mdd => (
-            cache::cache_bytes(format, &layout, options.frames),
+            cache::cache_bytes(format, size, frames),
             crate::limits::OBJ_MAX_BYTES,
         ),
     };
@@ -260,27 +284,50 @@ pub fn export_with(path: impl AsRef<Path>, options: &Options, control: &Control)
             limit,
         });
     }
-    let dir = destination_dir(path)?;
-    let animation = options.animation()?;
-    match format {
-        Format::Glb => gltf::export_glb(path, &animation, options, control),
-        Format::Gltf => gltf::export_gltf(path, &animation, options, control),
-        Format::Obj => obj::export(path, &dir, &animation, options, control),
-        Format::Pc2 | Format::Mdd => cache::export(format, path, &animation, options, control),
-    }
+    Ok(())
+}
+
+/// How an export of `size` in `format` batches its frames within
+/// [`crate::limits::MEMORY_BUDGET`], or its refusal when it cannot fit (see [`memory`]).
+fn plan_memory(format: Format, size: &MeshSize, options: &Options, image_bytes: u64) -> Result<memory::Plan> {
+    let frames = options.frames;
+    let common = memory::Needs::common(size, frames, image_bytes);
+    let own = match format {
+        Format::Glb | Format::Gltf => gltf::needs(size, frames),
+        Format::Obj => obj::needs(size),
+        Format::Pc2 | Format::Mdd => cache::needs(size),
+    };
+    let needs = common.plus(own.fixed, own.per_frame);
+    let budget = crate::limits::MEMORY_BUDGET;
+    needs
+        .plan(rayon::current_num_threads(), budget)
+        .ok_or(Error::MemoryBudget {
+            format: format.name(),
+            grid: options.grid,
+            frames,
+            needed: needs.least(),
+            budget,
+        })
 }
 
 /// Writes the turn described by `options` as a `.glb` into `writer` (no files involved).
 ///
 /// [`Summary::files`] is empty.
 pub fn write_glb(writer: &mut (impl Write + Send), options: &Options) -> Result<Summary> {
+    let page = crate::Page::new(options.size, options.grid)?;
+    crate::sample::check_sampling(options.frames, options.fps)?;
+    let size = MeshSize::of(&page, options.thickness);
+    check_size(Format::Glb, &size, options.frames)?;
+    plan_memory(Format::Glb, &size, options, 0)?;
     let animation = options.animation()?;
-    gltf::write_glb(writer, &animation, options)
+    let images = images::load(options)?;
+    let plan = plan_memory(Format::Glb, &size, options, images::bytes(&images))?;
+    gltf::write_glb(writer, &animation, options, images, plan)
 }
 
-/// The folder an output goes to, after checking that it exists, that a file can be created
-/// in it, and that `path` is not itself a folder; before any work is done.
-fn destination_dir(path: &Path) -> Result<PathBuf> {
+/// Checks the folder an output goes to: that it exists and that a file can be created in it,
+/// and that `path` is not itself a folder; before any work is done.
+fn check_destination_dir(path: &Path) -> Result<()> {
     refuse_folder(path)?;
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_owned(),
@@ -309,7 +356,7 @@ fn destination_dir(path: &Path) -> Result<PathBuf> {
             reason: format!("is not writable: {e}"),
         });
     }
-    Ok(dir)
+    Ok(())
 }
 
 /// Refuses an output file name that is an existing folder.
@@ -321,6 +368,75 @@ fn refuse_folder(path: &Path) -> Result<()> {
         });
     }
     Ok(())
+}
+
+/// Checks that a file can be written at `path`: it is not a folder, and the file system
+/// takes its name (not too long, for one).
+pub(crate) fn check_destination(path: &Path) -> Result<()> {
+    match std::fs::metadata(path) {
+        Ok(m) if m.is_dir() => Err(Error::InvalidOption {
+            option: "output",
+            message: format!("{} is a folder, not a file", path.display()),
+        }),
+        Ok(_) => Ok(()),
+        Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(Error::InvalidOption {
+            option: "output",
+            message: format!(
+                "cannot write {}: {e} (its name is {} bytes)",
+                path.display(),
+                path.file_name().map_or(0, |n| n.len())
+            ),
+        }),
+    }
+}
+
+/// [`check_destination`] for every file an export is about to write, before it does any work.
+fn check_destinations<'a>(paths: impl IntoIterator<Item = &'a Path>) -> Result<()> {
+    paths.into_iter().try_for_each(check_destination)
+}
+
+/// Checks the output's file name: it is written into the files themselves (URIs, `mtllib`,
+/// `map_Kd`, the sidecar's file list), so it must be UTF-8 (two names that differ only in
+/// bytes that are not would otherwise name the same companion files), and for the OBJ-based
+/// formats it must not hold what OBJ and MTL syntax cannot (see [`obj_name_problem`]).
+fn check_output_name(path: &Path, format: Format) -> Result<()> {
+    let Some(name) = path.file_name() else {
+        return Ok(());
+    };
+    let Some(name) = name.to_str() else {
+        return Err(Error::InvalidOption {
+            option: "output",
+            message: format!(
+                "the file name {name:?} is not valid UTF-8; pagecurl writes the name into the files it names, so it must be UTF-8 text"
+            ),
+        });
+    };
+    if matches!(format, Format::Obj | Format::Pc2 | Format::Mdd) {
+        if let Some(problem) = obj_name_problem(name) {
+            return Err(Error::InvalidOption {
+                option: "output",
+                message: format!(
+                    "the file name {name:?} holds {problem}, which OBJ and MTL files cannot refer to ('#' starts a comment in them, and white space or a control character ends a file name); rename the output"
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// What in `name` OBJ and MTL syntax cannot hold, described: '#' (a comment), white space
+/// (a separator) and control characters (line breaks among them).
+fn obj_name_problem(name: &str) -> Option<String> {
+    let c = name
+        .chars()
+        .find(|c| *c == '#' || c.is_whitespace() || c.is_control())?;
+    Some(match c {
+        '#' => "'#'".to_string(),
+        ' ' => "a space".to_string(),
+        c if c.is_control() => format!("U+{:04X} (a control character)", u32::from(c)),
+        c => format!("U+{:04X} (white space)", u32::from(c)),
+    })
 }
 
 /// `stem` of an output path, as a UTF-8 string where possible.

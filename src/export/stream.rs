@@ -3,39 +3,55 @@
 //! Exports are a stream of frames: each is computed from nothing but its index, so frames can
 //! be produced on every core at once, while the bytes must reach the file in order. Frames go
 //! in batches: while one batch is written (on one thread), the next is computed (on the rest).
-//! Memory holds at most two batches, whatever the number of frames, and the bytes do not
-//! depend on how many threads there are.
+//! Memory holds at most two batches, whatever the number of frames; how long a batch is comes
+//! from the memory budget (see [`super::memory`]). The bytes do not depend on how many threads
+//! there are, nor on the batches.
 
+use super::memory::Plan;
 use std::ops::Range;
+use std::sync::Mutex;
 
-/// Memory one batch of produced items may take.
-const BATCH_BYTES: usize = 8 << 20;
-
-/// How many items of `item_bytes` each go in one batch: one per thread at least, to keep
-/// every thread busy, and otherwise as many as fit in [`BATCH_BYTES`], up to eight per thread.
-pub(crate) fn batch_len(item_bytes: usize) -> usize {
-    let threads = rayon::current_num_threads();
-    (BATCH_BYTES / item_bytes.max(1)).clamp(threads, 8 * threads)
-}
-
-/// Produces items `0..n` (in parallel, `batch` at a time, each with its own `S` scratch
-/// space from `init`) and hands them to `consume` in index order.
+/// Produces items `0..n` (in parallel, `plan.batch` at a time, each with an `S` scratch
+/// space of its own while it is produced) and hands them to `consume` in index order.
+///
+/// Scratch spaces are made by `init` as they are first needed and reused for the rest of the
+/// stream, so there are never more than items produced at once, and their memory is
+/// allocated once rather than for every batch (freed and allocated again, it would stay with
+/// the allocator's per-thread arenas and grow the process beyond what it uses).
 ///
 /// `produce` errors stop the stream; so do `consume` errors.
-pub(crate) fn ordered<S, T: Send, E: Send>(
+pub(crate) fn ordered<S: Send, T: Send, E: Send>(
     n: usize,
-    batch: usize,
+    plan: Plan,
     init: impl Fn() -> S + Sync,
     produce: impl Fn(&mut S, usize) -> Result<T, E> + Sync,
     mut consume: impl FnMut(usize, T) -> Result<(), E> + Send,
 ) -> Result<(), E> {
     use rayon::prelude::*;
+    let batch = plan.batch.max(1);
+    let scratch: Mutex<Vec<S>> = Mutex::new(Vec::new());
     let make = |range: Range<usize>| -> Result<Vec<T>, E> {
         range
             .into_par_iter()
-            .map_init(&init, |s, k| produce(s, k))
+            .map(|k| {
+                let taken = scratch.lock().unwrap_or_else(|e| e.into_inner()).pop();
+                let mut s = taken.unwrap_or_else(&init);
+                let item = produce(&mut s, k);
+                scratch.lock().unwrap_or_else(|e| e.into_inner()).push(s);
+                item
+            })
             .collect()
     };
+    if !plan.overlap {
+        let mut start = 0;
+        while start < n {
+            let range = start..(start + batch).min(n);
+            start = range.end;
+            let items = make(range.clone())?;
+            range.zip(items).try_for_each(|(k, item)| consume(k, item))?;
+        }
+        return Ok(());
+    }
     let mut pending: Option<(Range<usize>, Vec<T>)> = None;
     let mut start = 0;
     while start < n {
@@ -69,7 +85,11 @@ mod tests {
             let mut seen = Vec::new();
             ordered(
                 23,
-                batch,
+                Plan {
+                    batch,
+                    overlap: batch % 2 == 1,
+                    bytes: 0,
+                },
                 || (),
                 |_, k| Ok::<_, io::Error>(k * k),
                 |k, v| {
@@ -88,7 +108,11 @@ mod tests {
         let mut seen = 0;
         let r = ordered(
             50,
-            4,
+            Plan {
+                batch: 4,
+                overlap: true,
+                bytes: 0,
+            },
             || (),
             |_, k| {
                 if k == 9 {

@@ -340,3 +340,26 @@ pub fn run(args: &[&str], cwd: &Path) -> (std::process::ExitStatus, String, Stri
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
 }
+
+/// File names and contents of a folder.
+pub type Snapshot = std::collections::BTreeMap<String, Vec<u8>>;
+
+/// Every file in `dir` (hidden ones too, folders left out) with its contents.
+pub fn snapshot(dir: &Path) -> Snapshot {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_file())
+        .map(|p| {
+            (
+                p.file_name().unwrap().to_string_lossy().into_owned(),
+                std::fs::read(&p).unwrap(),
+            )
+        })
+        .collect()
+}
+
+/// A file of `fixtures/`.
+pub fn fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures").join(name)
+}
