@@ -687,7 +687,7 @@ fn report(e: &Error) -> ExitCode {
             say(format_args!("error: --{option}: {}", printable(message)));
             return ExitCode::from(EXIT_USAGE);
         }
-        Error::UnknownFormat { .. } | Error::TooLarge { .. } => EXIT_USAGE,
+        Error::UnknownFormat { .. } | Error::TooLarge { .. } | Error::MemoryBudget { .. } => EXIT_USAGE,
         Error::Turn(_) | Error::InvalidInput { .. } => EXIT_INPUT,
         Error::Io { .. } | Error::OutputFolder { .. } => EXIT_IO,
         Error::Cancelled => EXIT_INTERRUPTED,

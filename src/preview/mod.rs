@@ -183,7 +183,7 @@ pub fn preview(path: impl AsRef<Path>, options: &Options, preview: &Preview) -> 
             ),
         });
     }
-    crate::export::destination_dir(path)?;
+    crate::export::check_destination_dir(path)?;
     let (pictures, delay) = if animate {
         (render_frames(options, preview)?, Some(options.fps))
     } else {
