@@ -413,15 +413,26 @@ fn export(args: ExportArgs) -> ExitCode {
                 return ExitCode::SUCCESS;
             }
             let output = args.output.display().to_string();
+            let m = &summary.metrics;
+            // The same names as `inspect` gives them: the paper (mid-surface) and the faces of
+            // a thick page, or the edges of a bare sheet, whose faces are its paper.
+            let edges = if options.thickness > 0.0 {
+                format!(
+                    "paper edge error {}, face edge error {}",
+                    short_sci(m.max_edge_error),
+                    short_sci(m.max_face_edge_error)
+                )
+            } else {
+                format!("edge error {}", short_sci(m.max_edge_error))
+            };
             let line = format!(
-                "wrote {} ({}): {} frames, {} vertices, {} bytes, max edge error {:.2e}, min z {:.2e} m\n",
+                "wrote {} ({}): {} frames, {} vertices, {} bytes; at keyframes: {edges}, lowest point {} m\n",
                 printable(&output),
                 summary.format.name(),
                 summary.frames,
                 summary.vertices,
                 summary.bytes,
-                summary.metrics.max_edge_error,
-                summary.metrics.min_height,
+                short_sci(m.min_height),
             );
             let context = format!("wrote {}, but cannot write the summary", printable(&output));
             match write_stdout(&line, &context) {
@@ -518,6 +529,11 @@ fn preview(args: PreviewArgs) -> ExitCode {
         }
         Err(e) => report(&args.turn.name_the_file(e)),
     }
+}
+
+/// A figure in scientific notation with three significant digits (`1.52e-4`), 0 as `0`.
+fn short_sci(x: f64) -> String {
+    if x == 0.0 { "0".into() } else { format!("{x:.2e}") }
 }
 
 fn parse_cell(s: &str) -> Result<(u32, u32), String> {

@@ -15,7 +15,7 @@
 //!
 //! ```no_run
 //! let summary = pagecurl::export("page.glb", &pagecurl::Options::default())?;
-//! println!("{} frames, max edge error {:.1e}", summary.frames, summary.metrics.max_edge_error);
+//! println!("{} frames, paper edge error {:.1e}", summary.frames, summary.metrics.max_edge_error);
 //! # Ok::<(), pagecurl::Error>(())
 //! ```
 //!

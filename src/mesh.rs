@@ -221,6 +221,33 @@ impl MeshLayout {
         uvs
     }
 
+    /// The largest relative edge-length error of the two faces of a page with thickness in
+    /// `frame` (see [`crate::sample::measure`]), or `None` for a bare sheet, whose faces are
+    /// the mid-surface itself. The faces are measured in the page frame: placement and
+    /// mirroring are rigid and change no length.
+    #[must_use]
+    pub fn face_edge_error(&self, frame: &FrameBuf) -> Option<f64> {
+        let h = self.half_thickness;
+        if h == 0.0 {
+            return None;
+        }
+        let flat = crate::curl::CurlParams::REST;
+        let mut face = Vec::with_capacity(frame.positions.len());
+        let mut worst = 0.0f64;
+        for sign in [1.0f32, -1.0] {
+            face.clear();
+            face.extend(
+                frame
+                    .positions
+                    .iter()
+                    .zip(&frame.normals)
+                    .map(|(p, n)| *p + sign * h * *n),
+            );
+            worst = worst.max(crate::sample::measure(&self.page, &face, flat).max_edge_error);
+        }
+        Some(worst)
+    }
+
     /// Output positions and normals (in output coordinates) of every vertex for one frame of
     /// the mid-surface (page frame, as [`crate::Animation::sample_into`] gives it). Returns
     /// the lowest height of any vertex above the book plane, in metres.

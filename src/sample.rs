@@ -40,8 +40,14 @@ pub struct FrameBuf {
 /// How far one frame is from a perfect, unstretched page above the book.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FrameMetrics {
-    /// The largest relative change of any triangle edge's length from its rest length.
+    /// The largest relative change of any triangle edge's length from its rest length, on
+    /// the paper: the page's mid-surface, which the curl keeps unstretched up to the chord
+    /// error of flat triangles.
     pub max_edge_error: f64,
+    /// The same on the faces as written: for a page with thickness, its two faces, offset
+    /// ±h/2 along the normal, bend by about κh/2 more than the paper; for a bare sheet, the
+    /// paper's [`FrameMetrics::max_edge_error`].
+    pub max_face_edge_error: f64,
     /// The lowest height z' of any vertex above the book plane, in metres (negative: below).
     pub min_height: f64,
     /// The largest wrap angle β of any point, in radians (π: half way round the cone).
@@ -54,6 +60,7 @@ impl FrameMetrics {
     pub fn worst(self, other: FrameMetrics) -> FrameMetrics {
         FrameMetrics {
             max_edge_error: self.max_edge_error.max(other.max_edge_error),
+            max_face_edge_error: self.max_face_edge_error.max(other.max_face_edge_error),
             min_height: self.min_height.min(other.min_height),
             max_wrap: self.max_wrap.max(other.max_wrap),
         }
@@ -216,6 +223,7 @@ pub fn measure(page: &Page, positions: &[Vec3], params: CurlParams) -> FrameMetr
     let max_wrap = curl::wrap_angle(DVec2::new(size.width, 0.0), params.theta, params.apex_y);
     FrameMetrics {
         max_edge_error,
+        max_face_edge_error: max_edge_error,
         min_height: f64::from(min_height),
         max_wrap,
     }

@@ -18,8 +18,9 @@ fn default_export_needs_no_options_and_prints_one_summary_line() {
         "31 frames",
         "2330 vertices",
         &format!("{bytes} bytes"),
-        "max edge error",
-        "min z",
+        "paper edge error",
+        "face edge error",
+        "lowest point",
     ] {
         assert!(line.contains(part), "summary lacks '{part}': {line}");
     }
@@ -154,4 +155,31 @@ fn every_example_in_the_help_runs_as_written() {
         let (status, _, stderr) = run(&args, dir.path());
         assert!(status.success(), "pagecurl {example}: {stderr}");
     }
+}
+
+#[test]
+fn the_readme_summary_lines_are_what_the_binary_prints() {
+    // Each `<!-- summary: ARGS -->` in the README is followed by a fenced block holding the
+    // line `pagecurl ARGS` prints.
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let lines: Vec<&str> = readme.lines().collect();
+    let mut checked = 0;
+    for (i, line) in lines.iter().enumerate() {
+        let Some(args) = line
+            .strip_prefix("<!-- summary: ")
+            .and_then(|l| l.strip_suffix(" -->"))
+        else {
+            continue;
+        };
+        assert_eq!(lines[i + 1], "```", "a fenced block after {line}");
+        let expected = lines[i + 2];
+        let dir = temp_dir();
+        let args: Vec<&str> = args.split_whitespace().collect();
+        let (status, stdout, stderr) = run(&args, dir.path());
+        assert!(status.success(), "{args:?}: {stderr}");
+        assert_eq!(stdout.trim_end(), expected, "pagecurl {}", args.join(" "));
+        checked += 1;
+    }
+    assert!(checked >= 1, "no summary example in the README");
 }

@@ -605,7 +605,7 @@ fn cli_exports_the_example_files_and_the_built_in_turns() {
         let (status, stdout, stderr) = run(&["export", "-o", output, "--turn", turn], dir.path());
         assert!(status.success(), "{turn}: {stderr}");
         assert!(dir.path().join(output).is_file(), "{turn}: {stdout}");
-        assert!(stdout.contains("min z"), "{turn}: {stdout}");
+        assert!(stdout.contains("lowest point"), "{turn}: {stdout}");
     }
     // The two example files give the same bytes.
     let (a, b) = (

@@ -69,6 +69,10 @@ impl<'a> Source<'a> {
         let lowest = self.geometry_with(k, frame, emit);
         let mut metrics = self.animation.measure(k, frame);
         metrics.min_height = f64::from(lowest);
+        metrics.max_face_edge_error = self
+            .layout
+            .face_edge_error(frame)
+            .unwrap_or(metrics.max_edge_error);
         metrics
     }
 
