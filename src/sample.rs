@@ -102,6 +102,7 @@ impl Animation {
             .collect();
         turn::check(turn, &page)?;
         turn::check_at(turn, &page, frames.iter().map(|f| f.t))?;
+        check_finite(&page, &frames)?;
         let rest = page.rest_points().iter().map(|p| p.as_vec2()).collect();
         Ok(Animation {
             page,
@@ -171,6 +172,42 @@ impl Animation {
     pub fn measure(&self, k: usize, frame: &FrameBuf) -> FrameMetrics {
         measure(&self.page, &frame.positions, self.frames[k].params)
     }
+}
+
+/// Refuses frames that the `f32` kernel cannot compute: every frame's four page corners, the
+/// points farthest from the apex and most wrapped, must come out finite. The rules and the
+/// range of a keyframe's apex keep the parameters within what the kernel computes, so this is
+/// a guard that no value a file would hold is NaN or infinite, not a rule a turn can break.
+fn check_finite(page: &Page, frames: &[FrameInfo]) -> Result<()> {
+    let size = page.size();
+    let corners = [
+        (0.0, 0.0),
+        (size.width, 0.0),
+        (0.0, size.height),
+        (size.width, size.height),
+    ];
+    let corner_vertices = [
+        page.index(0, 0),
+        page.index(page.grid().cols, 0),
+        page.index(0, page.grid().rows),
+        page.index(page.grid().cols, page.grid().rows),
+    ];
+    for f in frames {
+        let kernel = FrameKernel::new(f.params);
+        for (k, (x, y)) in corners.into_iter().enumerate() {
+            let (position, normal) = kernel.deform(Vec2::new(x as f32, y as f32));
+            if !(position.is_finite() && normal.is_finite()) {
+                return Err(Error::Turn(turn::TurnViolation {
+                    rule: turn::Rule::NotFinite,
+                    t: f.t,
+                    params: f.params,
+                    vertex: Some(corner_vertices[k] as usize),
+                    value: f64::NAN,
+                }));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Checks a frame count and playback rate against [`limits`].
@@ -254,4 +291,31 @@ fn max_relative_error(a: &[Vec3], b: &[Vec3], rest: f64) -> f64 {
     }
     let tail = a[whole..].iter().zip(&b[whole..]).map(|(p, q)| error(*p, *q));
     f64::from(lanes.into_iter().chain(tail).fold(0.0, f32::max)) / rest
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::page::{Grid, PageSize};
+    use crate::turn::{DefaultTurn, Rule};
+
+    #[test]
+    fn frames_the_kernel_cannot_compute_are_refused() {
+        // Knobs far outside their documented ranges: an apex 1e300 page heights away is a
+        // finite f64 but overflows the kernel's f32, and every rule still holds.
+        let knobs = DefaultTurn {
+            apex_far: 1e300,
+            apex_near: 1e300,
+            ..DefaultTurn::default()
+        };
+        let page = Page::new(PageSize::default(), Grid { cols: 4, rows: 6 }).unwrap();
+        let turn = Turn::Custom(knobs);
+        turn::check(&turn, &page).unwrap();
+        match Animation::new(page, &turn, 5, 30.0, false) {
+            Err(Error::Turn(v)) => assert_eq!(v.rule, Rule::NotFinite, "{v}"),
+            other => panic!("expected a refusal, got {other:?}"),
+        }
+        // Within the ranges, the same page is fine.
+        Animation::new(page, &Turn::Default, 5, 30.0, false).unwrap();
+    }
 }
