@@ -183,3 +183,39 @@ fn the_readme_summary_lines_are_what_the_binary_prints() {
     }
     assert!(checked >= 1, "no summary example in the README");
 }
+
+#[test]
+fn every_pagecurl_command_in_the_readme_runs_as_written() {
+    // The lines of the README's `sh` blocks that start with `pagecurl`, run from the
+    // repository (so that `fixtures/…` resolves) with their outputs sent to a temporary
+    // folder: each must succeed.
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let mut in_sh = false;
+    let mut commands = Vec::new();
+    for line in readme.lines() {
+        if line.starts_with("```") {
+            in_sh = line == "```sh";
+            continue;
+        }
+        if in_sh && let Some(rest) = line.strip_prefix("pagecurl ") {
+            let command = rest.split('#').next().unwrap().trim().to_owned();
+            commands.push(command);
+        }
+    }
+    assert!(commands.len() >= 10, "{commands:?}");
+    let dir = temp_dir();
+    for command in &commands {
+        let mut args: Vec<String> = command.split_whitespace().map(str::to_owned).collect();
+        // Outputs (and the file `inspect` reads) go to the temporary folder.
+        for i in 0..args.len() {
+            let names_a_file = (i > 0 && args[i - 1] == "-o") || (args[0] == "inspect" && i == 1);
+            if names_a_file {
+                args[i] = dir.path().join(&args[i]).to_str().unwrap().to_owned();
+            }
+        }
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let (status, _, stderr) = run(&args, root);
+        assert!(status.success(), "pagecurl {command}: {stderr}");
+    }
+}

@@ -363,6 +363,8 @@ fn check_triangle(report: &Report, normals: bool) {
     );
     assert!(report.animation.is_none() && report.curl.is_none());
     assert_eq!(report.has_normals, normals);
+    // Target 0 carries NORMAL deltas when the mesh has normals; target 1 never does.
+    assert_eq!(report.target_normals, Some((usize::from(normals), 2)));
     let labels: Vec<&str> = report.per_frame.iter().map(|f| f.label.as_str()).collect();
     assert_eq!(labels, ["base", "target 0", "target 1"]);
     let f = &report.per_frame;
@@ -1168,6 +1170,9 @@ fn a_thick_page_is_measured_on_its_paper_and_on_its_faces_as_the_export_measures
             summary.metrics.max_edge_error
         );
         assert!(faces > 2.0 * paper, "{name}: faces {faces}, paper {paper}");
+        // glTF morph targets carry NORMAL deltas; OBJ frames have normals of their own.
+        let targets = (!name.ends_with(".obj")).then_some((summary.frames, summary.frames));
+        assert_eq!(report.target_normals, targets, "{name}");
         let text = report.to_string();
         for part in ["paper err", "face err", "paper edge error", "face edge error"] {
             assert!(text.contains(part), "{name} lacks {part}:\n{text}");

@@ -198,6 +198,7 @@ pub(super) fn inspect(path: &Path, kind: Kind) -> Result<Report> {
         frames,
         triangles: triangles.len(),
         has_normals: false,
+        target_normals: None,
         time_unit: Some(match kind {
             Kind::Pc2 => "frames",
             Kind::Mdd => "seconds",

@@ -989,6 +989,18 @@ impl Asset<'_> {
             frames,
             triangles: triangles.len(),
             has_normals,
+            target_normals: Some((
+                (0..targets)
+                    .filter(|&k| {
+                        has_normals
+                            && sets
+                                .iter()
+                                .filter(|s| s.normal.is_some())
+                                .all(|s| s.targets.get(k).is_some_and(|t| t.1.is_some()))
+                    })
+                    .count(),
+                targets,
+            )),
             time_unit: animation.as_ref().map(|_| "seconds"),
             animation,
             curl: curl.as_ref().map(|c| c.report.clone()),

@@ -101,6 +101,9 @@ pub struct Report {
     pub skipped_edges: usize,
     /// Whether the frames have normals.
     pub has_normals: bool,
+    /// For glTF morph targets: how many of the targets carry NORMAL deltas, of how many (a
+    /// target without them leaves the lighting that of the base shape).
+    pub target_normals: Option<(usize, usize)>,
     /// What [`FrameReport::time`] counts: `"seconds"` or `"frames"` (PC2 sample times).
     pub time_unit: Option<&'static str>,
     /// The glTF animation on the mesh's morph weights, if there is one.
@@ -341,6 +344,7 @@ struct Parts {
     frames: measure::Frames,
     triangles: usize,
     has_normals: bool,
+    target_normals: Option<(usize, usize)>,
     time_unit: Option<&'static str>,
     animation: Option<AnimationReport>,
     curl: Option<CurlReport>,
@@ -384,6 +388,7 @@ impl Parts {
             edges,
             skipped_edges,
             has_normals: self.has_normals,
+            target_normals: self.target_normals,
             time_unit: self.time_unit,
             animation: self.animation,
             curl: self.curl,
@@ -656,7 +661,17 @@ impl fmt::Display for Report {
             ));
         }
         head.push(("edges", edges));
-        head.push(("normals", if self.has_normals { "yes" } else { "none" }.into()));
+        let mut normals = String::from(if self.has_normals { "yes" } else { "none" });
+        match self.target_normals {
+            Some((0, n)) if n > 0 && self.has_normals => normals.push_str(&format!(
+                "; none of the {n} morph targets carries NORMAL deltas: the lighting stays that of the base shape"
+            )),
+            Some((k, n)) if n > 0 && self.has_normals => normals.push_str(&format!(
+                "; {k} of the {n} morph targets carry NORMAL deltas"
+            )),
+            _ => {}
+        }
+        head.push(("normals", normals));
         head.push(("up axis", "Y (min height is the lowest Y)".into()));
         let width = head.iter().map(|(k, _)| k.len()).max().unwrap_or(0);
         for (key, value) in &head {

@@ -380,6 +380,7 @@ pub(super) fn inspect(path: &Path) -> Result<Report> {
         frames,
         triangles: first.triangles.len(),
         has_normals,
+        target_normals: None,
         time_unit: times.as_ref().map(|_| "seconds"),
         animation: None,
         curl: sidecar.as_ref().map(|s| s.report.clone()),
