@@ -1,0 +1,282 @@
+//! Keys where the turn needs them: few keyframes whose playback stays within a bound.
+//!
+//! [`place`] chooses key times along a turn so that what a sampler shows at every instant of
+//! playback ([`crate::playback`]) stays within a [`Bound`] of the exact turn, in edge stretch
+//! and in position. It starts from the two ends and, while some instant is out of bounds,
+//! puts a key at the worst instant of the worst interval; then it takes keys out again, one at
+//! a time, wherever the bound still holds without them. Instants are checked at least
+//! [`RATE_HZ`] times a second of playback and at least [`SAMPLES`] times between any two keys.
+//!
+//! The keyframes themselves have the chord error of flat triangles on a curved page, which no
+//! choice of keys removes: a stretch bound at or below it is refused, naming it.
+
+use crate::curl::CurlParams;
+use crate::page::Page;
+use crate::playback::{Blend, Keyed, PlaybackError};
+
+/// Playback instants checked per second, at least: a fast display's rate.
+pub const RATE_HZ: f64 = 240.0;
+
+/// Instants checked between any two neighbouring keys, at least.
+pub const SAMPLES: usize = 12;
+
+/// How far playback may stray from the exact turn.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bound {
+    /// The largest relative change of a paper edge's length. Default: 1e-3.
+    pub stretch: f64,
+    /// The largest distance of a vertex from the exact turn, in page heights. Default: 1e-3
+    /// (0.18 mm on a paperback page; under a pixel of a page filling a 4K screen).
+    pub position: f64,
+}
+
+impl Default for Bound {
+    fn default() -> Self {
+        Bound {
+            stretch: 1e-3,
+            position: 1e-3,
+        }
+    }
+}
+
+/// Why no keys meet a bound.
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum KeyingError {
+    /// The stretch bound is at or below the keyframes' own chord error.
+    BelowFloor {
+        /// The keyframe (chord) error of the page's grid over the turn.
+        floor: f64,
+    },
+    /// Meeting the bound needs more keys than allowed.
+    TooManyKeys {
+        /// The most keys allowed.
+        limit: usize,
+        /// The playback error with that many keys, as placed.
+        reached: PlaybackError,
+    },
+}
+
+impl std::fmt::Display for KeyingError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            KeyingError::BelowFloor { floor } => write!(
+                f,
+                "the keyframes' own edge error (the chord error of the grid) is {floor:.2e}: a bound must be above it, or the grid finer"
+            ),
+            KeyingError::TooManyKeys { limit, reached } => write!(
+                f,
+                "{limit} keys reach a playback stretch of {:.2e} and a position error of {:.2e} page heights at best",
+                reached.stretch, reached.position
+            ),
+        }
+    }
+}
+
+impl std::error::Error for KeyingError {}
+
+/// How far an interval's worst instant is over the bound: above 1 is out of bounds.
+fn excess(e: &PlaybackError, bound: &Bound) -> f64 {
+    (e.stretch / bound.stretch).max(e.position / bound.position)
+}
+
+/// The keyframe (chord) error of the page's grid over the turn `params`, the floor under any
+/// stretch bound: its largest value over 1 + `RATE_HZ` × `duration` instants (at least 241).
+#[must_use]
+pub fn floor(page: &Page, params: impl Fn(f64) -> CurlParams, duration: f64) -> f64 {
+    let n = ((RATE_HZ * duration).ceil() as usize).max(240);
+    let keyed = Keyed::new(page, params, duration, &[0.0, 1.0]);
+    keyed
+        .error_at(Blend::Step, (0..=n).map(|i| duration * i as f64 / n as f64))
+        .keyframe
+}
+
+/// Key times (turn time, 0 to 1, both included) for the turn `params` on `page`, played over
+/// `duration` seconds with `blend`, such that playback stays within `bound` at every instant
+/// checked; at most `max_keys` (at least 2) of them.
+pub fn place(
+    page: &Page,
+    params: impl Fn(f64) -> CurlParams + Copy,
+    duration: f64,
+    blend: Blend,
+    bound: Bound,
+    max_keys: usize,
+) -> Result<Vec<f64>, KeyingError> {
+    let floor = floor(page, params, duration);
+    if bound.stretch <= floor * 1.05 {
+        return Err(KeyingError::BelowFloor { floor });
+    }
+    let samples = |keys: &[f64], k: usize| {
+        let span = (keys[k + 1] - keys[k]) * duration;
+        ((RATE_HZ * span).ceil() as usize).max(SAMPLES)
+    };
+    let error = |keys: &[f64]| -> Vec<PlaybackError> {
+        let keyed = Keyed::new(page, params, duration, keys);
+        (0..keys.len() - 1)
+            .map(|k| keyed.interval_error(blend, k, samples(keys, k)))
+            .collect()
+    };
+    let mut keys = vec![0.0, 1.0];
+    loop {
+        let errors = error(&keys);
+        let (worst, e) = errors
+            .iter()
+            .enumerate()
+            .max_by(|a, b| excess(a.1, &bound).total_cmp(&excess(b.1, &bound)))
+            .expect("one interval at least");
+        if excess(e, &bound) <= 1.0 {
+            break;
+        }
+        if keys.len() >= max_keys {
+            return Err(KeyingError::TooManyKeys {
+                limit: max_keys,
+                reached: errors
+                    .into_iter()
+                    .fold(PlaybackError::default(), PlaybackError::worst),
+            });
+        }
+        // A key at the worst instant of the worst interval (kept off the interval's ends).
+        let at = if e.stretch / bound.stretch >= e.position / bound.position {
+            e.stretch_at
+        } else {
+            e.position_at
+        } / duration;
+        let (a, b) = (keys[worst], keys[worst + 1]);
+        let at = at.clamp(a + 0.1 * (b - a), b - 0.1 * (b - a));
+        keys.insert(worst + 1, at);
+    }
+    // Take keys out where the bound holds without them, the interior ones in turn.
+    let mut k = 1;
+    while k + 1 < keys.len() {
+        let mut fewer = keys.clone();
+        fewer.remove(k);
+        let errors = error(&fewer);
+        if errors.iter().all(|e| excess(e, &bound) <= 1.0) {
+            keys = fewer;
+        } else {
+            k += 1;
+        }
+    }
+    Ok(keys)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::page::{Grid, PageSize};
+    use crate::turn::Turn;
+
+    fn page() -> Page {
+        Page::new(PageSize::default(), Grid { cols: 12, rows: 18 }).unwrap()
+    }
+
+    /// Above the flick's chord error on this coarse grid (2.1e-3).
+    const BOUND: Bound = Bound {
+        stretch: 5e-3,
+        position: 1e-3,
+    };
+
+    /// Figures for the notes: `cargo test --release --lib keying::tests::figures -- --ignored --nocapture`.
+    #[test]
+    #[ignore]
+    fn figures() {
+        let page = Page::new(PageSize::default(), Grid::default()).unwrap();
+        let keys = |turn: &Turn| {
+            let turn = turn.clone();
+            let size = page.size();
+            move |t| turn.params(t, size)
+        };
+        let uniform: Vec<f64> = (0..31).map(|k| k as f64 / 30.0).collect();
+        let instants: Vec<f64> = (0..=240).map(|i| i as f64 / 240.0).collect();
+        for turn in [Turn::Default, Turn::Flick, Turn::Lazy] {
+            let params = keys(&turn);
+            let keyed = Keyed::new(&page, &params, 1.0, &uniform);
+            for blend in [Blend::Step, Blend::Linear, Blend::Cubic] {
+                let e = keyed.error_at(blend, instants.iter().copied());
+                eprintln!(
+                    "{:?} 31 uniform keys {blend:?}: stretch {:.2e}, position {:.2e} H, keyframe {:.2e}",
+                    turn.label(),
+                    e.stretch,
+                    e.position,
+                    e.keyframe
+                );
+            }
+            let placed = place(&page, &params, 1.0, Blend::Cubic, Bound::default(), 200).unwrap();
+            let keyed = Keyed::new(&page, &params, 1.0, &placed);
+            let e = keyed.error_at(Blend::Cubic, (0..=2400).map(|i| i as f64 / 2400.0));
+            eprintln!(
+                "{:?} placed cubic: {} keys, stretch {:.2e}, position {:.2e} H at 2400 Hz",
+                turn.label(),
+                placed.len(),
+                e.stretch,
+                e.position
+            );
+        }
+    }
+
+    #[test]
+    fn placed_keys_keep_the_bound_at_every_instant_and_a_lazy_turn_needs_fewer() {
+        let page = page();
+        let mut counts = Vec::new();
+        for turn in [Turn::Default, Turn::Flick, Turn::Lazy] {
+            let size = page.size();
+            let params = |t| turn.params(t, size);
+            let keys = place(&page, params, 1.0, Blend::Cubic, BOUND, 100).unwrap();
+            assert_eq!((keys[0], keys[keys.len() - 1]), (0.0, 1.0));
+            assert!(keys.windows(2).all(|w| w[0] < w[1]), "{keys:?}");
+            // Checked ten times more densely than the keys were placed.
+            let keyed = Keyed::new(&page, params, 1.0, &keys);
+            let e = keyed.error_at(Blend::Cubic, (0..=2400).map(|i| f64::from(i) / 2400.0));
+            assert!(
+                e.stretch <= BOUND.stretch && e.position <= BOUND.position,
+                "{}: {e:?}",
+                turn.label()
+            );
+            // Linear blending between the same keys is outside it.
+            let linear = keyed.error_at(Blend::Linear, (0..=2400).map(|i| f64::from(i) / 2400.0));
+            assert!(
+                linear.stretch > BOUND.stretch || linear.position > BOUND.position,
+                "{}: {linear:?}",
+                turn.label()
+            );
+            counts.push(keys.len());
+        }
+        assert!(
+            counts[2] < counts[1],
+            "lazy {} keys, flick {}",
+            counts[2],
+            counts[1]
+        );
+    }
+
+    #[test]
+    fn too_few_keys_are_refused_with_what_they_reach() {
+        let page = page();
+        let params = |t| Turn::Flick.params(t, page.size());
+        match place(&page, params, 1.0, Blend::Cubic, BOUND, 5) {
+            Err(KeyingError::TooManyKeys { limit: 5, reached }) => {
+                assert!(
+                    reached.stretch > BOUND.stretch || reached.position > BOUND.position,
+                    "{reached:?}"
+                )
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn a_bound_below_the_keyframe_error_is_refused_naming_it() {
+        let page = page();
+        let params = |t| Turn::Default.params(t, page.size());
+        let floor = floor(&page, params, 1.0);
+        assert!(floor > 1e-4, "{floor}");
+        let bound = Bound {
+            stretch: floor / 2.0,
+            position: 1.0,
+        };
+        match place(&page, params, 1.0, Blend::Cubic, bound, 100) {
+            Err(KeyingError::BelowFloor { floor: f }) => assert_eq!(f, floor),
+            other => panic!("{other:?}"),
+        }
+    }
+}
