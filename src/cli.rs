@@ -34,6 +34,10 @@ Examples:
   pagecurl preview -o turn.png --turn flick            a contact sheet of the flick
   pagecurl inspect page.glb                            frames, vertices and errors of a file
 
+Environment: PAGECURL_KERNEL=portable, avx2 or avx512 picks the curl kernel's instruction \
+set (default: the fastest this CPU has; every choice writes the same bytes, only the speed \
+differs); one the CPU lacks is refused as a usage error.
+
 Exit status: 0 success, 2 usage error (bad option or combination), 3 invalid input \
 (a file that is missing, not a regular file, too large or not valid), 4 I/O error (a file \
 that exists cannot be read, or cannot be written), 130 interrupted, 141 standard output \
@@ -361,6 +365,12 @@ fn parse_thickness(s: &str) -> Result<f64, String> {
 
 pub(crate) fn run() -> ExitCode {
     let cli = Cli::parse();
+    // The library would take another path than the one asked for; a command refuses instead,
+    // as it refuses a bad option.
+    if let Err(e) = pagecurl::kernel::requested() {
+        say(format_args!("error: {e}"));
+        return ExitCode::from(EXIT_USAGE);
+    }
     match cli.command {
         Command::Export(args) => export(args),
         Command::Preview(args) => preview(args),

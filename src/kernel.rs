@@ -9,26 +9,174 @@
 //!   with the standard library's `atan2` and `sin_cos`. The reference implementation.
 //! - [`FrameKernel::deform_all`]: the fast path. The same formula with `atan2` and `sin_cos`
 //!   replaced by polynomials (accurate to about an ulp, see [`fast`]) written as branch-free
-//!   lane code that the compiler vectorises: SSE2 or NEON everywhere, and AVX2 on x86-64
-//!   machines that have it (detected at run time, so the binary runs on any x86-64). It uses
-//!   only correctly rounded IEEE operations (no fused multiply-add, no approximate
-//!   reciprocals), so every instruction set gives bit-identical results, and so does the
-//!   scalar tail of each loop: a vertex's output never depends on where it sits in a buffer,
-//!   on the CPU, or on how work is split between threads.
+//!   lane code that the compiler vectorises: SSE2 or NEON everywhere, and AVX2 or AVX-512 on
+//!   x86-64 machines that have them (detected at run time, so the binary runs on any x86-64;
+//!   see [`Isa`]). It uses only correctly rounded IEEE operations (no fused multiply-add, no
+//!   approximate reciprocals), so every instruction set gives bit-identical results, and so
+//!   does the scalar tail of each loop: a vertex's output never depends on where it sits in a
+//!   buffer, on the CPU, or on how work is split between threads.
+//!
+//! The path is chosen once per process ([`Isa::active`]): the fastest this CPU has, or the one
+//! the environment variable [`KERNEL_VAR`] (`PAGECURL_KERNEL`) names.
 
 use crate::curl::CurlParams;
 use glam::{Vec2, Vec3};
+use std::sync::OnceLock;
 
-/// The instruction sets of the fast path (see [`FrameKernel::deform_all_on`]).
-#[doc(hidden)]
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// The environment variable that chooses the fast path's instruction set: `portable`, `avx2`
+/// or `avx512`; `auto`, empty or unset for the fastest this CPU has. The outputs are the same
+/// whichever is chosen; only the speed differs. See [`Isa::active`].
+pub const KERNEL_VAR: &str = "PAGECURL_KERNEL";
+
+/// The instruction sets of the fast path (see [`Isa::active`] and
+/// [`FrameKernel::deform_all_on`]). More may come (wider vectors, other architectures).
+#[non_exhaustive]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Isa {
-    /// What the build targets (SSE2 on x86-64, NEON on aarch64).
+    /// What the build targets (SSE2 on x86-64, NEON on aarch64): runs on every CPU.
     Portable,
     /// x86-64 AVX2, eight lanes.
     Avx2,
     /// x86-64 AVX-512F, sixteen lanes.
     Avx512,
+}
+
+impl Isa {
+    /// Every path, slowest first.
+    pub const ALL: [Isa; 3] = [Isa::Portable, Isa::Avx2, Isa::Avx512];
+
+    /// The path's name, as [`KERNEL_VAR`] spells it: `portable`, `avx2` or `avx512`.
+    #[must_use]
+    pub const fn name(self) -> &'static str {
+        match self {
+            Isa::Portable => "portable",
+            Isa::Avx2 => "avx2",
+            Isa::Avx512 => "avx512",
+        }
+    }
+
+    /// Whether this CPU can run the path. The portable path always can. (The standard
+    /// library detects the CPU's features once and caches them.)
+    #[must_use]
+    pub fn available(self) -> bool {
+        match self {
+            Isa::Portable => true,
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx512 => std::arch::is_x86_feature_detected!("avx512f"),
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => false,
+        }
+    }
+
+    /// The fastest path this CPU can run.
+    #[must_use]
+    pub fn fastest() -> Isa {
+        fastest_of(Isa::available)
+    }
+
+    /// The path [`FrameKernel::deform_all`] takes in this process, decided on first use and
+    /// kept: the one [`KERNEL_VAR`] names, or the fastest this CPU has when it names none.
+    ///
+    /// A value that cannot be honoured does not stop the library (the fast path has no error
+    /// to return): a path this CPU lacks gives the fastest one below it, and an unknown name
+    /// the fastest of all. [`requested`] says so, for a program that would rather refuse the
+    /// value, as the `pagecurl` command does.
+    #[must_use]
+    pub fn active() -> Isa {
+        static ACTIVE: OnceLock<Isa> = OnceLock::new();
+        *ACTIVE.get_or_init(|| requested().unwrap_or_else(|e| e.fallback()))
+    }
+}
+
+impl std::fmt::Display for Isa {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Why the value of [`KERNEL_VAR`] cannot be honoured.
+#[non_exhaustive]
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum KernelChoiceError {
+    /// The variable names no path.
+    #[error("{KERNEL_VAR}={value:?} names no kernel path: give auto, portable, avx2 or avx512")]
+    Unknown {
+        /// The variable's value.
+        value: String,
+        /// The path taken instead: the fastest this CPU has.
+        fallback: Isa,
+    },
+    /// The variable names a path this CPU (or this architecture) cannot run.
+    #[error(
+        "{KERNEL_VAR}={isa}: this CPU cannot run the {isa} kernel path (the fastest it can run is {fallback})"
+    )]
+    Unavailable {
+        /// The path asked for.
+        isa: Isa,
+        /// The path taken instead: the fastest this CPU has below the one asked for.
+        fallback: Isa,
+    },
+}
+
+impl KernelChoiceError {
+    /// The path the library takes instead (see [`Isa::active`]).
+    #[must_use]
+    pub fn fallback(&self) -> Isa {
+        match self {
+            KernelChoiceError::Unknown { fallback, .. } | KernelChoiceError::Unavailable { fallback, .. } => {
+                *fallback
+            }
+        }
+    }
+}
+
+/// The path [`KERNEL_VAR`] asks for, checked against this CPU: the fastest this CPU has when
+/// the variable is unset, empty or `auto` (names are taken in any case, spaces around them
+/// ignored). Reads the variable anew at each call, while the kernel keeps the answer of its
+/// first use ([`Isa::active`]).
+///
+/// # Errors
+/// If the variable names no path, or one this CPU cannot run.
+pub fn requested() -> Result<Isa, KernelChoiceError> {
+    let value = std::env::var_os(KERNEL_VAR).map(|v| v.to_string_lossy().into_owned());
+    choose(value.as_deref(), Isa::available)
+}
+
+/// [`requested`] for a given value of the variable on a CPU that can run the paths for which
+/// `available` holds.
+fn choose(value: Option<&str>, available: impl Fn(Isa) -> bool + Copy) -> Result<Isa, KernelChoiceError> {
+    let value = value.unwrap_or("").trim();
+    if value.is_empty() || value.eq_ignore_ascii_case("auto") {
+        return Ok(fastest_of(available));
+    }
+    let Some(isa) = Isa::ALL
+        .into_iter()
+        .find(|isa| value.eq_ignore_ascii_case(isa.name()))
+    else {
+        return Err(KernelChoiceError::Unknown {
+            value: value.to_owned(),
+            fallback: fastest_of(available),
+        });
+    };
+    if available(isa) {
+        Ok(isa)
+    } else {
+        Err(KernelChoiceError::Unavailable {
+            isa,
+            fallback: fastest_of(|other| other < isa && available(other)),
+        })
+    }
+}
+
+/// The fastest path for which `available` holds; the portable path runs everywhere.
+fn fastest_of(available: impl Fn(Isa) -> bool) -> Isa {
+    Isa::ALL
+        .into_iter()
+        .rev()
+        .find(|isa| *isa == Isa::Portable || available(*isa))
+        .unwrap_or(Isa::Portable)
 }
 
 /// Points per block of the fast path.
@@ -215,28 +363,51 @@ impl FrameKernel {
     /// # Panics
     /// If the three slices differ in length.
     pub fn deform_all(&self, points: &[Vec2], positions: &mut [Vec3], normals: &mut [Vec3]) {
+        self.deform_all_on(Isa::active(), points, positions, normals);
+    }
+
+    /// [`FrameKernel::deform_all`] on a chosen instruction set, whatever [`Isa::active`] says:
+    /// for tests and benchmarks that compare the paths. Returns false (and does nothing) if
+    /// this CPU cannot run it.
+    ///
+    /// # Panics
+    /// If the three slices differ in length.
+    pub fn deform_all_on(
+        &self,
+        isa: Isa,
+        points: &[Vec2],
+        positions: &mut [Vec3],
+        normals: &mut [Vec3],
+    ) -> bool {
         assert!(points.len() == positions.len() && points.len() == normals.len());
+        if !isa.available() {
+            return false;
+        }
         if self.flat {
             let normal = self.rotate(Vec3::Z);
             for ((p, pos), nrm) in points.iter().zip(positions).zip(normals) {
                 (*pos, *nrm) = (self.rotate(p.extend(0.0)), normal);
             }
-            return;
+        } else {
+            self.dispatch(isa, points, positions, normals);
         }
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::arch::is_x86_feature_detected!("avx512f") {
-                // SAFETY: the CPU has AVX-512F, checked just above.
-                unsafe { self.deform_all_avx512(points, positions, normals) };
-                return;
-            }
-            if std::arch::is_x86_feature_detected!("avx2") {
-                // SAFETY: the CPU has AVX2, checked just above.
-                unsafe { self.deform_all_avx2(points, positions, normals) };
-                return;
-            }
+        true
+    }
+
+    /// The one place that enters the instruction-set copies of the fast loop. A path this
+    /// CPU cannot run takes the portable loop (callers have checked already, so that is only
+    /// a guard).
+    #[inline]
+    fn dispatch(&self, isa: Isa, points: &[Vec2], positions: &mut [Vec3], normals: &mut [Vec3]) {
+        match isa {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: the guard checks that this CPU has AVX2.
+            Isa::Avx2 if isa.available() => unsafe { self.deform_all_avx2(points, positions, normals) },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: the guard checks that this CPU has AVX-512F.
+            Isa::Avx512 if isa.available() => unsafe { self.deform_all_avx512(points, positions, normals) },
+            _ => self.deform_all_lanes(points, positions, normals),
         }
-        self.deform_all_lanes(points, positions, normals);
     }
 
     /// The fast loop, written for the compiler to vectorise with whatever the build targets.
@@ -285,34 +456,6 @@ impl FrameKernel {
     #[target_feature(enable = "avx512f")]
     unsafe fn deform_all_avx512(&self, points: &[Vec2], positions: &mut [Vec3], normals: &mut [Vec3]) {
         self.deform_all_lanes(points, positions, normals);
-    }
-
-    /// [`FrameKernel::deform_all`] on a chosen instruction set, for tests that compare them.
-    /// Returns false (and does nothing) if this CPU lacks it.
-    #[doc(hidden)]
-    pub fn deform_all_on(
-        &self,
-        isa: Isa,
-        points: &[Vec2],
-        positions: &mut [Vec3],
-        normals: &mut [Vec3],
-    ) -> bool {
-        assert!(points.len() == positions.len() && points.len() == normals.len());
-        match isa {
-            Isa::Portable => self.deform_all_lanes(points, positions, normals),
-            #[cfg(target_arch = "x86_64")]
-            Isa::Avx2 if std::arch::is_x86_feature_detected!("avx2") => {
-                // SAFETY: checked just above.
-                unsafe { self.deform_all_avx2(points, positions, normals) }
-            }
-            #[cfg(target_arch = "x86_64")]
-            Isa::Avx512 if std::arch::is_x86_feature_detected!("avx512f") => {
-                // SAFETY: checked just above.
-                unsafe { self.deform_all_avx512(points, positions, normals) }
-            }
-            _ => return false,
-        }
-        true
     }
 }
 
@@ -469,7 +612,7 @@ mod tests {
                 );
             }
             if !params.is_flat() {
-                for isa in [Isa::Portable, Isa::Avx2, Isa::Avx512] {
+                for isa in Isa::ALL {
                     let (mut p2, mut n2) = (vec![Vec3::ZERO; n], vec![Vec3::ZERO; n]);
                     if kernel.deform_all_on(isa, &points, &mut p2, &mut n2) {
                         let bits = |v: &[Vec3]| {
@@ -494,6 +637,103 @@ mod tests {
             worst < bound,
             "fast path differs from the reference by {worst:e} m"
         );
+    }
+
+    #[test]
+    fn the_variable_chooses_the_path_and_a_wrong_value_is_named() {
+        let every = |_: Isa| true;
+        let avx2_only = |isa: Isa| isa <= Isa::Avx2;
+        let plain = |isa: Isa| isa == Isa::Portable;
+        for unset in [None, Some(""), Some("auto"), Some(" AUTO ")] {
+            assert_eq!(choose(unset, every), Ok(Isa::Avx512), "{unset:?}");
+            assert_eq!(choose(unset, avx2_only), Ok(Isa::Avx2), "{unset:?}");
+            assert_eq!(choose(unset, plain), Ok(Isa::Portable), "{unset:?}");
+        }
+        for isa in Isa::ALL {
+            assert_eq!(choose(Some(isa.name()), every), Ok(isa));
+            assert_eq!(choose(Some(&isa.name().to_uppercase()), every), Ok(isa));
+        }
+        assert_eq!(choose(Some("portable"), plain), Ok(Isa::Portable));
+        let lacking = choose(Some("avx512"), avx2_only).unwrap_err();
+        assert_eq!(
+            lacking,
+            KernelChoiceError::Unavailable {
+                isa: Isa::Avx512,
+                fallback: Isa::Avx2
+            }
+        );
+        assert_eq!(
+            lacking.to_string(),
+            "PAGECURL_KERNEL=avx512: this CPU cannot run the avx512 kernel path (the fastest it can run is avx2)"
+        );
+        assert_eq!(choose(Some("avx2"), plain).unwrap_err().fallback(), Isa::Portable);
+        let unknown = choose(Some("sse9"), avx2_only).unwrap_err();
+        assert_eq!(unknown.fallback(), Isa::Avx2);
+        assert_eq!(
+            unknown.to_string(),
+            "PAGECURL_KERNEL=\"sse9\" names no kernel path: give auto, portable, avx2 or avx512"
+        );
+    }
+
+    /// Names the path [`Isa::active`] must have taken in a process whose [`KERNEL_VAR`] was set
+    /// by [`the_variable_takes_effect_in_a_fresh_process`].
+    const EXPECT_VAR: &str = "PAGECURL_KERNEL_TEST_EXPECT";
+
+    #[test]
+    fn active_path_is_the_one_asked_for() {
+        // Run on its own, this checks the environment the tests were started in; run by the
+        // test below, the path that test expects.
+        let expected = match std::env::var(EXPECT_VAR) {
+            Ok(name) => *Isa::ALL
+                .iter()
+                .find(|isa| isa.name() == name)
+                .expect("a path's name"),
+            Err(_) => requested().unwrap_or_else(|e| e.fallback()),
+        };
+        assert_eq!(Isa::active(), expected);
+        // And the fast path takes it: a path this CPU lacks would have returned false.
+        let kernel = FrameKernel::new(crate::Turn::Default.params(0.5, crate::PageSize::default()));
+        let (mut p, mut n) = ([Vec3::ZERO; 3], [Vec3::ZERO; 3]);
+        assert!(kernel.deform_all_on(Isa::active(), &[Vec2::new(0.05, 0.1); 3], &mut p, &mut n));
+    }
+
+    #[test]
+    fn the_variable_takes_effect_in_a_fresh_process() {
+        // The path is decided once per process, so each value is tried in a new one: this test
+        // binary, running only the test above.
+        let best_up_to = |isa: Isa| {
+            let mut best = Isa::Portable;
+            for other in Isa::ALL {
+                if other <= isa && other.available() {
+                    best = other;
+                }
+            }
+            best
+        };
+        let fastest = best_up_to(Isa::Avx512);
+        let cases = [
+            ("portable", Isa::Portable),
+            ("avx2", best_up_to(Isa::Avx2)),
+            ("avx512", best_up_to(Isa::Avx512)),
+            ("auto", fastest),
+            ("", fastest),
+            ("no-such-path", fastest),
+        ];
+        let exe = std::env::current_exe().expect("the test binary");
+        for (value, expected) in cases {
+            let out = std::process::Command::new(&exe)
+                .args(["--exact", "kernel::tests::active_path_is_the_one_asked_for"])
+                .env(KERNEL_VAR, value)
+                .env(EXPECT_VAR, expected.name())
+                .output()
+                .expect("run the test binary");
+            let stdout = String::from_utf8_lossy(&out.stdout);
+            assert!(
+                out.status.success() && stdout.contains("1 passed"),
+                "{KERNEL_VAR}={value:?} should give {expected}:\n{stdout}{}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+        }
     }
 
     #[test]

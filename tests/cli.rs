@@ -219,3 +219,51 @@ fn every_pagecurl_command_in_the_readme_runs_as_written() {
         assert!(status.success(), "pagecurl {command}: {stderr}");
     }
 }
+
+#[test]
+fn the_kernel_variable_is_checked_and_every_path_writes_the_same_bytes() {
+    // PAGECURL_KERNEL picks the kernel's instruction set: each path this CPU has writes the
+    // same file, and a value that cannot be honoured is refused before anything is written.
+    let dir = temp_dir();
+    let export = |value: &str, name: &str| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_pagecurl"))
+            .args(["export", "-q", "-o", name, "--frames", "5", "--grid", "9x13"])
+            .current_dir(dir.path())
+            .env("PAGECURL_KERNEL", value)
+            .output()
+            .expect("run pagecurl")
+    };
+    let auto = export("auto", "auto.glb");
+    assert!(auto.status.success(), "{}", String::from_utf8_lossy(&auto.stderr));
+    let want = std::fs::read(dir.path().join("auto.glb")).unwrap();
+    for isa in pagecurl::kernel::Isa::ALL
+        .into_iter()
+        .filter(|isa| isa.available())
+    {
+        let name = format!("{isa}.glb");
+        assert!(export(isa.name(), &name).status.success(), "{isa}");
+        assert!(
+            std::fs::read(dir.path().join(&name)).unwrap() == want,
+            "{isa} differs"
+        );
+    }
+    let wrong = export("sse9", "wrong.glb");
+    let stderr = String::from_utf8_lossy(&wrong.stderr);
+    assert_eq!(wrong.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("PAGECURL_KERNEL=\"sse9\" names no kernel path"),
+        "{stderr}"
+    );
+    assert!(!dir.path().join("wrong.glb").exists());
+    for isa in pagecurl::kernel::Isa::ALL
+        .into_iter()
+        .filter(|isa| !isa.available())
+    {
+        let refused = export(isa.name(), "refused.glb");
+        assert_eq!(refused.status.code(), Some(2), "{isa}");
+        assert!(
+            String::from_utf8_lossy(&refused.stderr).contains("this CPU cannot run"),
+            "{isa}"
+        );
+    }
+}
