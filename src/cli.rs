@@ -118,31 +118,6 @@ enum Command {
         #[arg(long)]
         allow_outside: bool,
     },
-    /// Measure the kernel and the exporters (the figures of BENCHMARKS.md) and print a
-    /// report in Markdown.
-    Bench(BenchArgs),
-    /// Export quietly and print the process's peak resident memory in KiB (used by `bench`).
-    #[command(hide = true)]
-    BenchExport {
-        #[arg(short, long)]
-        output: PathBuf,
-        #[arg(long, default_value_t = 31)]
-        frames: usize,
-    },
-}
-
-#[derive(Args)]
-struct BenchArgs {
-    /// Small sizes and one round, to check that every benchmark runs (for CI).
-    #[arg(long)]
-    quick: bool,
-    /// Folder for the benchmark's files [default: a new temporary folder in the system's
-    /// temporary directory]. Disk speed matters: pick the disk you export to.
-    #[arg(long, value_name = "DIR")]
-    dir: Option<PathBuf>,
-    /// Run only these sections (comma-separated) [default: all].
-    #[arg(long, value_name = "SECTIONS", value_delimiter = ',', value_parser = clap::builder::PossibleValuesParser::new(crate::bench::SECTIONS))]
-    only: Vec<String>,
 }
 
 #[derive(Args)]
@@ -374,21 +349,11 @@ pub(crate) fn run() -> ExitCode {
     match cli.command {
         Command::Export(args) => export(args),
         Command::Preview(args) => preview(args),
-        Command::Bench(args) => bench(args),
         Command::Inspect {
             file,
             json,
             allow_outside,
         } => inspect(&file, json, allow_outside),
-        Command::BenchExport { output, frames } => {
-            match crate::bench::export_and_report_peak(&output, frames) {
-                Ok(()) => ExitCode::SUCCESS,
-                Err(e) => {
-                    say(format_args!("error: {e}"));
-                    ExitCode::from(EXIT_IO)
-                }
-            }
-        }
     }
 }
 
@@ -615,35 +580,6 @@ fn exit_on_interrupt() {
     // Without a handler the signal's default action ends the program all the same, only
     // with another status.
     let _ = ctrlc::set_handler(|| std::process::exit(i32::from(EXIT_INTERRUPTED)));
-}
-
-fn bench(args: BenchArgs) -> ExitCode {
-    let plan = if args.quick {
-        crate::bench::Plan::quick()
-    } else {
-        crate::bench::Plan::full()
-    };
-    let temp;
-    let dir = match args.dir {
-        Some(dir) => dir,
-        None => match tempfile::tempdir() {
-            Ok(d) => {
-                temp = d;
-                temp.path().to_owned()
-            }
-            Err(e) => {
-                say(format_args!("error: cannot make a temporary folder: {e}"));
-                return ExitCode::from(EXIT_IO);
-            }
-        },
-    };
-    match crate::bench::run(&plan, &dir, &args.only) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            say(format_args!("error: benchmark: {e}"));
-            ExitCode::from(EXIT_IO)
-        }
-    }
 }
 
 /// A flag raised by Ctrl-C, SIGTERM or SIGHUP, so an export can stop cleanly and remove its

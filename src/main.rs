@@ -1,6 +1,5 @@
 //! The `pagecurl` command: parses arguments, calls the library, maps errors to exit codes.
 
-mod bench;
 mod cli;
 
 fn main() -> std::process::ExitCode {

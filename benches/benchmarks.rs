@@ -1,4 +1,5 @@
-//! `pagecurl bench`: the figures of BENCHMARKS.md, measured side by side in one run.
+//! The figures of BENCHMARKS.md, measured side by side in one run: `cargo bench`, with the
+//! options of [`USAGE`] after `--`.
 //!
 //! Every comparison times its contenders in turn, round after round, and reports medians, so
 //! that a shared, noisy machine shifts both sides alike. Nothing here asserts on time.
@@ -10,10 +11,11 @@ use rayon::prelude::*;
 use std::cell::RefCell;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 /// How big the benchmark runs are.
-pub(crate) struct Plan {
+struct Plan {
     /// Rounds per comparison (the median is reported).
     rounds: usize,
     /// Grid of the kernel benchmark.
@@ -32,7 +34,7 @@ pub(crate) struct Plan {
 }
 
 impl Plan {
-    pub(crate) fn full() -> Plan {
+    fn full() -> Plan {
         Plan {
             rounds: 5,
             kernel_grid: Grid { cols: 512, rows: 720 },
@@ -54,7 +56,7 @@ impl Plan {
     }
 
     /// Small sizes, so CI runs every line of the benchmark in seconds.
-    pub(crate) fn quick() -> Plan {
+    fn quick() -> Plan {
         Plan {
             rounds: 1,
             kernel_grid: Grid { cols: 48, rows: 72 },
@@ -64,6 +66,109 @@ impl Plan {
             rss_frames: &[3, 30],
             scaling: &[(8, 12), (16, 24)],
             scaling_frames: 5,
+        }
+    }
+}
+
+const USAGE: &str = "Measures the curl kernel and the exporters (the figures of BENCHMARKS.md) and prints a
+report in Markdown.
+
+Usage: cargo bench -- [--quick] [--dir DIR] [--only SECTIONS]
+
+  --quick          small sizes and one round, to check that every benchmark runs (for CI)
+  --dir DIR        folder for the benchmark's files [default: a new temporary folder in the
+                   system's temporary directory]; disk speed matters: pick the disk you export to
+  --only SECTIONS  run only these sections, comma-separated: kernel, glb, obj, memory, scaling
+                   [default: all]
+
+PAGECURL_KERNEL (portable, avx2, avx512) sets the kernel path of the multi-threaded rows.";
+
+/// What the command line asks for.
+struct Args {
+    quick: bool,
+    dir: Option<PathBuf>,
+    only: Vec<String>,
+}
+
+fn parse_args(mut args: impl Iterator<Item = String>) -> Result<Args, String> {
+    let mut parsed = Args {
+        quick: false,
+        dir: None,
+        only: Vec::new(),
+    };
+    while let Some(arg) = args.next() {
+        let (name, inline) = match arg.split_once('=') {
+            Some((name, value)) if name.starts_with("--") => (name.to_owned(), Some(value.to_owned())),
+            _ => (arg.clone(), None),
+        };
+        let mut value = |name: &str| {
+            inline
+                .clone()
+                .or_else(|| args.next())
+                .ok_or_else(|| format!("{name} needs a value"))
+        };
+        match name.as_str() {
+            "--quick" => parsed.quick = true,
+            "--dir" => parsed.dir = Some(PathBuf::from(value("--dir")?)),
+            "--only" => {
+                for section in value("--only")?.split(',') {
+                    if !SECTIONS.contains(&section) {
+                        return Err(format!(
+                            "--only: no section '{section}' (the sections: {})",
+                            SECTIONS.join(", ")
+                        ));
+                    }
+                    parsed.only.push(section.to_owned());
+                }
+            }
+            // Cargo passes --bench to every benchmark it runs.
+            "--bench" => {}
+            _ => return Err(format!("unknown argument '{arg}'")),
+        }
+    }
+    Ok(parsed)
+}
+
+fn main() -> ExitCode {
+    let mut args = std::env::args().skip(1).peekable();
+    if args.peek().is_some_and(|a| a == PEAK_EXPORT) {
+        return peak_export(args.skip(1));
+    }
+    if args.peek().is_some_and(|a| a == "--help" || a == "-h") {
+        println!("{USAGE}");
+        return ExitCode::SUCCESS;
+    }
+    let args = match parse_args(args) {
+        Ok(args) => args,
+        Err(e) => {
+            eprintln!("error: {e}\n\n{USAGE}");
+            return ExitCode::from(2);
+        }
+    };
+    if let Err(e) = pagecurl::kernel::requested() {
+        eprintln!("error: {e}");
+        return ExitCode::from(2);
+    }
+    let plan = if args.quick { Plan::quick() } else { Plan::full() };
+    let temp;
+    let dir = match args.dir {
+        Some(dir) => dir,
+        None => match tempfile::tempdir() {
+            Ok(d) => {
+                temp = d;
+                temp.path().to_owned()
+            }
+            Err(e) => {
+                eprintln!("error: cannot make a temporary folder: {e}");
+                return ExitCode::FAILURE;
+            }
+        },
+    };
+    match run(&plan, &dir, &args.only) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: benchmark: {e}");
+            ExitCode::FAILURE
         }
     }
 }
@@ -100,10 +205,10 @@ fn mb(x: f64) -> String {
 }
 
 /// The benchmark's sections, in the order they run.
-pub(crate) const SECTIONS: [&str; 5] = ["kernel", "glb", "obj", "memory", "scaling"];
+const SECTIONS: [&str; 5] = ["kernel", "glb", "obj", "memory", "scaling"];
 
 /// Runs the sections named in `only` (all when empty).
-pub(crate) fn run(plan: &Plan, dir: &Path, only: &[String]) -> std::io::Result<()> {
+fn run(plan: &Plan, dir: &Path, only: &[String]) -> std::io::Result<()> {
     let out = &mut std::io::stdout().lock();
     writeln!(out, "# pagecurl {} benchmark\n", env!("CARGO_PKG_VERSION"))?;
     machine(out)?;
@@ -135,21 +240,28 @@ fn machine(out: &mut dyn Write) -> std::io::Result<()> {
                 .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_owned())
         })
         .unwrap_or_else(|| std::env::consts::ARCH.to_owned());
-    #[cfg(target_arch = "x86_64")]
-    let simd = if std::arch::is_x86_feature_detected!("avx512f") {
-        "AVX-512 (detected at run time)"
-    } else if std::arch::is_x86_feature_detected!("avx2") {
-        "AVX2 (detected at run time)"
+    let active = Isa::active();
+    let how = if std::env::var_os(pagecurl::kernel::KERNEL_VAR).is_some() {
+        format!("set by {}", pagecurl::kernel::KERNEL_VAR)
     } else {
-        "SSE2"
+        "detected at run time".to_owned()
     };
-    #[cfg(not(target_arch = "x86_64"))]
-    let simd = "the target's baseline vectors";
+    let simd = format!("{} ({how})", label(active));
     writeln!(
         out,
         "Machine: {cpu}; {} threads; kernel path: {simd}.\n",
         rayon::current_num_threads()
     )
+}
+
+/// How the report names a kernel path.
+fn label(isa: Isa) -> &'static str {
+    match isa {
+        Isa::Portable => "portable (SSE2 / NEON)",
+        Isa::Avx2 => "AVX2",
+        Isa::Avx512 => "AVX-512",
+        _ => isa.name(),
+    }
 }
 
 /// Kernel throughput: the plain scalar loop against the vectorised path and the memory-write
@@ -214,14 +326,11 @@ fn kernel(out: &mut dyn Write, plan: &Plan) -> std::io::Result<()> {
             })
     };
     let probe = |isa| frames[0].deform_all_on(isa, &[], &mut [], &mut []);
-    let isas: Vec<(Isa, &str)> = [
-        (Isa::Portable, "portable (SSE2 / NEON)"),
-        (Isa::Avx2, "AVX2"),
-        (Isa::Avx512, "AVX-512"),
-    ]
-    .into_iter()
-    .filter(|(isa, _)| probe(*isa))
-    .collect();
+    let isas: Vec<(Isa, &str)> = Isa::ALL
+        .into_iter()
+        .filter(|isa| probe(*isa))
+        .map(|isa| (isa, label(isa)))
+        .collect();
     let mut scalar = || one_thread(None);
     let mut per_isa: Vec<Box<dyn FnMut() + '_>> = isas
         .iter()
@@ -252,7 +361,12 @@ fn kernel(out: &mut dyn Write, plan: &Plan) -> std::io::Result<()> {
     for ((_, name), t) in isas.iter().zip(&times[3..]) {
         rows.push((format!("vectorised, {name}, 1 thread"), rate(*t)));
     }
-    rows.push((format!("vectorised, best path, {threads} threads"), fa));
+    let path = if Isa::active() == Isa::fastest() {
+        "best path".to_owned()
+    } else {
+        format!("{} path", label(Isa::active()))
+    };
+    rows.push((format!("vectorised, {path}, {threads} threads"), fa));
     rows.push((
         format!("memory-write bound: fill the same buffers, {threads} threads"),
         bound,
@@ -387,15 +501,55 @@ fn obj(out: &mut dyn Write, plan: &Plan, dir: &Path) -> std::io::Result<()> {
     Ok(())
 }
 
-/// Peak resident memory of a fresh `pagecurl` process exporting `args`, in KiB (Linux only).
+/// The first argument that runs this program as [`peak_export`]'s fresh process.
+const PEAK_EXPORT: &str = "--peak-export";
+
+/// Peak resident memory of a fresh process exporting with `args` ([`peak_export`]), in KiB.
 fn peak_rss(args: &[String]) -> Option<u64> {
     let exe = std::env::current_exe().ok()?;
     let output = std::process::Command::new(exe)
-        .arg("bench-export")
+        .arg(PEAK_EXPORT)
         .args(args)
         .output()
         .ok()?;
     String::from_utf8_lossy(&output.stdout).trim().parse().ok()
+}
+
+/// Run as `--peak-export PATH FRAMES`: exports the default page with FRAMES frames to PATH and
+/// prints this process's peak resident memory (VmHWM, Linux only) in KiB. The peak is read
+/// in the process itself, which the memory table needs fresh for each export: a parent's
+/// figure for its children would also count what the parent held when it started them.
+fn peak_export(mut args: impl Iterator<Item = String>) -> ExitCode {
+    let (Some(path), Some(Ok(frames))) = (args.next(), args.next().map(|f| f.parse::<usize>())) else {
+        eprintln!("error: {PEAK_EXPORT} PATH FRAMES");
+        return ExitCode::from(2);
+    };
+    let options = Options {
+        frames,
+        ..Options::default()
+    };
+    if let Err(e) = pagecurl::export(path, &options) {
+        eprintln!("error: {e}");
+        return ExitCode::FAILURE;
+    }
+    let kib = std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|status| {
+            status
+                .lines()
+                .find_map(|l| l.strip_prefix("VmHWM:"))
+                .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<u64>().ok())
+        });
+    match kib {
+        Some(kib) => {
+            println!("{kib}");
+            ExitCode::SUCCESS
+        }
+        None => {
+            eprintln!("error: no VmHWM in /proc/self/status");
+            ExitCode::FAILURE
+        }
+    }
 }
 
 fn memory(out: &mut dyn Write, plan: &Plan, dir: &Path) -> std::io::Result<()> {
@@ -413,12 +567,7 @@ fn memory(out: &mut dyn Write, plan: &Plan, dir: &Path) -> std::io::Result<()> {
         write!(out, "| {frames} |")?;
         for ext in ["glb", "gltf", "obj"] {
             let path = dir.join(format!("rss.{ext}"));
-            let args = vec![
-                "-o".into(),
-                path.display().to_string(),
-                "--frames".into(),
-                frames.to_string(),
-            ];
+            let args = vec![path.display().to_string(), frames.to_string()];
             match peak_rss(&args) {
                 Some(kib) => write!(out, " {:.1} MiB |", kib as f64 / 1024.0)?,
                 None => write!(out, " n/a |")?,
@@ -480,23 +629,5 @@ fn scaling(out: &mut dyn Write, plan: &Plan, dir: &Path) -> std::io::Result<()> 
     }
     std::fs::remove_file(&path)?;
     writeln!(out)?;
-    Ok(())
-}
-
-/// The hidden `bench-export` command: exports quietly and prints this process's peak
-/// resident memory in KiB.
-pub(crate) fn export_and_report_peak(path: &Path, frames: usize) -> std::io::Result<()> {
-    let options = Options {
-        frames,
-        ..Options::default()
-    };
-    pagecurl::export(path, &options).map_err(std::io::Error::other)?;
-    let status = std::fs::read_to_string("/proc/self/status")?;
-    let kib = status
-        .lines()
-        .find_map(|l| l.strip_prefix("VmHWM:"))
-        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<u64>().ok())
-        .ok_or_else(|| std::io::Error::other("no VmHWM"))?;
-    println!("{kib}");
     Ok(())
 }
