@@ -34,6 +34,10 @@ Examples:
   pagecurl preview -o turn.png --turn flick            a contact sheet of the flick
   pagecurl inspect page.glb                            frames, vertices and errors of a file
 
+Environment: PAGECURL_KERNEL=portable, avx2 or avx512 picks the curl kernel's instruction \
+set (default: the fastest this CPU has; every choice writes the same bytes, only the speed \
+differs); one the CPU lacks is refused as a usage error.
+
 Exit status: 0 success, 2 usage error (bad option or combination), 3 invalid input \
 (a file that is missing, not a regular file, too large or not valid), 4 I/O error (a file \
 that exists cannot be read, or cannot be written), 130 interrupted, 141 standard output \
@@ -114,31 +118,6 @@ enum Command {
         #[arg(long)]
         allow_outside: bool,
     },
-    /// Measure the kernel and the exporters (the figures of BENCHMARKS.md) and print a
-    /// report in Markdown.
-    Bench(BenchArgs),
-    /// Export quietly and print the process's peak resident memory in KiB (used by `bench`).
-    #[command(hide = true)]
-    BenchExport {
-        #[arg(short, long)]
-        output: PathBuf,
-        #[arg(long, default_value_t = 31)]
-        frames: usize,
-    },
-}
-
-#[derive(Args)]
-struct BenchArgs {
-    /// Small sizes and one round, to check that every benchmark runs (for CI).
-    #[arg(long)]
-    quick: bool,
-    /// Folder for the benchmark's files [default: a new temporary folder in the system's
-    /// temporary directory]. Disk speed matters: pick the disk you export to.
-    #[arg(long, value_name = "DIR")]
-    dir: Option<PathBuf>,
-    /// Run only these sections (comma-separated) [default: all].
-    #[arg(long, value_name = "SECTIONS", value_delimiter = ',', value_parser = clap::builder::PossibleValuesParser::new(crate::bench::SECTIONS))]
-    only: Vec<String>,
 }
 
 #[derive(Args)]
@@ -361,24 +340,20 @@ fn parse_thickness(s: &str) -> Result<f64, String> {
 
 pub(crate) fn run() -> ExitCode {
     let cli = Cli::parse();
+    // The library would take another path than the one asked for; a command refuses instead,
+    // as it refuses a bad option.
+    if let Err(e) = pagecurl::kernel::requested() {
+        say(format_args!("error: {e}"));
+        return ExitCode::from(EXIT_USAGE);
+    }
     match cli.command {
         Command::Export(args) => export(args),
         Command::Preview(args) => preview(args),
-        Command::Bench(args) => bench(args),
         Command::Inspect {
             file,
             json,
             allow_outside,
         } => inspect(&file, json, allow_outside),
-        Command::BenchExport { output, frames } => {
-            match crate::bench::export_and_report_peak(&output, frames) {
-                Ok(()) => ExitCode::SUCCESS,
-                Err(e) => {
-                    say(format_args!("error: {e}"));
-                    ExitCode::from(EXIT_IO)
-                }
-            }
-        }
     }
 }
 
@@ -605,35 +580,6 @@ fn exit_on_interrupt() {
     // Without a handler the signal's default action ends the program all the same, only
     // with another status.
     let _ = ctrlc::set_handler(|| std::process::exit(i32::from(EXIT_INTERRUPTED)));
-}
-
-fn bench(args: BenchArgs) -> ExitCode {
-    let plan = if args.quick {
-        crate::bench::Plan::quick()
-    } else {
-        crate::bench::Plan::full()
-    };
-    let temp;
-    let dir = match args.dir {
-        Some(dir) => dir,
-        None => match tempfile::tempdir() {
-            Ok(d) => {
-                temp = d;
-                temp.path().to_owned()
-            }
-            Err(e) => {
-                say(format_args!("error: cannot make a temporary folder: {e}"));
-                return ExitCode::from(EXIT_IO);
-            }
-        },
-    };
-    match crate::bench::run(&plan, &dir, &args.only) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            say(format_args!("error: benchmark: {e}"));
-            ExitCode::from(EXIT_IO)
-        }
-    }
 }
 
 /// A flag raised by Ctrl-C, SIGTERM or SIGHUP, so an export can stop cleanly and remove its
