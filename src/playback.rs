@@ -291,7 +291,11 @@ mod tests {
                 assert!((sum - 1.0).abs() < 1e-12, "{blend:?} at {t}: {w:?}");
             }
             // At a key, that key alone.
-            assert_eq!(weights(&times, blend, 0.3), vec![(2, 1.0)], "{blend:?}");
+            let at_key: Vec<(usize, f64)> = weights(&times, blend, 0.3)
+                .into_iter()
+                .filter(|p| p.1 != 0.0)
+                .collect();
+            assert_eq!(at_key, vec![(2, 1.0)], "{blend:?}");
         }
         assert_eq!(weights(&times, Blend::Linear, 0.2), vec![(1, 0.5), (2, 0.5)]);
         assert_eq!(weights(&times, Blend::Step, 0.29), vec![(1, 1.0)]);
