@@ -297,7 +297,15 @@ mod tests {
                 .collect();
             assert_eq!(at_key, vec![(2, 1.0)], "{blend:?}");
         }
-        assert_eq!(weights(&times, Blend::Linear, 0.2), vec![(1, 0.5), (2, 0.5)]);
+        // Halfway from 0.1 to 0.3, and a tenth of the way from 0.35 to 1.
+        let half = weights(&times, Blend::Linear, 0.2);
+        assert!(
+            half.len() == 2 && half.iter().all(|p| (p.1 - 0.5).abs() < 1e-12),
+            "{half:?}"
+        );
+        let tenth = weights(&times, Blend::Linear, 0.415);
+        assert_eq!(tenth.iter().map(|p| p.0).collect::<Vec<_>>(), [3, 4]);
+        assert!((tenth[1].1 - 0.1).abs() < 1e-12, "{tenth:?}");
         assert_eq!(weights(&times, Blend::Step, 0.29), vec![(1, 1.0)]);
     }
 
