@@ -3,19 +3,13 @@
 
 mod common;
 
-use common::{Snapshot, snapshot, temp_dir};
-use pagecurl::{Control, Error, Grid, Options};
+use common::{Snapshot, small, snapshot, temp_dir};
+use pagecurl::export::{Durable, trace_durability};
+use pagecurl::{Control, Error, Options};
+use std::path::Path;
 use std::process::{Command, Stdio};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::{Duration, Instant};
-
-fn small(frames: usize) -> Options {
-    Options {
-        frames,
-        grid: Grid { cols: 6, rows: 9 },
-        ..Options::default()
-    }
-}
+use std::time::Duration;
 
 #[test]
 fn a_cancelled_export_leaves_the_earlier_output_and_no_temporary_files() {
@@ -39,6 +33,47 @@ fn a_cancelled_export_leaves_the_earlier_output_and_no_temporary_files() {
         let result = pagecurl::export_with(&path, &options, &control);
         assert!(matches!(result, Err(Error::Cancelled)), "{name}: {result:?}");
         assert_eq!(snapshot(dir.path()), before, "{name}: the earlier export changed");
+    }
+}
+
+#[test]
+fn every_file_is_on_disk_before_its_name_and_the_names_before_success() {
+    // Each temporary file is synced before it is renamed over its destination (a crash can
+    // then leave the old file or the new one, never a new name over unwritten data), and the
+    // folder is synced after the last rename, before the export reports success.
+    let printed = Options {
+        front_image: Some(common::fixture("front.png")),
+        ..small(5)
+    };
+    for (name, files) in [
+        ("page.glb", 1),
+        ("page.gltf", 3),
+        ("page.obj", 5 + 3),
+        ("page.pc2", 5),
+    ] {
+        let dir = temp_dir();
+        let path = dir.path().join(name);
+        pagecurl::export(&path, &small(3)).unwrap();
+        let (result, steps) = trace_durability(|| pagecurl::export(&path, &printed));
+        result.unwrap();
+        let renamed: Vec<usize> = (0..steps.len())
+            .filter(|&i| matches!(steps[i], Durable::Renamed(_)))
+            .collect();
+        assert_eq!(renamed.len(), files, "{name}: {steps:?}");
+        for &i in &renamed {
+            let Durable::Renamed(file) = &steps[i] else {
+                unreachable!()
+            };
+            assert!(
+                steps[..i].contains(&Durable::Synced(file.clone())),
+                "{name}: {file:?} renamed before it was synced: {steps:?}"
+            );
+        }
+        assert_eq!(
+            steps.last(),
+            Some(&Durable::FolderSynced),
+            "{name}: the folder is synced last: {steps:?}"
+        );
     }
 }
 
@@ -76,45 +111,75 @@ fn same_command_gives_the_same_bytes_for_every_format() {
     assert_eq!(sa, sb);
 }
 
-/// Starts a long CLI export over an earlier `page.glb`, waits until its temporary file is
-/// being written, sends `signal`, and returns the exit status and the folder afterwards.
-fn kill_mid_export(signal: &str) -> (Option<i32>, Snapshot, Snapshot) {
-    let dir = temp_dir();
-    pagecurl::export(dir.path().join("page.glb"), &small(4)).unwrap();
-    let before = snapshot(dir.path());
-    let mut child = Command::new(env!("CARGO_BIN_EXE_pagecurl"))
-        .args([
-            "export", "-o", "page.glb", "--grid", "300x450", "--frames", "120", "--quiet",
-        ])
-        .current_dir(dir.path())
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let deadline = Instant::now() + Duration::from_secs(300);
-    loop {
-        let writing = std::fs::read_dir(dir.path()).unwrap().any(|e| {
-            let e = e.unwrap();
-            e.file_name().to_string_lossy().starts_with(".pagecurl-") && e.metadata().unwrap().len() > 1 << 20
-        });
-        if writing {
-            break;
-        }
-        assert!(
-            child.try_wait().unwrap().is_none(),
-            "the export finished before it could be killed"
-        );
-        assert!(Instant::now() < deadline, "no temporary file appeared");
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    let killed = Command::new("kill")
-        .args([signal, &child.id().to_string()])
+/// The CLI export the kill tests interrupt: a few hundred milliseconds in a test build, most
+/// of it spent writing a 12 MB file.
+const LONG_EXPORT: [&str; 8] = [
+    "export", "-o", "page.glb", "--grid", "60x90", "--frames", "40", "--quiet",
+];
+
+fn signal(signal: &str, pid: u32) {
+    let sent = Command::new("kill")
+        .args([signal, &pid.to_string()])
         .status()
         .unwrap();
-    assert!(killed.success());
-    let status = child.wait().unwrap();
-    let after = snapshot(dir.path());
-    (status.code(), before, after)
+    assert!(sent.success(), "kill {signal}");
+}
+
+/// The temporary file of an export in `dir` and its size, if there is one.
+fn temporary_file(dir: &Path) -> Option<u64> {
+    std::fs::read_dir(dir).unwrap().find_map(|e| {
+        let e = e.unwrap();
+        let name = e.file_name().to_string_lossy().into_owned();
+        (name.starts_with(".pagecurl-") && name.ends_with(".tmp"))
+            .then(|| e.metadata().map_or(0, |m| m.len()))
+    })
+}
+
+/// Starts [`LONG_EXPORT`] over an earlier `page.glb`, stops it (SIGSTOP) while its temporary
+/// file is part-written, sends `sig`, lets it go on (SIGCONT) and returns its exit status
+/// with the folder before and after. A file shorter than the finished one means the writer
+/// had not finished, so the export cannot have reached its commit; a run that finished before
+/// it could be stopped there is tried again.
+fn kill_mid_export(sig: &str) -> (Option<i32>, Snapshot, Snapshot) {
+    let probe = temp_dir();
+    let (status, _, _) = common::run(&LONG_EXPORT, probe.path());
+    assert!(status.success());
+    let finished = std::fs::metadata(probe.path().join("page.glb")).unwrap().len();
+    for _attempt in 0..20 {
+        let dir = temp_dir();
+        pagecurl::export(dir.path().join("page.glb"), &small(4)).unwrap();
+        let before = snapshot(dir.path());
+        let mut child = Command::new(env!("CARGO_BIN_EXE_pagecurl"))
+            .args(LONG_EXPORT)
+            .current_dir(dir.path())
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        let caught = loop {
+            if child.try_wait().unwrap().is_some() {
+                break false;
+            }
+            if temporary_file(dir.path()).is_some_and(|len| len < finished) {
+                signal("-STOP", child.id());
+                // Stopped: the file cannot grow any more, so this look is final.
+                if temporary_file(dir.path()).is_some_and(|len| len < finished) {
+                    break true;
+                }
+                signal("-CONT", child.id());
+                child.wait().unwrap();
+                break false;
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        };
+        if caught {
+            signal(sig, child.id());
+            signal("-CONT", child.id());
+            let status = child.wait().unwrap();
+            return (status.code(), before, snapshot(dir.path()));
+        }
+    }
+    panic!("the export never stayed in its write phase long enough to be stopped there");
 }
 
 #[test]

@@ -96,7 +96,7 @@ impl Staging {
         let (file, path) = tmp.into_parts();
         // Registered before writing, so the temporary file is removed on every error below.
         self.files.push((path, dest.to_owned()));
-        let written = write_synced(file, fill).map_err(|e| io_error(dest, e))?;
+        let written = write_synced(file, dest, fill).map_err(|e| io_error(dest, e))?;
         Ok(written)
     }
 
@@ -153,6 +153,7 @@ impl Staging {
                     undo(&mut entries),
                 ));
             }
+            note(|| Durable::Renamed(name_of(&dest)));
             entries[k].done = true;
         }
         for entry in entries.iter_mut().filter(|e| !e.new) {
@@ -322,21 +323,34 @@ impl Backup {
 fn sync_folder(dir: &Path) {
     #[cfg(unix)]
     if let Ok(d) = File::open(dir) {
-        let _ = d.sync_all();
+        if d.sync_all().is_ok() {
+            note(|| Durable::FolderSynced);
+        }
     }
     #[cfg(not(unix))]
     let _ = dir;
 }
 
-fn write_synced(file: File, fill: impl FnOnce(&mut (dyn Write + Send)) -> io::Result<()>) -> io::Result<u64> {
+fn write_synced(
+    file: File,
+    dest: &Path,
+    fill: impl FnOnce(&mut (dyn Write + Send)) -> io::Result<()>,
+) -> io::Result<u64> {
     let mut out = CountingWriter {
         inner: BufWriter::with_capacity(BUF_BYTES, file),
         count: 0,
     };
     fill(&mut out)?;
     let file = out.inner.into_inner().map_err(|e| e.into_error())?;
-    file.sync_all()?;
+    sync_file(&file, dest)?;
     Ok(out.count)
+}
+
+/// Syncs the temporary file of `dest`, so that its contents are on disk before its name is.
+fn sync_file(file: &File, dest: &Path) -> io::Result<()> {
+    file.sync_all()?;
+    note(|| Durable::Synced(name_of(dest)));
+    Ok(())
 }
 
 /// A writer that counts the bytes passing through it.
@@ -411,4 +425,44 @@ fn fault(step: CommitStep, path: &Path) -> io::Result<()> {
         ));
     }
     Ok(())
+}
+
+/// A step that makes an export durable, in the order [`trace_durability`] sees them.
+#[doc(hidden)]
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Durable {
+    /// The temporary file of the named destination was synced.
+    Synced(OsString),
+    /// A new file was renamed over the named destination.
+    Renamed(OsString),
+    /// The destination folder was synced.
+    FolderSynced,
+}
+
+thread_local! {
+    static TRACE: std::cell::RefCell<Option<Vec<Durable>>> = const { std::cell::RefCell::new(None) };
+}
+
+/// Runs `f` and returns what it returns with the syncs and renames of the exports it made on
+/// this thread, in order. For the test suite's durability test; not part of the library's
+/// interface.
+#[doc(hidden)]
+pub fn trace_durability<R>(f: impl FnOnce() -> R) -> (R, Vec<Durable>) {
+    TRACE.with(|t| *t.borrow_mut() = Some(Vec::new()));
+    let result = f();
+    let steps = TRACE.with(|t| t.borrow_mut().take()).unwrap_or_default();
+    (result, steps)
+}
+
+/// Records a step while [`trace_durability`] is watching.
+fn note(step: impl FnOnce() -> Durable) {
+    TRACE.with(|t| {
+        if let Some(steps) = t.borrow_mut().as_mut() {
+            steps.push(step());
+        }
+    });
+}
+
+fn name_of(path: &Path) -> OsString {
+    path.file_name().unwrap_or_default().to_owned()
 }

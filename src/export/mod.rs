@@ -20,7 +20,7 @@ pub(crate) mod obj;
 mod stream;
 
 #[doc(hidden)]
-pub use atomic::{CommitStep, inject_commit_fault};
+pub use atomic::{CommitStep, Durable, inject_commit_fault, trace_durability};
 
 use crate::mesh::MeshSize;
 use crate::sample::FrameMetrics;

@@ -3,6 +3,8 @@
 #![allow(dead_code)]
 
 use glam::{DVec2, DVec3, Vec3};
+use pagecurl::{Grid, Options};
+use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 /// Absolute slack for `f32` rounding in an edge length, in metres: positions are `f32` of
@@ -11,6 +13,42 @@ pub const ROUNDING_M: f64 = 2e-7;
 
 pub fn temp_dir() -> tempfile::TempDir {
     tempfile::tempdir().expect("temp dir")
+}
+
+/// Quick exports: a 6 × 9 grid and `frames` frames, everything else as by default (a thick
+/// page).
+pub fn small(frames: usize) -> Options {
+    Options {
+        frames,
+        grid: Grid { cols: 6, rows: 9 },
+        ..Options::default()
+    }
+}
+
+/// [`small`] with the bare sheet: its two faces are the paper (thick pages have their own
+/// tests).
+pub fn sheet(frames: usize) -> Options {
+    Options {
+        thickness: 0.0,
+        ..small(frames)
+    }
+}
+
+/// [`sheet`] with both sides printed (`fixtures/front.png` and `fixtures/back.jpg`).
+pub fn printed(frames: usize) -> Options {
+    Options {
+        front_image: Some(fixture("front.png")),
+        back_image: Some(fixture("back.jpg")),
+        ..sheet(frames)
+    }
+}
+
+/// The names in `dir`, files and folders, hidden ones too.
+pub fn listing(dir: &Path) -> BTreeSet<String> {
+    std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect()
 }
 
 /// A glTF asset as the `gltf` crate reads it.
@@ -259,6 +297,114 @@ pub fn obj_frames(dir: &Path, stem: &str) -> Vec<PathBuf> {
         .collect();
     files.sort();
     files
+}
+
+/// An OBJ file read line by line in file order, as `tobj` does not keep it (it renumbers
+/// vertices in the order faces use them): `v` and `vt` lines and the vertex indices of `f`
+/// lines (0-based).
+pub struct ObjLines {
+    pub v: Vec<Vec3>,
+    pub vt: Vec<[f32; 2]>,
+    pub f: Vec<[u32; 3]>,
+}
+
+pub fn obj_lines(path: &Path) -> ObjLines {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let floats = |rest: &str| -> Vec<f32> { rest.split(' ').map(|x| x.parse().unwrap()).collect() };
+    let mut obj = ObjLines {
+        v: Vec::new(),
+        vt: Vec::new(),
+        f: Vec::new(),
+    };
+    for line in text.lines() {
+        if let Some(rest) = line.strip_prefix("v ") {
+            let c = floats(rest);
+            obj.v.push(Vec3::new(c[0], c[1], c[2]));
+        } else if let Some(rest) = line.strip_prefix("vt ") {
+            let c = floats(rest);
+            obj.vt.push([c[0], c[1]]);
+        } else if let Some(rest) = line.strip_prefix("f ") {
+            let idx: Vec<u32> = rest
+                .split(' ')
+                .map(|c| c.split('/').next().unwrap().parse::<u32>().unwrap() - 1)
+                .collect();
+            obj.f.push([idx[0], idx[1], idx[2]]);
+        }
+    }
+    obj
+}
+
+/// The `min` and `max` a glTF file states for its POSITION accessors (the base's first, then
+/// each morph target's, in order), as the `gltf` crate reads them.
+pub fn stated_position_bounds(path: &Path) -> Vec<([f64; 3], [f64; 3])> {
+    let (doc, _, _) = gltf::import(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let prim = doc
+        .meshes()
+        .next()
+        .expect("a mesh")
+        .primitives()
+        .next()
+        .expect("a primitive");
+    let bounds = |a: gltf::Accessor| {
+        let v3 = |v: Option<gltf::json::Value>, what: &str| -> [f64; 3] {
+            let v = v.unwrap_or_else(|| panic!("accessor {} has no {what}", a.index()));
+            let n: Vec<f64> = v
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_f64().unwrap())
+                .collect();
+            assert_eq!(n.len(), 3, "accessor {} {what}", a.index());
+            [n[0], n[1], n[2]]
+        };
+        (v3(a.min(), "min"), v3(a.max(), "max"))
+    };
+    std::iter::once(prim.get(&gltf::Semantic::Positions).expect("POSITION"))
+        .chain(
+            prim.morph_targets()
+                .map(|t| t.positions().expect("target POSITION")),
+        )
+        .map(bounds)
+        .collect()
+}
+
+/// The least and greatest of each coordinate of `values`.
+pub fn bounds_of(values: &[Vec3]) -> ([f64; 3], [f64; 3]) {
+    let lo = values.iter().fold(Vec3::splat(f32::INFINITY), |a, v| a.min(*v));
+    let hi = values
+        .iter()
+        .fold(Vec3::splat(f32::NEG_INFINITY), |a, v| a.max(*v));
+    (lo.as_dvec3().to_array(), hi.as_dvec3().to_array())
+}
+
+/// The cone curl written from Hong, Card and Chen's paper (equation (3): R = |P − A|,
+/// β = α / sin θ, r = R sin θ), then the turn ρ about the binding; not pagecurl's code, and
+/// checked against the oracle file by tests/oracle.rs. Page frame, metres.
+pub fn textbook_deform(p: DVec2, theta: f64, apex_y: f64, rotation: f64) -> DVec3 {
+    let curled = if theta == std::f64::consts::FRAC_PI_2 || apex_y == f64::NEG_INFINITY {
+        DVec3::new(p.x, p.y, 0.0)
+    } else {
+        let big_r = p.x.hypot(p.y - apex_y);
+        let r = big_r * theta.sin();
+        let beta = p.x.atan2(p.y - apex_y) / theta.sin();
+        DVec3::new(
+            r * beta.sin(),
+            big_r + apex_y - r * (1.0 - beta.cos()) * theta.sin(),
+            r * (1.0 - beta.cos()) * theta.cos(),
+        )
+    };
+    let (s, c) = rotation.sin_cos();
+    DVec3::new(curled.x * c - curled.z * s, curled.y, curled.x * s + curled.z * c)
+}
+
+/// The front normal of [`textbook_deform`] at `p`, from its derivatives along x and y (central
+/// differences: accurate to about 1e-9).
+pub fn textbook_normal(p: DVec2, theta: f64, apex_y: f64, rotation: f64) -> DVec3 {
+    let h = 1e-6;
+    let at = |dx: f64, dy: f64| textbook_deform(p + DVec2::new(dx, dy), theta, apex_y, rotation);
+    let along_x = at(h, 0.0) - at(-h, 0.0);
+    let along_y = at(0.0, h) - at(0.0, -h);
+    along_x.cross(along_y).normalize()
 }
 
 /// glTF/OBJ output coordinates (default flat orientation) back to the page frame.
