@@ -4,19 +4,22 @@
 
 mod common;
 
+use common::{
+    GltfAsset, bounds_of, fixture, load_gltf, stated_position_bounds, temp_dir, textbook_deform,
+    textbook_normal,
+};
+use glam::{DVec2, DVec3, Vec3};
+use pagecurl::{Grid, Interpolation, Options, Orientation, PageSize, Turn};
+use std::f64::consts::{FRAC_PI_2, PI};
+
 /// The default options with the bare sheet: its two faces are the paper (thick pages have
 /// their own tests in tests/features.rs).
-fn sheet() -> pagecurl::Options {
-    pagecurl::Options {
+fn sheet() -> Options {
+    Options {
         thickness: 0.0,
-        ..pagecurl::Options::default()
+        ..Options::default()
     }
 }
-
-use common::{GltfAsset, load_gltf, temp_dir};
-use glam::{DVec2, DVec3, Vec3};
-use pagecurl::curl;
-use pagecurl::{Grid, Interpolation, Options, Orientation, PageSize, Turn};
 
 fn export(options: &Options, name: &str) -> (tempfile::TempDir, GltfAsset) {
     let dir = temp_dir();
@@ -26,18 +29,19 @@ fn export(options: &Options, name: &str) -> (tempfile::TempDir, GltfAsset) {
     (dir, asset)
 }
 
-/// The exact (f64) position and front normal of rest point `p` at frame `k`, in output
-/// coordinates.
-fn exact(options: &Options, k: usize, p: DVec2) -> (DVec3, DVec3) {
-    let t = k as f64 / (options.frames - 1) as f64;
-    let params = Turn::Default.params(t, options.size);
+/// The position and front normal of rest point `p` at frame `k`, in output coordinates, by the
+/// textbook formula with the curl parameters the file gives for that frame (checked on their
+/// own against values from outside the code, below).
+fn exact(options: &Options, asset: &GltfAsset, k: usize, p: DVec2) -> (DVec3, DVec3) {
+    let column = |name: &str| asset.column(name)[k];
+    let (theta, apex_y, rotation) = (column("theta"), column("apex_y"), column("rotation"));
     let map_exact = |v: DVec3| match options.orientation {
         Orientation::Flat => DVec3::new(v.x, v.z, -v.y),
         Orientation::Upright => v,
     };
     (
-        map_exact(curl::deform(p, params)),
-        map_exact(curl::deform_normal(p, params)),
+        map_exact(textbook_deform(p, theta, apex_y, rotation)),
+        map_exact(textbook_normal(p, theta, apex_y, rotation)),
     )
 }
 
@@ -73,7 +77,7 @@ fn check_playback(options: &Options, asset: &GltfAsset) {
         let weights = asset.weights_at(time);
         let (pos, nrm) = asset.blend(&weights);
         for (i, (p, nm)) in pos.iter().zip(&nrm).enumerate() {
-            let (want_p, want_n) = exact(options, k, rest_point(options, asset.base[i]));
+            let (want_p, want_n) = exact(options, asset, k, rest_point(options, asset.base[i]));
             let want_n = if i < grid { want_n } else { -want_n };
             let err = (p.as_dvec3() - want_p).length();
             assert!(
@@ -153,26 +157,86 @@ fn extras_name_the_targets_and_carry_the_curl_parameters() {
         .collect();
     assert_eq!(names.len(), 31);
     assert_eq!((names[0], names[30]), ("frame_0001", "frame_0031"));
-    let (t, theta, apex, rho) = (
-        asset.column("t"),
-        asset.column("theta"),
-        asset.column("apex_y"),
-        asset.column("rotation"),
-    );
-    let time = asset.column("time");
+    // The default turn is the code's own curve; what is known of it from outside is that it
+    // starts flat on the right and ends flat on the left, half a turn later.
+    let (t, time) = (asset.column("t"), asset.column("time"));
+    let (theta, rho) = (asset.column("theta"), asset.column("rotation"));
+    assert_eq!((theta[0], rho[0]), (FRAC_PI_2, 0.0));
+    assert_eq!((theta[30], rho[30]), (FRAC_PI_2, PI));
     for k in 0..31 {
-        let p = Turn::Default.params(k as f64 / 30.0, options.size);
-        assert_eq!(
-            (t[k], theta[k], apex[k], rho[k]),
-            (k as f64 / 30.0, p.theta, p.apex_y, p.rotation)
+        assert!((t[k] * 30.0 - k as f64).abs() < 1e-12, "t[{k}] = {}", t[k]);
+        assert!(
+            (time[k] * 30.0 - k as f64).abs() < 1e-12,
+            "time[{k}] = {}",
+            time[k]
         );
-        assert_eq!(time[k], k as f64 / 30.0);
     }
     let page = &asset.mesh_extras["pagecurl"]["page"];
     assert_eq!(
         (page["width"].as_f64(), page["cols"].as_u64()),
         (Some(0.108), Some(24))
     );
+}
+
+#[test]
+fn a_keyframed_turn_records_its_keys_and_plays_them_back() {
+    // 21 frames are t = k / 20, which falls on every key of the example turn: there the curl
+    // columns must be the file's own numbers, and the positions the textbook curl of them.
+    let path = fixture("turn-example.json");
+    let options = Options {
+        frames: 21,
+        grid: Grid { cols: 8, rows: 12 },
+        turn: Turn::from_arg(path.to_str().unwrap()).unwrap(),
+        ..sheet()
+    };
+    let (_dir, asset) = export(&options, "page.glb");
+    let file = common::read_json(&path);
+    let keys = file["keys"].as_array().unwrap();
+    assert_eq!(keys.len(), 7);
+    let close = |got: f64, want: f64| (got - want).abs() <= 1e-14 * want.abs().max(1.0);
+    for key in keys {
+        let number = |name: &str| key[name].as_f64().unwrap();
+        let k = (number("t") * 20.0).round() as usize;
+        let want = (
+            number("theta_deg") * PI / 180.0,
+            number("apex") * options.size.height,
+            number("rotation_deg") * PI / 180.0,
+        );
+        let got = (
+            asset.column("theta")[k],
+            asset.column("apex_y")[k],
+            asset.column("rotation")[k],
+        );
+        assert!(
+            close(got.0, want.0) && close(got.1, want.1) && close(got.2, want.2),
+            "frame {k}: (θ, Ay, ρ) = {got:?}, the file says {want:?}"
+        );
+    }
+    check_playback(&options, &asset);
+}
+
+#[test]
+fn every_position_accessor_states_the_exact_bounds_of_its_data() {
+    // glTF requires exact `min`/`max` on every POSITION accessor; a morph target's bound its
+    // deltas, not the positions they lead to.
+    let upright = Options {
+        frames: 7,
+        orientation: Orientation::Upright,
+        ..Options::default()
+    };
+    for (name, options) in [
+        ("page.glb", sheet()),
+        ("page.gltf", Options::default()),
+        ("upright.glb", upright),
+    ] {
+        let (dir, asset) = export(&options, name);
+        let stated = stated_position_bounds(&dir.path().join(name));
+        assert_eq!(stated.len(), 1 + asset.targets.len(), "{name}: accessors");
+        assert_eq!(stated[0], bounds_of(&asset.base), "{name}: base");
+        for (k, (deltas, _)) in asset.targets.iter().enumerate() {
+            assert_eq!(stated[k + 1], bounds_of(deltas), "{name}: target {k}");
+        }
+    }
 }
 
 #[test]

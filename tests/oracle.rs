@@ -1,6 +1,8 @@
 //! The curl and rotation against cases computed in float64 by an independent implementation
 //! (`fixtures/cone_cases.json`).
 
+mod common;
+
 use glam::{DVec2, DVec3, Vec2};
 use pagecurl::curl::{self, CurlParams};
 use pagecurl::kernel::FrameKernel;
@@ -85,6 +87,22 @@ fn f32_kernel_matches_every_oracle_case() {
         let err = (got.as_dvec3() - c.rotated).abs().max_element();
         assert!(
             err < 1e-7 * r.max(1.0) * 8.0,
+            "case {i}: got {got}, oracle {} (err {err:e})",
+            c.rotated
+        );
+    }
+}
+
+#[test]
+fn the_test_suites_textbook_curl_matches_every_oracle_case() {
+    // The other tests take their exact positions from this formula (tests/common), so it is
+    // held to the oracle here, independently of pagecurl's own model.
+    for (i, c) in cases().iter().enumerate() {
+        let (theta, apex_y, rotation) = (c.params.theta, c.params.apex_y, c.params.rotation);
+        let got = common::textbook_deform(c.p, theta, apex_y, rotation);
+        let err = (got - c.rotated).abs().max_element();
+        assert!(
+            err < 1e-11,
             "case {i}: got {got}, oracle {} (err {err:e})",
             c.rotated
         );
