@@ -108,3 +108,74 @@ fn the_test_suites_textbook_curl_matches_every_oracle_case() {
         );
     }
 }
+
+/// A point cache of the bare sheet, 2501 vertices × 61 frames: the kernel's own `f32` output,
+/// in output coordinates, with the sidecar naming each frame's curl parameters.
+fn fine_cache() -> (tempfile::TempDir, std::path::PathBuf) {
+    let dir = common::temp_dir();
+    let options = pagecurl::Options {
+        grid: pagecurl::Grid { cols: 40, rows: 60 },
+        ..common::sheet(61)
+    };
+    let path = dir.path().join("page.pc2");
+    pagecurl::export(&path, &options).unwrap();
+    (dir, path)
+}
+
+#[test]
+fn exported_positions_are_within_five_ulps_of_the_textbook_curl() {
+    // End to end: the polynomial atan2 and sin_cos, the folded constants, the frame's
+    // parameters and the writer together. Today's worst is 3.7 ulps of the largest
+    // coordinate; a change of 1e-4 of its value in a leading coefficient (the first two of
+    // atan, the first of sin and of cos) gives 8 to 120. The others are pinned below.
+    let (dir, path) = fine_cache();
+    let cache = common::read_cache(&path);
+    let sidecar = common::read_json(&dir.path().join("page.json"));
+    let column = |name: &str| common::column(&sidecar, name);
+    let (theta, apex, rho) = (column("theta"), column("apex_y"), column("rotation"));
+    // Frame 0 is the page at rest: the exact rest points the kernel was given.
+    let rest: Vec<DVec2> = cache.frames[0]
+        .iter()
+        .map(|v| common::to_page_frame(*v).truncate())
+        .collect();
+    let mut worst = (0.0f64, 0, 0);
+    for (k, frame) in cache.frames.iter().enumerate() {
+        for (i, v) in frame.iter().enumerate() {
+            let want = common::textbook_deform(rest[i], theta[k], apex[k], rho[k]);
+            let err = (common::to_page_frame(*v) - want).abs().max_element();
+            let ulps = err / (want.abs().max_element().max(0.01) * f64::from(f32::EPSILON));
+            if ulps > worst.0 {
+                worst = (ulps, k, i);
+            }
+        }
+    }
+    let (ulps, k, i) = worst;
+    assert!(
+        ulps <= 5.0,
+        "frame {k} vertex {i} is {ulps:.2} ulps from the textbook curl"
+    );
+}
+
+/// FNV-1a, 64 bits.
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, b| {
+        (h ^ u64::from(*b)).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
+/// The digest of [`fine_cache`]'s file, recorded when it passed the accuracy test above.
+const FINE_CACHE_DIGEST: u64 = 0xd67f_5345_22f6_616d;
+
+#[test]
+fn exported_positions_are_the_same_to_the_bit_as_when_their_accuracy_was_checked() {
+    // Coefficients of higher order move the result by less than an ulp, below what any
+    // accuracy bound can see, but they still flip bits: the output is promised identical on
+    // every machine, instruction set and thread count, so it is pinned. A change that moves
+    // it on purpose must pass the accuracy test above and then record the new digest here.
+    let (_dir, path) = fine_cache();
+    let digest = fnv1a(&std::fs::read(&path).unwrap());
+    assert_eq!(
+        digest, FINE_CACHE_DIGEST,
+        "the exported positions changed (digest {digest:#018x})"
+    );
+}
