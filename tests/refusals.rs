@@ -3,10 +3,9 @@
 
 mod common;
 
-use common::{run, temp_dir};
-use std::collections::BTreeSet;
-use std::path::Path;
+use common::{listing, run, temp_dir};
 
+#[derive(Clone)]
 struct Row {
     what: String,
     args: Vec<String>,
@@ -53,58 +52,79 @@ fn rows() -> Vec<Row> {
     rows
 }
 
-fn listing(dir: &Path) -> BTreeSet<String> {
-    std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+/// What is wrong when `row` is run in a folder holding the files the table's rows refer to:
+/// nothing when the program refuses as the row says.
+fn problems(row: &Row) -> Vec<String> {
+    let dir = temp_dir();
+    std::fs::create_dir(dir.path().join("folder.glb")).unwrap();
+    std::fs::create_dir(dir.path().join("clash.bin")).unwrap();
+    std::fs::copy(
+        concat!(env!("CARGO_MANIFEST_DIR"), "/Cargo.toml"),
+        dir.path().join("Cargo.toml"),
+    )
+    .unwrap();
+    for entry in std::fs::read_dir(common::fixture("broken")).unwrap() {
+        let entry = entry.unwrap();
+        std::fs::copy(entry.path(), dir.path().join(entry.file_name())).unwrap();
+    }
+    let before = listing(dir.path());
+    let mut args = vec!["export"];
+    args.extend(row.args.iter().map(String::as_str));
+    let (status, stdout, stderr) = run(&args, dir.path());
+    let problems = [
+        (status.code() != Some(row.exit)).then(|| format!("exit {:?}, expected {}", status.code(), row.exit)),
+        (!stderr.contains(&row.says)).then(|| format!("stderr lacks `{}`", row.says)),
+        (!stderr.starts_with("error: ")).then(|| "stderr does not start with 'error: '".to_string()),
+        (!stdout.is_empty()).then(|| format!("stdout is not empty: {stdout}")),
+        (listing(dir.path()) != before).then(|| format!("files changed: {:?}", listing(dir.path()))),
+    ];
+    problems
+        .into_iter()
+        .flatten()
+        .map(|p| format!("{} ({}): {p}\n  stderr: {stderr}", row.what, row.args.join(" ")))
         .collect()
 }
 
 #[test]
 fn every_refusal_in_the_readme_holds() {
-    let mut failures = Vec::new();
-    for row in rows() {
-        let dir = temp_dir();
-        std::fs::create_dir(dir.path().join("folder.glb")).unwrap();
-        std::fs::create_dir(dir.path().join("clash.bin")).unwrap();
-        std::fs::copy(
-            concat!(env!("CARGO_MANIFEST_DIR"), "/Cargo.toml"),
-            dir.path().join("Cargo.toml"),
-        )
-        .unwrap();
-        for entry in std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/broken")).unwrap() {
-            let entry = entry.unwrap();
-            std::fs::copy(entry.path(), dir.path().join(entry.file_name())).unwrap();
-        }
-        let before = listing(dir.path());
-        let mut args = vec!["export"];
-        args.extend(row.args.iter().map(String::as_str));
-        let (status, stdout, stderr) = run(&args, dir.path());
-        let problems = [
-            (status.code() != Some(row.exit))
-                .then(|| format!("exit {:?}, expected {}", status.code(), row.exit)),
-            (!stderr.contains(&row.says)).then(|| format!("stderr lacks `{}`", row.says)),
-            (!stderr.starts_with("error: ")).then(|| "stderr does not start with 'error: '".to_string()),
-            (!stdout.is_empty()).then(|| format!("stdout is not empty: {stdout}")),
-            (listing(dir.path()) != before).then(|| format!("files changed: {:?}", listing(dir.path()))),
-        ];
-        for p in problems.into_iter().flatten() {
-            failures.push(format!(
-                "{} ({}): {p}\n  stderr: {stderr}",
-                row.what,
-                row.args.join(" ")
-            ));
-        }
-    }
+    let failures: Vec<String> = rows().iter().flat_map(problems).collect();
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
 #[test]
-fn the_table_parser_sees_a_wrong_row() {
-    // The check above is only as good as its parsing: a row with a wrong expectation fails.
-    let dir = temp_dir();
-    let (status, _, stderr) = run(&["export", "-o", "page.glb", "--frames", "1"], dir.path());
-    assert_eq!(status.code(), Some(2));
-    assert!(!stderr.contains("must be 3 to 10000"));
+fn a_row_that_expects_the_wrong_thing_is_caught() {
+    // The check above is only as good as its comparison: the first row of the table, with its
+    // exit status or its message changed, must fail it, and as written must pass.
+    let row = rows().into_iter().next().unwrap();
+    assert_eq!(problems(&row), Vec::<String>::new(), "the row as written");
+    let wrong_exit = Row {
+        exit: row.exit + 1,
+        ..row.clone()
+    };
+    let found = problems(&wrong_exit);
+    assert!(
+        found.len() == 1 && found[0].contains(&format!("expected {}", row.exit + 1)),
+        "{found:?}"
+    );
+    let wrong_message = Row {
+        says: format!("{} but not this", row.says),
+        ..row.clone()
+    };
+    let found = problems(&wrong_message);
+    assert!(found.len() == 1 && found[0].contains("stderr lacks"), "{found:?}");
+    let accepted = Row {
+        args: vec!["-o".into(), "page.glb".into(), "--frames".into(), "3".into()],
+        ..row.clone()
+    };
+    let found = problems(&accepted);
+    assert!(
+        found.iter().any(|p| p.contains("files changed")) && found.iter().any(|p| p.contains("exit Some(0)")),
+        "{found:?}"
+    );
+}
+
+#[test]
+fn a_table_cell_gives_the_text_between_its_backticks() {
     assert_eq!(code("| `-o a.glb` |"), Some("-o a.glb"));
+    assert_eq!(code("| no code |"), None);
 }
