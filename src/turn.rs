@@ -678,12 +678,6 @@ mod tests {
     }
 
     #[test]
-    fn default_turn_keeps_the_rules() {
-        let times = (0..=1000).map(|k| k as f64 / 1000.0);
-        check_at(&Turn::Default, &page(), times).unwrap();
-    }
-
-    #[test]
     fn every_built_in_turn_keeps_the_rules() {
         for name in Turn::BUILT_IN {
             let turn = Turn::built_in(name).unwrap();

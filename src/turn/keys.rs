@@ -323,8 +323,7 @@ impl Keyframes {
 }
 
 /// Degrees to radians, with the angles a turn must hit exactly (90° → π/2, 180° → π) made
-/// exact whatever `f64::to_radians` rounds to. (With today's standard library it already
-/// gives both exactly; a unit test says so.)
+/// exact whatever `f64::to_radians` rounds to.
 #[must_use]
 fn radians(deg: f64) -> f64 {
     if deg == 90.0 {
@@ -563,9 +562,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_standard_library_converts_the_flat_angles_exactly() {
-        assert_eq!(90f64.to_radians(), FRAC_PI_2);
-        assert_eq!(180f64.to_radians(), PI);
+    fn the_flat_angles_convert_exactly() {
         assert_eq!(radians(90.0), FRAC_PI_2);
         assert_eq!(radians(180.0), PI);
         assert_eq!(radians(0.0), 0.0);
