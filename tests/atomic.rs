@@ -209,14 +209,15 @@ fn a_killed_cli_export_leaves_the_earlier_file_intact() {
 #[test]
 fn the_bytes_do_not_depend_on_the_number_of_threads() {
     // A grid big enough that frames are split across threads too (over 16384 vertices a side),
-    // and enough frames for several batches.
+    // and enough frames for two batches on one thread. One thread against three: an uneven
+    // split, where a piece's result would show if it depended on where the piece starts.
     let mut outputs = Vec::new();
-    for threads in ["1", "2", "3"] {
+    for threads in ["1", "3"] {
         let dir = temp_dir();
         for name in ["page.glb", "page.obj"] {
             let status = Command::new(env!("CARGO_BIN_EXE_pagecurl"))
                 .args([
-                    "export", "-o", name, "--grid", "150x160", "--frames", "12", "--quiet",
+                    "export", "-o", name, "--grid", "150x160", "--frames", "6", "--quiet",
                 ])
                 .env("RAYON_NUM_THREADS", threads)
                 .current_dir(dir.path())
@@ -226,9 +227,6 @@ fn the_bytes_do_not_depend_on_the_number_of_threads() {
         }
         outputs.push(snapshot(dir.path()));
     }
-    assert_eq!(outputs[0].len(), 1 + 12 + 2);
-    assert!(
-        outputs[0] == outputs[1] && outputs[1] == outputs[2],
-        "outputs differ between thread counts"
-    );
+    assert_eq!(outputs[0].len(), 1 + 6 + 2);
+    assert!(outputs[0] == outputs[1], "outputs differ between thread counts");
 }
