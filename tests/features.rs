@@ -3,32 +3,12 @@
 
 mod common;
 
-use common::{check_edges, load_gltf, load_obj, read_json, run, temp_dir, to_page_frame};
+use common::{
+    check_edges, fixture, listing, load_gltf, load_obj, obj_lines, printed, read_cache, read_json, run,
+    sheet, temp_dir, to_page_frame,
+};
 use glam::{DVec3, Vec3};
-use pagecurl::{Direction, Grid, Options, PageSize};
-use std::path::{Path, PathBuf};
-
-fn fixture(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures").join(name)
-}
-
-fn small() -> Options {
-    Options {
-        grid: Grid { cols: 6, rows: 9 },
-        frames: 9,
-        // The bare sheet: its two faces are the paper (thick pages have their own tests).
-        thickness: 0.0,
-        ..Options::default()
-    }
-}
-
-fn printed() -> Options {
-    Options {
-        front_image: Some(fixture("front.png")),
-        back_image: Some(fixture("back.jpg")),
-        ..small()
-    }
-}
+use pagecurl::{Direction, Options, PageSize};
 
 // ---------------------------------------------------------------- printed pages
 
@@ -36,7 +16,7 @@ fn printed() -> Options {
 fn a_glb_embeds_both_prints_and_each_side_uses_its_own() {
     let dir = temp_dir();
     let path = dir.path().join("page.glb");
-    pagecurl::export(&path, &printed()).unwrap();
+    pagecurl::export(&path, &printed(9)).unwrap();
     let (doc, _, images) = gltf::import(&path).unwrap();
     assert_eq!(images.len(), 2);
     let mesh = doc.meshes().next().unwrap();
@@ -67,7 +47,7 @@ fn a_glb_embeds_both_prints_and_each_side_uses_its_own() {
 #[test]
 fn a_gltf_and_an_obj_sequence_copy_the_prints_beside_them() {
     let dir = temp_dir();
-    pagecurl::export(dir.path().join("book.gltf"), &printed()).unwrap();
+    pagecurl::export(dir.path().join("book.gltf"), &printed(9)).unwrap();
     let json: serde_json::Value = read_json(&dir.path().join("book.gltf"));
     let uris: Vec<&str> = json["images"]
         .as_array()
@@ -85,7 +65,7 @@ fn a_gltf_and_an_obj_sequence_copy_the_prints_beside_them() {
         std::fs::read(fixture("back.jpg")).unwrap()
     );
 
-    pagecurl::export(dir.path().join("seq.obj"), &printed()).unwrap();
+    pagecurl::export(dir.path().join("seq.obj"), &printed(9)).unwrap();
     let obj = load_obj(&dir.path().join("seq_0001.obj"));
     let textures: Vec<(&str, &str)> = obj
         .materials
@@ -120,7 +100,7 @@ fn prints_read_the_right_way_round_in_both_directions() {
         let path = dir.path().join("page.glb");
         let options = Options {
             direction,
-            ..printed()
+            ..printed(9)
         };
         pagecurl::export(&path, &options).unwrap();
         let asset = load_gltf(&path);
@@ -163,20 +143,12 @@ fn obj_texture_coordinates_match_the_gltf_ones_flipped_to_obj_convention() {
     let dir = temp_dir();
     let options = Options {
         direction: Direction::Rtl,
-        ..printed()
+        ..printed(9)
     };
     pagecurl::export(dir.path().join("p.obj"), &options).unwrap();
     pagecurl::export(dir.path().join("p.glb"), &options).unwrap();
     let asset = load_gltf(&dir.path().join("p.glb"));
-    let text = std::fs::read_to_string(dir.path().join("p_0001.obj")).unwrap();
-    let vt: Vec<[f32; 2]> = text
-        .lines()
-        .filter_map(|l| l.strip_prefix("vt "))
-        .map(|l| {
-            let v: Vec<f32> = l.split(' ').map(|x| x.parse().unwrap()).collect();
-            [v[0], v[1]]
-        })
-        .collect();
+    let vt = obj_lines(&dir.path().join("p_0001.obj")).vt;
     assert_eq!(vt.len(), asset.uvs.len());
     for (o, g) in vt.iter().zip(&asset.uvs) {
         assert_eq!((o[0], o[1]), (g[0], 1.0 - g[1]));
@@ -204,7 +176,7 @@ fn a_print_that_is_not_an_image_is_refused_and_nothing_is_written() {
         );
         assert_eq!(status.code(), Some(3), "{stderr}");
         assert!(stderr.contains(says), "{stderr}");
-        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+        assert_eq!(listing(dir.path()).len(), 0);
     }
 }
 
@@ -258,7 +230,7 @@ fn a_small_and_a_large_page_turn_alike() {
         },
     );
     let sample = |size| {
-        let options = Options { size, ..small() };
+        let options = Options { size, ..sheet(9) };
         let animation = options.animation().unwrap();
         (0..options.frames)
             .map(|k| animation.sample(k).positions)
@@ -275,8 +247,7 @@ fn a_small_and_a_large_page_turn_alike() {
 // ---------------------------------------------------------------- directions and reversal
 
 /// Frames of a glTF export as absolute positions (base + delta).
-fn frames(path: &Path) -> Vec<Vec<Vec3>> {
-    let asset = load_gltf(path);
+fn frames(asset: &common::GltfAsset) -> Vec<Vec<Vec3>> {
     (0..asset.targets.len()).map(|k| asset.frame(k).0).collect()
 }
 
@@ -293,14 +264,15 @@ fn each_direction_lands_on_its_side_and_keeps_the_rules() {
         let options = Options {
             direction,
             reverse,
-            ..small()
+            ..sheet(9)
         };
         let summary = pagecurl::export(&path, &options).unwrap();
         assert!(
             summary.metrics.min_height >= -1e-6,
             "{direction:?} {reverse}: below the book"
         );
-        let f = frames(&path);
+        let asset = load_gltf(&path);
+        let f = frames(&asset);
         let side = |frame: &[Vec3]| {
             let x: f32 = frame.iter().map(|p| p.x).sum::<f32>() / frame.len() as f32;
             x.signum()
@@ -323,7 +295,6 @@ fn each_direction_lands_on_its_side_and_keeps_the_rules() {
             };
             let rest: Vec<DVec3> = f[0].iter().map(unmirror).collect();
             let pos: Vec<DVec3> = frame.iter().map(unmirror).collect();
-            let asset = load_gltf(&path);
             let r = check_edges(
                 &rest,
                 &asset.triangles,
@@ -340,16 +311,16 @@ fn each_direction_lands_on_its_side_and_keeps_the_rules() {
 fn a_reversed_turn_plays_the_same_frames_backwards() {
     let dir = temp_dir();
     let (fwd, back) = (dir.path().join("f.glb"), dir.path().join("b.glb"));
-    pagecurl::export(&fwd, &small()).unwrap();
+    pagecurl::export(&fwd, &sheet(9)).unwrap();
     pagecurl::export(
         &back,
         &Options {
             reverse: true,
-            ..small()
+            ..sheet(9)
         },
     )
     .unwrap();
-    let (f, b) = (frames(&fwd), frames(&back));
+    let (f, b) = (frames(&load_gltf(&fwd)), frames(&load_gltf(&back)));
     let n = f.len();
     for k in 0..n {
         for (p, q) in f[k].iter().zip(&b[n - 1 - k]) {
@@ -367,7 +338,7 @@ const THICK: f64 = 0.002;
 fn thick() -> Options {
     Options {
         thickness: THICK,
-        ..small()
+        ..sheet(9)
     }
 }
 
@@ -540,101 +511,31 @@ fn a_page_too_thick_for_its_curl_is_refused() {
         stderr.contains("--thickness: 10 mm is too thick for this turn"),
         "{stderr}"
     );
-    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+    assert_eq!(listing(dir.path()).len(), 0);
 }
 
 // ---------------------------------------------------------------- point caches
-
-/// A point cache read back byte by byte: frame times (MDD) and positions.
-struct Cache {
-    points: usize,
-    times: Vec<f32>,
-    frames: Vec<Vec<Vec3>>,
-}
-
-fn read_cache(path: &Path) -> Cache {
-    let bytes = std::fs::read(path).unwrap();
-    let i32_le = |o: usize| i32::from_le_bytes(bytes[o..o + 4].try_into().unwrap());
-    let i32_be = |o: usize| i32::from_be_bytes(bytes[o..o + 4].try_into().unwrap());
-    let f32_le = |o: usize| f32::from_le_bytes(bytes[o..o + 4].try_into().unwrap());
-    let f32_be = |o: usize| f32::from_be_bytes(bytes[o..o + 4].try_into().unwrap());
-    let (points, samples, start, times, read): (usize, usize, usize, Vec<f32>, &dyn Fn(usize) -> f32) =
-        if path.extension().unwrap() == "pc2" {
-            assert_eq!(&bytes[..12], b"POINTCACHE2\0");
-            assert_eq!(i32_le(12), 1, "version");
-            assert_eq!(
-                (f32_le(20), f32_le(24)),
-                (0.0, 1.0),
-                "start frame and sample rate"
-            );
-            (i32_le(16) as usize, i32_le(28) as usize, 32, Vec::new(), &f32_le)
-        } else {
-            let (frames, points) = (i32_be(0) as usize, i32_be(4) as usize);
-            let times = (0..frames).map(|k| f32_be(8 + 4 * k)).collect();
-            (points, frames, 8 + 4 * frames, times, &f32_be)
-        };
-    assert_eq!(
-        bytes.len(),
-        start + 12 * points * samples,
-        "size matches the header"
-    );
-    let frames = (0..samples)
-        .map(|k| {
-            (0..points)
-                .map(|i| {
-                    let o = start + 12 * (k * points + i);
-                    Vec3::new(read(o), read(o + 4), read(o + 8))
-                })
-                .collect()
-        })
-        .collect();
-    Cache {
-        points,
-        times,
-        frames,
-    }
-}
-
-/// The `v` lines and `f` lines (vertex indices, 0-based) of an OBJ file, in file order.
-fn obj_geometry(path: &Path) -> (Vec<Vec3>, Vec<[u32; 3]>) {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut v = Vec::new();
-    let mut f = Vec::new();
-    for line in text.lines() {
-        if let Some(rest) = line.strip_prefix("v ") {
-            let c: Vec<f32> = rest.split(' ').map(|x| x.parse().unwrap()).collect();
-            v.push(Vec3::new(c[0], c[1], c[2]));
-        } else if let Some(rest) = line.strip_prefix("f ") {
-            let idx: Vec<u32> = rest
-                .split(' ')
-                .map(|c| c.split('/').next().unwrap().parse::<u32>().unwrap() - 1)
-                .collect();
-            f.push([idx[0], idx[1], idx[2]]);
-        }
-    }
-    (v, f)
-}
 
 #[test]
 fn point_caches_hold_every_frame_in_the_base_obj_vertex_order() {
     let dir = temp_dir();
     let options = Options {
         thickness: 0.001,
-        ..small()
+        fps: 4.0,
+        ..sheet(9)
     };
     pagecurl::export(dir.path().join("seq.obj"), &options).unwrap();
     for ext in ["pc2", "mdd"] {
         pagecurl::export(dir.path().join(format!("cache.{ext}")), &options).unwrap();
         let cache = read_cache(&dir.path().join(format!("cache.{ext}")));
-        let (base, faces) = obj_geometry(&dir.path().join("cache.obj"));
+        let base_obj = obj_lines(&dir.path().join("cache.obj"));
+        let (base, faces) = (base_obj.v, base_obj.f);
         assert_eq!(cache.points, base.len(), "{ext}: points = base OBJ vertices");
         assert_eq!(cache.frames.len(), options.frames);
         assert_eq!(cache.frames[0], base, "{ext}: frame 0 is the base");
         if ext == "mdd" {
-            let want: Vec<f32> = (0..options.frames)
-                .map(|k| (k as f64 / options.fps) as f32)
-                .collect();
-            assert_eq!(cache.times, want);
+            // Frame k at k / fps seconds: at 4 frames a second, quarters, exact in binary.
+            assert_eq!(cache.times, [0.0, 0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0]);
         }
         let sidecar: serde_json::Value = read_json(&dir.path().join("cache.json"));
         let (theta, apex) = (
@@ -654,7 +555,7 @@ fn point_caches_hold_every_frame_in_the_base_obj_vertex_order() {
             .map(|i| (to_page(&base[i]) + to_page(&base[g + i])) / 2.0)
             .collect();
         for (k, frame) in cache.frames.iter().enumerate() {
-            let (seq, _) = obj_geometry(&dir.path().join(format!("seq_{:04}.obj", k + 1)));
+            let seq = obj_lines(&dir.path().join(format!("seq_{:04}.obj", k + 1))).v;
             assert_eq!(frame, &seq, "{ext} frame {k} equals the OBJ sequence's frame");
             let mid: Vec<DVec3> = (0..g)
                 .map(|i| (to_page(&frame[i]) + to_page(&frame[g + i])) / 2.0)
@@ -672,7 +573,7 @@ fn the_thinnest_page_has_unit_normals_on_its_faces_and_rim() {
     let path = dir.path().join("thin.glb");
     let options = Options {
         thickness: pagecurl::limits::THICKNESS_MIN_M,
-        ..small()
+        ..sheet(9)
     };
     pagecurl::export(&path, &options).unwrap();
     let asset = load_gltf(&path);
@@ -701,7 +602,7 @@ fn the_thinnest_page_has_unit_normals_on_its_faces_and_rim() {
     // Thinner than that, other than 0, is refused before anything is written.
     let thinner = Options {
         thickness: 1e-303,
-        ..small()
+        ..sheet(9)
     };
     let e = pagecurl::export(dir.path().join("thinner.glb"), &thinner).unwrap_err();
     assert!(e.to_string().contains("or 0.001 to 10 mm (got 9.99"), "{e}");

@@ -10,10 +10,10 @@
 
 mod common;
 
-use common::temp_dir;
-use pagecurl::{Grid, Options};
+use common::{fixture, listing, small, temp_dir};
+use pagecurl::Options;
 use std::io::Read as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
 
@@ -75,18 +75,6 @@ fn run(args: &[&str], cwd: &Path) -> Outcome {
 fn mkfifo(path: &Path) {
     let status = Command::new("mkfifo").arg(path).status().expect("mkfifo");
     assert!(status.success(), "mkfifo {}", path.display());
-}
-
-fn small() -> Options {
-    Options {
-        grid: Grid { cols: 2, rows: 3 },
-        frames: 3,
-        ..Options::default()
-    }
-}
-
-fn fixture(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures").join(name)
 }
 
 /// A PNG chunk: length, type, data, CRC.
@@ -213,15 +201,6 @@ fn case(args: &[&str], exit: i32, says: &str) -> Case {
     }
 }
 
-fn listing(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
-    names
-}
-
 #[test]
 fn special_files_broken_images_and_bombs_are_refused_without_hanging() {
     let dir = temp_dir();
@@ -240,10 +219,10 @@ fn special_files_broken_images_and_bombs_are_refused_without_hanging() {
         mkfifo(&d.join(name));
     }
     // An OBJ sequence whose second frame is a FIFO, and a point cache whose base OBJ is one.
-    pagecurl::export(d.join("seq.obj"), &small()).unwrap();
+    pagecurl::export(d.join("seq.obj"), &small(3)).unwrap();
     std::fs::remove_file(d.join("seq_0002.obj")).unwrap();
     mkfifo(&d.join("seq_0002.obj"));
-    pagecurl::export(d.join("cache.pc2"), &small()).unwrap();
+    pagecurl::export(d.join("cache.pc2"), &small(3)).unwrap();
     std::fs::remove_file(d.join("cache.obj")).unwrap();
     mkfifo(&d.join("cache.obj"));
     std::fs::create_dir(d.join("folder.png")).unwrap();
@@ -377,7 +356,7 @@ fn special_files_broken_images_and_bombs_are_refused_without_hanging() {
 #[test]
 fn a_fifo_sidecar_is_left_out_with_a_note() {
     let dir = temp_dir();
-    pagecurl::export(dir.path().join("seq.obj"), &small()).unwrap();
+    pagecurl::export(dir.path().join("seq.obj"), &small(3)).unwrap();
     std::fs::remove_file(dir.path().join("seq.json")).unwrap();
     mkfifo(&dir.path().join("seq.json"));
     let out = run(&["inspect", "seq_0001.obj"], dir.path());
@@ -423,7 +402,7 @@ fn a_file_that_exists_but_cannot_be_read_is_an_io_error_for_every_input() {
 
 /// A `.gltf` + `.bin` asset in `dir`, and its JSON.
 fn small_gltf(dir: &Path) -> serde_json::Value {
-    pagecurl::export(dir.join("page.gltf"), &small()).unwrap();
+    pagecurl::export(dir.join("page.gltf"), &small(3)).unwrap();
     serde_json::from_slice(&std::fs::read(dir.join("page.gltf")).unwrap()).unwrap()
 }
 
@@ -575,7 +554,7 @@ fn dev_full() -> Stdio {
 fn a_closed_or_full_stdout_ends_the_program_without_a_panic() {
     let dir = temp_dir();
     let d = dir.path();
-    pagecurl::export(d.join("page.glb"), &small()).unwrap();
+    pagecurl::export(d.join("page.glb"), &small(3)).unwrap();
     // Closed pipe (`| head -1`): quietly, 141, as a command ended by SIGPIPE.
     for args in [
         vec!["inspect", "page.glb", "--json"],
@@ -622,7 +601,7 @@ fn inspect_ends_with_130_on_sigterm_sighup_and_sigint() {
     // first bytes, long after its signal handling is in place.
     let options = Options {
         frames: 400,
-        ..small()
+        ..small(3)
     };
     pagecurl::export(d.join("page.glb"), &options).unwrap();
     for signal in [libc::SIGTERM, libc::SIGHUP, libc::SIGINT] {

@@ -4,20 +4,12 @@
 
 mod common;
 
-use common::{Snapshot, fixture, snapshot, temp_dir};
+use common::{Snapshot, fixture, small, snapshot, temp_dir};
 use pagecurl::export::{CommitStep, inject_commit_fault};
 use pagecurl::{Control, Error, Grid, Options};
 use std::path::Path;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-
-fn small(frames: usize) -> Options {
-    Options {
-        frames,
-        grid: Grid { cols: 4, rows: 6 },
-        ..Options::default()
-    }
-}
 
 /// `small(frames)` with a printed front, so that an image copy is part of the set.
 fn printed(frames: usize) -> Options {

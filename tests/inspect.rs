@@ -4,21 +4,11 @@
 mod common;
 
 use base64::Engine as _;
-use common::{Rng, mutate, temp_dir};
+use common::{Rng, mutate, sheet, temp_dir};
 use pagecurl::inspect::{Report, inspect};
-use pagecurl::{Error, Grid, Options};
+use pagecurl::{Error, Options};
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
-
-fn small() -> Options {
-    Options {
-        grid: Grid { cols: 4, rows: 6 },
-        frames: 9,
-        // The bare sheet: its two faces are the paper (thick pages have their own tests).
-        thickness: 0.0,
-        ..Options::default()
-    }
-}
 
 /// The message of the `InvalidInput` that inspecting `path` must give.
 #[track_caller]
@@ -51,7 +41,7 @@ fn ok(path: &Path) -> Report {
 #[test]
 fn own_exports_agree_with_the_exporters_metrics() {
     let dir = temp_dir();
-    let options = small();
+    let options = sheet(9);
     for name in ["page.glb", "page.gltf", "page.obj"] {
         let summary = pagecurl::export(dir.path().join(name), &options).unwrap();
         let gltf = !name.ends_with(".obj");
@@ -69,7 +59,6 @@ fn own_exports_agree_with_the_exporters_metrics() {
         let report = ok(&file);
         // An animation playing one target per keyframe: the frames are the targets (the base
         // shape is only the reference of the edge errors), so they match the export's.
-        let first = 0;
         assert_eq!(report.frames, summary.frames, "{name}");
         assert_eq!(report.per_frame.len(), report.frames);
         assert_eq!(report.vertices, summary.vertices, "{name}");
@@ -81,7 +70,7 @@ fn own_exports_agree_with_the_exporters_metrics() {
         let expected = common::column(&block, "max_edge_error");
         assert_eq!(expected.len(), summary.frames);
         for (k, want) in expected.iter().enumerate() {
-            let got = report.per_frame[k + first].max_edge_error.unwrap();
+            let got = report.per_frame[k].max_edge_error.unwrap();
             assert!((got - want).abs() < 1e-6, "{name} frame {k}: {got} vs {want}");
         }
         let worst = report.worst.max_edge_error.as_ref().unwrap().value;
@@ -104,11 +93,11 @@ fn own_exports_agree_with_the_exporters_metrics() {
         let curl = report.curl.as_ref().expect("curl parameters found");
         assert_eq!(curl.frames_with_parameters, summary.frames);
         assert_eq!(curl.version, Some(1));
-        assert_eq!((curl.cols, curl.rows), (Some(4), Some(6)));
+        assert_eq!((curl.cols, curl.rows), (Some(6), Some(9)));
         assert_eq!(curl.orientation.as_deref(), Some("flat"));
         let columns = ["t", "theta", "apex_y", "rotation"].map(|c| common::column(&block, c));
         for k in 0..summary.frames {
-            let c = report.per_frame[k + first].curl.expect("parameters");
+            let c = report.per_frame[k].curl.expect("parameters");
             assert_eq!(
                 [c.t, c.theta, c.apex_y, c.rotation],
                 columns.clone().map(|col| col[k])
@@ -144,7 +133,7 @@ fn own_exports_agree_with_the_exporters_metrics() {
 #[test]
 fn an_obj_sequence_is_found_from_any_frame_its_sidecar_or_its_name() {
     let dir = temp_dir();
-    pagecurl::export(dir.path().join("page.obj"), &small()).unwrap();
+    pagecurl::export(dir.path().join("page.obj"), &sheet(9)).unwrap();
     let reports: Vec<Report> = ["page_0001.obj", "page_0009.obj", "page.json", "page.obj"]
         .iter()
         .map(|n| ok(&dir.path().join(n)))
@@ -164,7 +153,7 @@ fn long_animations_list_the_ends_and_the_worst_frames() {
     let dir = temp_dir();
     let options = Options {
         frames: 61,
-        ..small()
+        ..sheet(9)
     };
     pagecurl::export(dir.path().join("page.glb"), &options).unwrap();
     let report = ok(&dir.path().join("page.glb"));
@@ -188,11 +177,23 @@ fn long_animations_list_the_ends_and_the_worst_frames() {
 // (b) Foreign glTF files, built by hand.
 
 /// A glTF asset under construction: one binary buffer, its views and accessors.
-#[derive(Default)]
 struct Asset {
+    root: Value,
     bin: Vec<u8>,
-    views: Vec<Value>,
-    accessors: Vec<Value>,
+}
+
+impl Default for Asset {
+    fn default() -> Asset {
+        Asset {
+            root: json!({
+                "asset": {"version": "2.0", "generator": "tests/inspect.rs"},
+                "buffers": [{"byteLength": 0}],
+                "bufferViews": [],
+                "accessors": [],
+            }),
+            bin: Vec::new(),
+        }
+    }
 }
 
 fn f32_bytes(values: &[f32]) -> Vec<u8> {
@@ -201,21 +202,15 @@ fn f32_bytes(values: &[f32]) -> Vec<u8> {
 
 impl Asset {
     fn view(&mut self, bytes: &[u8], stride: Option<usize>) -> usize {
-        while self.bin.len() % 4 != 0 {
-            self.bin.push(0);
-        }
-        let mut view = json!({"buffer": 0, "byteOffset": self.bin.len(), "byteLength": bytes.len()});
+        let view = append(&mut self.root, &mut self.bin, bytes);
         if let Some(s) = stride {
-            view["byteStride"] = json!(s);
+            self.root["bufferViews"][view]["byteStride"] = json!(s);
         }
-        self.bin.extend_from_slice(bytes);
-        self.views.push(view);
-        self.views.len() - 1
+        view
     }
 
     fn accessor(&mut self, accessor: Value) -> usize {
-        self.accessors.push(accessor);
-        self.accessors.len() - 1
+        push_accessor(&mut self.root, accessor)
     }
 
     /// A float VEC3 accessor (with bounds, as glTF requires for POSITION).
@@ -248,16 +243,12 @@ impl Asset {
     }
 
     fn root(&self, meshes: Value) -> Value {
-        json!({
-            "asset": {"version": "2.0", "generator": "tests/inspect.rs"},
-            "buffers": [{"byteLength": self.bin.len()}],
-            "bufferViews": self.views,
-            "accessors": self.accessors,
-            "meshes": meshes,
-            "nodes": [{"mesh": 0, "name": "n"}],
-            "scenes": [{"nodes": [0]}],
-            "scene": 0,
-        })
+        let mut root = self.root.clone();
+        root["meshes"] = meshes;
+        root["nodes"] = json!([{"mesh": 0, "name": "n"}]);
+        root["scenes"] = json!([{"nodes": [0]}]);
+        root["scene"] = json!(0);
+        root
     }
 }
 
@@ -488,9 +479,8 @@ fn an_animation_reports_keyframes_and_which_are_one_hot() {
     ] {
         let (mut root, mut bin) = triangle(Deltas::Dense, false);
         let mut a = Asset {
+            root: root.clone(),
             bin: std::mem::take(&mut bin),
-            views: serde_json::from_value(root["bufferViews"].clone()).unwrap(),
-            accessors: serde_json::from_value(root["accessors"].clone()).unwrap(),
         };
         let keys = weights.len() / 2;
         let input = a.scalars(&(0..keys).map(|k| k as f32).collect::<Vec<_>>());
@@ -656,7 +646,8 @@ fn point_caches_with_and_without_their_obj() {
 // ---------------------------------------------------------------------------------------------
 // (d) Refusals.
 
-/// Appends `bytes` to the asset's buffer as a new buffer view; returns the view's index.
+/// Appends `bytes` to the buffer `bin` of `root` as a new buffer view; returns the view's
+/// index.
 fn append(root: &mut Value, bin: &mut Vec<u8>, bytes: &[u8]) -> usize {
     while bin.len() % 4 != 0 {
         bin.push(0);
@@ -1033,9 +1024,8 @@ fn mutated_files_never_panic() {
     let (root, bin) = {
         let (mut root, bin) = triangle(Deltas::Sparse, true);
         let mut a = Asset {
+            root: root.clone(),
             bin,
-            views: serde_json::from_value(root["bufferViews"].clone()).unwrap(),
-            accessors: serde_json::from_value(root["accessors"].clone()).unwrap(),
         };
         let input = a.scalars(&[0.0, 1.0]);
         let output = a.scalars(&[1.0, 0.0, 0.0, 1.0]);
@@ -1146,7 +1136,7 @@ fn a_thick_page_is_measured_on_its_paper_and_on_its_faces_as_the_export_measures
     let dir = temp_dir();
     let options = Options {
         thickness: 1.5e-3,
-        ..small()
+        ..sheet(9)
     };
     for name in ["card.glb", "card.obj"] {
         let summary = pagecurl::export(dir.path().join(name), &options).unwrap();
@@ -1179,7 +1169,7 @@ fn a_thick_page_is_measured_on_its_paper_and_on_its_faces_as_the_export_measures
         }
     }
     // A bare sheet: its faces are the paper, one figure.
-    let summary = pagecurl::export(dir.path().join("sheet.glb"), &small()).unwrap();
+    let summary = pagecurl::export(dir.path().join("sheet.glb"), &sheet(9)).unwrap();
     let report = ok(&dir.path().join("sheet.glb"));
     assert!(report.worst.paper_edge_error.is_none());
     assert!((report.worst.max_edge_error.unwrap().value - summary.metrics.max_edge_error).abs() < 1e-6);

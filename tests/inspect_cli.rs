@@ -2,16 +2,10 @@
 
 mod common;
 
-use common::{run, temp_dir};
-use pagecurl::{Grid, Options};
+use common::{run, small, temp_dir};
 
 fn export_small(dir: &std::path::Path, name: &str) -> pagecurl::Summary {
-    let options = Options {
-        grid: Grid { cols: 4, rows: 6 },
-        frames: 7,
-        ..Options::default()
-    };
-    pagecurl::export(dir.join(name), &options).unwrap()
+    pagecurl::export(dir.join(name), &small(7)).unwrap()
 }
 
 /// The value after `key` on the line of the report's header that starts with it.

@@ -7,19 +7,12 @@ mod common;
 #[macro_use]
 mod invariants;
 
-use common::{run, temp_dir};
+use common::{fixture, listing, run, temp_dir};
 use invariants::{page, page_of, samples};
 use pagecurl::curl::CurlParams;
 use pagecurl::turn::{self, Key, KeyframeError, Keyframes, MonotoneCubic, Rule};
 use pagecurl::{Error, Options, PageSize, Turn};
 use std::f64::consts::FRAC_PI_2;
-use std::path::PathBuf;
-
-fn fixture(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("fixtures")
-        .join(name)
-}
 
 fn fixture_arg(name: &str) -> String {
     fixture(name).to_str().unwrap().to_owned()
@@ -587,10 +580,6 @@ fn names_that_are_neither_built_in_nor_files_are_refused_listing_the_built_ins()
 
 // The command line.
 
-fn files_in(dir: &std::path::Path) -> usize {
-    std::fs::read_dir(dir).unwrap().count()
-}
-
 #[test]
 fn cli_exports_the_example_files_and_the_built_in_turns() {
     let dir = temp_dir();
@@ -640,7 +629,7 @@ fn cli_refuses_a_bad_turn_file_with_exit_3_and_writes_nothing() {
             assert!(stderr.contains(part), "{name}: stderr lacks '{part}': {stderr}");
         }
         assert_eq!(stderr.lines().count(), 1, "{name}: one message: {stderr}");
-        assert_eq!(files_in(dir.path()), 0, "{name} left files behind");
+        assert_eq!(listing(dir.path()).len(), 0, "{name} left files behind");
     }
 }
 
@@ -653,7 +642,7 @@ fn cli_refuses_an_unknown_turn_listing_the_built_ins() {
         stderr.contains("floppy") && stderr.contains("default, flick, lazy"),
         "{stderr}"
     );
-    assert_eq!(files_in(dir.path()), 0);
+    assert_eq!(listing(dir.path()).len(), 0);
 }
 
 /// A valid turn with one more key at `t` (between keys at 0.5 and 0.5001, which hold the

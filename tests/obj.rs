@@ -2,23 +2,13 @@
 
 mod common;
 
-use common::{load_gltf, load_obj, obj_frames, temp_dir};
-use pagecurl::{Grid, Options};
-
-fn small() -> Options {
-    Options {
-        grid: Grid { cols: 6, rows: 9 },
-        frames: 12,
-        // The bare sheet: its two faces are the paper (thick pages have their own tests).
-        thickness: 0.0,
-        ..Options::default()
-    }
-}
+use common::{load_gltf, load_obj, obj_frames, obj_lines, sheet, temp_dir};
+use pagecurl::Options;
 
 #[test]
 fn every_frame_has_the_same_vertices_and_topology() {
     let dir = temp_dir();
-    let options = small();
+    let options = sheet(12);
     pagecurl::export(dir.path().join("page.obj"), &options).unwrap();
     let files = obj_frames(dir.path(), "page");
     let names: Vec<String> = files
@@ -51,24 +41,10 @@ fn every_frame_has_the_same_vertices_and_topology() {
     }
 }
 
-/// The `v` lines of an OBJ file, in file order (tobj renumbers vertices in the order faces
-/// use them, so the file order is read here directly).
-fn v_lines(path: &std::path::Path) -> Vec<[f32; 3]> {
-    std::fs::read_to_string(path)
-        .unwrap()
-        .lines()
-        .filter_map(|l| l.strip_prefix("v "))
-        .map(|l| {
-            let v: Vec<f32> = l.split(' ').map(|x| x.parse().unwrap()).collect();
-            [v[0], v[1], v[2]]
-        })
-        .collect()
-}
-
 #[test]
 fn positions_round_trip_bit_for_bit_and_match_the_gltf_order() {
     let dir = temp_dir();
-    let options = small();
+    let options = sheet(12);
     pagecurl::export(dir.path().join("page.obj"), &options).unwrap();
     pagecurl::export(dir.path().join("page.glb"), &options).unwrap();
     let animation = options.animation().unwrap();
@@ -81,11 +57,11 @@ fn positions_round_trip_bit_for_bit_and_match_the_gltf_order() {
         layout.fill(&frame, &mut positions, &mut normals);
         let want = |i: usize| positions[i].to_array().map(f32::to_bits);
         // File order: vertex i of the file is vertex i of the mesh, exactly.
-        let lines = v_lines(file);
+        let lines = obj_lines(file).v;
         assert_eq!(lines.len(), n);
         assert_eq!(n, 2 * frame.positions.len());
         for (i, v) in lines.iter().enumerate() {
-            assert_eq!(v.map(f32::to_bits), want(i), "frame {k} v line {i}");
+            assert_eq!(v.to_array().map(f32::to_bits), want(i), "frame {k} v line {i}");
         }
         // Through tobj: every face corner lands on the same vertex as in the mesh.
         let obj = load_obj(file);
@@ -103,7 +79,7 @@ fn positions_round_trip_bit_for_bit_and_match_the_gltf_order() {
         }
         let (gltf_pos, _) = gltf.frame(k);
         for (i, v) in lines.iter().enumerate() {
-            let d = glam::Vec3::from_array(*v).distance(gltf_pos[i]);
+            let d = v.distance(gltf_pos[i]);
             assert!(d < 1e-6, "frame {k} vertex {i}: OBJ and glTF differ by {d} m");
         }
     }
@@ -112,7 +88,7 @@ fn positions_round_trip_bit_for_bit_and_match_the_gltf_order() {
 #[test]
 fn the_sidecar_lists_every_frame_with_its_parameters() {
     let dir = temp_dir();
-    pagecurl::export(dir.path().join("turn.obj"), &small()).unwrap();
+    pagecurl::export(dir.path().join("turn.obj"), &sheet(12)).unwrap();
     let json: serde_json::Value = common::read_json(&dir.path().join("turn.json"));
     let files: Vec<&str> = json["files"]
         .as_array()
@@ -135,13 +111,13 @@ fn a_shorter_export_replaces_a_longer_sequence_whole() {
         &path,
         &Options {
             frames: 20,
-            ..small()
+            ..sheet(12)
         },
     )
     .unwrap();
     assert_eq!(obj_frames(dir.path(), "page").len(), 20);
     std::fs::write(dir.path().join("page_notes.obj"), "keep me").unwrap();
-    pagecurl::export(&path, &small()).unwrap();
+    pagecurl::export(&path, &sheet(12)).unwrap();
     let left: Vec<_> = obj_frames(dir.path(), "page");
     assert_eq!(
         left.len(),

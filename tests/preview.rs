@@ -3,14 +3,10 @@
 
 mod common;
 
-use common::{run, temp_dir};
+use common::{fixture, run, temp_dir};
 use pagecurl::preview::{self, Picture, Preview, View};
 use pagecurl::{Direction, Grid, Options};
 use std::path::{Path, PathBuf};
-
-fn fixture(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures").join(name)
-}
 
 fn printed(front: &str, back: &str) -> Options {
     Options {

@@ -407,6 +407,56 @@ pub fn textbook_normal(p: DVec2, theta: f64, apex_y: f64, rotation: f64) -> DVec
     along_x.cross(along_y).normalize()
 }
 
+/// A point cache read back byte by byte: frame times (MDD) and positions.
+pub struct Cache {
+    pub points: usize,
+    pub times: Vec<f32>,
+    pub frames: Vec<Vec<Vec3>>,
+}
+
+pub fn read_cache(path: &Path) -> Cache {
+    let bytes = std::fs::read(path).unwrap();
+    let i32_le = |o: usize| i32::from_le_bytes(bytes[o..o + 4].try_into().unwrap());
+    let i32_be = |o: usize| i32::from_be_bytes(bytes[o..o + 4].try_into().unwrap());
+    let f32_le = |o: usize| f32::from_le_bytes(bytes[o..o + 4].try_into().unwrap());
+    let f32_be = |o: usize| f32::from_be_bytes(bytes[o..o + 4].try_into().unwrap());
+    let (points, samples, start, times, read): (usize, usize, usize, Vec<f32>, &dyn Fn(usize) -> f32) =
+        if path.extension().unwrap() == "pc2" {
+            assert_eq!(&bytes[..12], b"POINTCACHE2\0");
+            assert_eq!(i32_le(12), 1, "version");
+            assert_eq!(
+                (f32_le(20), f32_le(24)),
+                (0.0, 1.0),
+                "start frame and sample rate"
+            );
+            (i32_le(16) as usize, i32_le(28) as usize, 32, Vec::new(), &f32_le)
+        } else {
+            let (frames, points) = (i32_be(0) as usize, i32_be(4) as usize);
+            let times = (0..frames).map(|k| f32_be(8 + 4 * k)).collect();
+            (points, frames, 8 + 4 * frames, times, &f32_be)
+        };
+    assert_eq!(
+        bytes.len(),
+        start + 12 * points * samples,
+        "size matches the header"
+    );
+    let frames = (0..samples)
+        .map(|k| {
+            (0..points)
+                .map(|i| {
+                    let o = start + 12 * (k * points + i);
+                    Vec3::new(read(o), read(o + 4), read(o + 8))
+                })
+                .collect()
+        })
+        .collect();
+    Cache {
+        points,
+        times,
+        frames,
+    }
+}
+
 /// glTF/OBJ output coordinates (default flat orientation) back to the page frame.
 pub fn to_page_frame(v: Vec3) -> DVec3 {
     DVec3::new(v.x as f64, -v.z as f64, v.y as f64)
