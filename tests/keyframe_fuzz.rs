@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{Rng, mutate};
+use common::{Rng, fixture, mutate};
 use pagecurl::turn::keys::{Key, Keyframes};
 
 const ROUNDS: usize = 4000;
@@ -165,15 +165,14 @@ fn parse(text: &str, json: bool) -> Result<Keyframes, pagecurl::turn::keys::Keyf
 
 #[test]
 fn random_and_mutated_keyframe_files_never_panic_and_what_is_accepted_keeps_the_rules() {
-    let fixtures = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures");
     let mut seeds: Vec<(String, bool)> = Vec::new();
     for name in ["turn-example.toml", "turn-example.json"] {
         seeds.push((
-            std::fs::read_to_string(fixtures.join(name)).unwrap(),
+            std::fs::read_to_string(fixture(name)).unwrap(),
             name.ends_with("json"),
         ));
     }
-    for entry in std::fs::read_dir(fixtures.join("bad-turns")).unwrap() {
+    for entry in std::fs::read_dir(fixture("bad-turns")).unwrap() {
         let path = entry.unwrap().path();
         if let Ok(text) = std::fs::read_to_string(&path) {
             seeds.push((text, path.extension().is_some_and(|e| e == "json")));
@@ -183,32 +182,21 @@ fn random_and_mutated_keyframe_files_never_panic_and_what_is_accepted_keeps_the_
     let (mut accepted, mut refused) = (0, 0);
     for round in 0..ROUNDS {
         let json = rng.below(2) == 0;
-        let text = match rng.below(3) {
+        let (text, json) = match rng.below(3) {
             // A generated file, sometimes valid.
-            0 => keys_text(&mut rng, json),
+            0 => (keys_text(&mut rng, json), json),
             // A generated file, mutated.
             1 => {
                 let mut bytes = keys_text(&mut rng, json).into_bytes();
                 mutate(&mut rng, &mut bytes, true);
-                String::from_utf8_lossy(&bytes).into_owned()
+                (String::from_utf8_lossy(&bytes).into_owned(), json)
             }
             // A fixture, mutated.
             _ => {
                 let (seed, seed_json) = &seeds[rng.below(seeds.len())];
                 let mut bytes = seed.clone().into_bytes();
                 mutate(&mut rng, &mut bytes, true);
-                let text = String::from_utf8_lossy(&bytes).into_owned();
-                match parse(&text, *seed_json) {
-                    Ok(turn) => {
-                        check_rules(turn.keys(), &turn, &text);
-                        accepted += 1;
-                    }
-                    Err(e) => {
-                        assert!(!e.to_string().is_empty(), "round {round}");
-                        refused += 1;
-                    }
-                }
-                continue;
+                (String::from_utf8_lossy(&bytes).into_owned(), *seed_json)
             }
         };
         match parse(&text, json) {
