@@ -23,6 +23,7 @@
 #![deny(missing_docs)]
 
 pub mod curl;
+pub mod drag;
 mod error;
 pub mod export;
 pub mod input;

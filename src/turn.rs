@@ -489,6 +489,13 @@ fn check_ends(curves: impl Fn(f64) -> CurlParams, t: f64) -> Result<(), TurnViol
     Ok(())
 }
 
+/// Checks rules 2–4 (see the module docs) for one pose of the page, such as a dragged one
+/// ([`crate::drag`]): finite values, θ in (0, π/2], the apex below the page, no scroll and
+/// nothing below the book. A violation's `t` is NaN: a pose has no turn time.
+pub fn check_pose(page: &Page, params: CurlParams) -> Result<(), TurnViolation> {
+    check_instant(page, f64::NAN, params)
+}
+
 /// Rules 2–4 (and finite, in-range values) at one instant.
 fn check_instant(page: &Page, t: f64, p: CurlParams) -> Result<(), TurnViolation> {
     let size = page.size();
