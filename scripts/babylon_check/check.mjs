@@ -23,13 +23,14 @@
 // than targets (default: texture, its choice on WebGL2). With --screenshot OUT.png Babylon's
 // render of the middle of the turn goes to OUT.png.
 //
-// Serves index.html, reference.mjs, Babylon (babylon.mjs and the modules it imports, bundled
-// once by esbuild into node_modules/.cache), the export (and, for a .gltf, exactly the
-// buffers and images it names) and the OBJ frames from a local HTTP server on
-// 127.0.0.1, opens the page in Debian's Chromium (headless, --disable-gpu: WebGL2 is
-// SwiftShader) through playwright-core, and prints one line per check. Any request to
-// another origin is refused (../browser/runner.mjs, shared with scripts/threejs_check).
-// CHROMIUM=/path overrides /usr/bin/chromium.
+// Serves index.html (and ../browser/page.mjs), reference.mjs, Babylon (babylon.mjs and the
+// modules it imports, bundled once by esbuild into node_modules/.cache), the export (and, for
+// a .gltf, exactly the buffers and images it names) and the OBJ frames from a local HTTP
+// server on 127.0.0.1, opens the page in Debian's Chromium (headless, --disable-gpu: WebGL2
+// is SwiftShader) through playwright-core, and prints one line per check. Any request to
+// another origin is refused. The server, the browser and the report are
+// ../browser/runner.mjs, shared with scripts/threejs_check. CHROMIUM=/path overrides
+// /usr/bin/chromium.
 // Exit status: 0 every check passed, 1 a check failed (or the page broke), 2 usage error.
 
 import fs from 'node:fs';

@@ -11,7 +11,10 @@ import fs from 'node:fs';
 import fsp from 'node:fs/promises';
 import os from 'node:os';
 import path from 'node:path';
+import { fileURLToPath } from 'node:url';
 
+// What the check pages import as /shared/page.mjs.
+const PAGE_MODULE = fileURLToPath(new URL('page.mjs', import.meta.url));
 const CHROMIUM = process.env.CHROMIUM ?? '/usr/bin/chromium';
 
 // usage(msg) for a check: prints the message and the usage line, exits 2.
@@ -95,8 +98,9 @@ export function fileUnder(dir, prefix, p) {
   return file.startsWith(dir + path.sep) ? file : 403;
 }
 
-// Serves GET and HEAD on 127.0.0.1 (a free port): / and /index.html (dir's index.html), and
-// whatever route(pathname) names: a file, or a status (403); null is 404.
+// Serves GET and HEAD on 127.0.0.1 (a free port): / and /index.html (dir's index.html),
+// /shared/page.mjs (page.mjs of this folder), and whatever route(pathname) names: a file, or
+// a status (403); null is 404.
 export function startServer(dir, route) {
   const send = (res, status, type, body) => { res.writeHead(status, { 'content-type': type, 'cache-control': 'no-store' }); res.end(body); };
   const sendFile = (res, file) => {
@@ -111,6 +115,7 @@ export function startServer(dir, route) {
     try { p = decodeURIComponent(url.pathname); } catch { return send(res, 400, 'text/plain', 'bad path'); }
     if (req.method !== 'GET' && req.method !== 'HEAD') return send(res, 405, 'text/plain', 'method not allowed');
     if (p === '/' || p === '/index.html') return sendFile(res, path.join(dir, 'index.html'));
+    if (p === '/shared/page.mjs') return sendFile(res, PAGE_MODULE);
     if (p === '/favicon.ico') return send(res, 204, 'text/plain', '');
     const found = route(p);
     if (typeof found === 'string') return sendFile(res, found);

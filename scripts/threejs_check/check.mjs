@@ -18,11 +18,12 @@
 // view goes to OUT.png and, with --prints, the two views from above to OUT-first.png and
 // OUT-last.png.
 //
-// Serves index.html, three's module files and the .glb from a local HTTP server on
-// 127.0.0.1, opens the page in Debian's Chromium (headless, --disable-gpu: WebGL, if any,
-// is SwiftShader) through playwright-core, and prints one line per check. Any request to
-// another origin is refused (../browser/runner.mjs, shared with scripts/babylon_check).
-// CHROMIUM=/path overrides /usr/bin/chromium.
+// Serves index.html (and ../browser/page.mjs), three's module files and the .glb from a
+// local HTTP server on 127.0.0.1, opens the page in Debian's Chromium (headless,
+// --disable-gpu: WebGL, if any, is SwiftShader) through playwright-core, and prints one line
+// per check. Any request to another origin is refused. The server, the browser and the report
+// are ../browser/runner.mjs, shared with scripts/babylon_check. CHROMIUM=/path overrides
+// /usr/bin/chromium.
 // Exit status: 0 every check passed, 1 a check failed (or the page broke), 2 usage error.
 
 import path from 'node:path';
@@ -48,7 +49,7 @@ async function main() {
   } });
   requireInstalled(HERE, ['three']);
   const started = Date.now();
-  // Serves exactly three things: /index.html, /node_modules/three/** and /model.glb.
+  // Serves /index.html and /shared/page.mjs, and besides them only /node_modules/three/** and /model.glb.
   const server = await startServer(HERE, (p) => {
     if (p === '/model.glb') return opts.path;
     if (p.startsWith('/node_modules/three/')) return fileUnder(THREE_DIR, '/node_modules/three', p);
