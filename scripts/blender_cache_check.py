@@ -12,8 +12,8 @@ turn twice (once as a point cache, once as an OBJ sequence, same options):
         [--frames-to-check 0,15,30] [--expect-prints 64x96]
 
 Everything after the lone `--` belongs to this script. Exit status 0 when
-every check passes, 1 when any fails (see scripts/blender_check.py, whose
-helpers this script uses).
+every check passes, 1 when any fails (see scripts/blender_check.py; the
+helpers they share are scripts/blender/pagecurl_check.py).
 
 What it checks:
   1. The cache file, read here without Blender: PC2 is `POINTCACHE2\\0`,
@@ -65,17 +65,16 @@ import os
 import struct
 import sys
 import time
-import traceback
 
-sys.dont_write_bytecode = True  # no scripts/__pycache__ left in the checkout
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import blender_check as bc  # noqa: E402  (the numpy.bool shim, helpers)
+sys.dont_write_bytecode = True  # no __pycache__ left in the checkout
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path[:0] = [os.path.join(HERE, "blender"), HERE]
+import pagecurl_check as pc  # noqa: E402  (what the Blender checks share; the numpy.bool shim)
 
 import bpy  # noqa: E402
 import numpy  # noqa: E402
 
-bc.TAG = "[blender_cache_check]"
-say = bc.say
+say = pc.say
 
 
 def read_cache(path):
@@ -104,48 +103,27 @@ def parse_args(argv):
         description="Check pagecurl's point caches with Blender's OBJ importer and Mesh Cache modifier.",
     )
     parser.add_argument("--cache", required=True, help="the exported .pc2 or .mdd")
-    parser.add_argument("--obj-dir", required=True, help="folder of the OBJ sequence (same options)")
-    parser.add_argument("--obj-stem", default="page", help="OBJ file-name stem (default: page)")
-    parser.add_argument("--frames-to-check", default=None,
-                        help="comma-separated 0-based frame indices (default: first,middle,last)")
-    parser.add_argument("--tolerance", type=float, default=1e-4, help="metres (default: 1e-4)")
-    parser.add_argument("--expect-prints", type=bc.parse_size, default=None, metavar="WxH",
-                        help="printed with fixtures/front.png and back.jpg of W x H pixels")
+    pc.add_sequence_options(parser)
     args = parser.parse_args(argv)
     if not args.cache.lower().endswith((".pc2", ".mdd")):
         parser.error("--cache must name a .pc2 or .mdd file")
     return args
 
 
-def mesh_positions(obj):
-    """Evaluated vertex positions: (mesh-local, world), both (n, 3) Blender coordinates."""
-    depsgraph = bpy.context.evaluated_depsgraph_get()
-    evaluated = obj.evaluated_get(depsgraph)
-    mesh = evaluated.to_mesh()
-    try:
-        flat = numpy.empty(len(mesh.vertices) * 3, dtype=numpy.float64)
-        mesh.vertices.foreach_get("co", flat)
-        local = flat.reshape(-1, 3)
-        matrix = numpy.array(evaluated.matrix_world, dtype=numpy.float64)
-        return local, local @ matrix[:3, :3].T + matrix[:3, 3]
-    finally:
-        evaluated.to_mesh_clear()
-
-
 def run(args, checks):
     # ---- 1. the files, read without Blender ---------------------------------
     fmt, header, cache_frames = read_cache(args.cache)
     base_path = os.path.splitext(args.cache)[0] + ".obj"
-    obj_files, sidecar = bc.obj_sequence(args.obj_dir, args.obj_stem)
+    obj_files, sidecar = pc.obj_sequence(args.obj_dir, args.obj_stem)
     say(f"cache: {args.cache} ({fmt}); base OBJ {base_path}")
     say(f"OBJ sequence: {len(obj_files)} files {args.obj_stem}_*.obj in {args.obj_dir}")
     if not checks.record("OBJ sequence found", bool(obj_files), args.obj_dir):
         return
     if not checks.record("base OBJ exists beside the cache", os.path.isfile(base_path), base_path):
         return
-    reference = [bc.read_obj_positions(p) for p in obj_files]
+    reference = [pc.read_obj_positions(p) for p in obj_files]
     n_frames, n_points = len(obj_files), len(reference[0])
-    base = bc.read_obj_positions(base_path)
+    base = pc.read_obj_positions(base_path)
     cache_sidecar_path = os.path.splitext(args.cache)[0] + ".json"
     cache_sidecar = None
     if os.path.isfile(cache_sidecar_path):
@@ -200,9 +178,9 @@ def run(args, checks):
     # ---- 2. the base OBJ in Blender ------------------------------------------
     bpy.ops.wm.read_factory_settings(use_empty=True)
     scene = bpy.context.scene
-    op_name, import_obj = bc.obj_import_operator()
+    op_name, import_obj = pc.obj_import_operator()
     started = time.time()
-    new_objects = bc.import_new_objects(lambda: import_obj(base_path))
+    new_objects = pc.import_new_objects(lambda: import_obj(base_path))
     mesh_objects = [o for o in new_objects if o.type == "MESH"]
     say(f"{op_name} {os.path.basename(base_path)} took {time.time() - started:.2f} s; new objects: "
         + ", ".join(f"{o.name} ({o.type})" for o in new_objects))
@@ -218,14 +196,14 @@ def run(args, checks):
     # object decides what the cache (OBJ axes) must be compared with.
     y_up_to_z_up = numpy.array([[1.0, 0, 0], [0, 0, -1.0], [0, 1.0, 0]])
     on_object = numpy.abs(matrix[:3, :3] - y_up_to_z_up).max() < 1e-6 and numpy.abs(matrix[:3, 3]).max() < 1e-9
-    rest_local, rest_world = mesh_positions(obj)
+    rest_local, rest_world = pc.evaluated_positions(obj)
     same_count = len(rest_local) == len(base)
     local_diff = numpy.abs(rest_local - base).max() if same_count else float("inf")
     checks.record("the importer keeps one vertex per v line, in file order", same_count and local_diff <= 1e-6,
                   f"{len(rest_local)} vertices vs {len(base)} v lines; mesh-local vs file max |diff| {local_diff:.3e} m")
     checks.record("the Y-up to Z-up conversion is on the object (rotation X +90°), the mesh keeps the OBJ's axes",
                   on_object, "object matrix is the conversion" if on_object else f"object matrix {matrix[:3, :3].tolist()}")
-    images = bc.check_slots_and_images(
+    images = pc.check_slots_and_images(
         checks, obj, ["paper_front", "paper_back"] + (["paper_rim"] if len(obj.material_slots) > 2 else []),
         args.expect_prints, os.path.basename(base_path))
     if len(obj.material_slots) > 2:
@@ -250,12 +228,12 @@ def run(args, checks):
     say(f"scene fps {scene.render.fps}/{scene.render.fps_base:g} = {scene.render.fps / scene.render.fps_base:g}")
 
     def compare(label, expected):
-        local, world = mesh_positions(obj)
+        local, world = pc.evaluated_positions(obj)
         if local.shape != expected.shape:
             checks.record(label, False, f"Blender {local.shape[0]} vertices, OBJ {expected.shape[0]}")
             return
         d_local = numpy.abs(local - expected).max()
-        d_world = numpy.abs(bc.blender_to_gltf(world) - expected).max()
+        d_world = numpy.abs(pc.blender_to_gltf(world) - expected).max()
         checks.record(label, max(d_local, d_world) <= args.tolerance,
                       f"max |diff| mesh-local {d_local:.3e} m, world (back to Y-up) {d_world:.3e} m")
 
@@ -280,7 +258,7 @@ def run(args, checks):
         modifier.play_mode, modifier.time_mode = "SCENE", "TIME"
         last = n_frames - 1
         scene.frame_set(last)
-        local, _ = mesh_positions(obj)
+        local, _ = pc.evaluated_positions(obj)
         if local.shape == reference[0].shape:
             nearest = min(range(n_frames), key=lambda j: numpy.abs(local - reference[j]).max())
             say(f"note: PC2 with time_mode TIME shows OBJ frame {nearest + 1} at Blender frame {last} "
@@ -288,41 +266,10 @@ def run(args, checks):
 
     # ---- 4. the prints, seen from above -------------------------------------------
     if args.expect_prints:
-        reverse = bool((cache_sidecar or sidecar or {}).get("reverse", False))
-        first_face, last_face = ("back", "front") if reverse else ("front", "back")
-        slot_of = {"front": 0, "back": 1}
         modifier.play_mode, modifier.time_mode = "SCENE", "FRAME"
-        for label, k, face in (("first frame", 0, first_face), ("last frame", n_frames - 1, last_face)):
-            scene.frame_set(k)
-            bc.check_print_from_above(checks, f"{fmt} {label}", bc.evaluated_faces(obj), slot_of[face],
-                                      images.get(slot_of[face]), face)
-
-
-def main():
-    argv = sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else []
-    try:
-        args = parse_args(argv)
-    except SystemExit as stop:
-        return 0 if stop.code in (0, None) else 1
-    checks = bc.Checks()
-    started = time.time()
-    try:
-        run(args, checks)
-    except Exception:
-        traceback.print_exc()
-        checks.record("script ran to the end", False, "exception above")
-    failures = checks.failures
-    say()
-    if not checks.results:
-        failures = [("no checks ran", False, "")]
-    if failures:
-        say(f"FAIL: {len(failures)} of {len(checks.results)} checks failed ({time.time() - started:.1f} s):")
-        for name, _, detail in failures:
-            say(f"  - {name}" + (f": {detail}" if detail else ""))
-        return 1
-    say(f"PASS: all {len(checks.results)} checks passed ({time.time() - started:.1f} s)")
-    return 0
+        pc.check_prints_at_ends(checks, fmt, obj, images, bool((cache_sidecar or sidecar or {}).get("reverse", False)),
+                                n_frames - 1, scene.frame_set)
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(pc.main("[blender_cache_check]", parse_args, run))

@@ -17,7 +17,8 @@ its own errors and calls sys.exit itself (Blender passes that status on), so
 the same line without `--python-exit-code 1` gives the same exit codes; the
 flag is a safety net, because without it an exception that escaped a
 --python script would only be printed and Blender would still exit 0.
-Blender's factory-startup scene (Cube, Camera, Light) is emptied first.
+Blender's factory-startup scene (Cube, Camera, Light) is emptied first. What
+the Blender checks share is in scripts/blender/pagecurl_check.py.
 
 What it checks:
   1. The .glb imports as exactly one mesh object (Blender merges the glTF
@@ -55,104 +56,27 @@ Options:
 """
 
 import argparse
-import json
 import math
 import os
 import re
-import struct
 import sys
 import time
-import traceback
-import warnings
 
-import numpy
-
-# Blender 3.4's glTF add-on calls `numpy.bool`, an alias that NumPy 1.24
-# removed (Debian's Blender runs on the system NumPy). Put the alias back
-# before the add-on runs, and only when it is missing. `hasattr` itself makes
-# NumPy 1.24 print a FutureWarning, so silence that one look-up.
-with warnings.catch_warnings():
-    warnings.simplefilter("ignore")
-    if not hasattr(numpy, "bool"):
-        numpy.bool = bool
+sys.dont_write_bytecode = True  # no __pycache__ left in the checkout
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path[:0] = [os.path.join(HERE, "blender"), HERE]
+import pagecurl_check as pc  # noqa: E402  (what the Blender checks share; the numpy.bool shim)
 
 import bpy  # noqa: E402  (only exists inside Blender)
 import mathutils.kdtree  # noqa: E402
+import numpy  # noqa: E402
 
-TAG = "[blender_check]"
-
-
-def say(message=""):
-    # Blender prints a lot of its own; a prefix makes our lines easy to grep.
-    print(f"{TAG} {message}", flush=True)
-
-
-class Checks:
-    """Collects named pass/fail results so the summary can list them all."""
-
-    def __init__(self):
-        self.results = []
-
-    def record(self, name, ok, detail=""):
-        self.results.append((name, bool(ok), detail))
-        say(f"{'ok  ' if ok else 'FAIL'} {name}" + (f": {detail}" if detail else ""))
-        return bool(ok)
-
-    @property
-    def failures(self):
-        return [r for r in self.results if not r[1]]
+say = pc.say
 
 
 # --------------------------------------------------------------------------
 # Reading the files ourselves (independently of Blender)
 # --------------------------------------------------------------------------
-
-
-def read_gltf_json(path):
-    """Return the JSON document of a .glb (first chunk) or a .gltf file."""
-    with open(path, "rb") as f:
-        data = f.read()
-    if data[:4] != b"glTF":
-        return json.loads(data.decode("utf-8"))
-    # GLB: 12-byte header (magic, version, length), then chunks of
-    # (length, type, payload). The first chunk must be JSON.
-    chunk_length, chunk_type = struct.unpack_from("<II", data, 12)
-    if chunk_type != 0x4E4F534A:  # b"JSON" little-endian
-        raise ValueError(f"{path}: first GLB chunk is not JSON")
-    return json.loads(data[20 : 20 + chunk_length].decode("utf-8"))
-
-
-def read_obj_positions(path):
-    """The `v x y z` lines of an OBJ file, in file order, as an (n, 3) array."""
-    rows = []
-    with open(path, "r", encoding="utf-8") as f:
-        for line in f:
-            if line.startswith("v "):
-                parts = line.split()
-                # A `v` line may carry a 4th (w) or colour values; keep x y z.
-                rows.append((float(parts[1]), float(parts[2]), float(parts[3])))
-    return numpy.array(rows, dtype=numpy.float64).reshape(-1, 3)
-
-
-def obj_sequence(obj_dir, stem):
-    """The frame files in order: from STEM.json's `files` when present
-    (pagecurl writes it), otherwise every STEM_<number>.obj sorted by number."""
-    sidecar_path = os.path.join(obj_dir, f"{stem}.json")
-    sidecar = None
-    if os.path.isfile(sidecar_path):
-        with open(sidecar_path, "r", encoding="utf-8") as f:
-            sidecar = json.load(f)
-        files = sidecar.get("files")
-        if files:
-            return [os.path.join(obj_dir, name) for name in files], sidecar
-    pattern = re.compile(re.escape(stem) + r"_(\d+)\.obj$")
-    numbered = []
-    for name in os.listdir(obj_dir):
-        match = pattern.match(name)
-        if match:
-            numbered.append((int(match.group(1)), name))
-    numbered.sort()
-    return [os.path.join(obj_dir, name) for _, name in numbered], sidecar
 
 
 def gltf_fps(doc, sidecar, frame_count):
@@ -179,37 +103,6 @@ def gltf_fps(doc, sidecar, frame_count):
 # --------------------------------------------------------------------------
 
 
-def import_new_objects(run_import):
-    """Run an import operator and return the objects it added."""
-    before = set(bpy.data.objects)
-    result = run_import()
-    if "FINISHED" not in result:
-        raise RuntimeError(f"importer returned {result}")
-    return [o for o in bpy.data.objects if o not in before]
-
-
-def blender_to_gltf(points):
-    """Blender's glTF importer maps glTF (x, y, z) to Blender (x, -z, y);
-    undo that: Blender (x, y, z) -> glTF (x, z, -y)."""
-    return numpy.stack([points[:, 0], points[:, 2], -points[:, 1]], axis=1)
-
-
-def evaluated_world_positions(obj):
-    """Vertex positions after shape keys/animation, in world space, as (n, 3)
-    Blender coordinates. Reads the depsgraph's evaluated copy, not obj.data."""
-    depsgraph = bpy.context.evaluated_depsgraph_get()
-    evaluated = obj.evaluated_get(depsgraph)
-    mesh = evaluated.to_mesh()
-    try:
-        flat = numpy.empty(len(mesh.vertices) * 3, dtype=numpy.float64)
-        mesh.vertices.foreach_get("co", flat)
-        local = flat.reshape(-1, 3)
-        matrix = numpy.array(evaluated.matrix_world, dtype=numpy.float64)
-        return local @ matrix[:3, :3].T + matrix[:3, 3]
-    finally:
-        evaluated.to_mesh_clear()
-
-
 def set_scene_time(scene, blender_frame):
     """frame_set takes an integer frame plus a subframe in [0, 1)."""
     whole = math.floor(blender_frame)
@@ -234,161 +127,6 @@ def nearest_map(from_points, to_points):
     return index, dist
 
 
-# The quadrant colours of the test prints (sRGB bytes), each read the right
-# way round: fixtures/front.png and fixtures/back.jpg.
-PRINT_COLOURS = {
-    "front": {"top-left": ("red", (220, 30, 30)), "top-right": ("green", (30, 180, 30)),
-              "bottom-left": ("blue", (30, 30, 220)), "bottom-right": ("yellow", (230, 210, 20))},
-    "back": {"top-left": ("orange", (240, 120, 0)), "top-right": ("purple", (120, 0, 160)),
-             "bottom-left": ("teal", (0, 160, 160)), "bottom-right": ("grey", (90, 90, 90))},
-}
-PRINT_TOLERANCE = 40.0  # sRGB distance (0..255 per channel); JPEG and filtering stay far below
-
-
-def parse_size(text):
-    """'64x96' -> (64, 96)."""
-    w, h = text.lower().split("x")
-    return int(w), int(h)
-
-
-def base_color_image(material):
-    """The image of an Image Texture node upstream of a Principled BSDF's Base
-    Color input (both importers link it directly), or None."""
-    if material is None or not material.use_nodes or material.node_tree is None:
-        return None
-    for node in material.node_tree.nodes:
-        if node.type != "BSDF_PRINCIPLED":
-            continue
-        stack = [link.from_node for link in node.inputs["Base Color"].links]
-        seen = set()
-        while stack:
-            upstream = stack.pop()
-            if upstream.name in seen:
-                continue
-            seen.add(upstream.name)
-            if upstream.type == "TEX_IMAGE" and upstream.image is not None:
-                return upstream.image
-            for socket in upstream.inputs:
-                stack.extend(link.from_node for link in socket.links)
-    return None
-
-
-def check_slots_and_images(checks, obj, want_slots, expect_prints, where):
-    """Material slot names in order; printed slots (the first two) have a
-    Base Color image of expect_prints size, the others (and all of them when
-    expect_prints is None) none. Returns {slot index: image}."""
-    slots = [s.material.name if s.material else None for s in obj.material_slots]
-    checks.record(f"{where}: material slots {want_slots}", slots == list(want_slots), f"Blender has {slots}")
-    images = {i: base_color_image(s.material) for i, s in enumerate(obj.material_slots)}
-    described = "; ".join(
-        f"{slots[i]}: " + (f"image '{im.name}' {im.size[0]}x{im.size[1]}" if im else "no image")
-        for i, im in images.items())
-    if expect_prints:
-        printed_ok = all(images.get(i) is not None and tuple(images[i].size) == tuple(expect_prints)
-                         for i in (0, 1))
-        rest_ok = all(im is None for i, im in images.items() if i > 1)
-        checks.record(f"{where}: front and back take Base Color from a {expect_prints[0]}x{expect_prints[1]} "
-                      "image, the rim from none", printed_ok and rest_ok, described)
-    else:
-        checks.record(f"{where}: no material has an image (plain paper)",
-                      all(im is None for im in images.values()), described)
-    return images
-
-
-def evaluated_faces(obj):
-    """The evaluated mesh in world space (Blender axes): per face its material
-    index, centre, unit normal and mean UV (active UV map), as numpy arrays."""
-    depsgraph = bpy.context.evaluated_depsgraph_get()
-    evaluated = obj.evaluated_get(depsgraph)
-    mesh = evaluated.to_mesh()
-    try:
-        n_v, n_p, n_l = len(mesh.vertices), len(mesh.polygons), len(mesh.loops)
-        co = numpy.empty(n_v * 3)
-        mesh.vertices.foreach_get("co", co)
-        matrix = numpy.array(evaluated.matrix_world, dtype=numpy.float64)
-        world = co.reshape(-1, 3) @ matrix[:3, :3].T + matrix[:3, 3]
-        loop_vertex = numpy.empty(n_l, dtype=numpy.int64)
-        mesh.loops.foreach_get("vertex_index", loop_vertex)
-        uv = numpy.zeros(n_l * 2)
-        if mesh.uv_layers.active is not None:
-            mesh.uv_layers.active.data.foreach_get("uv", uv)
-        uv = uv.reshape(-1, 2)
-        start = numpy.empty(n_p, dtype=numpy.int64)
-        total = numpy.empty(n_p, dtype=numpy.int64)
-        material = numpy.empty(n_p, dtype=numpy.int64)
-        mesh.polygons.foreach_get("loop_start", start)
-        mesh.polygons.foreach_get("loop_total", total)
-        mesh.polygons.foreach_get("material_index", material)
-        centre = numpy.empty((n_p, 3))
-        normal = numpy.empty((n_p, 3))
-        uv_centre = numpy.empty((n_p, 2))
-        for p in range(n_p):
-            loops = range(start[p], start[p] + total[p])
-            pts = world[loop_vertex[start[p]:start[p] + total[p]]]
-            centre[p] = pts.mean(axis=0)
-            # Newell's normal of the (possibly non-planar) polygon, in world space.
-            nx = ny = nz = 0.0
-            for i in range(len(pts)):
-                a, b = pts[i], pts[(i + 1) % len(pts)]
-                nx += (a[1] - b[1]) * (a[2] + b[2])
-                ny += (a[2] - b[2]) * (a[0] + b[0])
-                nz += (a[0] - b[0]) * (a[1] + b[1])
-            length = math.sqrt(nx * nx + ny * ny + nz * nz) or 1.0
-            normal[p] = (nx / length, ny / length, nz / length)
-            uv_centre[p] = uv[list(loops)].mean(axis=0)
-        return {"material": material, "centre": centre, "normal": normal, "uv": uv_centre}
-    finally:
-        evaluated.to_mesh_clear()
-
-
-def check_print_from_above(checks, label, faces, slot, image, face):
-    """Seen from above (Blender's Top view: X right, Y up the screen), the
-    faces of material `slot` must face up (+Z) and show the `face` print the
-    right way round: at each quadrant centre of the page on the screen, the
-    image pixel under the nearest face's mean UV has that quadrant's colour."""
-    mine = faces["material"] == slot
-    up = mine & (faces["normal"][:, 2] > 0.999)
-    checks.record(f"{label}: every '{face}' face faces up (+Z)", mine.any() and up.sum() == mine.sum(),
-                  f"{int(up.sum())} of {int(mine.sum())} faces have normal z > 0.999")
-    if not up.any() or image is None:
-        return
-    width, height = image.size
-    pixels = numpy.empty(width * height * 4, dtype=numpy.float32)
-    image.pixels.foreach_get(pixels)  # byte images: value / 255, row 0 at the bottom
-    pixels = pixels.reshape(height, width, 4)
-    centres, uvs = faces["centre"][up], faces["uv"][up]
-    x0, y0 = centres[:, 0].min(), centres[:, 1].min()
-    x1, y1 = centres[:, 0].max(), centres[:, 1].max()
-    palette = [(f"{f} {name}", rgb) for f in ("front", "back") for name, rgb in PRINT_COLOURS[f].values()]
-    results, ok = [], True
-    for quadrant, fx, fy in (("top-left", 0.25, 0.75), ("top-right", 0.75, 0.75),
-                             ("bottom-left", 0.25, 0.25), ("bottom-right", 0.75, 0.25)):
-        target = numpy.array([x0 + fx * (x1 - x0), y0 + fy * (y1 - y0)])
-        nearest = int(numpy.argmin(((centres[:, :2] - target) ** 2).sum(axis=1)))
-        u, v = uvs[nearest]
-        col = min(width - 1, max(0, int(u * width)))
-        row = min(height - 1, max(0, int(v * height)))
-        rgb = pixels[row, col, :3] * 255.0
-        want_name, want_rgb = PRINT_COLOURS[face][quadrant]
-        seen = min(palette, key=lambda entry: numpy.linalg.norm(rgb - numpy.array(entry[1])))[0]
-        d = float(numpy.linalg.norm(rgb - numpy.array(want_rgb)))
-        good = seen == f"{face} {want_name}" and d <= PRINT_TOLERANCE
-        ok = ok and good
-        results.append(f"{quadrant} uv ({u:.3f}, {v:.3f}) ({', '.join(str(int(round(c))) for c in rgb)}) = {seen}"
-                       + ("" if good else f" (want {face} {want_name})"))
-    checks.record(f"{label}: seen from above the {face} print reads the right way round", ok, "; ".join(results))
-
-
-def obj_import_operator():
-    """Blender 3.4's C++ OBJ importer (wm.obj_import) or, on older Blenders,
-    the Python add-on's import_scene.obj. Both convert OBJ's Y-up to Z-up."""
-    try:
-        bpy.ops.wm.obj_import.get_rna_type()  # KeyError when it does not exist
-        return "wm.obj_import", lambda path: bpy.ops.wm.obj_import(filepath=path)
-    except (KeyError, AttributeError):
-        return "import_scene.obj", lambda path: bpy.ops.import_scene.obj(filepath=path)
-
-
 # --------------------------------------------------------------------------
 # The checks
 # --------------------------------------------------------------------------
@@ -401,25 +139,16 @@ def parse_args(argv):
         description="Check pagecurl's glTF and OBJ exports inside Blender.",
     )
     parser.add_argument("--glb", required=True, help="the exported .glb")
-    parser.add_argument("--obj-dir", required=True, help="folder of the OBJ sequence")
-    parser.add_argument("--obj-stem", default="page", help="OBJ file-name stem (default: page)")
-    parser.add_argument(
-        "--frames-to-check",
-        default=None,
-        help="comma-separated 0-based frame indices (default: first,middle,last)",
-    )
-    parser.add_argument("--tolerance", type=float, default=1e-4, help="metres (default: 1e-4)")
-    parser.add_argument("--expect-prints", type=parse_size, default=None, metavar="WxH",
-                        help="printed with fixtures/front.png and back.jpg of W x H pixels")
+    pc.add_sequence_options(parser)
     return parser.parse_args(argv)
 
 
 def run(args, checks):
     # ---- What the files say, read without Blender --------------------------
-    doc = read_gltf_json(args.glb)
+    doc = pc.read_gltf_json(args.glb)
     meshes = doc.get("meshes", [])
     target_names = (meshes[0].get("extras") or {}).get("targetNames") if meshes else None
-    obj_files, sidecar = obj_sequence(args.obj_dir, args.obj_stem)
+    obj_files, sidecar = pc.obj_sequence(args.obj_dir, args.obj_stem)
     say(f"glb: {args.glb}")
     say(f"OBJ sequence: {len(obj_files)} files {args.obj_stem}_*.obj in {args.obj_dir}")
     if not obj_files:
@@ -473,7 +202,7 @@ def run(args, checks):
 
     # ---- 1. glTF import ----------------------------------------------------
     started = time.time()
-    new_objects = import_new_objects(lambda: bpy.ops.import_scene.gltf(filepath=args.glb))
+    new_objects = pc.import_new_objects(lambda: bpy.ops.import_scene.gltf(filepath=args.glb))
     say(f"glTF import took {time.time() - started:.2f} s; new objects: "
         + ", ".join(f"{o.name} ({o.type})" for o in new_objects))
     mesh_objects = [o for o in new_objects if o.type == "MESH"]
@@ -495,7 +224,7 @@ def run(args, checks):
     want_slots = ["paper front", "paper back"] + (["paper rim"] if thickness > 0 else [])
     checks.record("glb primitives' materials are the parts of the page", material_names == want_slots,
                   f"{material_names} (extras thickness {thickness:g} m)")
-    images = check_slots_and_images(checks, obj, material_names, args.expect_prints, "glb")
+    images = pc.check_slots_and_images(checks, obj, material_names, args.expect_prints, "glb")
     counts = numpy.bincount([p.material_index for p in obj.data.polygons], minlength=len(primitives))
     want_counts = [doc["accessors"][p["indices"]]["count"] // 3 for p in primitives]
     checks.record("each slot is on as many faces as its primitive has triangles",
@@ -562,9 +291,9 @@ def run(args, checks):
 
     def glb_positions_at(k):
         set_scene_time(scene, blender_frame_of(k) + nudge)
-        return blender_to_gltf(evaluated_world_positions(obj))
+        return pc.blender_to_gltf(pc.evaluated_positions(obj)[1])
 
-    rest_obj = read_obj_positions(obj_files[0])
+    rest_obj = pc.read_obj_positions(obj_files[0])
     rest_glb = glb_positions_at(0)
     say(f"vertices: Blender mesh {len(rest_glb)}, OBJ file {len(rest_obj)} (v lines)")
     mapping = None  # None: compare by index; else Blender vertex i <-> OBJ vertex mapping[i]
@@ -596,7 +325,7 @@ def run(args, checks):
 
     for k in frames:
         path = obj_files[k]
-        expected = read_obj_positions(path)
+        expected = pc.read_obj_positions(path)
         actual = glb_positions_at(k)
         if mapping is None:
             if len(expected) != len(actual):
@@ -619,22 +348,17 @@ def run(args, checks):
 
     # ---- 3. the prints, seen from above ---------------------------------------
     if args.expect_prints:
-        reverse = bool(extras.get("reverse", False))
-        first_face, last_face = ("back", "front") if reverse else ("front", "back")
-        slot_of = {"front": 0, "back": 1}
-        for label, k, face in (("first frame", 0, first_face), ("last frame", frame_count - 1, last_face)):
-            set_scene_time(scene, blender_frame_of(k) + nudge)
-            check_print_from_above(checks, f"glb {label}", evaluated_faces(obj), slot_of[face],
-                                   images.get(slot_of[face]), face)
+        pc.check_prints_at_ends(checks, "glb", obj, images, bool(extras.get("reverse", False)), frame_count - 1,
+                                lambda k: set_scene_time(scene, blender_frame_of(k) + nudge))
 
     # ---- 4. OBJ import -------------------------------------------------------
-    op_name, import_obj = obj_import_operator()
+    op_name, import_obj = pc.obj_import_operator()
     to_import = sorted(set(frames) | {0, (len(obj_files) - 1) // 2, len(obj_files) - 1})
     counts = {}
     for k in to_import:
         path = obj_files[k]
         started = time.time()
-        objs = import_new_objects(lambda: import_obj(path))
+        objs = pc.import_new_objects(lambda: import_obj(path))
         meshes_in = [o for o in objs if o.type == "MESH"]
         count = sum(len(o.data.vertices) for o in meshes_in)
         counts[k] = count
@@ -647,7 +371,7 @@ def run(args, checks):
             # The same parts as material groups (names with '_'), and the
             # prints through map_Kd; checked on the first file only, because
             # later imports reuse or suffix the materials already loaded.
-            check_slots_and_images(checks, meshes_in[0], [m.replace(" ", "_") for m in material_names],
+            pc.check_slots_and_images(checks, meshes_in[0], [m.replace(" ", "_") for m in material_names],
                                    args.expect_prints, os.path.basename(path))
         # Leave the scene as it was for the next file.
         for o in objs:
@@ -658,32 +382,5 @@ def run(args, checks):
                   ", ".join(str(c) for c in distinct) + " vertices")
 
 
-def main():
-    argv = sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else []
-    try:
-        args = parse_args(argv)
-    except SystemExit as stop:  # --help (0) or a usage error (argparse's 2)
-        return 0 if stop.code in (0, None) else 1
-    checks = Checks()
-    started = time.time()
-    try:
-        run(args, checks)
-    except Exception:  # any crash is a failure, with its traceback shown
-        traceback.print_exc()
-        checks.record("script ran to the end", False, "exception above")
-    failures = checks.failures
-    say()
-    if not checks.results:
-        failures = [("no checks ran", False, "")]
-    if failures:
-        say(f"FAIL: {len(failures)} of {len(checks.results)} checks failed "
-            f"({time.time() - started:.1f} s):")
-        for name, _, detail in failures:
-            say(f"  - {name}" + (f": {detail}" if detail else ""))
-        return 1
-    say(f"PASS: all {len(checks.results)} checks passed ({time.time() - started:.1f} s)")
-    return 0
-
-
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(pc.main("[blender_check]", parse_args, run))

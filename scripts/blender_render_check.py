@@ -71,19 +71,18 @@ import os
 import sys
 import tempfile
 import time
-import traceback
 
-sys.dont_write_bytecode = True  # no scripts/__pycache__ left in the checkout
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import blender_check as bc  # noqa: E402  (the numpy.bool shim, checks and helpers)
+sys.dont_write_bytecode = True  # no __pycache__ left in the checkout
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path[:0] = [os.path.join(HERE, "blender"), HERE]
+import pagecurl_check as pc  # noqa: E402  (what the Blender checks share; the numpy.bool shim)
 import pagecurl_blender  # noqa: E402  (how a user opens the file)
 
 import bpy  # noqa: E402
 import numpy  # noqa: E402
 from bpy_extras.object_utils import world_to_camera_view  # noqa: E402
 
-bc.TAG = "[blender_render_check]"
-say = bc.say
+say = pc.say
 
 ENGINES = {"cycles": "CYCLES", "eevee": "BLENDER_EEVEE", "workbench": "BLENDER_WORKBENCH"}
 FLAT_MIN_LUMA = 40.0  # first and last frame, lit from the camera's side
@@ -108,7 +107,7 @@ def parse_args(argv):
                         help="open a glTF file with Blender's importer and its defaults instead")
     parser.add_argument("--engines", default="cycles,eevee,workbench")
     parser.add_argument("--out", help="folder for the renders")
-    parser.add_argument("--size", type=bc.parse_size, default=(240, 200), metavar="WxH")
+    parser.add_argument("--size", type=pc.parse_size, default=(240, 200), metavar="WxH")
     parser.add_argument("--samples", type=int, default=8)
     args = parser.parse_args(argv)
     names = [] if args.engines == "none" else [e.strip() for e in args.engines.split(",") if e.strip()]
@@ -143,7 +142,7 @@ def luma(rgb):
 # hue (lighting, Filmic and Workbench's shading change brightness and
 # saturation, not hue), grey, and paper for unprinted pages (both neutral).
 PALETTE = [(f"{face} {name}", rgb) for face in ("front", "back")
-           for name, rgb in bc.PRINT_COLOURS[face].values()]
+           for name, rgb in pc.PRINT_COLOURS[face].values()]
 HUED = [(name, float(hue_of(rgb)[0])) for name, rgb in PALETTE if hue_of(rgb)[1] >= NEUTRAL]
 
 
@@ -174,19 +173,6 @@ def read_png(path):
 # --------------------------------------------------------------------------
 # The scene
 # --------------------------------------------------------------------------
-
-
-def evaluated_world(obj):
-    depsgraph = bpy.context.evaluated_depsgraph_get()
-    evaluated = obj.evaluated_get(depsgraph)
-    mesh = evaluated.to_mesh()
-    try:
-        co = numpy.empty(len(mesh.vertices) * 3)
-        mesh.vertices.foreach_get("co", co)
-        matrix = numpy.array(evaluated.matrix_world, dtype=numpy.float64)
-        return co.reshape(-1, 3) @ matrix[:3, :3].T + matrix[:3, 3]
-    finally:
-        evaluated.to_mesh_clear()
 
 
 def place_camera(scene, camera, light, light_above, view, box, size):
@@ -258,15 +244,15 @@ def check_scene(checks, scene, turn, args, obj):
                   f"{'custom normals (kept from the flat base page)' if mesh.has_custom_normals else 'no custom normals'}")
     if not args.reference_dir:
         return
-    files, _ = bc.obj_sequence(args.reference_dir, args.reference_stem)
+    files, _ = pc.obj_sequence(args.reference_dir, args.reference_stem)
     checks.record("reference OBJ sequence has the turn's frames", len(files) == turn.frames,
                   f"{len(files)} files, {turn.frames} frames")
     for k in sorted({0, 1, (turn.frames - 1) // 2, turn.frames - 1}):
         if k >= len(files):
             continue
         scene.frame_set(start + k)
-        got = bc.blender_to_gltf(evaluated_world(obj))
-        want = bc.read_obj_positions(files[k])
+        got = pc.blender_to_gltf(pc.evaluated_positions(obj)[1])
+        want = pc.read_obj_positions(files[k])
         if got.shape != want.shape:
             checks.record(f"Blender frame {start + k} is {os.path.basename(files[k])}", False,
                           f"{len(got)} vertices vs {len(want)}")
@@ -305,7 +291,7 @@ def check_render(checks, label, pixels, drawn_box, frame_kind, face):
         if face is None:
             want = "neutral"
         else:
-            want_name, want_rgb = bc.PRINT_COLOURS[face][quadrant]
+            want_name, want_rgb = pc.PRINT_COLOURS[face][quadrant]
             want = "neutral" if hue_of(want_rgb)[1] < NEUTRAL else f"{face} {want_name}"
         share = float((names == want).mean())
         good = share >= MIN_SHARE
@@ -354,7 +340,7 @@ def run(args, checks):
     boxes = {}
     for _, frame in frames:
         scene.frame_set(frame)
-        boxes[frame] = evaluated_world(obj)
+        boxes[frame] = pc.evaluated_positions(obj)[1]
     spread = numpy.concatenate([boxes[first], boxes[last]])
     box = (spread.min(axis=0), spread.max(axis=0))
 
@@ -386,31 +372,5 @@ def run(args, checks):
         say(f"{engine}: 6 renders in {time.time() - started:.1f} s, in {out}")
 
 
-def main():
-    argv = sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else []
-    try:
-        args = parse_args(argv)
-    except SystemExit as stop:
-        return 0 if stop.code in (0, None) else 1
-    checks = bc.Checks()
-    started = time.time()
-    try:
-        run(args, checks)
-    except Exception:
-        traceback.print_exc()
-        checks.record("script ran to the end", False, "exception above")
-    failures = checks.failures
-    say()
-    if not checks.results:
-        failures = [("no checks ran", False, "")]
-    if failures:
-        say(f"FAIL: {len(failures)} of {len(checks.results)} checks failed ({time.time() - started:.1f} s):")
-        for name, _, detail in failures:
-            say(f"  - {name}" + (f": {detail}" if detail else ""))
-        return 1
-    say(f"PASS: all {len(checks.results)} checks passed ({time.time() - started:.1f} s)")
-    return 0
-
-
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(pc.main("[blender_render_check]", parse_args, run))
