@@ -1,8 +1,18 @@
 // What the check pages (scripts/threejs_check/index.html, scripts/babylon_check/index.html)
-// share, served to them by runner.mjs as /shared/page.mjs: publishing a check, and reading a
-// printed page off a render seen from above.
+// share, served to them by runner.mjs as /shared/page.mjs: running and publishing the checks,
+// and reading a printed page off a render seen from above.
 
 const state = window.__pagecurlCheck;
+
+// Runs the page's checks, async run(), and tells the runner when they are done, also when
+// run throws (a failed check) or an error escapes it (kept as state.fatal).
+export function runChecks(run) {
+  window.addEventListener('error', (e) => { state.fatal = state.fatal ?? String(e.message); });
+  run().catch((e) => {
+    state.fatal = `${e?.name ?? 'Error'}: ${e?.message ?? e}`;
+    check('page script ran to the end', false, state.fatal);
+  }).finally(() => { state.done = true; });
+}
 
 // Publishes one check on window.__pagecurlCheck (and in the page's log); returns ok.
 export function check(name, ok, detail = '') {
