@@ -23,6 +23,8 @@ mod stream;
 pub use atomic::{CommitStep, inject_commit_fault};
 
 use crate::mesh::MeshSize;
+pub use crate::mesh::Orientation;
+pub use crate::options::Interpolation;
 use crate::sample::FrameMetrics;
 use crate::{Error, Options, Result};
 use glam::Vec3;
@@ -82,51 +84,6 @@ impl Format {
     #[must_use]
     pub fn plays(self) -> bool {
         matches!(self, Format::Glb | Format::Gltf)
-    }
-}
-
-/// How playback blends between sampled frames.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum Interpolation {
-    /// Blend linearly between neighbouring frames (glTF `LINEAR`).
-    #[default]
-    Linear,
-    /// Hold each frame until the next (glTF `STEP`).
-    Step,
-}
-
-/// Where the book lies in the output's coordinates (Y-up, right-handed, metres).
-///
-/// The page frame has x away from the binding, y along the binding, z out of the page.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum Orientation {
-    /// On the ground (the XZ plane), page facing +Y, binding along the Z axis, the page
-    /// starting on +X and landing on −X: page (x, y, z) → (x, z, −y).
-    #[default]
-    Flat,
-    /// On a reading stand: page in the XY plane facing +Z, binding along the Y axis:
-    /// page (x, y, z) → (x, y, z).
-    Upright,
-}
-
-impl Orientation {
-    /// Maps a page-frame point or normal into output coordinates.
-    #[inline]
-    #[must_use]
-    pub fn map(self, v: Vec3) -> Vec3 {
-        match self {
-            Orientation::Flat => Vec3::new(v.x, v.z, -v.y),
-            Orientation::Upright => v,
-        }
-    }
-
-    /// The short name: `flat` or `upright`.
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        match self {
-            Orientation::Flat => "flat",
-            Orientation::Upright => "upright",
-        }
     }
 }
 
@@ -494,13 +451,5 @@ mod tests {
         assert_eq!(frame_label(0, 31), "0001");
         assert_eq!(frame_label(9999, 10_000), "10000");
         assert_eq!(frame_label(41, 10_000), "00042");
-    }
-
-    #[test]
-    fn flat_orientation_is_a_rotation() {
-        let (x, y, z) = (Vec3::X, Vec3::Y, Vec3::Z);
-        let m = |v| Orientation::Flat.map(v);
-        assert_eq!(m(x).cross(m(y)), m(z)); // right-handed stays right-handed
-        assert_eq!(m(z), Vec3::Y); // the page faces up
     }
 }

@@ -17,7 +17,6 @@
 mod font;
 mod raster;
 
-use crate::export::Orientation;
 use crate::mesh::{MeshLayout, Part};
 use crate::sample::FrameBuf;
 use crate::{Error, Options, Result};
@@ -300,10 +299,7 @@ pub fn render_frames(options: &Options, preview: &Preview) -> Result<Vec<Picture
     for k in 0..animation.frames().len() {
         animation.sample_into(k, &mut frame);
         layout.fill(&frame, &mut positions, &mut normals);
-        let to_page = |v: Vec3| match options.orientation {
-            Orientation::Flat => Vec3::new(v.x, -v.z, v.y),
-            Orientation::Upright => v,
-        };
+        let to_page = |v: Vec3| options.orientation.unmap(v);
         for (p, nrm) in positions.iter_mut().zip(normals.iter_mut()) {
             *p = to_page(*p);
             *nrm = to_page(*nrm);

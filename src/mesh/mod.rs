@@ -16,34 +16,13 @@
 //! the page starts on the left and lands on the right. Triangles are wound the other way and
 //! the two faces' UVs swap their u direction, so that nothing reads mirrored.
 
-use crate::export::Orientation;
-use crate::page::PageSize;
+mod placement;
+
+pub use placement::{Direction, Orientation, Placement, check_thickness};
+
 use crate::page::{Page, Side};
 use crate::sample::FrameBuf;
-use crate::turn::{self, Turn};
-use crate::{Error, Result, limits};
 use glam::Vec3;
-
-/// The reading direction of the book.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum Direction {
-    /// Left to right (Latin scripts): pages start on the right and turn to the left.
-    #[default]
-    Ltr,
-    /// Right to left (Arabic, Hebrew, manga): pages start on the left and turn to the right.
-    Rtl,
-}
-
-impl Direction {
-    /// The short name: `ltr` or `rtl`.
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        match self {
-            Direction::Ltr => "ltr",
-            Direction::Rtl => "rtl",
-        }
-    }
-}
 
 /// The parts of the mesh that get their own material.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -131,10 +110,15 @@ pub struct MeshLayout {
 }
 
 impl MeshLayout {
-    /// The mesh of `page` placed by `orientation`, for a book read in `direction`, with page
-    /// thickness `thickness` metres (0: two coincident faces, no rim).
+    /// The mesh of `page` as `placement` places it (thickness 0: two coincident faces, no
+    /// rim).
     #[must_use]
-    pub fn new(page: Page, orientation: Orientation, direction: Direction, thickness: f64) -> MeshLayout {
+    pub fn new(page: Page, placement: Placement) -> MeshLayout {
+        let Placement {
+            orientation,
+            direction,
+            thickness,
+        } = placement;
         let rim = if thickness > 0.0 {
             boundary(&page)
         } else {
@@ -306,47 +290,6 @@ impl MeshLayout {
     }
 }
 
-/// Checks a page thickness (metres) against [`limits::THICKNESS_M`] and
-/// [`limits::THICKNESS_MIN_M`], and against the turn: the faces sit h/2 either side of the
-/// mid-surface, so they stay apart only while h/2 is below the tightest radius of curvature of
-/// the curl, `|Ay| tan θ` (at the page point nearest the apex), at every instant of the turn
-/// ([`turn::tightest_radius`]) and at the sampled `times`.
-pub fn check_thickness(
-    turn: &Turn,
-    size: PageSize,
-    times: impl IntoIterator<Item = f64>,
-    thickness: f64,
-) -> Result<()> {
-    let in_range = thickness == 0.0 || thickness >= limits::THICKNESS_MIN_M;
-    if !(thickness.is_finite() && limits::THICKNESS_M.contains(&thickness) && in_range) {
-        return Err(Error::invalid(
-            "thickness",
-            format!("{} mm", limits::short_number(thickness * 1e3)),
-            format!(
-                "0 (no thickness) or {} to {} mm",
-                limits::THICKNESS_MIN_M * 1e3,
-                limits::THICKNESS_M.end() * 1e3
-            ),
-        ));
-    }
-    if thickness == 0.0 {
-        return Ok(());
-    }
-    if let Some((radius, t)) = turn::tightest_radius(turn, size, times)
-        && 0.5 * thickness >= radius
-    {
-        return Err(Error::InvalidOption {
-            option: "thickness",
-            message: format!(
-                "{} mm is too thick for this turn: at t = {t:.3} the curl's tightest radius is {:.2} mm, and the faces would cross unless the thickness is under twice that",
-                thickness * 1e3,
-                radius * 1e3
-            ),
-        });
-    }
-    Ok(())
-}
-
 /// Every part's triangles, counter-clockwise seen from outside: the faces' from the page grid,
 /// the rim's two per segment; all wound the other way for a mirrored (right-to-left) page.
 fn part_triangles(page: &Page, direction: Direction, rim: &[Segment]) -> Vec<(Part, Vec<[u32; 3]>)> {
@@ -409,6 +352,14 @@ mod tests {
         f
     }
 
+    fn placed(orientation: Orientation, direction: Direction, thickness: f64) -> Placement {
+        Placement {
+            orientation,
+            direction,
+            thickness,
+        }
+    }
+
     fn page() -> Page {
         Page::new(PageSize::default(), Grid { cols: 4, rows: 6 }).unwrap()
     }
@@ -416,7 +367,7 @@ mod tests {
     #[test]
     fn mesh_sizes_are_those_of_the_built_mesh() {
         for thickness in [0.0, 0.001] {
-            let layout = MeshLayout::new(page(), Orientation::Upright, Direction::Ltr, thickness);
+            let layout = MeshLayout::new(page(), placed(Orientation::Upright, Direction::Ltr, thickness));
             let size = MeshSize::of(&page(), thickness);
             assert_eq!(size, layout.size());
             assert_eq!(size.vertices, layout.vertex_count());
@@ -433,7 +384,7 @@ mod tests {
 
     #[test]
     fn the_rim_goes_once_round_the_page() {
-        let layout = MeshLayout::new(page(), Orientation::Upright, Direction::Ltr, 0.001);
+        let layout = MeshLayout::new(page(), placed(Orientation::Upright, Direction::Ltr, 0.001));
         assert_eq!(layout.rim.len(), 2 * (4 + 6));
         for w in layout.rim.windows(2) {
             assert_eq!(w[0].b, w[1].a, "segments chain");
@@ -450,7 +401,7 @@ mod tests {
         };
         for direction in [Direction::Ltr, Direction::Rtl] {
             for thickness in [0.0, 0.002] {
-                let layout = MeshLayout::new(page(), Orientation::Flat, direction, thickness);
+                let layout = MeshLayout::new(page(), placed(Orientation::Flat, direction, thickness));
                 let n = layout.vertex_count();
                 let (mut pos, mut nrm) = (vec![Vec3::ZERO; n], vec![Vec3::ZERO; n]);
                 layout.fill(&frame(&page(), params), &mut pos, &mut nrm);
@@ -468,7 +419,7 @@ mod tests {
 
     #[test]
     fn a_thick_page_rests_on_the_book_at_both_ends() {
-        let layout = MeshLayout::new(page(), Orientation::Upright, Direction::Ltr, 0.002);
+        let layout = MeshLayout::new(page(), placed(Orientation::Upright, Direction::Ltr, 0.002));
         let n = layout.vertex_count();
         let (mut pos, mut nrm) = (vec![Vec3::ZERO; n], vec![Vec3::ZERO; n]);
         for rotation in [0.0, std::f64::consts::PI] {
