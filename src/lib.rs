@@ -25,6 +25,7 @@
 pub mod curl;
 mod error;
 pub mod export;
+mod format;
 pub mod input;
 pub mod inspect;
 pub mod kernel;
@@ -38,7 +39,8 @@ pub mod turn;
 
 pub use crate::curl::CurlParams;
 pub use crate::error::{Error, Result};
-pub use crate::export::{Control, Format, Summary, export, export_with, write_glb};
+pub use crate::export::{Control, Summary, export, export_with, write_glb};
+pub use crate::format::Format;
 pub use crate::mesh::{Direction, Orientation, Placement};
 pub use crate::options::{DEFAULT_THICKNESS_M, Interpolation, Options};
 pub use crate::page::{Grid, PAPERS, Page, PageSize, Paper};

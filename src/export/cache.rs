@@ -1,13 +1,6 @@
 //! Point caches for DCC tools: `.pc2` and `.mdd`, each with a base `STEM.obj` (frame 0, with
 //! its `STEM.mtl`) whose vertex order the cache follows, and the `STEM.json` sidecar.
-//!
-//! - PC2 (3ds Max's Point Cache, Blender's Mesh Cache modifier), little-endian: the 12 bytes
-//!   `POINTCACHE2\0`, `i32` version (1), `i32` point count, `f32` start frame (0), `f32`
-//!   sample rate (1: a sample every frame), `i32` sample count, then every sample's points as
-//!   `f32` x, y, z, frame after frame.
-//! - MDD (LightWave's format, read by Blender, Maya plug-ins and 3ds Max), big-endian: `i32`
-//!   frame count, `i32` point count, one `f32` time in seconds per frame (k / fps), then every
-//!   frame's points as `f32` x, y, z.
+//! The headers are laid out in [`crate::format`].
 //!
 //! Positions are in the same output coordinates as the OBJ and glTF exports (Y up, metres).
 
@@ -17,6 +10,7 @@ use super::images::Image;
 use super::memory::{Needs, Plan};
 use super::obj::{ObjText, TextPlan, companion_paths, stage_companions};
 use super::{Control, Format, Summary, file_stem, io_error, stream};
+use crate::format;
 use crate::mesh::MeshSize;
 use crate::sample::Animation;
 use crate::{Options, Result};
@@ -28,8 +22,8 @@ use std::sync::atomic::AtomicU64;
 pub(crate) fn cache_bytes(format: Format, size: &MeshSize, frames: usize) -> u64 {
     let body = 12 * size.vertices as u64 * frames as u64;
     match format {
-        Format::Mdd => 8 + 4 * frames as u64 + body,
-        _ => 32 + body,
+        Format::Mdd => format::MDD_HEADER_BYTES + 4 * frames as u64 + body,
+        _ => format::PC2_HEADER_BYTES + body,
     }
 }
 
@@ -47,25 +41,10 @@ pub(crate) fn needs(size: &MeshSize) -> Needs {
 
 fn header(format: Format, source: &Source) -> Vec<u8> {
     let (points, frames) = (source.layout.vertex_count() as i32, source.frames() as i32);
-    let mut out = Vec::new();
     match format {
-        Format::Mdd => {
-            out.extend_from_slice(&frames.to_be_bytes());
-            out.extend_from_slice(&points.to_be_bytes());
-            for f in source.animation.frames() {
-                out.extend_from_slice(&(f.time as f32).to_be_bytes());
-            }
-        }
-        _ => {
-            out.extend_from_slice(b"POINTCACHE2\0");
-            out.extend_from_slice(&1i32.to_le_bytes());
-            out.extend_from_slice(&points.to_le_bytes());
-            out.extend_from_slice(&0f32.to_le_bytes());
-            out.extend_from_slice(&1f32.to_le_bytes());
-            out.extend_from_slice(&frames.to_le_bytes());
-        }
+        Format::Mdd => format::mdd_header(points, source.animation.frames().iter().map(|f| f.time as f32)),
+        _ => format::pc2_header(points, frames),
     }
-    out
 }
 
 /// Exports a `.pc2` or `.mdd` cache to `path`, with its base OBJ, material and sidecar.

@@ -40,11 +40,6 @@ const CHUNK_HEADER: u64 = 8;
 /// Vertices, triangles or floats written as one piece between checks for cancellation.
 const PIECE: usize = 1 << 16;
 
-/// Off-white paper, as linear RGBA (sRGB about 245, 241, 232).
-const PAPER_COLOR: [f32; 4] = [0.913, 0.879, 0.807, 1.0];
-/// The edge of a thick page, a shade darker than its faces.
-const EDGE_COLOR: [f32; 4] = [0.80, 0.77, 0.70, 1.0];
-
 /// The largest `f32` that is not later than `seconds` (≥ 0).
 ///
 /// Keyframe times are stored as `f32`. Rounded to nearest, time k / fps often lands a hair
@@ -448,11 +443,7 @@ fn prepare<'a>(
 
 /// A part's material: plain paper, or white paper under a printed image.
 fn material(part: Part, texture: Option<json::Index<json::Texture>>) -> json::Material {
-    let color = match (part, texture) {
-        (_, Some(_)) => [1.0; 4],
-        (Part::Rim, None) => EDGE_COLOR,
-        _ => PAPER_COLOR,
-    };
+    let color = crate::format::part_color(part, texture.is_some());
     json::Material {
         name: Some(format!("paper {}", part.name())),
         pbr_metallic_roughness: json::material::PbrMetallicRoughness {

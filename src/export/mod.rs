@@ -22,6 +22,7 @@ mod stream;
 #[doc(hidden)]
 pub use atomic::{CommitStep, inject_commit_fault};
 
+pub use crate::format::Format;
 use crate::mesh::MeshSize;
 pub use crate::mesh::Orientation;
 pub use crate::options::Interpolation;
@@ -31,61 +32,6 @@ use glam::Vec3;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-
-/// An output format.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[non_exhaustive]
-pub enum Format {
-    /// Binary glTF: one `.glb` file.
-    Glb,
-    /// glTF JSON: a `.gltf` file and a `.bin` file beside it.
-    Gltf,
-    /// An OBJ sequence: `NAME_0001.obj` … with one `NAME.mtl` and a `NAME.json` sidecar.
-    Obj,
-    /// A PC2 point cache (`NAME.pc2`) with its base `NAME.obj`.
-    Pc2,
-    /// An MDD point cache (`NAME.mdd`) with its base `NAME.obj`.
-    Mdd,
-}
-
-impl Format {
-    /// The format named by `path`'s extension (case-insensitive).
-    pub fn from_path(path: &Path) -> Result<Format> {
-        let ext = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase);
-        match ext.as_deref() {
-            Some("glb") => Ok(Format::Glb),
-            Some("gltf") => Ok(Format::Gltf),
-            Some("obj") => Ok(Format::Obj),
-            Some("pc2") => Ok(Format::Pc2),
-            Some("mdd") => Ok(Format::Mdd),
-            _ => Err(Error::UnknownFormat {
-                path: path.to_owned(),
-            }),
-        }
-    }
-
-    /// The format's short name: `glb`, `gltf`, `obj`, `pc2` or `mdd`.
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        match self {
-            Format::Glb => "glb",
-            Format::Gltf => "gltf",
-            Format::Obj => "obj",
-            Format::Pc2 => "pc2",
-            Format::Mdd => "mdd",
-        }
-    }
-
-    /// Whether the format plays the frames itself (glTF's animation), so that interpolation
-    /// applies.
-    #[must_use]
-    pub fn plays(self) -> bool {
-        matches!(self, Format::Glb | Format::Gltf)
-    }
-}
 
 /// What an export wrote.
 #[derive(Clone, Debug, PartialEq)]
@@ -434,17 +380,6 @@ fn write_vec3s(w: &mut (dyn Write + Send), values: &[Vec3]) -> io::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn format_comes_from_the_extension() {
-        assert_eq!(Format::from_path(Path::new("a/b.GLB")).unwrap(), Format::Glb);
-        assert_eq!(Format::from_path(Path::new("b.gltf")).unwrap(), Format::Gltf);
-        assert_eq!(Format::from_path(Path::new("b.obj")).unwrap(), Format::Obj);
-        assert_eq!(Format::from_path(Path::new("b.PC2")).unwrap(), Format::Pc2);
-        assert_eq!(Format::from_path(Path::new("b.mdd")).unwrap(), Format::Mdd);
-        assert!(Format::from_path(Path::new("b.fbx")).is_err());
-        assert!(Format::from_path(Path::new("glb")).is_err());
-    }
 
     #[test]
     fn frame_labels_pad_to_four_digits_or_more() {

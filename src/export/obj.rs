@@ -302,12 +302,9 @@ fn mtl_text(layout: &MeshLayout, images: &[Image], stem: &str) -> String {
     let mut out = String::from("# pagecurl paper\n");
     for part in layout.parts() {
         let image = images.iter().find(|i| i.part == part);
-        // Kd is the same linear off-white as the glTF materials; white under an image.
-        let kd = match (part, image) {
-            (_, Some(_)) => "1 1 1",
-            (Part::Rim, None) => "0.8 0.77 0.7",
-            _ => "0.913 0.879 0.807",
-        };
+        // Kd is the same linear colour as the glTF materials' base colour.
+        let [r, g, b, _] = crate::format::part_color(part, image.is_some());
+        let kd = format!("{r} {g} {b}");
         out.push_str(&format!(
             "\nnewmtl {}\nKa 0 0 0\nKd {kd}\nKs 0.04 0.04 0.04\nNs 10\nd 1\nillum 2\n",
             material(part)

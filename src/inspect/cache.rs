@@ -6,28 +6,16 @@
 
 use super::measure::{self, Frames};
 use super::{FileKind, Parts, Report, WHAT, file_name, invalid};
-use crate::Result;
 use crate::input::{self, Kind as InputKind};
+use crate::{Result, format};
 use glam::DVec3;
 use std::io::{BufReader, Read};
 use std::path::Path;
 
-/// The first 12 bytes of a PC2 file.
-pub(super) const PC2_SIGNATURE: &[u8] = b"POINTCACHE2\0";
-
-/// PC2 header: signature, version, points, start frame, sample rate, samples.
-const PC2_HEADER: u64 = 32;
-/// MDD header: frames, points.
-const MDD_HEADER: u64 = 8;
-
-/// Which cache format.
-#[derive(Clone, Copy, PartialEq, Eq)]
-pub(super) enum Kind {
-    /// PC2: little-endian.
-    Pc2,
-    /// MDD: big-endian.
-    Mdd,
-}
+/// PC2 header: magic, version, points, start frame, sample rate, samples.
+const PC2_HEADER: u64 = format::PC2_HEADER_BYTES;
+/// MDD header: frames, points (the times follow).
+const MDD_HEADER: u64 = format::MDD_HEADER_BYTES;
 
 fn word(bytes: &[u8], at: usize, big_endian: bool) -> [u8; 4] {
     let mut w = [0u8; 4];
@@ -40,8 +28,9 @@ fn word(bytes: &[u8], at: usize, big_endian: bool) -> [u8; 4] {
     w
 }
 
-/// Inspects a point cache.
-pub(super) fn inspect(path: &Path, kind: Kind) -> Result<Report> {
+/// Inspects a point cache: `kind` is [`FileKind::Pc2`] or [`FileKind::Mdd`].
+pub(super) fn inspect(path: &Path, kind: FileKind) -> Result<Report> {
+    let mdd = kind == FileKind::Mdd;
     let cannot = |e: std::io::Error| {
         crate::Error::io(
             path,
@@ -52,14 +41,8 @@ pub(super) fn inspect(path: &Path, kind: Kind) -> Result<Report> {
     let len = file.len();
     // At most `len` bytes are read: the header's counts are checked against it.
     let mut reader = BufReader::new(file.into_file());
-    let name = match kind {
-        Kind::Pc2 => "PC2",
-        Kind::Mdd => "MDD",
-    };
-    let header_len = match kind {
-        Kind::Pc2 => PC2_HEADER,
-        Kind::Mdd => MDD_HEADER,
-    };
+    let name = if mdd { "MDD" } else { "PC2" };
+    let header_len = if mdd { MDD_HEADER } else { PC2_HEADER };
     if len < header_len {
         return Err(invalid(
             path,
@@ -68,28 +51,27 @@ pub(super) fn inspect(path: &Path, kind: Kind) -> Result<Report> {
     }
     let mut header = vec![0u8; header_len as usize];
     reader.read_exact(&mut header).map_err(cannot)?;
-    let big = kind == Kind::Mdd;
+    let big = mdd;
     let int = |at: usize| i32::from_le_bytes(word(&header, at, big));
     let float = |at: usize| f32::from_le_bytes(word(&header, at, big));
     let mut notes = Vec::new();
-    let (samples, points, start, rate) = match kind {
-        Kind::Pc2 => {
-            if !header.starts_with(PC2_SIGNATURE) {
-                return Err(invalid(
-                    path,
-                    "not a PC2 file: it does not start with POINTCACHE2",
-                ));
-            }
-            let version = int(12);
-            if version != 1 {
-                return Err(invalid(
-                    path,
-                    format!("PC2 version {version}: only version 1 is known"),
-                ));
-            }
-            (int(28), int(16), f64::from(float(20)), f64::from(float(24)))
+    let (samples, points, start, rate) = if mdd {
+        (int(0), int(4), 0.0, 0.0)
+    } else {
+        if !header.starts_with(format::PC2_MAGIC) {
+            return Err(invalid(
+                path,
+                "not a PC2 file: it does not start with POINTCACHE2",
+            ));
         }
-        Kind::Mdd => (int(0), int(4), 0.0, 0.0),
+        let version = int(12);
+        if version != format::PC2_VERSION {
+            return Err(invalid(
+                path,
+                format!("PC2 version {version}: only version 1 is known"),
+            ));
+        }
+        (int(28), int(16), f64::from(float(20)), f64::from(float(24)))
     };
     let (samples, points) = match (u64::try_from(samples), u64::try_from(points)) {
         (Ok(s), Ok(p)) => (s, p),
@@ -132,16 +114,15 @@ pub(super) fn inspect(path: &Path, kind: Kind) -> Result<Report> {
     measure::check_memory(points, 0, samples).map_err(|m| invalid(path, m))?;
     // Both fit in memory now: bounded by the file's length and the budget.
     let (samples, points) = (samples as usize, points as usize);
-    let times: Vec<f64> = match kind {
-        Kind::Pc2 => (0..samples).map(|k| start + k as f64 * rate).collect(),
-        Kind::Mdd => {
-            let mut bytes = vec![0u8; 4 * samples];
-            reader.read_exact(&mut bytes).map_err(cannot)?;
-            bytes
-                .chunks_exact(4)
-                .map(|c| f64::from(f32::from_le_bytes(word(c, 0, true))))
-                .collect()
-        }
+    let times: Vec<f64> = if mdd {
+        let mut bytes = vec![0u8; 4 * samples];
+        reader.read_exact(&mut bytes).map_err(cannot)?;
+        bytes
+            .chunks_exact(4)
+            .map(|c| f64::from(f32::from_le_bytes(word(c, 0, true))))
+            .collect()
+    } else {
+        (0..samples).map(|k| start + k as f64 * rate).collect()
     };
 
     let obj_path = path.with_extension("obj");
@@ -183,26 +164,21 @@ pub(super) fn inspect(path: &Path, kind: Kind) -> Result<Report> {
         }
         frames.push(format!("sample {k}"), Some(*time), &positions, None);
     }
-    let source = match kind {
-        Kind::Pc2 => format!(
+    let source = if mdd {
+        format!("MDD: {points} points, {samples} frames; {topology}")
+    } else {
+        format!(
             "PC2 v1: {points} points, {samples} samples from frame {start} every {rate} frames; {topology}"
-        ),
-        Kind::Mdd => format!("MDD: {points} points, {samples} frames; {topology}"),
+        )
     };
     let parts = Parts {
-        kind: match kind {
-            Kind::Pc2 => FileKind::Pc2,
-            Kind::Mdd => FileKind::Mdd,
-        },
+        kind,
         source,
         frames,
         triangles: triangles.len(),
         has_normals: false,
         target_normals: None,
-        time_unit: Some(match kind {
-            Kind::Pc2 => "frames",
-            Kind::Mdd => "seconds",
-        }),
+        time_unit: Some(if mdd { "seconds" } else { "frames" }),
         animation: None,
         curl: None,
         notes,

@@ -118,33 +118,8 @@ pub struct Report {
     pub notes: Vec<String>,
 }
 
-/// The kinds of file [`inspect`] reads.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum FileKind {
-    /// Binary glTF.
-    Glb,
-    /// glTF JSON.
-    Gltf,
-    /// An OBJ sequence (or a single OBJ file).
-    Obj,
-    /// A PC2 point cache.
-    Pc2,
-    /// An MDD point cache.
-    Mdd,
-}
-
-impl FileKind {
-    fn describe(self) -> &'static str {
-        match self {
-            FileKind::Glb => "binary glTF",
-            FileKind::Gltf => "glTF JSON",
-            FileKind::Obj => "OBJ",
-            FileKind::Pc2 => "PC2 point cache",
-            FileKind::Mdd => "MDD point cache",
-        }
-    }
-}
+/// The kinds of file [`inspect`] reads: the formats export writes.
+pub use crate::format::Format as FileKind;
 
 /// One rebuilt frame and its measures.
 #[derive(Clone, Debug, Serialize)]
@@ -287,8 +262,8 @@ pub fn inspect_with(path: &Path, options: &InspectOptions) -> Result<Report> {
         .map(str::to_ascii_lowercase);
     match ext.as_deref() {
         Some("obj" | "json") => obj::inspect(path),
-        Some("pc2") => cache::inspect(path, cache::Kind::Pc2),
-        Some("mdd") => cache::inspect(path, cache::Kind::Mdd),
+        Some("pc2") => cache::inspect(path, FileKind::Pc2),
+        Some("mdd") => cache::inspect(path, FileKind::Mdd),
         _ => {
             let mut file = input::open(path, WHAT, Kind::Glb)?;
             let head = file.peek(path, WHAT, SNIFF_BYTES)?;
@@ -302,8 +277,8 @@ pub fn inspect_with(path: &Path, options: &InspectOptions) -> Result<Report> {
                 };
                 let bytes = file.read_all(path, WHAT)?;
                 gltf_asset::inspect(path, &bytes, options)
-            } else if head.starts_with(cache::PC2_SIGNATURE) {
-                cache::inspect(path, cache::Kind::Pc2)
+            } else if head.starts_with(crate::format::PC2_MAGIC) {
+                cache::inspect(path, FileKind::Pc2)
             } else {
                 Err(invalid(
                     path,
