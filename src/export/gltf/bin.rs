@@ -1,0 +1,172 @@
+//! The binary buffer, written view after view as the buffer plan lays it out: the mesh's
+//! indices, base shape and UVs, embedded images, the animation's times and weights, then the
+//! morph targets, streamed frame by frame.
+
+use super::Prepared;
+use super::key_time;
+use super::plan::{Content, View};
+use crate::export::{Control, stream, write_vec3s};
+use crate::sample::FrameBuf;
+use glam::Vec3;
+use std::io::{self, Write};
+use std::sync::Mutex;
+use std::sync::atomic::AtomicU64;
+
+/// Vertices, triangles or floats written as one piece between checks for cancellation.
+const PIECE: usize = 1 << 16;
+
+/// A writer that counts what it is given, to check each view starts where it was planned.
+struct Counted<'a> {
+    inner: &'a mut (dyn Write + Send),
+    written: u64,
+}
+
+impl Write for Counted<'_> {
+    fn write(&mut self, bytes: &[u8]) -> io::Result<usize> {
+        let n = self.inner.write(bytes)?;
+        self.written += n as u64;
+        Ok(n)
+    }
+
+    fn write_all(&mut self, bytes: &[u8]) -> io::Result<()> {
+        self.inner.write_all(bytes)?;
+        self.written += bytes.len() as u64;
+        Ok(())
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        self.inner.flush()
+    }
+}
+
+impl Prepared<'_> {
+    /// Writes the binary buffer, every view in the order the plan lays them out.
+    pub(super) fn write_bin(&self, w: &mut (dyn Write + Send), control: &Control) -> io::Result<()> {
+        let mut w = Counted { inner: w, written: 0 };
+        for view in self.plan.views() {
+            if matches!(view.content, Content::TargetNormals(_))
+                || matches!(view.content, Content::TargetPositions(k) if k > 0)
+            {
+                // Written with the first target's view, all targets in one stream.
+                continue;
+            }
+            debug_assert_eq!(w.written, view.offset, "{view:?}");
+            self.write_view(view, &mut w, control)?;
+        }
+        debug_assert_eq!(w.written, self.plan.len());
+        Ok(())
+    }
+
+    fn write_view(&self, view: &View, w: &mut Counted, control: &Control) -> io::Result<()> {
+        let layout = &self.source.layout;
+        match view.content {
+            Content::Indices { part, .. } => self.write_indices(layout.triangles(part), w, control)?,
+            Content::Positions => write_pieces(&self.base.0, w, control)?,
+            Content::Normals => write_pieces(&self.base.1, w, control)?,
+            Content::Uvs => {
+                let uvs = layout.uvs();
+                let mut bytes = Vec::new();
+                for piece in uvs.chunks(PIECE) {
+                    control.check()?;
+                    bytes.clear();
+                    for uv in piece {
+                        bytes.extend_from_slice(&uv[0].to_le_bytes());
+                        bytes.extend_from_slice(&uv[1].to_le_bytes());
+                    }
+                    w.write_all(&bytes)?;
+                }
+            }
+            Content::Image(i) => {
+                control.check()?;
+                w.write_all(&self.images[i].bytes)?;
+            }
+            Content::Times => {
+                let bytes: Vec<u8> = (self.source.animation.frames().iter())
+                    .flat_map(|f| key_time(f.time).to_le_bytes())
+                    .collect();
+                w.write_all(&bytes)?;
+            }
+            Content::Weights => self.write_weights(w, control)?,
+            Content::TargetPositions(_) | Content::TargetNormals(_) => return self.write_targets(w, control),
+        }
+        w.write_all(&[0; 3][..view.padding()])
+    }
+
+    fn write_indices(&self, triangles: &[[u32; 3]], w: &mut Counted, control: &Control) -> io::Result<()> {
+        let mut bytes = Vec::new();
+        for piece in triangles.chunks(PIECE) {
+            control.check()?;
+            bytes.clear();
+            for &i in piece.iter().flatten() {
+                if self.plan.wide_indices {
+                    bytes.extend_from_slice(&i.to_le_bytes());
+                } else {
+                    bytes.extend_from_slice(&(i as u16).to_le_bytes());
+                }
+            }
+            w.write_all(&bytes)?;
+        }
+        Ok(())
+    }
+
+    /// One row of weights per keyframe: 1 for its own target, 0 for the rest.
+    fn write_weights(&self, w: &mut Counted, control: &Control) -> io::Result<()> {
+        let frames = self.plan.frames;
+        let mut bytes = Vec::with_capacity(4 * frames);
+        for k in 0..frames {
+            control.check()?;
+            bytes.clear();
+            for j in 0..frames {
+                bytes.extend_from_slice(&(if j == k { 1.0f32 } else { 0.0 }).to_le_bytes());
+            }
+            w.write_all(&bytes)?;
+        }
+        Ok(())
+    }
+
+    /// Every morph target, POSITION then NORMAL deltas from the base, frame after frame: the
+    /// second pass over the frames.
+    fn write_targets(&self, w: &mut Counted, control: &Control) -> io::Result<()> {
+        let (source, frames) = (&self.source, self.plan.frames);
+        let done = AtomicU64::new(frames as u64);
+        let (base, verts) = (&self.base, self.plan.vertices);
+        // Target buffers go back to a pool once written, so that each frame reuses memory
+        // already mapped instead of faulting in a fresh allocation.
+        let pool: Mutex<Vec<Vec<Vec3>>> = Mutex::new(Vec::new());
+        stream::ordered(
+            frames,
+            self.batches,
+            FrameBuf::default,
+            |frame, k| {
+                control.check()?;
+                let mut target = pool
+                    .lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .pop()
+                    .unwrap_or_default();
+                target.resize(2 * verts, Vec3::ZERO);
+                let (positions, normals) = target.split_at_mut(verts);
+                source.geometry_with(k, frame, |i, p, n| {
+                    positions[i] = p - base.0[i];
+                    normals[i] = n - base.1[i];
+                });
+                Ok(target)
+            },
+            |_, target| {
+                control.tick(&done, 2 * frames as u64)?;
+                write_vec3s(w, &target)?;
+                pool.lock().unwrap_or_else(|e| e.into_inner()).push(target);
+                Ok(())
+            },
+        )
+    }
+}
+
+/// Writes `f32` triples in pieces, checking for cancellation between them.
+fn write_pieces(values: &[Vec3], w: &mut Counted, control: &Control) -> io::Result<()> {
+    for piece in values.chunks(PIECE) {
+        control.check()?;
+        write_vec3s(w, piece)?;
+    }
+    Ok(())
+}

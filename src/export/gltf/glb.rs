@@ -1,0 +1,40 @@
+//! The GLB container: a 12-byte header, the JSON chunk (padded with spaces) and the BIN
+//! chunk (the buffer, streamed). It is written here rather than through
+//! `gltf::binary::Glb`, which needs the whole BIN chunk in memory at once.
+
+use super::Prepared;
+use super::plan::pad4;
+use crate::export::Control;
+use std::io::{self, Write};
+
+/// GLB header: magic, version, length.
+pub(super) const HEADER: u64 = 12;
+/// A chunk's header: length, type.
+pub(super) const CHUNK_HEADER: u64 = 8;
+
+/// The length of a GLB holding `json` bytes of JSON and a buffer of `bin` bytes.
+pub(super) fn len(json: u64, bin: u64) -> u64 {
+    HEADER + CHUNK_HEADER + pad4(json) + CHUNK_HEADER + bin
+}
+
+impl Prepared<'_> {
+    /// The length of this asset as a `.glb`.
+    pub(super) fn glb_len(&self) -> u64 {
+        len(self.json.len() as u64, self.plan.len())
+    }
+
+    /// Writes a whole `.glb`: header, JSON chunk, then the BIN chunk streamed frame by frame.
+    pub(super) fn write_glb(&self, w: &mut (dyn Write + Send), control: &Control) -> io::Result<()> {
+        let json_len = pad4(self.json.len() as u64);
+        w.write_all(b"glTF")?;
+        w.write_all(&2u32.to_le_bytes())?;
+        w.write_all(&(self.glb_len() as u32).to_le_bytes())?;
+        w.write_all(&(json_len as u32).to_le_bytes())?;
+        w.write_all(b"JSON")?;
+        w.write_all(&self.json)?;
+        w.write_all(&b"   "[..(json_len as usize - self.json.len())])?;
+        w.write_all(&(self.plan.len() as u32).to_le_bytes())?;
+        w.write_all(b"BIN\0")?;
+        self.write_bin(w, control)
+    }
+}

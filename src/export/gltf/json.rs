@@ -1,0 +1,343 @@
+//! The glTF JSON, built from the buffer plan with `gltf_json`'s typed objects: one buffer
+//! view per planned view, an accessor on each, the images, materials, the mesh with its
+//! morph targets, and the animation that plays them.
+
+use super::plan::{BufferPlan, Content};
+use crate::export::frames::Metadata;
+use crate::export::images::Image;
+use crate::mesh::Part;
+use crate::options::Interpolation;
+use gltf_json as json;
+use json::accessor::{ComponentType as C, Type as T};
+use json::buffer::Target;
+use json::validation::Checked::Valid;
+use json::validation::USize64;
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// Per-component minimum and maximum of an accessor.
+pub(super) type Bounds = (Vec<f32>, Vec<f32>);
+
+/// Where a `.gltf`'s companion files go (a `.glb` has none: everything is in its buffer).
+pub(super) struct Companions {
+    /// The `.bin` file's name (relative URI and file name).
+    pub(super) bin: String,
+    /// The output's file stem, for image copies.
+    pub(super) stem: String,
+}
+
+/// `mesh.extras`: the targets' names and pagecurl's curl parameters.
+#[derive(Serialize)]
+pub(super) struct MeshExtras {
+    #[serde(rename = "targetNames")]
+    pub(super) target_names: Vec<String>,
+    pub(super) pagecurl: Metadata,
+}
+
+/// Everything the JSON says beyond the buffer's layout.
+pub(super) struct Described<'a> {
+    /// The exact bounds of the base shape's positions.
+    pub(super) base_bounds: Bounds,
+    /// The exact bounds of each target's POSITION deltas.
+    pub(super) target_bounds: Vec<Bounds>,
+    /// The printed images: embedded when the plan holds them, files beside otherwise.
+    pub(super) images: &'a [Image],
+    /// The `.gltf`'s companion files, or `None` for a `.glb`.
+    pub(super) companions: Option<&'a Companions>,
+    /// The last keyframe's time, seconds.
+    pub(super) last_time: f32,
+    /// How playback blends between keyframes.
+    pub(super) interpolation: Interpolation,
+    /// The mesh's extras.
+    pub(super) extras: MeshExtras,
+}
+
+/// The asset's JSON, as bytes.
+pub(super) fn to_bytes(plan: &BufferPlan, described: Described) -> Vec<u8> {
+    serde_json::to_vec(&root(plan, described)).expect("glTF JSON serialises")
+}
+
+/// The asset's JSON root.
+fn root(plan: &BufferPlan, d: Described) -> json::Root {
+    let mut root = json::Root {
+        asset: json::Asset {
+            version: "2.0".into(),
+            generator: Some(format!("pagecurl {}", env!("CARGO_PKG_VERSION"))),
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let buffer = root.push(json::Buffer {
+        byte_length: USize64(plan.len()),
+        name: None,
+        uri: d.companions.map(|c| uri_escape(&c.bin)),
+        extensions: None,
+        extras: None,
+    });
+    let (verts, frames) = (plan.vertices, plan.frames);
+    let index_type = if plan.wide_indices { C::U32 } else { C::U16 };
+    let mut parts = Vec::new();
+    let (mut base, mut times, mut weights) = (BTreeMap::new(), None, None);
+    let mut targets: Vec<json::mesh::MorphTarget> = Vec::with_capacity(frames);
+    let mut embedded = BTreeMap::new();
+    let mut target_bounds = d.target_bounds.into_iter();
+    let mut base_bounds = Some(d.base_bounds);
+    for planned in plan.views() {
+        let view = root.push(json::buffer::View {
+            buffer,
+            byte_length: USize64(planned.bytes),
+            byte_offset: Some(USize64(planned.offset)),
+            byte_stride: None,
+            name: None,
+            target: target(planned.content).map(Valid),
+            extensions: None,
+            extras: None,
+        });
+        let mut push =
+            |count, component, type_, bounds| accessor(&mut root, view, count, component, type_, bounds);
+        match planned.content {
+            Content::Indices { part, triangles } => {
+                parts.push((part, push(3 * triangles, index_type, T::Scalar, None)));
+            }
+            Content::Positions => {
+                let positions = push(verts, C::F32, T::Vec3, base_bounds.take());
+                base.insert(Valid(json::mesh::Semantic::Positions), positions);
+            }
+            Content::Normals => {
+                base.insert(
+                    Valid(json::mesh::Semantic::Normals),
+                    push(verts, C::F32, T::Vec3, None),
+                );
+            }
+            Content::Uvs => {
+                let uvs = push(verts, C::F32, T::Vec2, None);
+                base.insert(Valid(json::mesh::Semantic::TexCoords(0)), uvs);
+            }
+            Content::Image(i) => {
+                embedded.insert(i, view);
+            }
+            Content::Times => {
+                let bounds = (vec![0.0], vec![d.last_time]);
+                times = Some(push(frames, C::F32, T::Scalar, Some(bounds)));
+            }
+            Content::Weights => weights = Some(push(frames * frames, C::F32, T::Scalar, None)),
+            Content::TargetPositions(_) => targets.push(json::mesh::MorphTarget {
+                positions: Some(push(verts, C::F32, T::Vec3, target_bounds.next())),
+                normals: None,
+                tangents: None,
+            }),
+            Content::TargetNormals(k) => targets[k].normals = Some(push(verts, C::F32, T::Vec3, None)),
+        }
+    }
+    let textures = textures(&mut root, d.images, d.companions, &embedded);
+    let primitives = parts
+        .into_iter()
+        .map(|(part, indices)| {
+            let texture = textures.get(part.name()).copied();
+            let material = root.push(material(part, texture));
+            json::mesh::Primitive {
+                attributes: base.clone(),
+                indices: Some(indices),
+                material: Some(material),
+                mode: Valid(json::mesh::Mode::Triangles),
+                targets: Some(targets.clone()),
+                extensions: None,
+                extras: None,
+            }
+        })
+        .collect();
+    let mesh = root.push(json::Mesh {
+        name: Some("page".into()),
+        primitives,
+        weights: Some(vec![0.0; frames]),
+        extensions: None,
+        extras: Some(serde_json::value::to_raw_value(&d.extras).expect("extras serialise")),
+    });
+    let node = root.push(json::Node {
+        name: Some("page".into()),
+        mesh: Some(mesh),
+        ..Default::default()
+    });
+    let scene = root.push(json::Scene {
+        name: Some("book".into()),
+        nodes: vec![node],
+        extensions: None,
+        extras: None,
+    });
+    root.scene = Some(scene);
+    let (times, weights) = (times.expect("a times view"), weights.expect("a weights view"));
+    root.push(animation(node, times, weights, d.interpolation));
+    root
+}
+
+/// The buffer-view target of a view's content: vertex attributes and indices have one,
+/// images and animation data none.
+fn target(content: Content) -> Option<Target> {
+    match content {
+        Content::Indices { .. } => Some(Target::ElementArrayBuffer),
+        Content::Positions
+        | Content::Normals
+        | Content::Uvs
+        | Content::TargetPositions(_)
+        | Content::TargetNormals(_) => Some(Target::ArrayBuffer),
+        Content::Image(_) | Content::Times | Content::Weights => None,
+    }
+}
+
+fn accessor(
+    root: &mut json::Root,
+    view: json::Index<json::buffer::View>,
+    count: usize,
+    component: C,
+    type_: T,
+    bounds: Option<Bounds>,
+) -> json::Index<json::Accessor> {
+    let (min, max) = match bounds {
+        Some((lo, hi)) => (Some(json::Value::from(lo)), Some(json::Value::from(hi))),
+        None => (None, None),
+    };
+    root.push(json::Accessor {
+        buffer_view: Some(view),
+        byte_offset: None,
+        count: USize64::from(count),
+        component_type: Valid(json::accessor::GenericComponentType(component)),
+        type_: Valid(type_),
+        min,
+        max,
+        name: None,
+        normalized: false,
+        sparse: None,
+        extensions: None,
+        extras: None,
+    })
+}
+
+/// The images and their textures (one sampler for all), by the name of the part they are
+/// printed on. An image is in the buffer view `embedded` names for it, or a file beside the
+/// `.gltf`.
+fn textures(
+    root: &mut json::Root,
+    images: &[Image],
+    companions: Option<&Companions>,
+    embedded: &BTreeMap<usize, json::Index<json::buffer::View>>,
+) -> BTreeMap<&'static str, json::Index<json::Texture>> {
+    let sampler = (!images.is_empty()).then(|| {
+        root.push(json::texture::Sampler {
+            mag_filter: Some(Valid(json::texture::MagFilter::Linear)),
+            min_filter: Some(Valid(json::texture::MinFilter::LinearMipmapLinear)),
+            wrap_s: Valid(json::texture::WrappingMode::ClampToEdge),
+            wrap_t: Valid(json::texture::WrappingMode::ClampToEdge),
+            name: None,
+            extensions: None,
+            extras: None,
+        })
+    });
+    let mut textures = BTreeMap::new();
+    for (i, image) in images.iter().enumerate() {
+        let buffer_view = embedded.get(&i).copied();
+        let uri = match (buffer_view, companions) {
+            (None, Some(c)) => Some(uri_escape(&image.file_name(&c.stem))),
+            _ => None,
+        };
+        let source = root.push(json::Image {
+            buffer_view,
+            mime_type: buffer_view.map(|_| json::image::MimeType(image.mime.into())),
+            name: Some(format!("page {}", image.part.name())),
+            uri,
+            extensions: None,
+            extras: None,
+        });
+        let texture = root.push(json::Texture {
+            name: Some(format!("page {}", image.part.name())),
+            sampler,
+            source,
+            extensions: None,
+            extras: None,
+        });
+        textures.insert(image.part.name(), texture);
+    }
+    textures
+}
+
+/// A part's material: plain paper, or white paper under a printed image.
+fn material(part: Part, texture: Option<json::Index<json::Texture>>) -> json::Material {
+    let color = crate::format::part_color(part, texture.is_some());
+    json::Material {
+        name: Some(format!("paper {}", part.name())),
+        pbr_metallic_roughness: json::material::PbrMetallicRoughness {
+            base_color_factor: json::material::PbrBaseColorFactor(color),
+            base_color_texture: texture.map(|index| json::texture::Info {
+                index,
+                tex_coord: 0,
+                extensions: None,
+                extras: None,
+            }),
+            metallic_factor: json::material::StrengthFactor(0.0),
+            roughness_factor: json::material::StrengthFactor(0.85),
+            ..Default::default()
+        },
+        double_sided: false,
+        ..Default::default()
+    }
+}
+
+/// The animation "turn": one sampler on the node's morph weights.
+fn animation(
+    node: json::Index<json::Node>,
+    times: json::Index<json::Accessor>,
+    weights: json::Index<json::Accessor>,
+    interpolation: Interpolation,
+) -> json::Animation {
+    let interpolation = match interpolation {
+        Interpolation::Linear => json::animation::Interpolation::Linear,
+        Interpolation::Step => json::animation::Interpolation::Step,
+    };
+    json::Animation {
+        name: Some("turn".into()),
+        samplers: vec![json::animation::Sampler {
+            input: times,
+            output: weights,
+            interpolation: Valid(interpolation),
+            extensions: None,
+            extras: None,
+        }],
+        channels: vec![json::animation::Channel {
+            sampler: json::Index::new(0),
+            target: json::animation::Target {
+                node,
+                path: Valid(json::animation::Property::MorphTargetWeights),
+                extensions: None,
+                extras: None,
+            },
+            extensions: None,
+            extras: None,
+        }],
+        extensions: None,
+        extras: None,
+    }
+}
+
+/// Percent-encodes a file name for use as a relative URI.
+fn uri_escape(name: &str) -> String {
+    let mut out = String::with_capacity(name.len());
+    for b in name.bytes() {
+        if b.is_ascii_alphanumeric() || b"-._~".contains(&b) {
+            out.push(b as char);
+        } else {
+            out.push_str(&format!("%{b:02X}"));
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn uri_escape_keeps_plain_names_and_escapes_the_rest() {
+        assert_eq!(uri_escape("page.bin"), "page.bin");
+        assert_eq!(uri_escape("my page#1.bin"), "my%20page%231.bin");
+        assert_eq!(uri_escape("é.bin"), "%C3%A9.bin");
+    }
+}

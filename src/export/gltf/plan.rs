@@ -1,0 +1,183 @@
+//! The binary buffer's layout, worked out once: every buffer view in the order it is
+//! written, with its offset, length and content. The JSON's buffer views and accessors, the
+//! binary writer and the size estimate all read it.
+
+use crate::mesh::{MeshSize, Part};
+
+/// `n` rounded up to a multiple of 4: every buffer view starts 4-byte aligned.
+pub(super) fn pad4(n: u64) -> u64 {
+    (n + 3) & !3
+}
+
+/// Whether vertex indices need 32 bits (16-bit indices may not use 65535, the restart value).
+pub(super) fn wide_indices(vertices: usize) -> bool {
+    vertices > usize::from(u16::MAX)
+}
+
+/// What a buffer view holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Content {
+    /// One part's triangles: 3 × `triangles` indices, 16 or 32 bits each.
+    Indices {
+        /// The part.
+        part: Part,
+        /// Its triangles.
+        triangles: usize,
+    },
+    /// The base shape's positions (frame 0): `f32` x, y, z per vertex.
+    Positions,
+    /// The base shape's normals.
+    Normals,
+    /// Texture coordinates: `f32` u, v per vertex.
+    Uvs,
+    /// An embedded image, by its index among the images: the file's bytes.
+    Image(usize),
+    /// The animation's keyframe times: one `f32` per frame.
+    Times,
+    /// The animation's weights: frames × frames `f32`, one row of weights per keyframe.
+    Weights,
+    /// Frame k's morph target, POSITION deltas from the base.
+    TargetPositions(usize),
+    /// Frame k's morph target, NORMAL deltas from the base.
+    TargetNormals(usize),
+}
+
+/// One buffer view: where it starts in the buffer, how many bytes it holds (before its
+/// padding) and what.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) struct View {
+    pub(super) content: Content,
+    pub(super) offset: u64,
+    pub(super) bytes: u64,
+}
+
+impl View {
+    /// The zero bytes written after the view's data, up to the next 4-byte boundary.
+    pub(super) fn padding(&self) -> usize {
+        (pad4(self.bytes) - self.bytes) as usize
+    }
+}
+
+/// Every buffer view of the asset's one buffer, in the order they are written.
+#[derive(Clone, Debug)]
+pub(super) struct BufferPlan {
+    views: Vec<View>,
+    len: u64,
+    /// Whether indices are 32-bit.
+    pub(super) wide_indices: bool,
+    /// Vertices of the mesh.
+    pub(super) vertices: usize,
+    /// Frames (and morph targets).
+    pub(super) frames: usize,
+}
+
+impl BufferPlan {
+    /// The layout for a mesh of `size` over `frames` frames, with images of `images` bytes
+    /// embedded after the UVs (none for a `.gltf`, whose images are files of their own).
+    pub(super) fn new(size: &MeshSize, frames: usize, images: &[u64]) -> BufferPlan {
+        let verts = size.vertices as u64;
+        let wide = wide_indices(size.vertices);
+        let vec3 = 12 * verts;
+        let mut contents: Vec<(Content, u64)> = size
+            .present_parts()
+            .map(|(part, triangles)| {
+                let bytes = 3 * triangles as u64 * if wide { 4 } else { 2 };
+                (Content::Indices { part, triangles }, bytes)
+            })
+            .collect();
+        contents.extend([
+            (Content::Positions, vec3),
+            (Content::Normals, vec3),
+            (Content::Uvs, 8 * verts),
+        ]);
+        contents.extend(images.iter().enumerate().map(|(i, &b)| (Content::Image(i), b)));
+        let f = frames as u64;
+        contents.extend([(Content::Times, 4 * f), (Content::Weights, 4 * f * f)]);
+        for k in 0..frames {
+            contents.extend([
+                (Content::TargetPositions(k), vec3),
+                (Content::TargetNormals(k), vec3),
+            ]);
+        }
+        let mut offset = 0;
+        let views = contents
+            .into_iter()
+            .map(|(content, bytes)| {
+                let view = View {
+                    content,
+                    offset,
+                    bytes,
+                };
+                offset += pad4(bytes);
+                view
+            })
+            .collect();
+        BufferPlan {
+            views,
+            len: offset,
+            wide_indices: wide,
+            vertices: size.vertices,
+            frames,
+        }
+    }
+
+    /// The buffer's length in bytes, padding included.
+    pub(super) fn len(&self) -> u64 {
+        self.len
+    }
+
+    /// Every view, in the order they are written.
+    pub(super) fn views(&self) -> &[View] {
+        &self.views
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::page::{Grid, Page, PageSize};
+
+    fn size(cols: u32, rows: u32, thickness: f64) -> MeshSize {
+        MeshSize::of(
+            &Page::new(PageSize::default(), Grid { cols, rows }).unwrap(),
+            thickness,
+        )
+    }
+
+    #[test]
+    fn views_follow_each_other_aligned_and_fill_the_buffer() {
+        for (size, images) in [
+            (size(1, 1, 0.0), vec![]),
+            (size(3, 5, 1e-4), vec![5, 8]),
+            (size(200, 200, 0.0), vec![1]),
+        ] {
+            let plan = BufferPlan::new(&size, 4, &images);
+            let mut end = 0;
+            for view in plan.views() {
+                assert_eq!(view.offset, end, "{view:?}");
+                assert_eq!(view.offset % 4, 0);
+                end = view.offset + view.bytes + view.padding() as u64;
+            }
+            assert_eq!(end, plan.len());
+            let parts = plan
+                .views()
+                .iter()
+                .filter(|v| matches!(v.content, Content::Indices { .. }))
+                .count();
+            assert_eq!(parts, size.present_parts().count());
+            assert_eq!(plan.views().len(), parts + 3 + images.len() + 2 + 2 * 4);
+        }
+    }
+
+    #[test]
+    fn indices_widen_past_65535_vertices() {
+        // 200 × 200 quads: 2 × 201² = 80802 vertices.
+        let plan = BufferPlan::new(&size(200, 200, 0.0), 2, &[]);
+        assert!(plan.wide_indices);
+        let Content::Indices { triangles, .. } = plan.views()[0].content else {
+            panic!("indices first")
+        };
+        assert_eq!(plan.views()[0].bytes, 12 * triangles as u64);
+        assert!(!BufferPlan::new(&size(24, 36, 0.0), 2, &[]).wide_indices);
+    }
+}
