@@ -1,6 +1,6 @@
 //! The library's one error type.
 
-use crate::turn::TurnViolation;
+use crate::turn::{KeyframeError, TurnViolation};
 use std::path::PathBuf;
 
 /// Everything that can go wrong while building or exporting a page turn.
@@ -19,6 +19,14 @@ pub enum Error {
     /// The turn's curves break one of the rules every turn must keep (see [`crate::turn`]).
     #[error("invalid turn: {0}")]
     Turn(#[from] TurnViolation),
+    /// A keyframe file (see [`crate::turn::keys`]) does not parse or breaks a rule of its own.
+    #[error("{}: {source}", path.display())]
+    Keyframes {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong, naming the key and field or the line and column.
+        source: KeyframeError,
+    },
     /// The output would be larger than its format (or this tool) allows.
     #[error(
         "output would be {bytes} bytes ({}), over the {} limit of {format}; use a coarser --grid or fewer --frames",
@@ -81,11 +89,12 @@ pub enum Error {
     /// files have been removed.
     #[error("export cancelled; nothing was written")]
     Cancelled,
-    /// Reading or writing a file failed.
-    #[error("{}: {source}", path.display())]
+    /// Reading or writing a file failed (or writing into a caller's writer, which has no
+    /// path).
+    #[error("{}{source}", path.as_ref().map(|p| format!("{}: ", p.display())).unwrap_or_default())]
     Io {
-        /// The file or folder involved.
-        path: PathBuf,
+        /// The file or folder involved; `None` for a writer the caller handed in.
+        path: Option<PathBuf>,
         /// What the operating system said.
         source: std::io::Error,
     },
@@ -107,7 +116,7 @@ impl Error {
     /// An [`Error::Io`] for `path`.
     pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Error {
         Error::Io {
-            path: path.into(),
+            path: Some(path.into()),
             source,
         }
     }

@@ -491,7 +491,7 @@ fn every_broken_file_is_refused_saying_what_broke() {
     for (name, expect) in BAD_TURNS {
         let arg = fixture_arg(&format!("bad-turns/{name}"));
         let message = match (Turn::from_arg(&arg), expect) {
-            (Err(e @ Error::InvalidInput { .. }), Expect::Load(_)) => {
+            (Err(e @ (Error::InvalidInput { .. } | Error::Keyframes { .. })), Expect::Load(_)) => {
                 let message = e.to_string();
                 assert!(
                     message.starts_with(&arg),

@@ -104,10 +104,19 @@ impl Control<'_> {
 /// Maps an I/O error from writing `path` to [`Error::Io`], or to [`Error::Cancelled`] if it is
 /// a cancellation raised by [`Control::step`].
 pub(crate) fn io_error(path: &Path, e: io::Error) -> Error {
+    io_error_at(Some(path), e)
+}
+
+/// [`io_error`] where there may be no path: a writer the caller handed in, or work that
+/// touches no file (which fails only when cancelled).
+pub(crate) fn io_error_at(path: Option<&Path>, e: io::Error) -> Error {
     if e.get_ref().is_some_and(|inner| inner.is::<CancelledMarker>()) {
         Error::Cancelled
     } else {
-        Error::io(path, e)
+        Error::Io {
+            path: path.map(Path::to_owned),
+            source: e,
+        }
     }
 }
 

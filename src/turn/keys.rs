@@ -279,7 +279,10 @@ impl Keyframes {
             KeyFormat::Toml => Keyframes::from_toml(&text),
             KeyFormat::Json => Keyframes::from_json(&text),
         };
-        parsed.map_err(|e| invalid(e.to_string()))
+        parsed.map_err(|source| Error::Keyframes {
+            path: path.to_owned(),
+            source,
+        })
     }
 
     /// The turn's name, if the file gives one.
@@ -561,6 +564,20 @@ impl MonotoneCubic {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_file_that_does_not_parse_keeps_its_typed_error() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("turn.toml");
+        std::fs::write(&path, "[[key]]\nt = 0\n").unwrap();
+        match Keyframes::load(&path) {
+            Err(Error::Keyframes {
+                path: named,
+                source: KeyframeError::Syntax { .. },
+            }) => assert_eq!(named, path),
+            other => panic!("not a typed keyframe error: {other:?}"),
+        }
+    }
 
     #[test]
     fn the_standard_library_converts_the_flat_angles_exactly() {

@@ -27,7 +27,7 @@ use super::atomic::Staging;
 use super::frames::{Metadata, Source};
 use super::images::Image;
 use super::memory::{Needs, Plan};
-use super::{Control, Summary, file_stem, frame_label, io_error, stream};
+use super::{Control, Summary, file_stem, frame_label, io_error, io_error_at, stream};
 use crate::mesh::MeshSize;
 use crate::sample::{Animation, FrameBuf, FrameMetrics};
 use crate::{Error, Format, Options, Result, limits};
@@ -131,7 +131,8 @@ fn first_pass(source: &Source, batches: Plan, control: &Control) -> Result<First
             Ok(())
         },
     )
-    .map_err(|e: io::Error| io_error(Path::new("<export>"), e))?;
+    // Only a cancellation stops this pass: it computes frames and touches no file.
+    .map_err(|e: io::Error| io_error_at(None, e))?;
     Ok(FirstPass {
         base,
         metrics,
@@ -219,7 +220,7 @@ pub(crate) fn write_glb(
     prepared.check_size(Format::Glb, total)?;
     prepared
         .write_glb(w, &control)
-        .map_err(|e| io_error(Path::new("<writer>"), e))?;
+        .map_err(|e| io_error_at(None, e))?;
     Ok(Summary::new(
         Format::Glb,
         &prepared.source,
