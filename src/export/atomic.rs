@@ -73,7 +73,7 @@ impl Staging {
     pub(crate) fn write(
         &mut self,
         dest: &Path,
-        fill: impl FnOnce(&mut (dyn Write + Send)) -> io::Result<()>,
+        fill: impl FnOnce(&mut dyn Write) -> io::Result<()>,
     ) -> Result<u64> {
         super::check_destination(dest)?;
         let tmp = hidden_in(folder_of(dest), ".tmp", |path| {
@@ -328,7 +328,7 @@ fn sync_folder(dir: &Path) {
     let _ = dir;
 }
 
-fn write_synced(file: File, fill: impl FnOnce(&mut (dyn Write + Send)) -> io::Result<()>) -> io::Result<u64> {
+fn write_synced(file: File, fill: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> io::Result<u64> {
     let mut out = CountingWriter {
         inner: BufWriter::with_capacity(BUF_BYTES, file),
         count: 0,

@@ -160,24 +160,39 @@ pub fn export_with(path: impl AsRef<Path>, options: &Options, control: &Control)
     let path = path.as_ref();
     let format = Format::from_path(path)?;
     check_output_name(path, format)?;
-    let page = crate::Page::new(options.size, options.grid)?;
-    crate::sample::check_sampling(options.frames, options.fps)?;
-    let size = MeshSize::of(&page, options.thickness);
-    check_size(format, &size, options.frames)?;
-    plan_memory(format, &size, options, 0)?;
-    check_destination_dir(path)?;
-    let cancelled = |e| io_error(path, e);
-    control.check().map_err(cancelled)?;
-    let animation = options.animation()?;
-    let images = images::load(options)?;
-    let plan = plan_memory(format, &size, options, images::bytes(&images))?;
-    control.check().map_err(cancelled)?;
+    let (animation, images, plan) = start(format, options, Some(path), control)?;
     match format {
         Format::Glb => gltf::export_glb(path, &animation, options, images, plan, control),
         Format::Gltf => gltf::export_gltf(path, &animation, options, images, plan, control),
         Format::Obj => obj::export(path, &animation, options, &images, plan, control),
         Format::Pc2 | Format::Mdd => cache::export(format, path, &animation, options, &images, plan, control),
     }
+}
+
+/// Checks `options` for an export in `format` (into the folder of `path`, for a file) and
+/// samples the turn, with its images and its batches: what can be refused from the counts
+/// alone is refused before anything is computed or read.
+fn start(
+    format: Format,
+    options: &Options,
+    path: Option<&Path>,
+    control: &Control,
+) -> Result<(crate::Animation, Vec<images::Image>, memory::Plan)> {
+    let page = crate::Page::new(options.size, options.grid)?;
+    crate::sample::check_sampling(options.frames, options.fps)?;
+    let size = MeshSize::of(&page, options.thickness);
+    check_size(format, &size, options.frames)?;
+    plan_memory(format, &size, options, 0)?;
+    let cancelled = |e| io_error_at(path, e);
+    if let Some(path) = path {
+        check_destination_dir(path)?;
+        control.check().map_err(cancelled)?;
+    }
+    let animation = options.animation()?;
+    let images = images::load(options)?;
+    let plan = plan_memory(format, &size, options, images::bytes(&images))?;
+    control.check().map_err(cancelled)?;
+    Ok((animation, images, plan))
 }
 
 /// Refuses an output larger than its format (or this tool) allows, before any work is done.
@@ -226,15 +241,8 @@ fn plan_memory(format: Format, size: &MeshSize, options: &Options, image_bytes: 
 /// Writes the turn described by `options` as a `.glb` into `writer` (no files involved).
 ///
 /// [`Summary::files`] is empty.
-pub fn write_glb(writer: &mut (impl Write + Send), options: &Options) -> Result<Summary> {
-    let page = crate::Page::new(options.size, options.grid)?;
-    crate::sample::check_sampling(options.frames, options.fps)?;
-    let size = MeshSize::of(&page, options.thickness);
-    check_size(Format::Glb, &size, options.frames)?;
-    plan_memory(Format::Glb, &size, options, 0)?;
-    let animation = options.animation()?;
-    let images = images::load(options)?;
-    let plan = plan_memory(Format::Glb, &size, options, images::bytes(&images))?;
+pub fn write_glb(writer: &mut impl Write, options: &Options) -> Result<Summary> {
+    let (animation, images, plan) = start(Format::Glb, options, None, &Control::default())?;
     gltf::write_glb(writer, &animation, options, images, plan)
 }
 
@@ -376,7 +384,7 @@ fn put_vec3s(out: &mut Vec<u8>, values: impl Iterator<Item = Vec3>) {
 
 /// Writes `f32` triples as little-endian bytes, straight from memory where the machine is
 /// little-endian.
-fn write_vec3s(w: &mut (dyn Write + Send), values: &[Vec3]) -> io::Result<()> {
+fn write_vec3s(w: &mut dyn Write, values: &[Vec3]) -> io::Result<()> {
     if cfg!(target_endian = "little") {
         w.write_all(bytemuck::cast_slice(values))
     } else {
@@ -389,6 +397,37 @@ fn write_vec3s(w: &mut (dyn Write + Send), values: &[Vec3]) -> io::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A writer that cannot cross threads (it holds an `Rc`).
+    struct Local(std::rc::Rc<std::cell::RefCell<Vec<u8>>>);
+
+    impl Write for Local {
+        fn write(&mut self, bytes: &[u8]) -> io::Result<usize> {
+            self.0.borrow_mut().extend_from_slice(bytes);
+            Ok(bytes.len())
+        }
+
+        fn flush(&mut self) -> io::Result<()> {
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn write_glb_takes_a_writer_that_stays_on_its_thread_and_writes_the_file_export() {
+        let options = Options {
+            grid: crate::Grid { cols: 3, rows: 4 },
+            frames: 5,
+            ..Options::default()
+        };
+        let bytes = std::rc::Rc::new(std::cell::RefCell::new(Vec::new()));
+        let summary = write_glb(&mut Local(bytes.clone()), &options).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("page.glb");
+        export(&path, &options).unwrap();
+        let file = std::fs::read(&path).unwrap();
+        assert!(*bytes.borrow() == file, "write_glb and export differ");
+        assert_eq!(summary.bytes, file.len() as u64);
+    }
 
     #[test]
     fn frame_labels_pad_to_four_digits_or_more() {

@@ -196,7 +196,7 @@ impl<'a> ObjText<'a> {
         &self,
         k: usize,
         frame: FrameText,
-        w: &mut (dyn Write + Send),
+        w: &mut dyn Write,
         control: &Control,
     ) -> io::Result<()> {
         let info = self.source.animation.frames()[k];
@@ -237,7 +237,7 @@ impl<'a> ObjText<'a> {
     }
 
     /// The `vt` lines: the same in every frame. OBJ's v axis points up, glTF's down.
-    fn write_vt(&self, w: &mut (dyn Write + Send), control: &Control) -> io::Result<()> {
+    fn write_vt(&self, w: &mut dyn Write, control: &Control) -> io::Result<()> {
         if let Some((vt, _)) = &self.shared {
             return write_checked(w, vt, control);
         }
@@ -248,7 +248,7 @@ impl<'a> ObjText<'a> {
     }
 
     /// The material and face lines: the same in every frame.
-    fn write_faces(&self, w: &mut (dyn Write + Send), control: &Control) -> io::Result<()> {
+    fn write_faces(&self, w: &mut dyn Write, control: &Control) -> io::Result<()> {
         if let Some((_, faces)) = &self.shared {
             return write_checked(w, faces, control);
         }
@@ -265,7 +265,7 @@ impl<'a> ObjText<'a> {
     /// Writes lines `0..n`, each made by `line`, formatted in pieces on every thread.
     fn lines(
         &self,
-        w: &mut (dyn Write + Send),
+        w: &mut dyn Write,
         n: usize,
         control: &Control,
         line: impl Fn(usize, &mut Vec<u8>) + Sync,
@@ -289,7 +289,7 @@ impl<'a> ObjText<'a> {
 }
 
 /// Writes `bytes` in pieces, checking for cancellation between them.
-fn write_checked(w: &mut (dyn Write + Send), bytes: &[u8], control: &Control) -> io::Result<()> {
+fn write_checked(w: &mut dyn Write, bytes: &[u8], control: &Control) -> io::Result<()> {
     for piece in bytes.chunks(4 << 20) {
         control.check()?;
         w.write_all(piece)?;

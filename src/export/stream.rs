@@ -19,13 +19,15 @@ use std::sync::Mutex;
 /// allocated once rather than for every batch (freed and allocated again, it would stay with
 /// the allocator's per-thread arenas and grow the process beyond what it uses).
 ///
-/// `produce` errors stop the stream; so do `consume` errors.
+/// `produce` errors stop the stream; so do `consume` errors. `consume` runs on the calling
+/// thread (while the next batch is produced on the pool's), so what it writes into need not
+/// be `Send`.
 pub(crate) fn ordered<S: Send, T: Send, E: Send>(
     n: usize,
     plan: Plan,
     init: impl Fn() -> S + Sync,
     produce: impl Fn(&mut S, usize) -> Result<T, E> + Sync,
-    mut consume: impl FnMut(usize, T) -> Result<(), E> + Send,
+    mut consume: impl FnMut(usize, T) -> Result<(), E>,
 ) -> Result<(), E> {
     use rayon::prelude::*;
     let batch = plan.batch.max(1);
@@ -58,15 +60,16 @@ pub(crate) fn ordered<S: Send, T: Send, E: Send>(
         let range = start..(start + batch).min(n);
         start = range.end;
         let ready = pending.take();
-        let (written, next) = rayon::join(
-            || match ready {
+        let mut next = None;
+        let written = rayon::in_place_scope(|scope| {
+            scope.spawn(|_| next = Some(make(range.clone())));
+            match ready {
                 Some((done, items)) => done.zip(items).try_for_each(|(k, item)| consume(k, item)),
                 None => Ok(()),
-            },
-            || make(range.clone()),
-        );
+            }
+        });
         written?;
-        pending = Some((range, next?));
+        pending = Some((range, next.expect("the scope waits for its batch")?));
     }
     if let Some((done, items)) = pending {
         done.zip(items).try_for_each(|(k, item)| consume(k, item))?;

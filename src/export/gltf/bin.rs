@@ -17,7 +17,7 @@ const PIECE: usize = 1 << 16;
 
 /// A writer that counts what it is given, to check each view starts where it was planned.
 struct Counted<'a> {
-    inner: &'a mut (dyn Write + Send),
+    inner: &'a mut dyn Write,
     written: u64,
 }
 
@@ -41,7 +41,7 @@ impl Write for Counted<'_> {
 
 impl Prepared<'_> {
     /// Writes the binary buffer, every view in the order the plan lays them out.
-    pub(super) fn write_bin(&self, w: &mut (dyn Write + Send), control: &Control) -> io::Result<()> {
+    pub(super) fn write_bin(&self, w: &mut dyn Write, control: &Control) -> io::Result<()> {
         let mut w = Counted { inner: w, written: 0 };
         for view in self.plan.views() {
             if matches!(view.content, Content::TargetNormals(_))

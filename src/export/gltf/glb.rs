@@ -24,7 +24,7 @@ impl Prepared<'_> {
     }
 
     /// Writes a whole `.glb`: header, JSON chunk, then the BIN chunk streamed frame by frame.
-    pub(super) fn write_glb(&self, w: &mut (dyn Write + Send), control: &Control) -> io::Result<()> {
+    pub(super) fn write_glb(&self, w: &mut dyn Write, control: &Control) -> io::Result<()> {
         let json_len = pad4(self.json.len() as u64);
         w.write_all(b"glTF")?;
         w.write_all(&2u32.to_le_bytes())?;

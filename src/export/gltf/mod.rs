@@ -208,7 +208,7 @@ impl Prepared<'_> {
 
 /// Writes a `.glb` into `w`.
 pub(crate) fn write_glb(
-    w: &mut (impl Write + Send),
+    w: &mut impl Write,
     animation: &Animation,
     options: &Options,
     images: Vec<Image>,
