@@ -2,10 +2,10 @@
 //! beside it.
 
 use crate::Options;
+use crate::format::sidecar::{self, Columns, Lenient, PageBlock, Sidecar, column};
 use crate::mesh::MeshLayout;
 use crate::sample::{Animation, FrameBuf, FrameMetrics};
 use glam::Vec3;
-use serde::Serialize;
 
 /// The frames of one export: the animation, sampled and laid out as the exported mesh.
 pub(crate) struct Source<'a> {
@@ -89,73 +89,38 @@ impl<'a> Source<'a> {
     }
 }
 
-/// Per-frame curl parameters and metrics, as stored in `mesh.extras.pagecurl` (glTF) and in
-/// the sidecar JSON of OBJ sequences and point caches. Columns, one entry per frame.
-#[derive(Serialize)]
-pub(crate) struct Metadata {
-    /// Layout version of this block.
-    version: u32,
-    page: PageInfo,
-    turn: String,
-    orientation: &'static str,
-    direction: &'static str,
-    reverse: bool,
-    fps: f64,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    files: Option<Vec<String>>,
-    frames: FrameColumns,
-}
-
-#[derive(Serialize)]
-struct PageInfo {
-    width: f64,
-    height: f64,
-    thickness: f64,
-    cols: u32,
-    rows: u32,
-}
-
-#[derive(Serialize, Default)]
-struct FrameColumns {
-    time: Vec<f64>,
-    t: Vec<f64>,
-    theta: Vec<f64>,
-    apex_y: Vec<f64>,
-    rotation: Vec<f64>,
-    max_edge_error: Vec<f64>,
-    min_height: Vec<f64>,
-}
-
-impl Metadata {
-    pub(crate) fn new(source: &Source, metrics: &[FrameMetrics], files: Option<Vec<String>>) -> Metadata {
-        let page = source.animation.page();
-        let mut frames = FrameColumns::default();
-        for (f, m) in source.animation.frames().iter().zip(metrics) {
-            frames.time.push(f.time);
-            frames.t.push(f.t);
-            frames.theta.push(f.params.theta);
-            frames.apex_y.push(f.params.apex_y);
-            frames.rotation.push(f.params.rotation);
-            frames.max_edge_error.push(m.max_edge_error);
-            frames.min_height.push(m.min_height);
+/// The sidecar of an export of `source`'s frames with their `metrics`: the block stored in
+/// `mesh.extras.pagecurl` (glTF) and in the sidecar JSON of OBJ sequences and point caches
+/// (with their `files`).
+pub(crate) fn sidecar(source: &Source, metrics: &[FrameMetrics], files: Option<Vec<String>>) -> Sidecar {
+    let page = source.animation.page();
+    let frames = source.animation.frames();
+    let options = source.options;
+    Sidecar {
+        version: sidecar::VERSION.into(),
+        page: PageBlock {
+            width: page.size().width.into(),
+            height: page.size().height.into(),
+            thickness: options.thickness.into(),
+            cols: u64::from(page.grid().cols).into(),
+            rows: u64::from(page.grid().rows).into(),
         }
-        let options = source.options;
-        Metadata {
-            version: 1,
-            page: PageInfo {
-                width: page.size().width,
-                height: page.size().height,
-                thickness: options.thickness,
-                cols: page.grid().cols,
-                rows: page.grid().rows,
-            },
-            turn: options.turn.label(),
-            orientation: options.orientation.name(),
-            direction: options.direction.name(),
-            reverse: options.reverse,
-            fps: source.animation.fps(),
-            files,
-            frames,
+        .into(),
+        turn: options.turn.label().into(),
+        orientation: options.orientation.name().to_owned().into(),
+        direction: options.direction.name().to_owned().into(),
+        reverse: options.reverse.into(),
+        fps: source.animation.fps().into(),
+        files: Lenient(files.map(|f| f.into_iter().map(Lenient::from).collect())),
+        frames: Columns {
+            time: column(frames.iter().map(|f| f.time)),
+            t: column(frames.iter().map(|f| f.t)),
+            theta: column(frames.iter().map(|f| f.params.theta)),
+            apex_y: column(frames.iter().map(|f| f.params.apex_y)),
+            rotation: column(frames.iter().map(|f| f.params.rotation)),
+            max_edge_error: column(metrics.iter().map(|m| m.max_edge_error)),
+            min_height: column(metrics.iter().map(|m| m.min_height)),
         }
+        .into(),
     }
 }

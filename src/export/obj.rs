@@ -17,10 +17,11 @@
 //! (see [`stale_frames`]).
 
 use super::atomic::Staging;
-use super::frames::{Metadata, Scratch, Source};
+use super::frames::{Scratch, Source, sidecar};
 use super::images::Image;
 use super::memory::{self, CHUNK_LINES, CHUNK_MEMORY, Needs, Plan, obj_text};
 use super::{Control, Summary, file_stem, frame_label, io_error, stream};
+use crate::format::sidecar::Sidecar;
 use crate::mesh::{MeshLayout, MeshSize, Part};
 use crate::sample::{Animation, FrameMetrics};
 use crate::{Error, Format, Options, Result};
@@ -405,7 +406,7 @@ pub(crate) fn stage_companions(
             w.write_all(&image.bytes)
         })?;
     }
-    let sidecar = Metadata::new(source, metrics, Some(files));
+    let sidecar = sidecar(source, metrics, Some(files));
     let json = serde_json::to_vec_pretty(&sidecar).expect("sidecar serialises");
     bytes += staging.write(&path.with_file_name(format!("{stem}.json")), |w| {
         w.write_all(&json)
@@ -481,14 +482,10 @@ fn read_listed_files(path: &Path) -> Option<Vec<String>> {
         .read_to_end(&mut bytes)
         .ok()?;
     let value: serde_json::Value = serde_json::from_slice(&bytes).ok()?;
-    value.get("version")?.as_u64()?;
-    let files = value.get("files")?.as_array()?;
-    Some(
-        files
-            .iter()
-            .filter_map(|f| f.as_str().map(String::from))
-            .collect(),
-    )
+    let sidecar = Sidecar::read(&value);
+    sidecar.version.0?;
+    sidecar.files.0.as_ref()?;
+    Some(sidecar.listed_files().map(String::from).collect())
 }
 
 /// Whether `name` is a frame file name of the sequence `stem`: `STEM_NNNN.obj` with at least

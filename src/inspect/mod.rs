@@ -70,6 +70,7 @@ mod gltf_asset;
 mod measure;
 mod obj;
 
+use crate::format::sidecar::{self, Column, Sidecar};
 use crate::input::{self, Kind, printable};
 use crate::{Error, Result};
 use serde::Serialize;
@@ -394,50 +395,49 @@ struct CurlBlock {
 
 /// Reads a curl block expected to describe `expected` frames. Problems become notes.
 fn curl_block(value: &serde_json::Value, expected: usize, notes: &mut Vec<String>) -> CurlBlock {
-    let num = |v: &serde_json::Value, key: &str| v.get(key).and_then(serde_json::Value::as_f64);
-    let int = |v: &serde_json::Value, key: &str| v.get(key).and_then(serde_json::Value::as_u64);
-    let page = value.get("page").unwrap_or(&serde_json::Value::Null);
+    let block = Sidecar::read(value);
+    let page = block.page.0.unwrap_or_default();
     let mut report = CurlReport {
-        version: int(value, "version"),
-        width: num(page, "width"),
-        height: num(page, "height"),
-        cols: int(page, "cols"),
-        rows: int(page, "rows"),
-        thickness: num(page, "thickness"),
-        orientation: value
-            .get("orientation")
-            .and_then(serde_json::Value::as_str)
-            .map(str::to_owned),
-        fps: num(value, "fps"),
+        version: block.version.0,
+        width: page.width.0,
+        height: page.height.0,
+        cols: page.cols.0,
+        rows: page.rows.0,
+        thickness: page.thickness.0,
+        orientation: block.orientation.0,
+        fps: block.fps.0,
         frames_with_parameters: 0,
     };
-    if report.version.is_some_and(|v| v != 1) {
+    if report.version.is_some_and(|v| v != sidecar::VERSION) {
         notes.push(format!(
-            "curl parameters: layout version {} (this reader knows version 1)",
-            report.version.unwrap_or_default()
+            "curl parameters: layout version {} (this reader knows version {})",
+            report.version.unwrap_or_default(),
+            sidecar::VERSION
         ));
     }
-    let columns = value.get("frames");
-    let column = |name: &str| -> std::result::Result<Vec<f64>, String> {
-        let array = columns
-            .and_then(|c| c.get(name))
-            .and_then(serde_json::Value::as_array)
+    let columns = block.frames.0.unwrap_or_default();
+    let column = |name: &str, column: &Column| -> std::result::Result<Vec<f64>, String> {
+        let entries = column
+            .0
+            .as_ref()
             .ok_or_else(|| format!("no frames.{name} column"))?;
-        if array.len() != expected {
+        if entries.len() != expected {
             return Err(format!(
                 "frames.{name} has {} entries for {expected} frames",
-                array.len()
+                entries.len()
             ));
         }
-        array
+        entries
             .iter()
-            .map(|v| {
-                v.as_f64()
-                    .ok_or_else(|| format!("frames.{name} holds a non-number"))
-            })
+            .map(|v| v.0.ok_or_else(|| format!("frames.{name} holds a non-number")))
             .collect()
     };
-    let frames = match (column("t"), column("theta"), column("apex_y"), column("rotation")) {
+    let frames = match (
+        column("t", &columns.t),
+        column("theta", &columns.theta),
+        column("apex_y", &columns.apex_y),
+        column("rotation", &columns.rotation),
+    ) {
         (Ok(t), Ok(theta), Ok(apex_y), Ok(rotation)) => (0..expected)
             .map(|k| FrameCurl {
                 t: t[k],
@@ -453,16 +453,14 @@ fn curl_block(value: &serde_json::Value, expected: usize, notes: &mut Vec<String
         }
     };
     report.frames_with_parameters = frames.len();
-    let files = value.get("files").and_then(|f| {
-        f.as_array()?
-            .iter()
-            .map(|n| n.as_str().map(str::to_owned))
-            .collect::<Option<Vec<_>>>()
-    });
+    let files = block
+        .files
+        .0
+        .and_then(|f| f.into_iter().map(|n| n.0).collect::<Option<Vec<_>>>());
     CurlBlock {
         report,
         frames,
-        times: column("time").ok(),
+        times: column("time", &columns.time).ok(),
         files,
     }
 }

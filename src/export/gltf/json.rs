@@ -3,8 +3,8 @@
 //! morph targets, and the animation that plays them.
 
 use super::plan::{BufferPlan, Content};
-use crate::export::frames::Metadata;
 use crate::export::images::Image;
+use crate::format::sidecar::Sidecar;
 use crate::mesh::Part;
 use crate::options::Interpolation;
 use gltf_json as json;
@@ -31,7 +31,7 @@ pub(super) struct Companions {
 pub(super) struct MeshExtras {
     #[serde(rename = "targetNames")]
     pub(super) target_names: Vec<String>,
-    pub(super) pagecurl: Metadata,
+    pub(super) pagecurl: Sidecar,
 }
 
 /// Everything the JSON says beyond the buffer's layout.

@@ -24,7 +24,7 @@ mod json;
 mod plan;
 
 use super::atomic::Staging;
-use super::frames::{Metadata, Source};
+use super::frames::{Source, sidecar};
 use super::images::Image;
 use super::memory::{Needs, Plan};
 use super::{Control, Summary, file_stem, frame_label, io_error, io_error_at, stream};
@@ -178,7 +178,7 @@ fn prepare<'a>(
             target_names: (0..frames)
                 .map(|k| format!("frame_{}", frame_label(k, frames)))
                 .collect(),
-            pagecurl: Metadata::new(&source, &pass.metrics, None),
+            pagecurl: sidecar(&source, &pass.metrics, None),
         },
     };
     let json = json::to_bytes(&plan, described);

@@ -9,6 +9,8 @@
 //!   frame count, `i32` point count, one `f32` time in seconds per frame, then every frame's
 //!   points as `f32` x, y, z.
 
+pub(crate) mod sidecar;
+
 use crate::mesh::Part;
 use crate::{Error, Result};
 use serde::Serialize;
