@@ -704,7 +704,9 @@ fn report(e: &Error) -> ExitCode {
             return ExitCode::from(EXIT_USAGE);
         }
         Error::UnknownFormat { .. } | Error::TooLarge { .. } | Error::MemoryBudget { .. } => EXIT_USAGE,
-        Error::Turn(_) | Error::Keyframes { .. } | Error::InvalidInput { .. } => EXIT_INPUT,
+        Error::Turn(_) | Error::Keyframes { .. } | Error::InvalidInput { .. } | Error::Inspect { .. } => {
+            EXIT_INPUT
+        }
         Error::Io { .. } | Error::OutputFolder { .. } => EXIT_IO,
         Error::Cancelled => EXIT_INTERRUPTED,
         _ => 1,

@@ -77,6 +77,14 @@ pub enum Error {
         /// What is wrong with it.
         message: String,
     },
+    /// A file to inspect is not a valid animated mesh of its kind (see [`crate::inspect`]).
+    #[error("{}: {source}", path.display())]
+    Inspect {
+        /// The file: the one given, or the frame, cache or buffer of it that is wrong.
+        path: PathBuf,
+        /// What is wrong.
+        source: crate::inspect::InspectError,
+    },
     /// The output's folder does not exist, is not a folder, or cannot be written to.
     #[error("output folder {} {reason}", path.display())]
     OutputFolder {

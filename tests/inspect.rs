@@ -20,12 +20,13 @@ fn small() -> Options {
     }
 }
 
-/// The message of the `InvalidInput` that inspecting `path` must give.
+/// The message of the `InvalidInput` or `Inspect` error that inspecting `path` must give.
 #[track_caller]
 fn refusal(path: &Path) -> String {
     match inspect(path) {
         Err(Error::InvalidInput { message, .. }) => message,
-        Err(e) => panic!("{}: not InvalidInput: {e}", path.display()),
+        Err(Error::Inspect { source, .. }) => source.to_string(),
+        Err(e) => panic!("{}: not InvalidInput or Inspect: {e}", path.display()),
         Ok(r) => panic!("{}: accepted:\n{r}", path.display()),
     }
 }

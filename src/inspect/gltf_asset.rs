@@ -21,7 +21,7 @@
 //! [`InspectOptions::allow_outside`] says otherwise.
 
 use super::measure::{self, Frames};
-use super::{AnimationReport, FileKind, InspectOptions, Parts, Report, curl_block, invalid};
+use super::{AnimationReport, FileKind, InspectError, InspectOptions, Parts, Report, curl_block, invalid};
 use crate::input::{self, Kind};
 use crate::{Error, Result};
 use base64::Engine as _;
@@ -50,7 +50,7 @@ const JSON_OBJECT_COST: u64 = 320;
 /// Extensions that move vertex data out of accessors, which this reader cannot decode.
 const COMPRESSION: &[&str] = &["KHR_draco_mesh_compression", "EXT_meshopt_compression"];
 
-type Fallible<T> = std::result::Result<T, String>;
+type Fallible<T> = std::result::Result<T, InspectError>;
 
 /// Inspects a glTF asset whose bytes are `bytes`: GLB if they start with the GLB magic, glTF
 /// JSON otherwise.
@@ -91,7 +91,8 @@ fn check_json(json: &[u8]) -> Fallible<()> {
         return Err(format!(
             "the glTF JSON has {len} bytes, over the {} limit",
             crate::limits::human_bytes(limit)
-        ));
+        )
+        .into());
     }
     // Every object or array starts with one of these bytes (so do some bytes in strings:
     // the count is an upper bound).
@@ -115,17 +116,19 @@ fn split_glb<'a>(bytes: &'a [u8], notes: &mut Vec<String>) -> Fallible<(&'a [u8]
         return Err(format!(
             "truncated GLB: {} bytes, less than the 12-byte header",
             bytes.len()
-        ));
+        )
+        .into());
     };
     if version != 2 {
-        return Err(format!("GLB version {version}: only version 2 is supported"));
+        return Err(format!("GLB version {version}: only version 2 is supported").into());
     }
     let length = length as usize;
     if length > bytes.len() {
         return Err(format!(
             "truncated GLB: the header says {length} bytes, the file has {}",
             bytes.len()
-        ));
+        )
+        .into());
     }
     if length < bytes.len() {
         notes.push(format!(
@@ -141,7 +144,8 @@ fn split_glb<'a>(bytes: &'a [u8], notes: &mut Vec<String>) -> Fallible<(&'a [u8]
             return Err(format!(
                 "truncated GLB: {} bytes at offset {at}, too few for a chunk header",
                 length - at
-            ));
+            )
+            .into());
         };
         let start = at + 8;
         let end = start.checked_add(chunk_len as usize).filter(|e| *e <= length);
@@ -150,7 +154,8 @@ fn split_glb<'a>(bytes: &'a [u8], notes: &mut Vec<String>) -> Fallible<(&'a [u8]
                 "truncated GLB: chunk {index} ({}) says {chunk_len} bytes at offset {start}, {} remain",
                 String::from_utf8_lossy(tag).trim_end_matches('\0'),
                 length - start
-            ));
+            )
+            .into());
         };
         match (index, tag) {
             (0, b"JSON") => json = Some(chunk),
@@ -158,7 +163,8 @@ fn split_glb<'a>(bytes: &'a [u8], notes: &mut Vec<String>) -> Fallible<(&'a [u8]
                 return Err(format!(
                     "the first GLB chunk is {:?}, not JSON",
                     String::from_utf8_lossy(tag)
-                ));
+                )
+                .into());
             }
             (_, b"BIN\0") if bin.is_none() => bin = Some(chunk),
             (_, b"JSON") => return Err("the GLB has a second JSON chunk".into()),
@@ -172,7 +178,7 @@ fn split_glb<'a>(bytes: &'a [u8], notes: &mut Vec<String>) -> Fallible<(&'a [u8]
 }
 
 fn size(value: u64, what: impl Fn() -> String) -> Fallible<usize> {
-    usize::try_from(value).map_err(|_| format!("{}: {value} is too large", what()))
+    usize::try_from(value).map_err(|_| format!("{}: {value} is too large", what()).into())
 }
 
 /// Decodes `%XX` escapes in a relative URI.
@@ -298,7 +304,7 @@ impl Asset<'_> {
             (None, _) if self.glb && i == 0 => self
                 .bin
                 .ok_or("buffer 0 refers to the GLB's BIN chunk, but the file has none")?,
-            (None, _) => return Err(format!("buffer {i} has no uri")),
+            (None, _) => return Err(format!("buffer {i} has no uri").into()),
             (Some(uri), Some(cell)) => {
                 if cell.get().is_none() {
                     let loaded = self.load(i, uri, len)?;
@@ -306,13 +312,14 @@ impl Asset<'_> {
                 }
                 cell.get().map(Vec::as_slice).unwrap_or_default()
             }
-            (Some(_), None) => return Err(format!("buffer {i} does not exist")),
+            (Some(_), None) => return Err(format!("buffer {i} does not exist").into()),
         };
         data.get(..len).ok_or_else(|| {
             format!(
                 "buffer {i}: byteLength is {len} but the data has only {} bytes",
                 data.len()
             )
+            .into()
         })
     }
 
@@ -324,15 +331,16 @@ impl Asset<'_> {
             return Err(format!(
                 "buffer {i}: byteLength {len} brings the asset's buffers to {total} bytes, over the {} limit",
                 crate::limits::human_bytes(limit)
-            ));
+            )
+            .into());
         }
         self.loaded.set(total);
         if let Some(rest) = uri.strip_prefix("data:") {
             let Some((meta, payload)) = rest.split_once(',') else {
-                return Err(format!("buffer {i}: malformed data URI (no ',')"));
+                return Err(format!("buffer {i}: malformed data URI (no ',')").into());
             };
             if !meta.ends_with(";base64") {
-                return Err(format!("buffer {i}: the data URI is not base64"));
+                return Err(format!("buffer {i}: the data URI is not base64").into());
             }
             let engine = base64::engine::GeneralPurpose::new(
                 &base64::alphabet::STANDARD,
@@ -341,13 +349,13 @@ impl Asset<'_> {
             );
             return engine
                 .decode(payload.trim_end())
-                .map_err(|e| format!("buffer {i}: the data URI is not valid base64: {e}"));
+                .map_err(|e| format!("buffer {i}: the data URI is not valid base64: {e}").into());
         }
         let scheme = uri.split_once(':').is_some_and(|(s, _)| !s.contains('/'));
         if scheme {
             return Err(format!(
                 "buffer {i}: URI {uri:?} is not a relative path; inspect reads data: URIs and files beside the glTF"
-            ));
+            ).into());
         }
         let name =
             percent_decode(uri).ok_or_else(|| format!("buffer {i}: URI {uri:?} has a malformed %-escape"))?;
@@ -442,6 +450,7 @@ impl Asset<'_> {
                 "{what}: accessor {i} does not exist (the file has {})",
                 self.root.accessors.len()
             )
+            .into()
         })
     }
 
@@ -462,7 +471,7 @@ impl Asset<'_> {
                 } else {
                     String::new()
                 }
-            ));
+            ).into());
         }
         Ok(total)
     }
@@ -473,16 +482,14 @@ impl Asset<'_> {
     /// backed count (see the [module docs](self)), which then bounds a zero-filled accessor.
     fn locate(&self, i: usize, want: Type, what: &str, fixed: bool) -> Fallible<Located<'_>> {
         let acc = self.accessor(i, what)?;
-        let fail = |m: String| format!("{what}: accessor {i}: {m}");
+        let fail = |m: InspectError| m.within(format_args!("{what}: accessor {i}"));
         let Valid(t) = acc.type_ else {
             return Err(fail("unknown type".into()));
         };
         if t != want {
-            return Err(fail(format!(
-                "type {} where {} is expected",
-                type_name(t),
-                type_name(want)
-            )));
+            return Err(fail(
+                format!("type {} where {} is expected", type_name(t), type_name(want)).into(),
+            ));
         }
         let Valid(json::accessor::GenericComponentType(ct)) = acc.component_type else {
             return Err(fail("unknown componentType".into()));
@@ -494,7 +501,7 @@ impl Asset<'_> {
         }
         let dims = t.multiplicity();
         let elem = ct.size() * dims;
-        let count = size(acc.count.0, || fail("count".into()))?;
+        let count = size(acc.count.0, || format!("{what}: accessor {i}: count"))?;
         let zero_filled = if fixed {
             self.zero_filled.get()
         } else {
@@ -505,11 +512,13 @@ impl Asset<'_> {
                 let (data, stride) = self.view(v.value()).map_err(fail)?;
                 let stride = stride.unwrap_or(elem);
                 if stride < elem {
-                    return Err(fail(format!(
-                        "byteStride {stride} is less than an element ({elem} bytes)"
-                    )));
+                    return Err(fail(
+                        format!("byteStride {stride} is less than an element ({elem} bytes)").into(),
+                    ));
                 }
-                let start = size(acc.byte_offset.map_or(0, |o| o.0), || fail("byteOffset".into()))?;
+                let start = size(acc.byte_offset.map_or(0, |o| o.0), || {
+                    format!("{what}: accessor {i}: byteOffset")
+                })?;
                 if count > 0 {
                     let end = (count - 1)
                         .checked_mul(stride)
@@ -520,7 +529,7 @@ impl Asset<'_> {
                             "{count} elements of {elem} bytes (stride {stride}) from offset {start} reach past the end of buffer view {} ({} bytes)",
                             v.value(),
                             data.len()
-                        )));
+                        ).into()));
                     }
                 }
                 Some((data, stride, start))
@@ -541,7 +550,7 @@ impl Asset<'_> {
     /// Accessor `i`'s elements, flattened (count × components), converted to `f64`, after
     /// [`Asset::locate`]'s checks and the memory budget's.
     fn read(&self, i: usize, want: Type, what: &str, fixed: bool) -> Fallible<Vec<f64>> {
-        let fail = |m: String| format!("{what}: accessor {i}: {m}");
+        let fail = |m: InspectError| m.within(format_args!("{what}: accessor {i}"));
         let Located {
             acc,
             ct,
@@ -553,7 +562,7 @@ impl Asset<'_> {
         // The values, as `f64`, before they are allocated: a byte of data may become 8.
         measure::check_bytes(
             (count as u64).saturating_mul(dims as u64).saturating_mul(8),
-            &fail(format!("{count} elements")),
+            &format!("{what}: accessor {i}: {count} elements"),
         )?;
         self.zero_filled.set(zero_filled);
         let mut values = match source {
@@ -591,7 +600,7 @@ impl Asset<'_> {
     ) -> Fallible<()> {
         let n = size(sparse.count.0, || "sparse count".into())?;
         if n > count {
-            return Err(format!("sparse count {n} exceeds the accessor's count {count}"));
+            return Err(format!("sparse count {n} exceeds the accessor's count {count}").into());
         }
         let Valid(json::accessor::IndexComponentType(ict)) = sparse.indices.component_type else {
             return Err("unknown sparse index componentType".into());
@@ -607,7 +616,7 @@ impl Asset<'_> {
                 return Err(format!(
                     "{n} sparse {what} of {elem} bytes from offset {start} reach past the end of buffer view {view} ({} bytes)",
                     data.len()
-                ));
+                ).into());
             }
             Ok((data, start))
         };
@@ -632,7 +641,8 @@ impl Asset<'_> {
             if index >= count {
                 return Err(format!(
                     "sparse index {index} (entry {j}) is out of range: the accessor has {count} elements"
-                ));
+                )
+                .into());
             }
             for c in 0..dims {
                 let at = value_start + j * elem + c * ct.size();
@@ -652,16 +662,17 @@ impl Asset<'_> {
     fn read_vec3(&self, i: usize, count: usize, what: &str, fixed: bool) -> Fallible<Vec<DVec3>> {
         let declared = self.accessor(i, what)?.count.0;
         if declared != count as u64 {
-            return Err(format!(
-                "{what}: accessor {i} has {declared} elements, the vertices number {count}"
-            ));
+            return Err(
+                format!("{what}: accessor {i} has {declared} elements, the vertices number {count}").into(),
+            );
         }
         let values = self.read(i, Type::Vec3, what, fixed)?;
         if values.len() != 3 * count {
             return Err(format!(
                 "{what}: accessor {i} has {} elements, the vertices number {count}",
                 values.len() / 3
-            ));
+            )
+            .into());
         }
         Ok(values
             .chunks_exact(3)
@@ -690,7 +701,8 @@ impl Asset<'_> {
                     return Err(format!(
                         "{what}: accessor {}: indices must be unsigned integers, not normalized",
                         i.value()
-                    ));
+                    )
+                    .into());
                 }
                 let values = self.read(i.value(), Type::Scalar, what, false)?;
                 let mut flat = Vec::with_capacity(values.len());
@@ -701,7 +713,7 @@ impl Asset<'_> {
                         return Err(format!(
                             "{what}: index {v} (entry {k} of accessor {}) is out of range: {vertices} vertices",
                             i.value()
-                        ));
+                        ).into());
                     }
                     flat.push(v);
                 }
@@ -732,7 +744,7 @@ impl Asset<'_> {
             .iter()
             .find(|e| COMPRESSION.contains(&e.as_str()))
         {
-            return Err(format!("the file requires {e}, which inspect cannot decode"));
+            return Err(format!("the file requires {e}, which inspect cannot decode").into());
         }
         self.validate(&mut notes)?;
         if root.meshes.is_empty() {
@@ -778,7 +790,7 @@ impl Asset<'_> {
             ));
         }
         if mesh.primitives.is_empty() {
-            return Err(format!("{} has no primitives", mesh_name(mi, mesh)));
+            return Err(format!("{} has no primitives", mesh_name(mi, mesh)).into());
         }
 
         // The vertex sets and the triangles of every primitive. A new set's base POSITION and
@@ -798,9 +810,10 @@ impl Asset<'_> {
                     return Err(format!(
                         "{what}: mode {} is not supported; inspect reads TRIANGLES only",
                         mode_name(mode)
-                    ));
+                    )
+                    .into());
                 }
-                Checked::Invalid => return Err(format!("{what}: unknown mode")),
+                Checked::Invalid => return Err(format!("{what}: unknown mode").into()),
             }
             let attribute = |s: json::mesh::Semantic| p.attributes.get(&Valid(s)).map(|i| i.value());
             let position = attribute(json::mesh::Semantic::Positions)
@@ -818,7 +831,8 @@ impl Asset<'_> {
                     return Err(format!(
                         "{what} has {} morph targets, primitive 0 has {n} (glTF requires the same number)",
                         targets.len()
-                    ));
+                    )
+                    .into());
                 }
                 Some(_) => {}
             }
@@ -838,7 +852,7 @@ impl Asset<'_> {
             let new_vertices = if existing.is_some() { 0 } else { declared };
             let vertices = (total as u64).saturating_add(new_vertices);
             if vertices > u64::from(u32::MAX) {
-                return Err(format!("{what}: more than {} vertices", u32::MAX));
+                return Err(format!("{what}: more than {} vertices", u32::MAX).into());
             }
             if existing.is_none() {
                 // Backed by data first (a zero-filled POSITION is not), then the budget.
@@ -875,7 +889,7 @@ impl Asset<'_> {
             }
         }
         if total == 0 {
-            return Err(format!("{} has no vertices", mesh_name(mi, mesh)));
+            return Err(format!("{} has no vertices", mesh_name(mi, mesh)).into());
         }
         let targets = target_count.unwrap_or(0);
 
@@ -1022,7 +1036,7 @@ impl Asset<'_> {
                         return Err(format!(
                             "mesh {mi} primitive {pi}: POSITION refers to accessor {}, but the file has {n} accessors",
                             i.value()
-                        ));
+                        ).into());
                     }
                 }
             }
@@ -1084,7 +1098,7 @@ impl Asset<'_> {
             Valid(json::animation::Interpolation::Linear) => ("LINEAR", 1),
             Valid(json::animation::Interpolation::Step) => ("STEP", 1),
             Valid(json::animation::Interpolation::CubicSpline) => ("CUBICSPLINE", 3),
-            Checked::Invalid => return Err(format!("{what}: unknown interpolation")),
+            Checked::Invalid => return Err(format!("{what}: unknown interpolation").into()),
         };
         let inputs = self.read(
             sampler.input.value(),
@@ -1102,7 +1116,8 @@ impl Asset<'_> {
             return Err(format!(
                 "{what}: the output has {declared} values, expected {keys} keyframes × {targets} targets{}",
                 if per_key == 3 { " × 3 (CUBICSPLINE)" } else { "" }
-            ));
+            )
+            .into());
         }
         let outputs = self.read(output, Type::Scalar, &format!("{what} output"), true)?;
         let (mut one_hot, mut not_one_hot, mut in_order) = (0, Vec::new(), keys == targets);

@@ -1,6 +1,6 @@
 //! Measuring frames against frame 0: edge lengths, lowest point, normal lengths.
 
-use super::{Extreme, FrameReport, Worst};
+use super::{Extreme, FrameReport, InspectError, Worst};
 use glam::DVec3;
 
 /// Working memory per vertex, in bytes, while a mesh is rebuilt and measured: the base
@@ -17,7 +17,7 @@ const FRAME_BYTES: u64 = 256;
 /// `frames` frames when rebuilding and measuring it would need more than
 /// [`crate::limits::INSPECT_MEMORY_BYTES`]. Called with the counts a file declares, before
 /// anything of that size is allocated.
-pub(super) fn check_memory(vertices: u64, triangles: u64, frames: u64) -> Result<(), String> {
+pub(super) fn check_memory(vertices: u64, triangles: u64, frames: u64) -> Result<(), InspectError> {
     let need = vertices
         .saturating_mul(VERTEX_BYTES)
         .saturating_add(triangles.saturating_mul(TRIANGLE_BYTES))
@@ -30,14 +30,14 @@ pub(super) fn check_memory(vertices: u64, triangles: u64, frames: u64) -> Result
 
 /// Refuses `bytes` of working memory for `what` when they are over
 /// [`crate::limits::INSPECT_MEMORY_BYTES`].
-pub(super) fn check_bytes(bytes: u64, what: &str) -> Result<(), String> {
+pub(super) fn check_bytes(bytes: u64, what: &str) -> Result<(), InspectError> {
     let budget = crate::limits::INSPECT_MEMORY_BYTES;
     if bytes > budget {
-        return Err(format!(
-            "{what} would need about {} of memory, over inspect's budget of {}",
-            crate::limits::human_bytes(bytes),
-            crate::limits::human_bytes(budget)
-        ));
+        return Err(InspectError::OverBudget {
+            what: what.to_owned(),
+            needed: bytes,
+            budget,
+        });
     }
     Ok(())
 }
@@ -257,6 +257,18 @@ pub(super) fn worst(frames: &[FrameReport]) -> Worst {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn counts_over_the_budget_are_a_typed_refusal_naming_them() {
+        match check_memory(1 << 40, 0, 2) {
+            Err(InspectError::OverBudget { what, needed, budget }) => {
+                assert_eq!(what, "1099511627776 vertices, 0 triangles and 2 frames");
+                assert!(needed > budget && budget == crate::limits::INSPECT_MEMORY_BYTES);
+            }
+            other => panic!("not an OverBudget refusal: {other:?}"),
+        }
+        assert_eq!(check_memory(10, 10, 2), Ok(()));
+    }
 
     #[test]
     fn a_stretched_edge_and_a_degenerate_one() {

@@ -42,13 +42,14 @@
 //!
 //! # What is refused, and what is only reported
 //!
-//! Anything that stops the frames from being rebuilt exactly is refused with
-//! [`Error::InvalidInput`] naming the file and what is wrong: a file that is missing, not a
-//! regular file (a FIFO, a device, a folder) or larger than its kind allows (every file is
-//! opened as [`crate::input`] says; a file that exists but cannot be read is an
-//! [`Error::Io`]), counts that would need more than [`crate::limits::INSPECT_MEMORY_BYTES`]
-//! of working memory (checked before the memory is allocated, naming the accessor or the
-//! counts), a buffer URI leading out of the asset's folder,
+//! Anything that stops the frames from being rebuilt exactly is refused. A file that is
+//! missing, not a regular file (a FIFO, a device, a folder) or larger than its kind allows is
+//! an [`Error::InvalidInput`] (every file is opened as [`crate::input`] says; a file that
+//! exists but cannot be read is an [`Error::Io`]). The rest is an [`Error::Inspect`] naming
+//! the file and, as an [`InspectError`], what is wrong: counts that would need more than
+//! [`crate::limits::INSPECT_MEMORY_BYTES`] of working memory
+//! ([`InspectError::OverBudget`], checked before the memory is allocated, naming the accessor
+//! or the counts), and as [`InspectError::Invalid`]: a buffer URI leading out of the asset's folder,
 //! truncated or malformed headers and chunks (checked against the file's length before
 //! anything is allocated), bad JSON, references to objects that do not exist, accessors or
 //! buffer views that reach past their data, wrong accessor types, indices out of range,
@@ -66,9 +67,12 @@
 //! curl parameters that are malformed or do not match the frames (then left out).
 
 mod cache;
+mod error;
 mod gltf_asset;
 mod measure;
 mod obj;
+
+pub use error::InspectError;
 
 use crate::format::sidecar::{self, Column, Sidecar};
 use crate::input::{self, Kind, printable};
@@ -293,11 +297,11 @@ pub fn inspect_with(path: &Path, options: &InspectOptions) -> Result<Report> {
 /// How messages name the file given to inspect.
 const WHAT: &str = "the file";
 
-/// An [`Error::InvalidInput`] for `path`.
-fn invalid(path: &Path, message: impl Into<String>) -> Error {
-    Error::InvalidInput {
+/// An [`Error::Inspect`] for `path`.
+fn invalid(path: &Path, e: impl Into<InspectError>) -> Error {
+    Error::Inspect {
         path: path.to_owned(),
-        message: message.into(),
+        source: e.into(),
     }
 }
 

@@ -6,7 +6,7 @@
 //! i-th `v` line; reading the lines directly also lets errors name the line.
 
 use super::measure::{self, Frames};
-use super::{FileKind, Parts, Report, WHAT, curl_block, file_name, invalid};
+use super::{FileKind, InspectError, Parts, Report, WHAT, curl_block, file_name, invalid};
 use crate::Result;
 use crate::input::{self, Kind};
 use glam::DVec3;
@@ -30,7 +30,7 @@ fn numbers<'a>(
     tokens: impl Iterator<Item = &'a [u8]>,
     line: usize,
     what: &str,
-) -> std::result::Result<DVec3, String> {
+) -> std::result::Result<DVec3, InspectError> {
     let mut v = [0.0; 3];
     let mut tokens = tokens;
     for slot in &mut v {
@@ -53,7 +53,7 @@ fn numbers<'a>(
 /// Parses OBJ text: `v`, `vn` and `f` lines (with `\` line continuations and `#` comments);
 /// everything else is ignored. What it holds is counted against inspect's memory budget as
 /// it grows (a face of a few bytes makes a triangle of many).
-pub(super) fn parse(bytes: &[u8]) -> std::result::Result<Obj, String> {
+pub(super) fn parse(bytes: &[u8]) -> std::result::Result<Obj, InspectError> {
     let mut obj = Obj {
         positions: Vec::new(),
         normals: Vec::new(),
@@ -117,7 +117,7 @@ pub(super) fn parse(bytes: &[u8]) -> std::result::Result<Obj, String> {
                     let defined = obj.positions.len();
                     let too_large = || format!("line {line}: vertex index {index} is too large");
                     let index = match index {
-                        0 => return Err(format!("line {line}: vertex index 0 (OBJ counts from 1)")),
+                        0 => return Err(format!("line {line}: vertex index 0 (OBJ counts from 1)").into()),
                         i if i < 0 => usize::try_from(defined as i64 + i).map_err(|_| {
                             format!(
                                 "line {line}: vertex index {i} reaches before the first vertex ({defined} defined so far)"
@@ -138,7 +138,8 @@ pub(super) fn parse(bytes: &[u8]) -> std::result::Result<Obj, String> {
                     return Err(format!(
                         "line {line}: a face needs at least 3 vertices, this one has {}",
                         corners.len()
-                    ));
+                    )
+                    .into());
                 }
                 let first = corners.first().copied().unwrap_or_default();
                 for pair in corners.get(1..).unwrap_or_default().windows(2) {
@@ -155,7 +156,8 @@ pub(super) fn parse(bytes: &[u8]) -> std::result::Result<Obj, String> {
                 "line {line}: a face refers to vertex {}, but the file has {} vertices",
                 index + 1,
                 obj.positions.len()
-            ));
+            )
+            .into());
         }
     }
     Ok(obj)
@@ -318,7 +320,12 @@ pub(super) fn inspect(path: &Path) -> Result<Report> {
                     obj.triangles.len() as u64,
                     files.len() as u64,
                 )
-                .map_err(|m| invalid(path, format!("the sequence of {} files: {m}", files.len())))?;
+                .map_err(|m| {
+                    invalid(
+                        path,
+                        m.within(format_args!("the sequence of {} files", files.len())),
+                    )
+                })?;
                 let mut f = Frames::new(obj.positions.len(), &obj.triangles);
                 if let Some(g) = sidecar.as_ref().and_then(|c| super::face_vertices(&c.report)) {
                     f.pair_faces(g);
@@ -403,11 +410,14 @@ mod tests {
 
     #[test]
     fn errors_name_the_line() {
-        let e = parse(b"v 0 0 0\nv 1 0 0\nf 1 2 7\nv 0 1 0\n").err().unwrap();
+        let e = parse(b"v 0 0 0\nv 1 0 0\nf 1 2 7\nv 0 1 0\n")
+            .err()
+            .unwrap()
+            .to_string();
         assert!(e.contains("line 3") && e.contains("vertex 7"), "{e}");
-        let e = parse(b"v 0 zero 0\n").err().unwrap();
+        let e = parse(b"v 0 zero 0\n").err().unwrap().to_string();
         assert!(e.contains("line 1") && e.contains("\"zero\""), "{e}");
-        let e = parse(b"v 0 0 0\nf 1 1\n").err().unwrap();
+        let e = parse(b"v 0 0 0\nf 1 1\n").err().unwrap().to_string();
         assert!(e.contains("at least 3"), "{e}");
     }
 
