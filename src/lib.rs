@@ -10,8 +10,11 @@
 //!
 //! 1. [`Page`]: a two-sided grid of quads over W × H metres ([`page`]).
 //! 2. [`Turn`]: the curves θ(t), Ay(t), ρ(t) and the rules they keep ([`turn`]).
-//! 3. [`Animation`]: the turn sampled at N frames, validated ([`sample`]).
-//! 4. An exporter streams the frames to disk ([`mod@export`]).
+//! 3. [`Animation`]: the turn sampled at N frames, validated.
+//! 4. [`MeshLayout`]: the exported mesh, placed as [`Placement`] says (orientation,
+//!    reading direction, thickness).
+//! 5. A writer streams the frames to disk ([`export()`], in the [`Format`] the path names),
+//!    driven by [`Options`].
 //!
 //! ```no_run
 //! let summary = pagecurl::export("page.glb", &pagecurl::Options::default())?;
@@ -24,25 +27,27 @@
 
 pub mod curl;
 mod error;
-pub mod export;
+mod export;
 mod format;
 pub mod input;
 pub mod inspect;
 pub mod kernel;
 pub mod limits;
-pub mod mesh;
+mod mesh;
 mod options;
 pub mod page;
 pub mod preview;
-pub mod sample;
+mod sample;
 pub mod turn;
 
 pub use crate::curl::CurlParams;
 pub use crate::error::{Error, Result};
+#[doc(hidden)]
+pub use crate::export::{CommitStep, inject_commit_fault};
 pub use crate::export::{Control, Summary, export, export_with, write_glb};
 pub use crate::format::Format;
-pub use crate::mesh::{Direction, Orientation, Placement};
+pub use crate::mesh::{Direction, MeshLayout, MeshSize, Orientation, Part, Placement};
 pub use crate::options::{DEFAULT_THICKNESS_M, Interpolation, Options};
 pub use crate::page::{Grid, PAPERS, Page, PageSize, Paper};
-pub use crate::sample::{Animation, FrameMetrics};
+pub use crate::sample::{Animation, FrameBuf, FrameInfo, FrameMetrics};
 pub use crate::turn::Turn;

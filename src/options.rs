@@ -99,7 +99,7 @@ impl Options {
         }
     }
 
-    /// The exported mesh these options describe (see [`crate::mesh`]).
+    /// The exported mesh these options describe (see [`MeshLayout`]).
     #[must_use]
     pub fn layout(&self, animation: &Animation) -> MeshLayout {
         MeshLayout::new(*animation.page(), self.placement())

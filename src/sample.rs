@@ -167,7 +167,7 @@ impl Animation {
         out
     }
 
-    /// The metrics of frame `k` as computed in `frame` (see [`measure`]).
+    /// The metrics of frame `k` as computed in `frame` (see `measure`).
     #[must_use]
     pub fn measure(&self, k: usize, frame: &FrameBuf) -> FrameMetrics {
         measure(&self.page, &frame.positions, self.frames[k].params)

@@ -5,7 +5,7 @@
 mod common;
 
 use common::{Snapshot, fixture, snapshot, temp_dir};
-use pagecurl::export::{CommitStep, inject_commit_fault};
+use pagecurl::{CommitStep, inject_commit_fault};
 use pagecurl::{Control, Error, Grid, Options};
 use std::path::Path;
 use std::sync::Mutex;

@@ -24,8 +24,6 @@ pub use atomic::{CommitStep, inject_commit_fault};
 
 pub use crate::format::Format;
 use crate::mesh::MeshSize;
-pub use crate::mesh::Orientation;
-pub use crate::options::Interpolation;
 use crate::sample::FrameMetrics;
 use crate::{Error, Options, Result};
 use glam::Vec3;
@@ -35,6 +33,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 /// What an export wrote.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct Summary {
     /// The format written.
     pub format: Format,

@@ -83,6 +83,7 @@ use std::path::Path;
 
 /// What [`inspect`] finds in a file.
 #[derive(Clone, Debug, Serialize)]
+#[non_exhaustive]
 pub struct Report {
     /// The file as given.
     pub file: String,
@@ -128,6 +129,7 @@ pub use crate::format::Format as FileKind;
 
 /// One rebuilt frame and its measures.
 #[derive(Clone, Debug, Serialize)]
+#[non_exhaustive]
 pub struct FrameReport {
     /// 0-based frame number.
     pub index: usize,

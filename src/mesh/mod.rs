@@ -206,7 +206,7 @@ impl MeshLayout {
     }
 
     /// The largest relative edge-length error of the two faces of a page with thickness in
-    /// `frame` (see [`crate::sample::measure`]), or `None` for a bare sheet, whose faces are
+    /// `frame` (measured as every frame is), or `None` for a bare sheet, whose faces are
     /// the mid-surface itself. The faces are measured in the page frame: placement and
     /// mirroring are rigid and change no length.
     #[must_use]

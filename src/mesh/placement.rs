@@ -81,7 +81,7 @@ pub struct Placement {
     pub orientation: Orientation,
     /// The reading direction. Default: [`Direction::Ltr`].
     pub direction: Direction,
-    /// Page thickness in metres; 0 is the bare sheet (see [`check_thickness`]).
+    /// Page thickness in metres; 0 is the bare sheet (see [`crate::limits::THICKNESS_M`]).
     pub thickness: f64,
 }
 
