@@ -1,0 +1,310 @@
+//! The report as text: a head of what was read, a short aligned table of the frames, and
+//! the worst of each measure. Up to [`MAX_ROWS`] frames are all listed; longer animations
+//! list the first and last [`EDGE_ROWS`] frames and each measure's worst frame, with "…"
+//! where frames are left out (the JSON report always has every frame).
+
+use super::{AnimationReport, CurlReport, Extreme, FrameReport, Report};
+use crate::input::printable;
+use std::fmt;
+
+/// Frames listed in full up to this many.
+const MAX_ROWS: usize = 40;
+/// Frames listed at each end of a longer animation.
+const EDGE_ROWS: usize = 5;
+
+fn sci(v: f64) -> String {
+    if v == 0.0 { "0".into() } else { format!("{v:.2e}") }
+}
+
+fn opt(v: Option<f64>, f: fn(f64) -> String) -> String {
+    v.map(f).unwrap_or_else(|| "-".into())
+}
+
+impl Report {
+    /// The frames the table lists.
+    fn rows(&self) -> Vec<usize> {
+        let n = self.per_frame.len();
+        if n <= MAX_ROWS {
+            return (0..n).collect();
+        }
+        let w = &self.worst;
+        let mut rows: Vec<usize> = (0..EDGE_ROWS).chain(n - EDGE_ROWS..n).collect();
+        for e in [&w.max_edge_error, &w.min_height, &w.max_normal_error]
+            .into_iter()
+            .flatten()
+        {
+            rows.push(e.frame);
+        }
+        rows.sort_unstable();
+        rows.dedup();
+        rows
+    }
+
+    fn table(&self) -> Vec<Vec<String>> {
+        let frames = &self.per_frame;
+        let has = |f: fn(&FrameReport) -> bool| frames.iter().any(f);
+        let time = has(|f| f.time.is_some());
+        let edges = has(|f| f.max_edge_error.is_some());
+        let paper = has(|f| f.paper_edge_error.is_some());
+        let normals = has(|f| f.max_normal_error.is_some());
+        let bad = has(|f| f.non_finite_positions + f.non_finite_normals > 0);
+        let curl = has(|f| f.curl.is_some());
+        let mut header = vec!["frame", "name"];
+        if time {
+            header.push(if self.time_unit == Some("frames") {
+                "at frame"
+            } else {
+                "time s"
+            });
+        }
+        if paper {
+            header.push("paper err");
+        }
+        if edges {
+            header.push(if paper { "face err" } else { "edge err" });
+        }
+        header.push("min height m");
+        if normals {
+            header.push("normal err");
+        }
+        if bad {
+            header.push("non-finite");
+        }
+        if curl {
+            header.extend(["t", "theta", "apex_y", "rotation"]);
+        }
+        let mut table = vec![header.into_iter().map(String::from).collect::<Vec<_>>()];
+        let mut last = None;
+        for k in self.rows() {
+            if last.is_some_and(|l| l + 1 != k) {
+                table.push(vec!["…".into()]);
+            }
+            last = Some(k);
+            let f = &frames[k];
+            let mut row = vec![k.to_string(), printable(&f.label).into_owned()];
+            if time {
+                row.push(opt(f.time, |t| format!("{t:.4}")));
+            }
+            if paper {
+                row.push(opt(f.paper_edge_error, sci));
+            }
+            if edges {
+                row.push(opt(f.max_edge_error, sci));
+            }
+            row.push(opt(f.min_height, sci));
+            if normals {
+                row.push(opt(f.max_normal_error, sci));
+            }
+            if bad {
+                row.push((f.non_finite_positions + f.non_finite_normals).to_string());
+            }
+            if curl {
+                match f.curl {
+                    Some(c) => {
+                        for v in [c.t, c.theta, c.apex_y, c.rotation] {
+                            row.push(format!("{v:.4}"));
+                        }
+                    }
+                    None => row.extend(std::iter::repeat_n("-".to_string(), 4)),
+                }
+            }
+            table.push(row);
+        }
+        table
+    }
+}
+
+impl Report {
+    /// The head: what was read, one line a key.
+    fn head(&self) -> Vec<(&'static str, String)> {
+        let mut head: Vec<(&str, String)> = vec![
+            ("file", self.file.clone()),
+            ("kind", self.kind.describe().to_string()),
+            ("source", self.source.clone()),
+        ];
+        if let Some(a) = &self.animation {
+            head.push(("animation", animation_line(a)));
+        }
+        if let Some(c) = &self.curl {
+            head.push(("curl", curl_line(c)));
+        }
+        head.push(("frames", self.frames.to_string()));
+        head.push(("vertices", self.vertices.to_string()));
+        head.push(("triangles", self.triangles.to_string()));
+        let mut edges = self.edges.to_string();
+        if self.skipped_edges > 0 {
+            edges.push_str(&format!(
+                " ({} of zero or non-finite length in frame 0 skipped)",
+                self.skipped_edges
+            ));
+        }
+        head.push(("edges", edges));
+        let mut normals = String::from(if self.has_normals { "yes" } else { "none" });
+        match self.target_normals {
+            Some((0, n)) if n > 0 && self.has_normals => normals.push_str(&format!(
+                "; none of the {n} morph targets carries NORMAL deltas: the lighting stays that of the base shape"
+            )),
+            Some((k, n)) if n > 0 && self.has_normals => normals.push_str(&format!(
+                "; {k} of the {n} morph targets carry NORMAL deltas"
+            )),
+            _ => {}
+        }
+        head.push(("normals", normals));
+        head.push(("up axis", "Y (min height is the lowest Y)".into()));
+        head
+    }
+
+    /// The table of frames, each column as wide as its widest cell.
+    fn write_table(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let table = self.table();
+        let columns = table.iter().map(Vec::len).max().unwrap_or(0);
+        let widths: Vec<usize> = (0..columns)
+            .map(|c| {
+                table
+                    .iter()
+                    .filter(|r| r.len() > 1)
+                    .filter_map(|r| r.get(c))
+                    .map(|s| s.chars().count())
+                    .max()
+                    .unwrap_or(0)
+            })
+            .collect();
+        for row in &table {
+            let mut line = String::new();
+            for (c, (cell, w)) in row.iter().zip(&widths).enumerate() {
+                let pad = w.saturating_sub(cell.chars().count());
+                if c > 0 {
+                    line.push_str("  ");
+                }
+                if c == 1 {
+                    line.push_str(cell);
+                    line.extend(std::iter::repeat_n(' ', pad));
+                } else {
+                    line.extend(std::iter::repeat_n(' ', pad));
+                    line.push_str(cell);
+                }
+            }
+            writeln!(f, "{}", line.trim_end())?;
+        }
+        if self.per_frame.len() > MAX_ROWS {
+            writeln!(
+                f,
+                "({} of {} frames listed: the first and last {EDGE_ROWS} and the worst; --json lists all)",
+                self.rows().len(),
+                self.per_frame.len()
+            )?;
+        }
+
+        Ok(())
+    }
+
+    /// The tail: the worst frame of each measure.
+    fn tail(&self) -> Vec<(&'static str, String)> {
+        let w = &self.worst;
+        let mut tail: Vec<(&str, String)> = Vec::new();
+        let at = |e: &Extreme, unit: &str| {
+            format!(
+                "{}{unit} in frame {} ({})",
+                sci(e.value),
+                e.frame,
+                printable(&e.label)
+            )
+        };
+        if let Some(e) = &w.paper_edge_error {
+            tail.push(("paper edge error", at(e, " (mid-surface, keyframes)")));
+        }
+        if let Some(e) = &w.max_edge_error {
+            let name = if w.paper_edge_error.is_some() {
+                "face edge error"
+            } else {
+                "worst edge error"
+            };
+            tail.push((name, at(e, " (every edge as written, keyframes)")));
+        }
+        if let Some(e) = &w.min_height {
+            tail.push(("lowest point", at(e, " m")));
+        }
+        if let Some(e) = &w.max_normal_error {
+            tail.push(("worst normal", at(e, "")));
+        }
+        if w.non_finite_frames > 0 {
+            tail.push((
+                "non-finite",
+                format!(
+                    "{} of {} frames have NaN or infinite values (left out of the measures)",
+                    w.non_finite_frames,
+                    self.per_frame.len()
+                ),
+            ));
+        }
+        tail
+    }
+}
+
+/// The head's animation line.
+fn animation_line(a: &AnimationReport) -> String {
+    let mut line = format!(
+        "{}{} on node {}{}: {} keyframes, {}, {} of them one-hot",
+        a.index,
+        a.name.as_ref().map(|n| format!(" {n:?}")).unwrap_or_default(),
+        a.node,
+        a.node_name
+            .as_ref()
+            .map(|n| format!(" {n:?}"))
+            .unwrap_or_default(),
+        a.keyframes,
+        a.interpolation,
+        a.one_hot,
+    );
+    if a.in_order {
+        line.push_str(", keyframe k shows target k");
+    }
+    line
+}
+
+/// The head's curl line.
+fn curl_line(c: &CurlReport) -> String {
+    let mut line = format!(
+        "pagecurl v{}",
+        opt(c.version.map(|v| v as f64), |v| v.to_string())
+    );
+    if let (Some(w), Some(h)) = (c.width, c.height) {
+        line.push_str(&format!(", page {w} × {h} m"));
+    }
+    if let (Some(cols), Some(rows)) = (c.cols, c.rows) {
+        line.push_str(&format!(", {cols} × {rows} quads"));
+    }
+    if let Some(o) = &c.orientation {
+        line.push_str(&format!(", {o}"));
+    }
+    if let Some(fps) = c.fps {
+        line.push_str(&format!(", {fps} fps"));
+    }
+    line.push_str(&format!(", parameters for {} frames", c.frames_with_parameters));
+    line
+}
+
+impl fmt::Display for Report {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let head = self.head();
+        let width = head.iter().map(|(k, _)| k.len()).max().unwrap_or(0);
+        for (key, value) in &head {
+            writeln!(f, "{key:<width$}  {}", printable(value))?;
+        }
+        writeln!(f)?;
+        self.write_table(f)?;
+        writeln!(f)?;
+        let tail = self.tail();
+        let width = tail.iter().map(|(k, _)| k.len()).max().unwrap_or(0);
+        for (key, value) in &tail {
+            writeln!(f, "{key:<width$}  {value}")?;
+        }
+        if !self.notes.is_empty() {
+            writeln!(f, "notes:")?;
+            for note in &self.notes {
+                writeln!(f, "  - {}", printable(note))?;
+            }
+        }
+        Ok(())
+    }
+}
