@@ -272,6 +272,23 @@ struct VertexSet {
     count: usize,
 }
 
+/// The mesh read so far, primitive by primitive.
+#[derive(Default)]
+struct Geometry {
+    /// The vertex sets, in the order their vertices are concatenated.
+    sets: Vec<VertexSet>,
+    /// Every vertex's base POSITION.
+    base: Vec<DVec3>,
+    /// Every base NORMAL, of the sets that have them, in the same order.
+    base_normals: Vec<DVec3>,
+    /// Every primitive's triangles, indexing the concatenated vertices.
+    triangles: Vec<[u32; 3]>,
+    /// Vertices so far.
+    total: usize,
+    /// Morph targets of every primitive (glTF requires the same number).
+    target_count: Option<usize>,
+}
+
 struct Asset<'a> {
     dir: &'a Path,
     root: json::Root,
@@ -793,108 +810,18 @@ impl Asset<'_> {
             return Err(format!("{} has no primitives", mesh_name(mi, mesh)).into());
         }
 
-        // The vertex sets and the triangles of every primitive. A new set's base POSITION and
-        // NORMAL are read (and so checked against their data) before its triangles, whose
-        // number may come from the POSITION count when the primitive is not indexed.
-        let mut sets: Vec<VertexSet> = Vec::new();
-        let mut base: Vec<DVec3> = Vec::new();
-        let mut base_normals: Vec<DVec3> = Vec::new();
-        let mut triangles: Vec<[u32; 3]> = Vec::new();
-        let mut total = 0usize;
-        let mut target_count = None;
+        let mut g = Geometry::default();
         for (pi, p) in mesh.primitives.iter().enumerate() {
             let what = format!("{} primitive {pi}", mesh_name(mi, mesh));
-            match p.mode {
-                Valid(json::mesh::Mode::Triangles) => {}
-                Valid(mode) => {
-                    return Err(format!(
-                        "{what}: mode {} is not supported; inspect reads TRIANGLES only",
-                        mode_name(mode)
-                    )
-                    .into());
-                }
-                Checked::Invalid => return Err(format!("{what}: unknown mode").into()),
-            }
-            let attribute = |s: json::mesh::Semantic| p.attributes.get(&Valid(s)).map(|i| i.value());
-            let position = attribute(json::mesh::Semantic::Positions)
-                .ok_or_else(|| format!("{what} has no POSITION"))?;
-            let targets: Vec<(Option<usize>, Option<usize>)> = p
-                .targets
-                .as_deref()
-                .unwrap_or_default()
-                .iter()
-                .map(|t| (t.positions.map(|i| i.value()), t.normals.map(|i| i.value())))
-                .collect();
-            match target_count {
-                None => target_count = Some(targets.len()),
-                Some(n) if n != targets.len() => {
-                    return Err(format!(
-                        "{what} has {} morph targets, primitive 0 has {n} (glTF requires the same number)",
-                        targets.len()
-                    )
-                    .into());
-                }
-                Some(_) => {}
-            }
-            let mut set = VertexSet {
-                position,
-                normal: attribute(json::mesh::Semantic::Normals),
-                targets,
-                offset: 0,
-                count: 0,
-            };
-            let existing = sets
-                .iter()
-                .position(|s| (s.position, s.normal, &s.targets) == (set.position, set.normal, &set.targets));
-            // The working memory of the mesh so far with this primitive, before its vertices
-            // and triangles are read: its counts, as the file declares them.
-            let declared = self.accessor(position, &format!("{what} POSITION"))?.count.0;
-            let new_vertices = if existing.is_some() { 0 } else { declared };
-            let vertices = (total as u64).saturating_add(new_vertices);
-            if vertices > u64::from(u32::MAX) {
-                return Err(format!("{what}: more than {} vertices", u32::MAX).into());
-            }
-            if existing.is_none() {
-                // Backed by data first (a zero-filled POSITION is not), then the budget.
-                self.locate(position, Type::Vec3, &format!("{what} POSITION"), false)?;
-            }
-            let new_triangles = match p.indices {
-                Some(i) => self.accessor(i.value(), &what)?.count.0 / 3,
-                None => declared / 3,
-            };
-            measure::check_memory(
-                vertices,
-                (triangles.len() as u64).saturating_add(new_triangles),
-                set.targets.len() as u64 + 1,
-            )
-            .map_err(|m| format!("{what} POSITION: accessor {position}: the mesh's {m}"))?;
-            let (offset, count) = match existing.and_then(|i| sets.get(i)) {
-                Some(s) => (s.offset, s.count),
-                None => {
-                    let count = size(declared, || format!("{what} POSITION count"))?;
-                    set.offset = total;
-                    set.count = count;
-                    // At most u32::MAX in all: checked above.
-                    total += count;
-                    base.extend(self.read_vec3(position, count, &format!("{what} POSITION"), false)?);
-                    if let Some(n) = set.normal {
-                        base_normals.extend(self.read_vec3(n, count, &format!("{what} NORMAL"), true)?);
-                    }
-                    sets.push(set);
-                    (total - count, count)
-                }
-            };
-            for t in self.triangles(p, count, &what, &mut notes)? {
-                triangles.push(t.map(|i| i + offset as u32));
-            }
+            self.add_primitive(&mut g, p, &what, &mut notes)?;
         }
-        if total == 0 {
+        if g.total == 0 {
             return Err(format!("{} has no vertices", mesh_name(mi, mesh)).into());
         }
-        let targets = target_count.unwrap_or(0);
+        let targets = g.target_count.unwrap_or(0);
 
-        let has_normals = sets.iter().any(|s| s.normal.is_some());
-        if sets
+        let has_normals = g.sets.iter().any(|s| s.normal.is_some());
+        if g.sets
             .iter()
             .any(|s| s.normal.is_none() && s.targets.iter().any(|t| t.1.is_some()))
         {
@@ -924,7 +851,7 @@ impl Asset<'_> {
             .as_ref()
             .and_then(|e| e.get("pagecurl"))
             .map(|block| curl_block(block, targets, &mut notes));
-        let mut frames = Frames::new(total, &triangles);
+        let mut frames = Frames::new(g.total, &g.triangles);
         if let Some(g) = curl.as_ref().and_then(|c| super::face_vertices(&c.report)) {
             frames.pair_faces(g);
         }
@@ -932,14 +859,14 @@ impl Asset<'_> {
         frames.push(
             "base".into(),
             times.base,
-            &base,
-            normals(&base_normals).as_deref(),
+            &g.base,
+            normals(&g.base_normals).as_deref(),
         );
         for k in 0..targets {
-            let mut positions = base.clone();
-            let mut normals = base_normals.clone();
+            let mut positions = g.base.clone();
+            let mut normals = g.base_normals.clone();
             let mut normal_offset = 0;
-            for s in &sets {
+            for s in &g.sets {
                 let (dp, dn) = s.targets.get(k).copied().unwrap_or_default();
                 if let Some(a) = dp {
                     let what = format!("morph target {k} POSITION");
@@ -976,13 +903,13 @@ impl Asset<'_> {
         if primitives > 1 {
             source.push_str(&format!(
                 " ({} vertex set{}: primitives sharing accessors share vertices)",
-                sets.len(),
-                if sets.len() == 1 { "" } else { "s" }
+                g.sets.len(),
+                if g.sets.len() == 1 { "" } else { "s" }
             ));
         }
         // An animation that shows one target per keyframe, in order, is a frame sequence: its
-        // frames are the targets, and the base shape (never shown alone) is only the
-        // reference. Otherwise the base shape is frame 0 and target k is frame k + 1.
+        // frames are the targets, and the g.base shape (never shown alone) is only the
+        // reference. Otherwise the g.base shape is frame 0 and target k is frame k + 1.
         let sequence = animation
             .as_ref()
             .is_some_and(|a| targets > 0 && a.in_order && a.not_one_hot.is_empty() && a.keyframes == targets);
@@ -1001,13 +928,13 @@ impl Asset<'_> {
             kind,
             source,
             frames,
-            triangles: triangles.len(),
+            triangles: g.triangles.len(),
             has_normals,
             target_normals: Some((
                 (0..targets)
                     .filter(|&k| {
                         has_normals
-                            && sets
+                            && g.sets
                                 .iter()
                                 .filter(|s| s.normal.is_some())
                                 .all(|s| s.targets.get(k).is_some_and(|t| t.1.is_some()))
@@ -1022,6 +949,106 @@ impl Asset<'_> {
         };
         let curl_frames = curl.map(|c| c.frames).unwrap_or_default();
         Ok(parts.finish(path, if sequence { 0 } else { 1 }, &curl_frames, sequence))
+    }
+
+    /// Adds primitive `p` to the mesh read so far: its vertex set (read, with its base
+    /// POSITION and NORMAL, unless an earlier primitive shares it) and its triangles. A new
+    /// set's base is read (and so checked against its data) before the triangles, whose
+    /// number may come from the POSITION count when the primitive is not indexed.
+    fn add_primitive(
+        &self,
+        g: &mut Geometry,
+        p: &json::mesh::Primitive,
+        what: &str,
+        notes: &mut Vec<String>,
+    ) -> Fallible<()> {
+        match p.mode {
+            Valid(json::mesh::Mode::Triangles) => {}
+            Valid(mode) => {
+                return Err(format!(
+                    "{what}: mode {} is not supported; inspect reads TRIANGLES only",
+                    mode_name(mode)
+                )
+                .into());
+            }
+            Checked::Invalid => return Err(format!("{what}: unknown mode").into()),
+        }
+        let attribute = |s: json::mesh::Semantic| p.attributes.get(&Valid(s)).map(|i| i.value());
+        let position =
+            attribute(json::mesh::Semantic::Positions).ok_or_else(|| format!("{what} has no POSITION"))?;
+        let targets: Vec<(Option<usize>, Option<usize>)> = p
+            .targets
+            .as_deref()
+            .unwrap_or_default()
+            .iter()
+            .map(|t| (t.positions.map(|i| i.value()), t.normals.map(|i| i.value())))
+            .collect();
+        match g.target_count {
+            None => g.target_count = Some(targets.len()),
+            Some(n) if n != targets.len() => {
+                return Err(format!(
+                    "{what} has {} morph targets, primitive 0 has {n} (glTF requires the same number)",
+                    targets.len()
+                )
+                .into());
+            }
+            Some(_) => {}
+        }
+        let mut set = VertexSet {
+            position,
+            normal: attribute(json::mesh::Semantic::Normals),
+            targets,
+            offset: 0,
+            count: 0,
+        };
+        let existing = g
+            .sets
+            .iter()
+            .position(|s| (s.position, s.normal, &s.targets) == (set.position, set.normal, &set.targets));
+        // The working memory of the mesh so far with this primitive, before its vertices
+        // and g.triangles are read: its counts, as the file declares them.
+        let declared = self.accessor(position, &format!("{what} POSITION"))?.count.0;
+        let new_vertices = if existing.is_some() { 0 } else { declared };
+        let vertices = (g.total as u64).saturating_add(new_vertices);
+        if vertices > u64::from(u32::MAX) {
+            return Err(format!("{what}: more than {} vertices", u32::MAX).into());
+        }
+        if existing.is_none() {
+            // Backed by data first (a zero-filled POSITION is not), then the budget.
+            self.locate(position, Type::Vec3, &format!("{what} POSITION"), false)?;
+        }
+        let new_triangles = match p.indices {
+            Some(i) => self.accessor(i.value(), what)?.count.0 / 3,
+            None => declared / 3,
+        };
+        measure::check_memory(
+            vertices,
+            (g.triangles.len() as u64).saturating_add(new_triangles),
+            set.targets.len() as u64 + 1,
+        )
+        .map_err(|m| format!("{what} POSITION: accessor {position}: the mesh's {m}"))?;
+        let (offset, count) = match existing.and_then(|i| g.sets.get(i)) {
+            Some(s) => (s.offset, s.count),
+            None => {
+                let count = size(declared, || format!("{what} POSITION count"))?;
+                set.offset = g.total;
+                set.count = count;
+                // At most u32::MAX in all: checked above.
+                g.total += count;
+                g.base
+                    .extend(self.read_vec3(position, count, &format!("{what} POSITION"), false)?);
+                if let Some(n) = set.normal {
+                    g.base_normals
+                        .extend(self.read_vec3(n, count, &format!("{what} NORMAL"), true)?);
+                }
+                g.sets.push(set);
+                (g.total - count, count)
+            }
+        };
+        for t in self.triangles(p, count, what, notes)? {
+            g.triangles.push(t.map(|i| i + offset as u32));
+        }
+        Ok(())
     }
 
     /// Runs the `gltf` crate's validator; what it finds becomes notes. Refuses the one
