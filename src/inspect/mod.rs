@@ -69,7 +69,7 @@
 mod cache;
 mod display;
 mod error;
-mod gltf_asset;
+mod gltf;
 mod measure;
 mod obj;
 mod report;
@@ -128,7 +128,7 @@ pub fn inspect_with(path: &Path, options: &InspectOptions) -> Result<Report> {
                     file.narrow(path, WHAT, Kind::GltfJson)?
                 };
                 let bytes = file.read_all(path, WHAT)?;
-                gltf_asset::inspect(path, &bytes, options)
+                gltf::inspect(path, &bytes, options)
             } else if head.starts_with(crate::format::PC2_MAGIC) {
                 cache::inspect(path, FileKind::Pc2)
             } else {

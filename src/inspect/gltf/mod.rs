@@ -1,0 +1,106 @@
+//! glTF 2.0 (`.glb`, `.gltf`): a mesh's base shape and morph targets as frames.
+//!
+//! The JSON is parsed by the `gltf` crate's JSON types, but the GLB container, buffers and
+//! accessors are read here, with every offset and length checked in checked arithmetic
+//! before a byte is touched: the crate's own GLB split subtracts the header size from a
+//! length read from the file, and its accessor reader computes `stride * (count - 1)`
+//! unchecked, either of which panics on a malformed file in a debug build, and its
+//! validator indexes `accessors` with a primitive's POSITION index before checking it.
+//!
+//! Every count that drives an allocation is checked first: against the bytes that back it
+//! (an accessor against its buffer view, a buffer against its file), and against inspect's
+//! memory budget ([`crate::limits::INSPECT_MEMORY_BYTES`]): the JSON's objects before it is
+//! parsed, each accessor's values before they are read, and the mesh's vertices, triangles
+//! and frames before they are rebuilt. An accessor without a buffer view (sparse, starting
+//! from zeros) is backed by no data at all: it may only stand where another, backed count
+//! fixes its size (a morph target's or a NORMAL's count must be the POSITION's, an
+//! animation output's the keyframes' times the targets'), or else hold at most
+//! [`MAX_ZERO_FILLED`] elements, all such accessors together.
+//!
+//! Buffers in files of their own are read only from the asset's folder or below, unless
+//! [`InspectOptions::allow_outside`] says otherwise.
+//!
+//! The rooms: [`container`] (GLB chunks, the JSON's budget), [`buffers`], [`accessors`],
+//! [`mesh`] (primitives, triangles, the report) and [`animation`].
+
+mod accessors;
+mod animation;
+mod buffers;
+mod container;
+mod mesh;
+
+use accessors::size;
+use container::{check_json, split_glb};
+
+use super::measure::{self, Frames};
+use super::{AnimationReport, FileKind, InspectError, InspectOptions, Parts, Report, curl_block, invalid};
+use crate::input::{self, Kind};
+use crate::{Error, Result};
+use base64::Engine as _;
+use glam::DVec3;
+use gltf::json;
+use json::accessor::{ComponentType, Type};
+use json::validation::Checked::{self, Valid};
+use std::cell::{Cell, OnceCell, RefCell};
+use std::io::Read as _;
+use std::path::{Component, Path};
+
+/// Sparse accessors without a buffer view start from zeros, backed by no data. Where no
+/// other count fixes their size (a base POSITION, indices, an animation's times), all of
+/// them together may have at most this many elements.
+pub(super) const MAX_ZERO_FILLED: u64 = 1 << 16;
+
+/// Extensions that move vertex data out of accessors, which this reader cannot decode.
+const COMPRESSION: &[&str] = &["KHR_draco_mesh_compression", "EXT_meshopt_compression"];
+
+type Fallible<T> = std::result::Result<T, InspectError>;
+
+/// Inspects a glTF asset whose bytes are `bytes`: GLB if they start with the GLB magic, glTF
+/// JSON otherwise.
+pub(super) fn inspect(path: &Path, bytes: &[u8], options: &InspectOptions) -> Result<Report> {
+    let glb = bytes.starts_with(b"glTF");
+    let mut notes = Vec::new();
+    let (json_bytes, bin) = if glb {
+        split_glb(bytes, &mut notes).map_err(|m| invalid(path, m))?
+    } else {
+        (bytes, None)
+    };
+    check_json(json_bytes).map_err(|m| invalid(path, m))?;
+    let root: json::Root = json::deserialize::from_slice(json_bytes)
+        .map_err(|e| invalid(path, format!("bad glTF JSON: {e}")))?;
+    let asset = Asset {
+        dir: path.parent().unwrap_or(Path::new("")),
+        buffers: root.buffers.iter().map(|_| OnceCell::new()).collect(),
+        root,
+        bin,
+        glb,
+        allow_outside: options.allow_outside,
+        loaded: Cell::new(bin.map_or(0, |b| b.len() as u64)),
+        zero_filled: Cell::new(0),
+        io_error: RefCell::new(None),
+    };
+    let kind = if glb { FileKind::Glb } else { FileKind::Gltf };
+    asset
+        .report(path, kind, notes)
+        .map_err(|m| asset.io_error.take().unwrap_or_else(|| invalid(path, m)))
+}
+
+/// A glTF asset being read: its JSON, its buffers as they are loaded, and how much of
+/// inspect's budget the reading has used.
+pub(super) struct Asset<'a> {
+    dir: &'a Path,
+    root: json::Root,
+    bin: Option<&'a [u8]>,
+    glb: bool,
+    /// Buffers loaded from URIs, on first use.
+    buffers: Vec<OnceCell<Vec<u8>>>,
+    /// Whether buffer files outside the asset's folder may be read.
+    allow_outside: bool,
+    /// Bytes of buffers held so far (the BIN chunk and every buffer loaded).
+    loaded: Cell<u64>,
+    /// Elements of zero-filled accessors read so far whose count nothing else fixes.
+    zero_filled: Cell<u64>,
+    /// A buffer file that exists but could not be read: an I/O error, reported as such
+    /// rather than as a problem of the asset.
+    io_error: RefCell<Option<Error>>,
+}
