@@ -6,14 +6,12 @@
 
 use super::atomic::Staging;
 use super::frames::Source;
-use super::images::Image;
-use super::memory::{Needs, Plan};
+use super::memory::Needs;
 use super::obj::{ObjText, TextPlan, companion_paths, stage_companions};
-use super::{Control, Format, Summary, file_stem, io_error, stream};
+use super::{Control, Format, Scene, Summary, file_stem, io_error, stream};
+use crate::Result;
 use crate::format;
 use crate::mesh::MeshSize;
-use crate::sample::Animation;
-use crate::{Options, Result};
 use std::io;
 use std::path::Path;
 use std::sync::atomic::AtomicU64;
@@ -48,16 +46,8 @@ fn header(format: Format, source: &Source) -> Vec<u8> {
 }
 
 /// Exports a `.pc2` or `.mdd` cache to `path`, with its base OBJ, material and sidecar.
-pub(crate) fn export(
-    format: Format,
-    path: &Path,
-    animation: &Animation,
-    options: &Options,
-    images: &[Image],
-    plan: Plan,
-    control: &Control,
-) -> Result<Summary> {
-    let source = Source::new(animation, options);
+pub(crate) fn export(format: Format, path: &Path, scene: &Scene, control: &Control) -> Result<Summary> {
+    let (source, images, plan) = (scene.source(), &scene.images[..], scene.batches);
     let frames = source.frames();
     let stem = file_stem(path);
     let base_name = format!("{stem}.obj");

@@ -159,24 +159,44 @@ pub fn export_with(path: impl AsRef<Path>, options: &Options, control: &Control)
     let path = path.as_ref();
     let format = Format::from_path(path)?;
     check_output_name(path, format)?;
-    let (animation, images, plan) = start(format, options, Some(path), control)?;
+    let scene = start(format, options, Some(path), control)?;
     match format {
-        Format::Glb => gltf::export_glb(path, &animation, options, images, plan, control),
-        Format::Gltf => gltf::export_gltf(path, &animation, options, images, plan, control),
-        Format::Obj => obj::export(path, &animation, options, &images, plan, control),
-        Format::Pc2 | Format::Mdd => cache::export(format, path, &animation, options, &images, plan, control),
+        Format::Glb => gltf::export_glb(path, &scene, control),
+        Format::Gltf => gltf::export_gltf(path, &scene, control),
+        Format::Obj => obj::export(path, &scene, control),
+        Format::Pc2 | Format::Mdd => cache::export(format, path, &scene, control),
+    }
+}
+
+/// What an export writes, and the writers read: the turn sampled, the options that shape the
+/// file, the printed images and how frames are batched. Built, checked, by [`start`].
+pub(crate) struct Scene<'a> {
+    /// The turn, sampled and validated.
+    pub(crate) animation: crate::Animation,
+    /// The options it was sampled from: placement, interpolation, the turn's label.
+    pub(crate) options: &'a Options,
+    /// The printed images, read and checked.
+    pub(crate) images: Vec<images::Image>,
+    /// How frames are batched within the memory budget.
+    pub(crate) batches: memory::Plan,
+}
+
+impl Scene<'_> {
+    /// The scene's frames as the exported mesh.
+    pub(crate) fn source(&self) -> frames::Source<'_> {
+        frames::Source::new(&self.animation, self.options)
     }
 }
 
 /// Checks `options` for an export in `format` (into the folder of `path`, for a file) and
-/// samples the turn, with its images and its batches: what can be refused from the counts
-/// alone is refused before anything is computed or read.
-fn start(
+/// builds its scene: what can be refused from the counts alone is refused before anything
+/// is computed or read.
+fn start<'a>(
     format: Format,
-    options: &Options,
+    options: &'a Options,
     path: Option<&Path>,
     control: &Control,
-) -> Result<(crate::Animation, Vec<images::Image>, memory::Plan)> {
+) -> Result<Scene<'a>> {
     let page = crate::Page::new(options.size, options.grid)?;
     crate::sample::check_sampling(options.frames, options.fps)?;
     let size = MeshSize::of(&page, options.thickness);
@@ -189,9 +209,14 @@ fn start(
     }
     let animation = options.animation()?;
     let images = images::load(options)?;
-    let plan = plan_memory(format, &size, options, images::bytes(&images))?;
+    let batches = plan_memory(format, &size, options, images::bytes(&images))?;
     control.check().map_err(cancelled)?;
-    Ok((animation, images, plan))
+    Ok(Scene {
+        animation,
+        options,
+        images,
+        batches,
+    })
 }
 
 /// Refuses an output larger than its format (or this tool) allows, before any work is done.
@@ -241,8 +266,8 @@ fn plan_memory(format: Format, size: &MeshSize, options: &Options, image_bytes: 
 ///
 /// [`Summary::files`] is empty.
 pub fn write_glb(writer: &mut impl Write, options: &Options) -> Result<Summary> {
-    let (animation, images, plan) = start(Format::Glb, options, None, &Control::default())?;
-    gltf::write_glb(writer, &animation, options, images, plan)
+    let scene = start(Format::Glb, options, None, &Control::default())?;
+    gltf::write_glb(writer, &scene)
 }
 
 /// Checks the folder an output goes to: that it exists and that a file can be created in it,

@@ -20,11 +20,11 @@ use super::atomic::Staging;
 use super::frames::{Scratch, Source, sidecar};
 use super::images::Image;
 use super::memory::{self, CHUNK_LINES, CHUNK_MEMORY, Needs, Plan, obj_text};
-use super::{Control, Summary, file_stem, frame_label, io_error, stream};
+use super::{Control, Scene, Summary, file_stem, frame_label, io_error, stream};
 use crate::format::sidecar::Sidecar;
 use crate::mesh::{MeshLayout, MeshSize, Part};
-use crate::sample::{Animation, FrameMetrics};
-use crate::{Error, Format, Options, Result};
+use crate::sample::FrameMetrics;
+use crate::{Error, Format, Result};
 use glam::Vec3;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
@@ -332,15 +332,8 @@ pub(crate) fn companion_paths(path: &Path, images: &[Image]) -> Vec<PathBuf> {
 }
 
 /// Exports the sequence for output path `path` (`DIR/STEM.obj`).
-pub(crate) fn export(
-    path: &Path,
-    animation: &Animation,
-    options: &Options,
-    images: &[Image],
-    plan: Plan,
-    control: &Control,
-) -> Result<Summary> {
-    let source = Source::new(animation, options);
+pub(crate) fn export(path: &Path, scene: &Scene, control: &Control) -> Result<Summary> {
+    let (source, images, plan) = (scene.source(), &scene.images[..], scene.batches);
     let frames = source.frames();
     let stem = file_stem(path);
     let names: Vec<String> = (0..frames)
@@ -504,6 +497,7 @@ fn is_frame_name(name: &str, stem: &str) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::Options;
 
     #[test]
     fn frame_names_are_recognised_strictly() {

@@ -27,10 +27,10 @@ use super::atomic::Staging;
 use super::frames::{Source, sidecar};
 use super::images::Image;
 use super::memory::{Needs, Plan};
-use super::{Control, Summary, file_stem, frame_label, io_error, io_error_at, stream};
+use super::{Control, Scene, Summary, file_stem, frame_label, io_error, io_error_at, stream};
 use crate::mesh::MeshSize;
-use crate::sample::{Animation, FrameBuf, FrameMetrics};
-use crate::{Error, Format, Options, Result, limits};
+use crate::sample::{FrameBuf, FrameMetrics};
+use crate::{Error, Format, Result, limits};
 use glam::Vec3;
 use json::{Bounds, Companions, Described, MeshExtras};
 use plan::BufferPlan;
@@ -77,7 +77,7 @@ pub(crate) fn needs(size: &MeshSize, frames: usize) -> Needs {
 /// The asset planned: JSON and binary layout, ready to write.
 pub(crate) struct Prepared<'a> {
     source: Source<'a>,
-    images: Vec<Image>,
+    images: &'a [Image],
     json: Vec<u8>,
     /// The binary buffer's layout.
     plan: BufferPlan,
@@ -151,15 +151,9 @@ fn bounds_of(values: &[Vec3]) -> Bounds {
 
 /// Plans the asset: runs the first pass over the frames, lays out the buffer and builds the
 /// JSON.
-fn prepare<'a>(
-    animation: &'a Animation,
-    options: &'a Options,
-    images: Vec<Image>,
-    companions: Option<&Companions>,
-    batches: Plan,
-    control: &Control,
-) -> Result<Prepared<'a>> {
-    let source = Source::new(animation, options);
+fn prepare<'a>(scene: &'a Scene, companions: Option<&Companions>, control: &Control) -> Result<Prepared<'a>> {
+    let (source, images, batches) = (scene.source(), &scene.images[..], scene.batches);
+    let (animation, options) = (&scene.animation, scene.options);
     let frames = source.frames();
     let pass = first_pass(&source, batches, control)?;
     let embedded: Vec<u64> = match companions {
@@ -170,7 +164,7 @@ fn prepare<'a>(
     let described = Described {
         base_bounds: bounds_of(&pass.base.0),
         target_bounds: pass.target_bounds,
-        images: &images,
+        images,
         companions,
         last_time: key_time(animation.frames().last().expect("frames").time),
         interpolation: options.interpolation,
@@ -194,6 +188,11 @@ fn prepare<'a>(
 }
 
 impl Prepared<'_> {
+    /// The summary of this asset written as `format`: `bytes` in `files`.
+    fn summary(&self, format: Format, bytes: u64, files: Vec<std::path::PathBuf>) -> Summary {
+        Summary::new(format, &self.source, bytes, files, &self.metrics)
+    }
+
     fn check_size(&self, format: Format, total: u64) -> Result<()> {
         if total > limits::GLTF_MAX_BYTES {
             return Err(Error::TooLarge {
@@ -207,72 +206,39 @@ impl Prepared<'_> {
 }
 
 /// Writes a `.glb` into `w`.
-pub(crate) fn write_glb(
-    w: &mut impl Write,
-    animation: &Animation,
-    options: &Options,
-    images: Vec<Image>,
-    plan: Plan,
-) -> Result<Summary> {
+pub(crate) fn write_glb(w: &mut impl Write, scene: &Scene) -> Result<Summary> {
     let control = Control::default();
-    let prepared = prepare(animation, options, images, None, plan, &control)?;
+    let prepared = prepare(scene, None, &control)?;
     let total = prepared.glb_len();
     prepared.check_size(Format::Glb, total)?;
     prepared
         .write_glb(w, &control)
         .map_err(|e| io_error_at(None, e))?;
-    Ok(Summary::new(
-        Format::Glb,
-        &prepared.source,
-        total,
-        Vec::new(),
-        &prepared.metrics,
-    ))
+    Ok(prepared.summary(Format::Glb, total, Vec::new()))
 }
 
 /// Exports a `.glb` file to `path`.
-pub(crate) fn export_glb(
-    path: &Path,
-    animation: &Animation,
-    options: &Options,
-    images: Vec<Image>,
-    plan: Plan,
-    control: &Control,
-) -> Result<Summary> {
+pub(crate) fn export_glb(path: &Path, scene: &Scene, control: &Control) -> Result<Summary> {
     super::check_destinations([path])?;
-    let prepared = prepare(animation, options, images, None, plan, control)?;
+    let prepared = prepare(scene, None, control)?;
     prepared.check_size(Format::Glb, prepared.glb_len())?;
     let mut staging = Staging::default();
     let bytes = staging.write(path, |w| prepared.write_glb(w, control))?;
     control.check().map_err(|e| io_error(path, e))?;
     let files = staging.commit()?;
-    Ok(Summary::new(
-        Format::Glb,
-        &prepared.source,
-        bytes,
-        files,
-        &prepared.metrics,
-    ))
+    Ok(prepared.summary(Format::Glb, bytes, files))
 }
 
 /// Exports a `.gltf` file to `path`, its buffer to `STEM.bin` beside it, and any printed
 /// images as `STEM_front.png` (or `.jpg`) and `STEM_back.png`.
-pub(crate) fn export_gltf(
-    path: &Path,
-    animation: &Animation,
-    options: &Options,
-    images: Vec<Image>,
-    plan: Plan,
-    control: &Control,
-) -> Result<Summary> {
+pub(crate) fn export_gltf(path: &Path, scene: &Scene, control: &Control) -> Result<Summary> {
     let stem = file_stem(path);
     let companions = Companions {
         bin: format!("{stem}.bin"),
         stem,
     };
     let bin_path = path.with_file_name(&companions.bin);
-    let image_paths: Vec<_> = images
-        .iter()
+    let image_paths: Vec<_> = (scene.images.iter())
         .map(|i| path.with_file_name(i.file_name(&companions.stem)))
         .collect();
     super::check_destinations(
@@ -281,7 +247,7 @@ pub(crate) fn export_gltf(
             .chain(image_paths.iter().map(|p| p.as_path()))
             .chain([path]),
     )?;
-    let prepared = prepare(animation, options, images, Some(&companions), plan, control)?;
+    let prepared = prepare(scene, Some(&companions), control)?;
     let image_bytes: u64 = prepared.images.iter().map(|i| i.bytes.len() as u64).sum();
     prepared.check_size(
         Format::Gltf,
@@ -295,13 +261,7 @@ pub(crate) fn export_gltf(
     bytes += staging.write(path, |w| w.write_all(&prepared.json))?;
     control.check().map_err(|e| io_error(path, e))?;
     let files = staging.commit()?;
-    Ok(Summary::new(
-        Format::Gltf,
-        &prepared.source,
-        bytes,
-        files,
-        &prepared.metrics,
-    ))
+    Ok(prepared.summary(Format::Gltf, bytes, files))
 }
 
 #[cfg(test)]
