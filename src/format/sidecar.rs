@@ -3,7 +3,8 @@
 //! caches, and read back by inspect (to report the curl) and by the OBJ writer (to find the
 //! frames an earlier export listed as its own).
 //!
-//! One struct serves both ways. Written, every field is present. Read, every field is
+//! One struct serves both ways. Written, every field is present (`files` only where there
+//! are files). Read, every field is
 //! optional and read leniently ([`Lenient`]): a field that is missing or of another type
 //! reads as absent instead of failing the whole block, so that a file written by another
 //! version or another tool is still reported on, and what is missing is said.
@@ -73,27 +74,22 @@ pub(crate) type Column = Lenient<Vec<Lenient<f64>>>;
 #[serde(default)]
 pub(crate) struct Sidecar {
     /// Layout version of this block ([`VERSION`]).
-    #[serde(skip_serializing_if = "Lenient::is_none")]
     pub(crate) version: Lenient<u64>,
-    #[serde(skip_serializing_if = "Lenient::is_none", deserialize_with = "object")]
+    #[serde(deserialize_with = "object")]
     pub(crate) page: Lenient<PageBlock>,
     /// The turn's label: a built-in turn's name or the keyframe file's.
-    #[serde(skip_serializing_if = "Lenient::is_none")]
     pub(crate) turn: Lenient<String>,
     /// `flat` or `upright`.
-    #[serde(skip_serializing_if = "Lenient::is_none")]
     pub(crate) orientation: Lenient<String>,
     /// `ltr` or `rtl`.
-    #[serde(skip_serializing_if = "Lenient::is_none")]
     pub(crate) direction: Lenient<String>,
-    #[serde(skip_serializing_if = "Lenient::is_none")]
     pub(crate) reverse: Lenient<bool>,
-    #[serde(skip_serializing_if = "Lenient::is_none")]
     pub(crate) fps: Lenient<f64>,
-    /// The files of the export (OBJ sequences and point caches).
+    /// The files of the export (OBJ sequences and point caches; none in glTF, where the
+    /// field is left out).
     #[serde(skip_serializing_if = "Lenient::is_none")]
     pub(crate) files: Lenient<Vec<Lenient<String>>>,
-    #[serde(skip_serializing_if = "Lenient::is_none", deserialize_with = "object")]
+    #[serde(deserialize_with = "object")]
     pub(crate) frames: Lenient<Columns>,
 }
 
@@ -101,15 +97,10 @@ pub(crate) struct Sidecar {
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 #[serde(default)]
 pub(crate) struct PageBlock {
-    #[serde(skip_serializing_if = "Lenient::is_none")]
     pub(crate) width: Lenient<f64>,
-    #[serde(skip_serializing_if = "Lenient::is_none")]
     pub(crate) height: Lenient<f64>,
-    #[serde(skip_serializing_if = "Lenient::is_none")]
     pub(crate) thickness: Lenient<f64>,
-    #[serde(skip_serializing_if = "Lenient::is_none")]
     pub(crate) cols: Lenient<u64>,
-    #[serde(skip_serializing_if = "Lenient::is_none")]
     pub(crate) rows: Lenient<u64>,
 }
 
@@ -118,25 +109,18 @@ pub(crate) struct PageBlock {
 #[serde(default)]
 pub(crate) struct Columns {
     /// Playback time, seconds.
-    #[serde(skip_serializing_if = "Lenient::is_none")]
     pub(crate) time: Column,
     /// Turn time in [0, 1].
-    #[serde(skip_serializing_if = "Lenient::is_none")]
     pub(crate) t: Column,
     /// Cone half-angle θ, radians.
-    #[serde(skip_serializing_if = "Lenient::is_none")]
     pub(crate) theta: Column,
     /// Cone apex Ay, metres.
-    #[serde(skip_serializing_if = "Lenient::is_none")]
     pub(crate) apex_y: Column,
     /// Rotation ρ about the binding, radians.
-    #[serde(skip_serializing_if = "Lenient::is_none")]
     pub(crate) rotation: Column,
     /// The frame's largest relative edge-length error.
-    #[serde(skip_serializing_if = "Lenient::is_none")]
     pub(crate) max_edge_error: Column,
     /// The frame's lowest height, metres.
-    #[serde(skip_serializing_if = "Lenient::is_none")]
     pub(crate) min_height: Column,
 }
 
@@ -201,10 +185,9 @@ mod tests {
             ..Sidecar::default()
         };
         let json = serde_json::to_value(&sidecar).unwrap();
-        assert_eq!(
-            json,
-            serde_json::json!({"version": 1, "fps": 24.0, "frames": {"time": [0.0, 0.5]}})
-        );
+        assert_eq!(json["version"], 1);
+        assert_eq!(json["frames"]["time"], serde_json::json!([0.0, 0.5]));
+        assert!(json.get("files").is_none(), "no files, no field");
         let back = Sidecar::read(&json);
         assert_eq!(back.version.0, Some(VERSION));
         assert_eq!(back.frames.0.unwrap().time, column([0.0, 0.5]));

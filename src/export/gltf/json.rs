@@ -336,8 +336,12 @@ mod tests {
 
     #[test]
     fn uri_escape_keeps_plain_names_and_escapes_the_rest() {
-        assert_eq!(uri_escape("page.bin"), "page.bin");
-        assert_eq!(uri_escape("my page#1.bin"), "my%20page%231.bin");
-        assert_eq!(uri_escape("é.bin"), "%C3%A9.bin");
+        for (name, uri) in [
+            ("page.bin", "page.bin"),
+            ("my page#1.bin", "my%20page%231.bin"),
+            ("é.bin", "%C3%A9.bin"),
+        ] {
+            assert_eq!(uri_escape(name), uri);
+        }
     }
 }

@@ -44,7 +44,7 @@ pub(super) enum Content {
 
 /// One buffer view: where it starts in the buffer, how many bytes it holds (before its
 /// padding) and what.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug)]
 pub(super) struct View {
     pub(super) content: Content,
     pub(super) offset: u64,

@@ -23,23 +23,15 @@ fn type_name(t: Type) -> &'static str {
 /// or [−1, 1]).
 fn component(bytes: &[u8], at: usize, ct: ComponentType, normalized: bool) -> Option<f64> {
     let b = bytes.get(at..at.checked_add(ct.size())?)?;
+    // A normalized integer divided by its largest value; signed ones clamp at -1 (glTF's
+    // max(c / MAX, -1)).
+    let signed = |v: f64, max: f64| if normalized { (v / max).max(-1.0) } else { v };
+    let unsigned = |v: f64, max: f64| if normalized { v / max } else { v };
     Some(match ct {
-        ComponentType::I8 => {
-            let v = f64::from(i8::from_le_bytes(b.try_into().ok()?));
-            if normalized { (v / 127.0).max(-1.0) } else { v }
-        }
-        ComponentType::U8 => {
-            let v = f64::from(u8::from_le_bytes(b.try_into().ok()?));
-            if normalized { v / 255.0 } else { v }
-        }
-        ComponentType::I16 => {
-            let v = f64::from(i16::from_le_bytes(b.try_into().ok()?));
-            if normalized { (v / 32767.0).max(-1.0) } else { v }
-        }
-        ComponentType::U16 => {
-            let v = f64::from(u16::from_le_bytes(b.try_into().ok()?));
-            if normalized { v / 65535.0 } else { v }
-        }
+        ComponentType::I8 => signed(f64::from(i8::from_le_bytes(b.try_into().ok()?)), 127.0),
+        ComponentType::U8 => unsigned(f64::from(u8::from_le_bytes(b.try_into().ok()?)), 255.0),
+        ComponentType::I16 => signed(f64::from(i16::from_le_bytes(b.try_into().ok()?)), 32767.0),
+        ComponentType::U16 => unsigned(f64::from(u16::from_le_bytes(b.try_into().ok()?)), 65535.0),
         ComponentType::U32 => f64::from(u32::from_le_bytes(b.try_into().ok()?)),
         ComponentType::F32 => f64::from(f32::from_le_bytes(b.try_into().ok()?)),
     })
