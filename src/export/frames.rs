@@ -1,9 +1,9 @@
 //! What every writer shares: the exported mesh frame by frame, and the curl parameters stored
 //! beside it.
 
-use crate::Options;
 use crate::format::sidecar::{self, Columns, Lenient, PageBlock, Sidecar, column};
 use crate::mesh::MeshLayout;
+use crate::options::Options;
 use crate::sample::{Animation, FrameBuf, FrameMetrics};
 use glam::Vec3;
 

@@ -11,7 +11,7 @@
 use crate::input::{self, Kind};
 use crate::limits;
 use crate::mesh::Part;
-use crate::{Error, Options, Result};
+use crate::{Error, Result};
 use std::path::Path;
 
 /// A PNG or JPEG image, as read from disk.
@@ -74,13 +74,10 @@ pub(crate) fn bytes(images: &[Image]) -> u64 {
     images.iter().map(|i| i.bytes.len() as u64).sum()
 }
 
-/// Reads and checks the images `options` name.
-pub(crate) fn load(options: &Options) -> Result<Vec<Image>> {
+/// Reads and checks the images printed on the `front` and the `back`, where there are any.
+pub(crate) fn load(front: Option<&Path>, back: Option<&Path>) -> Result<Vec<Image>> {
     let mut images = Vec::new();
-    for (part, path) in [
-        (Part::Front, &options.front_image),
-        (Part::Back, &options.back_image),
-    ] {
+    for (part, path) in [(Part::Front, front), (Part::Back, back)] {
         if let Some(path) = path {
             images.push(read(part, path)?);
         }

@@ -24,8 +24,9 @@ pub use atomic::{CommitStep, inject_commit_fault};
 
 pub use crate::format::Format;
 use crate::mesh::MeshSize;
+use crate::options::Options;
 use crate::sample::FrameMetrics;
-use crate::{Error, Options, Result};
+use crate::{Error, Result};
 use glam::Vec3;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
@@ -208,7 +209,7 @@ fn start<'a>(
         control.check().map_err(cancelled)?;
     }
     let animation = options.animation()?;
-    let images = images::load(options)?;
+    let images = images::load(options.front_image.as_deref(), options.back_image.as_deref())?;
     let batches = plan_memory(format, &size, options, images::bytes(&images))?;
     control.check().map_err(cancelled)?;
     Ok(Scene {

@@ -497,7 +497,7 @@ fn is_frame_name(name: &str, stem: &str) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::Options;
+    use crate::options::Options;
 
     #[test]
     fn frame_names_are_recognised_strictly() {

@@ -18,8 +18,9 @@ mod font;
 mod raster;
 
 use crate::mesh::{MeshLayout, Part};
+use crate::options::Options;
 use crate::sample::FrameBuf;
-use crate::{Error, Options, Result};
+use crate::{Error, Result};
 use glam::{Vec2, Vec3};
 use raster::{Canvas, Fragment, Projected, srgb8_to_linear};
 use std::path::{Path, PathBuf};
@@ -322,7 +323,8 @@ impl Prints {
             front: None,
             back: None,
         };
-        for image in crate::export::images::load(options)? {
+        let (front, back) = (options.front_image.as_deref(), options.back_image.as_deref());
+        for image in crate::export::images::load(front, back)? {
             let path = match image.part {
                 Part::Back => &options.back_image,
                 _ => &options.front_image,
