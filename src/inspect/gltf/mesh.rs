@@ -213,29 +213,7 @@ impl Asset<'_> {
             normals(&g.base_normals).as_deref(),
         );
         for k in 0..targets {
-            let mut positions = g.base.clone();
-            let mut normals = g.base_normals.clone();
-            let mut normal_offset = 0;
-            for s in &g.sets {
-                let (dp, dn) = s.targets.get(k).copied().unwrap_or_default();
-                if let Some(a) = dp {
-                    let what = format!("morph target {k} POSITION");
-                    let delta = self.read_vec3(a, s.count, &what, true)?;
-                    for (p, d) in positions.iter_mut().skip(s.offset).zip(delta) {
-                        *p += d;
-                    }
-                }
-                if s.normal.is_some() {
-                    if let Some(a) = dn {
-                        let what = format!("morph target {k} NORMAL");
-                        let delta = self.read_vec3(a, s.count, &what, true)?;
-                        for (n, d) in normals.iter_mut().skip(normal_offset).zip(delta) {
-                            *n += d;
-                        }
-                    }
-                    normal_offset += s.count;
-                }
-            }
+            let (positions, normals) = self.target_frame(&g, k)?;
             let label = match &target_names {
                 Some(names) => names.get(k).cloned().unwrap_or_default(),
                 None => format!("target {k}"),
@@ -244,36 +222,19 @@ impl Asset<'_> {
             frames.push(label, time, &positions, has_normals.then_some(normals.as_slice()));
         }
 
-        let primitives = mesh.primitives.len();
-        let mut source = format!(
-            "{}: {primitives} primitive{}",
-            mesh_name(mi, mesh),
-            if primitives == 1 { "" } else { "s" }
-        );
-        if primitives > 1 {
-            source.push_str(&format!(
-                " ({} vertex set{}: primitives sharing accessors share vertices)",
-                g.sets.len(),
-                if g.sets.len() == 1 { "" } else { "s" }
-            ));
-        }
         // An animation that shows one target per keyframe, in order, is a frame sequence: its
-        // frames are the targets, and the g.base shape (never shown alone) is only the
-        // reference. Otherwise the g.base shape is frame 0 and target k is frame k + 1.
+        // frames are the targets, and the base shape (never shown alone) is only the
+        // reference. Otherwise the base shape is frame 0 and target k is frame k + 1.
         let sequence = animation
             .as_ref()
             .is_some_and(|a| targets > 0 && a.in_order && a.not_one_hot.is_empty() && a.keyframes == targets);
-        if sequence {
-            source.push_str(&format!(
-                ", {targets} morph targets played one per keyframe: frame k is target k; edge errors are against the base shape"
-            ));
-        } else if targets > 0 {
-            source.push_str(&format!(
-                ", {targets} morph targets; frame 0 is the base shape, frame k is base + target k-1"
-            ));
-        } else {
-            source.push_str(", no morph targets: the base shape is the only frame");
-        }
+        let source = source_line(
+            &mesh_name(mi, mesh),
+            mesh.primitives.len(),
+            g.sets.len(),
+            targets,
+            sequence,
+        );
         let parts = Parts {
             kind,
             source,
@@ -356,7 +317,7 @@ impl Asset<'_> {
             .iter()
             .position(|s| (s.position, s.normal, &s.targets) == (set.position, set.normal, &set.targets));
         // The working memory of the mesh so far with this primitive, before its vertices
-        // and g.triangles are read: its counts, as the file declares them.
+        // and triangles are read: its counts, as the file declares them.
         let declared = self.accessor(position, &format!("{what} POSITION"))?.count.0;
         let new_vertices = if existing.is_some() { 0 } else { declared };
         let vertices = (g.total as u64).saturating_add(new_vertices);
@@ -401,6 +362,36 @@ impl Asset<'_> {
         Ok(())
     }
 
+    /// Morph target `k` as a frame: the base positions and normals plus the target's
+    /// POSITION and NORMAL deltas, set by set (a set without a base NORMAL ignores the
+    /// target's).
+    fn target_frame(&self, g: &Geometry, k: usize) -> Fallible<(Vec<DVec3>, Vec<DVec3>)> {
+        let mut positions = g.base.clone();
+        let mut normals = g.base_normals.clone();
+        let mut normal_offset = 0;
+        for s in &g.sets {
+            let (dp, dn) = s.targets.get(k).copied().unwrap_or_default();
+            if let Some(a) = dp {
+                let what = format!("morph target {k} POSITION");
+                let delta = self.read_vec3(a, s.count, &what, true)?;
+                for (p, d) in positions.iter_mut().skip(s.offset).zip(delta) {
+                    *p += d;
+                }
+            }
+            if s.normal.is_some() {
+                if let Some(a) = dn {
+                    let what = format!("morph target {k} NORMAL");
+                    let delta = self.read_vec3(a, s.count, &what, true)?;
+                    for (n, d) in normals.iter_mut().skip(normal_offset).zip(delta) {
+                        *n += d;
+                    }
+                }
+                normal_offset += s.count;
+            }
+        }
+        Ok((positions, normals))
+    }
+
     /// Runs the `gltf` crate's validator; what it finds becomes notes. Refuses the one
     /// problem the validator itself cannot survive (a POSITION index out of range).
     pub(super) fn validate(&self, notes: &mut Vec<String>) -> Fallible<()> {
@@ -439,4 +430,31 @@ impl Asset<'_> {
         }
         Ok(())
     }
+}
+
+/// The report's source line: which mesh, how its primitives share vertices, and how its
+/// targets become frames.
+fn source_line(mesh: &str, primitives: usize, sets: usize, targets: usize, sequence: bool) -> String {
+    let mut source = format!(
+        "{mesh}: {primitives} primitive{}",
+        if primitives == 1 { "" } else { "s" }
+    );
+    if primitives > 1 {
+        source.push_str(&format!(
+            " ({sets} vertex set{}: primitives sharing accessors share vertices)",
+            if sets == 1 { "" } else { "s" }
+        ));
+    }
+    if sequence {
+        source.push_str(&format!(
+            ", {targets} morph targets played one per keyframe: frame k is target k; edge errors are against the base shape"
+        ));
+    } else if targets > 0 {
+        source.push_str(&format!(
+            ", {targets} morph targets; frame 0 is the base shape, frame k is base + target k-1"
+        ));
+    } else {
+        source.push_str(", no morph targets: the base shape is the only frame");
+    }
+    source
 }
