@@ -6,6 +6,7 @@
 //! i-th `v` line; reading the lines directly also lets errors name the line.
 
 use super::measure::{self, Frames};
+use super::sidecar::CurlBlock;
 use super::{FileKind, InspectError, Parts, Report, WHAT, curl_block, file_name, invalid};
 use crate::Result;
 use crate::input::{self, Kind};
@@ -274,32 +275,11 @@ pub(super) fn inspect(path: &Path) -> Result<Report> {
         ));
     }
 
-    // The sidecar, if any: its problems are notes, not errors.
-    let sidecar_path = dir.join(format!("{prefix}.json"));
-    let sidecar = if lone || std::fs::metadata(&sidecar_path).is_err() {
+    let sidecar = if lone {
         None
     } else {
-        match input::read(&sidecar_path, "the sidecar", Kind::Sidecar)
-            .map_err(|e| e.to_string())
-            .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).map_err(|e| e.to_string()))
-        {
-            Ok(v) => Some(curl_block(&v, files.len(), &mut notes)),
-            Err(e) => {
-                notes.push(format!("sidecar {prefix}.json left out: {e}"));
-                None
-            }
-        }
+        read_sidecar(&dir, &prefix, &files, &mut notes)
     };
-    if let Some(listed) = sidecar.as_ref().and_then(|s| s.files.as_ref()) {
-        let names: Vec<String> = files.iter().map(|(_, f)| file_name(f)).collect();
-        if *listed != names {
-            notes.push(format!(
-                "sidecar {prefix}.json lists {} files, which are not the {} found",
-                listed.len(),
-                names.len()
-            ));
-        }
-    }
     let times = sidecar.as_ref().and_then(|s| s.times.clone());
 
     let mut frames: Option<(Frames, Obj)> = None;
@@ -335,32 +315,7 @@ pub(super) fn inspect(path: &Path) -> Result<Report> {
             }
             Some((f, first)) => {
                 let first_name = files.first().map(|(_, p)| file_name(p)).unwrap_or_default();
-                if obj.positions.len() != first.positions.len() {
-                    return Err(invalid(
-                        file,
-                        format!(
-                            "{} vertices where {first_name} has {}: every frame of a sequence must have the same vertices and faces",
-                            obj.positions.len(),
-                            first.positions.len()
-                        ),
-                    ));
-                }
-                if obj.triangles != first.triangles {
-                    let at = obj
-                        .triangles
-                        .iter()
-                        .zip(&first.triangles)
-                        .position(|(a, b)| a != b)
-                        .unwrap_or(obj.triangles.len().min(first.triangles.len()));
-                    return Err(invalid(
-                        file,
-                        format!(
-                            "its faces differ from {first_name}'s ({} triangles against {}, first difference at triangle {at}): every frame of a sequence must have the same vertices and faces",
-                            obj.triangles.len(),
-                            first.triangles.len()
-                        ),
-                    ));
-                }
+                same_topology(file, &obj, first, &first_name)?;
                 f.push(file_name(file), time, &obj.positions, normals);
             }
         }
@@ -368,19 +323,7 @@ pub(super) fn inspect(path: &Path) -> Result<Report> {
     let Some((frames, first)) = frames else {
         return Err(invalid(path, "no frames"));
     };
-    let source = match (files.first(), files.last()) {
-        _ if lone => "a single OBJ file (no NAME_<digits>.obj sequence): one frame".to_string(),
-        (Some(a), Some(b)) if files.len() > 1 => format!(
-            "OBJ sequence {} … {} ({} files)",
-            file_name(&a.1),
-            file_name(&b.1),
-            files.len()
-        ),
-        _ => format!(
-            "OBJ sequence of one file, {}",
-            file_name(&files.first().map(|f| f.1.clone()).unwrap_or_default())
-        ),
-    };
+    let source = source_line(&files, lone);
     let parts = Parts {
         kind: FileKind::Obj,
         source,
@@ -395,6 +338,91 @@ pub(super) fn inspect(path: &Path) -> Result<Report> {
     };
     let curl_frames = sidecar.map(|s| s.frames).unwrap_or_default();
     Ok(parts.finish(path, 0, &curl_frames, false))
+}
+
+/// The sequence's sidecar `PREFIX.json` in `dir`, if there is one, read as a curl block for
+/// `files`: its problems (and a file list that is not the files found) are notes, not errors.
+fn read_sidecar(
+    dir: &Path,
+    prefix: &str,
+    files: &[(String, PathBuf)],
+    notes: &mut Vec<String>,
+) -> Option<CurlBlock> {
+    let sidecar_path = dir.join(format!("{prefix}.json"));
+    let sidecar = if std::fs::metadata(&sidecar_path).is_err() {
+        None
+    } else {
+        match input::read(&sidecar_path, "the sidecar", Kind::Sidecar)
+            .map_err(|e| e.to_string())
+            .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).map_err(|e| e.to_string()))
+        {
+            Ok(v) => Some(curl_block(&v, files.len(), notes)),
+            Err(e) => {
+                notes.push(format!("sidecar {prefix}.json left out: {e}"));
+                None
+            }
+        }
+    };
+    if let Some(listed) = sidecar.as_ref().and_then(|s| s.files.as_ref()) {
+        let names: Vec<String> = files.iter().map(|(_, f)| file_name(f)).collect();
+        if *listed != names {
+            notes.push(format!(
+                "sidecar {prefix}.json lists {} files, which are not the {} found",
+                listed.len(),
+                names.len()
+            ));
+        }
+    }
+    sidecar
+}
+
+/// Checks that frame `obj` (read from `file`) has the vertices and faces of the first frame,
+/// `first` (read from `first_name`).
+fn same_topology(file: &Path, obj: &Obj, first: &Obj, first_name: &str) -> Result<()> {
+    if obj.positions.len() != first.positions.len() {
+        return Err(invalid(
+            file,
+            format!(
+                "{} vertices where {first_name} has {}: every frame of a sequence must have the same vertices and faces",
+                obj.positions.len(),
+                first.positions.len()
+            ),
+        ));
+    }
+    if obj.triangles != first.triangles {
+        let at = obj
+            .triangles
+            .iter()
+            .zip(&first.triangles)
+            .position(|(a, b)| a != b)
+            .unwrap_or(obj.triangles.len().min(first.triangles.len()));
+        return Err(invalid(
+            file,
+            format!(
+                "its faces differ from {first_name}'s ({} triangles against {}, first difference at triangle {at}): every frame of a sequence must have the same vertices and faces",
+                obj.triangles.len(),
+                first.triangles.len()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The report's source line: which files were read.
+fn source_line(files: &[(String, PathBuf)], lone: bool) -> String {
+    match (files.first(), files.last()) {
+        _ if lone => "a single OBJ file (no NAME_<digits>.obj sequence): one frame".to_string(),
+        (Some(a), Some(b)) if files.len() > 1 => format!(
+            "OBJ sequence {} … {} ({} files)",
+            file_name(&a.1),
+            file_name(&b.1),
+            files.len()
+        ),
+        _ => format!(
+            "OBJ sequence of one file, {}",
+            file_name(&files.first().map(|f| f.1.clone()).unwrap_or_default())
+        ),
+    }
 }
 
 #[cfg(test)]
