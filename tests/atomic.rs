@@ -4,8 +4,8 @@
 mod common;
 
 use common::{Snapshot, small, snapshot, temp_dir};
-use pagecurl::export::{Durable, trace_durability};
 use pagecurl::{Control, Error, Options};
+use pagecurl::{Durable, trace_durability};
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::sync::atomic::{AtomicBool, Ordering};

@@ -22,116 +22,19 @@ mod stream;
 #[doc(hidden)]
 pub use atomic::{CommitStep, Durable, inject_commit_fault, trace_durability};
 
+pub use crate::format::Format;
 use crate::mesh::MeshSize;
+use crate::options::Options;
 use crate::sample::FrameMetrics;
-use crate::{Error, Options, Result};
+use crate::{Error, Result};
 use glam::Vec3;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
-/// An output format.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[non_exhaustive]
-pub enum Format {
-    /// Binary glTF: one `.glb` file.
-    Glb,
-    /// glTF JSON: a `.gltf` file and a `.bin` file beside it.
-    Gltf,
-    /// An OBJ sequence: `NAME_0001.obj` … with one `NAME.mtl` and a `NAME.json` sidecar.
-    Obj,
-    /// A PC2 point cache (`NAME.pc2`) with its base `NAME.obj`.
-    Pc2,
-    /// An MDD point cache (`NAME.mdd`) with its base `NAME.obj`.
-    Mdd,
-}
-
-impl Format {
-    /// The format named by `path`'s extension (case-insensitive).
-    pub fn from_path(path: &Path) -> Result<Format> {
-        let ext = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase);
-        match ext.as_deref() {
-            Some("glb") => Ok(Format::Glb),
-            Some("gltf") => Ok(Format::Gltf),
-            Some("obj") => Ok(Format::Obj),
-            Some("pc2") => Ok(Format::Pc2),
-            Some("mdd") => Ok(Format::Mdd),
-            _ => Err(Error::UnknownFormat {
-                path: path.to_owned(),
-            }),
-        }
-    }
-
-    /// The format's short name: `glb`, `gltf`, `obj`, `pc2` or `mdd`.
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        match self {
-            Format::Glb => "glb",
-            Format::Gltf => "gltf",
-            Format::Obj => "obj",
-            Format::Pc2 => "pc2",
-            Format::Mdd => "mdd",
-        }
-    }
-
-    /// Whether the format plays the frames itself (glTF's animation), so that interpolation
-    /// applies.
-    #[must_use]
-    pub fn plays(self) -> bool {
-        matches!(self, Format::Glb | Format::Gltf)
-    }
-}
-
-/// How playback blends between sampled frames.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum Interpolation {
-    /// Blend linearly between neighbouring frames (glTF `LINEAR`).
-    #[default]
-    Linear,
-    /// Hold each frame until the next (glTF `STEP`).
-    Step,
-}
-
-/// Where the book lies in the output's coordinates (Y-up, right-handed, metres).
-///
-/// The page frame has x away from the binding, y along the binding, z out of the page.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum Orientation {
-    /// On the ground (the XZ plane), page facing +Y, binding along the Z axis, the page
-    /// starting on +X and landing on −X: page (x, y, z) → (x, z, −y).
-    #[default]
-    Flat,
-    /// On a reading stand: page in the XY plane facing +Z, binding along the Y axis:
-    /// page (x, y, z) → (x, y, z).
-    Upright,
-}
-
-impl Orientation {
-    /// Maps a page-frame point or normal into output coordinates.
-    #[inline]
-    #[must_use]
-    pub fn map(self, v: Vec3) -> Vec3 {
-        match self {
-            Orientation::Flat => Vec3::new(v.x, v.z, -v.y),
-            Orientation::Upright => v,
-        }
-    }
-
-    /// The short name: `flat` or `upright`.
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        match self {
-            Orientation::Flat => "flat",
-            Orientation::Upright => "upright",
-        }
-    }
-}
-
 /// What an export wrote.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct Summary {
     /// The format written.
     pub format: Format,
@@ -201,10 +104,19 @@ impl Control<'_> {
 /// Maps an I/O error from writing `path` to [`Error::Io`], or to [`Error::Cancelled`] if it is
 /// a cancellation raised by [`Control::step`].
 pub(crate) fn io_error(path: &Path, e: io::Error) -> Error {
+    io_error_at(Some(path), e)
+}
+
+/// [`io_error`] where there may be no path: a writer the caller handed in, or work that
+/// touches no file (which fails only when cancelled).
+pub(crate) fn io_error_at(path: Option<&Path>, e: io::Error) -> Error {
     if e.get_ref().is_some_and(|inner| inner.is::<CancelledMarker>()) {
         Error::Cancelled
     } else {
-        Error::io(path, e)
+        Error::Io {
+            path: path.map(Path::to_owned),
+            source: e,
+        }
     }
 }
 
@@ -248,24 +160,64 @@ pub fn export_with(path: impl AsRef<Path>, options: &Options, control: &Control)
     let path = path.as_ref();
     let format = Format::from_path(path)?;
     check_output_name(path, format)?;
+    let scene = start(format, options, Some(path), control)?;
+    match format {
+        Format::Glb => gltf::export_glb(path, &scene, control),
+        Format::Gltf => gltf::export_gltf(path, &scene, control),
+        Format::Obj => obj::export(path, &scene, control),
+        Format::Pc2 | Format::Mdd => cache::export(format, path, &scene, control),
+    }
+}
+
+/// What an export writes, and the writers read: the turn sampled, the options that shape the
+/// file, the printed images and how frames are batched. Built, checked, by [`start`].
+pub(crate) struct Scene<'a> {
+    /// The turn, sampled and validated.
+    pub(crate) animation: crate::Animation,
+    /// The options it was sampled from: placement, interpolation, the turn's label.
+    pub(crate) options: &'a Options,
+    /// The printed images, read and checked.
+    pub(crate) images: Vec<images::Image>,
+    /// How frames are batched within the memory budget.
+    pub(crate) batches: memory::Plan,
+}
+
+impl Scene<'_> {
+    /// The scene's frames as the exported mesh.
+    pub(crate) fn source(&self) -> frames::Source<'_> {
+        frames::Source::new(&self.animation, self.options)
+    }
+}
+
+/// Checks `options` for an export in `format` (into the folder of `path`, for a file) and
+/// builds its scene: what can be refused from the counts alone is refused before anything
+/// is computed or read.
+fn start<'a>(
+    format: Format,
+    options: &'a Options,
+    path: Option<&Path>,
+    control: &Control,
+) -> Result<Scene<'a>> {
     let page = crate::Page::new(options.size, options.grid)?;
     crate::sample::check_sampling(options.frames, options.fps)?;
     let size = MeshSize::of(&page, options.thickness);
     check_size(format, &size, options.frames)?;
     plan_memory(format, &size, options, 0)?;
-    check_destination_dir(path)?;
-    let cancelled = |e| io_error(path, e);
-    control.check().map_err(cancelled)?;
-    let animation = options.animation()?;
-    let images = images::load(options)?;
-    let plan = plan_memory(format, &size, options, images::bytes(&images))?;
-    control.check().map_err(cancelled)?;
-    match format {
-        Format::Glb => gltf::export_glb(path, &animation, options, images, plan, control),
-        Format::Gltf => gltf::export_gltf(path, &animation, options, images, plan, control),
-        Format::Obj => obj::export(path, &animation, options, &images, plan, control),
-        Format::Pc2 | Format::Mdd => cache::export(format, path, &animation, options, &images, plan, control),
+    let cancelled = |e| io_error_at(path, e);
+    if let Some(path) = path {
+        check_destination_dir(path)?;
+        control.check().map_err(cancelled)?;
     }
+    let animation = options.animation()?;
+    let images = images::load(options.front_image.as_deref(), options.back_image.as_deref())?;
+    let batches = plan_memory(format, &size, options, images::bytes(&images))?;
+    control.check().map_err(cancelled)?;
+    Ok(Scene {
+        animation,
+        options,
+        images,
+        batches,
+    })
 }
 
 /// Refuses an output larger than its format (or this tool) allows, before any work is done.
@@ -314,16 +266,9 @@ fn plan_memory(format: Format, size: &MeshSize, options: &Options, image_bytes: 
 /// Writes the turn described by `options` as a `.glb` into `writer` (no files involved).
 ///
 /// [`Summary::files`] is empty.
-pub fn write_glb(writer: &mut (impl Write + Send), options: &Options) -> Result<Summary> {
-    let page = crate::Page::new(options.size, options.grid)?;
-    crate::sample::check_sampling(options.frames, options.fps)?;
-    let size = MeshSize::of(&page, options.thickness);
-    check_size(Format::Glb, &size, options.frames)?;
-    plan_memory(Format::Glb, &size, options, 0)?;
-    let animation = options.animation()?;
-    let images = images::load(options)?;
-    let plan = plan_memory(Format::Glb, &size, options, images::bytes(&images))?;
-    gltf::write_glb(writer, &animation, options, images, plan)
+pub fn write_glb(writer: &mut impl Write, options: &Options) -> Result<Summary> {
+    let scene = start(Format::Glb, options, None, &Control::default())?;
+    gltf::write_glb(writer, &scene)
 }
 
 /// Checks the folder an output goes to: that it exists and that a file can be created in it,
@@ -464,7 +409,7 @@ fn put_vec3s(out: &mut Vec<u8>, values: impl Iterator<Item = Vec3>) {
 
 /// Writes `f32` triples as little-endian bytes, straight from memory where the machine is
 /// little-endian.
-fn write_vec3s(w: &mut (dyn Write + Send), values: &[Vec3]) -> io::Result<()> {
+fn write_vec3s(w: &mut dyn Write, values: &[Vec3]) -> io::Result<()> {
     if cfg!(target_endian = "little") {
         w.write_all(bytemuck::cast_slice(values))
     } else {
@@ -478,15 +423,35 @@ fn write_vec3s(w: &mut (dyn Write + Send), values: &[Vec3]) -> io::Result<()> {
 mod tests {
     use super::*;
 
+    /// A writer that cannot cross threads (it holds an `Rc`).
+    struct Local(std::rc::Rc<std::cell::RefCell<Vec<u8>>>);
+
+    impl Write for Local {
+        fn write(&mut self, bytes: &[u8]) -> io::Result<usize> {
+            self.0.borrow_mut().extend_from_slice(bytes);
+            Ok(bytes.len())
+        }
+
+        fn flush(&mut self) -> io::Result<()> {
+            Ok(())
+        }
+    }
+
     #[test]
-    fn format_comes_from_the_extension() {
-        assert_eq!(Format::from_path(Path::new("a/b.GLB")).unwrap(), Format::Glb);
-        assert_eq!(Format::from_path(Path::new("b.gltf")).unwrap(), Format::Gltf);
-        assert_eq!(Format::from_path(Path::new("b.obj")).unwrap(), Format::Obj);
-        assert_eq!(Format::from_path(Path::new("b.PC2")).unwrap(), Format::Pc2);
-        assert_eq!(Format::from_path(Path::new("b.mdd")).unwrap(), Format::Mdd);
-        assert!(Format::from_path(Path::new("b.fbx")).is_err());
-        assert!(Format::from_path(Path::new("glb")).is_err());
+    fn write_glb_takes_a_writer_that_stays_on_its_thread_and_writes_the_file_export() {
+        let options = Options {
+            grid: crate::Grid { cols: 3, rows: 4 },
+            frames: 5,
+            ..Options::default()
+        };
+        let bytes = std::rc::Rc::new(std::cell::RefCell::new(Vec::new()));
+        let summary = write_glb(&mut Local(bytes.clone()), &options).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("page.glb");
+        export(&path, &options).unwrap();
+        let file = std::fs::read(&path).unwrap();
+        assert!(*bytes.borrow() == file, "write_glb and export differ");
+        assert_eq!(summary.bytes, file.len() as u64);
     }
 
     #[test]
@@ -494,13 +459,5 @@ mod tests {
         assert_eq!(frame_label(0, 31), "0001");
         assert_eq!(frame_label(9999, 10_000), "10000");
         assert_eq!(frame_label(41, 10_000), "00042");
-    }
-
-    #[test]
-    fn flat_orientation_is_a_rotation() {
-        let (x, y, z) = (Vec3::X, Vec3::Y, Vec3::Z);
-        let m = |v| Orientation::Flat.map(v);
-        assert_eq!(m(x).cross(m(y)), m(z)); // right-handed stays right-handed
-        assert_eq!(m(z), Vec3::Y); // the page faces up
     }
 }

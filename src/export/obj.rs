@@ -17,13 +17,14 @@
 //! (see [`stale_frames`]).
 
 use super::atomic::Staging;
-use super::frames::{Metadata, Scratch, Source};
+use super::frames::{Scratch, Source, sidecar};
 use super::images::Image;
 use super::memory::{self, CHUNK_LINES, CHUNK_MEMORY, Needs, Plan, obj_text};
-use super::{Control, Summary, file_stem, frame_label, io_error, stream};
+use super::{Control, Scene, Summary, file_stem, frame_label, io_error, stream};
+use crate::format::sidecar::Sidecar;
 use crate::mesh::{MeshLayout, MeshSize, Part};
-use crate::sample::{Animation, FrameMetrics};
-use crate::{Error, Format, Options, Result};
+use crate::sample::FrameMetrics;
+use crate::{Error, Format, Result};
 use glam::Vec3;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
@@ -196,7 +197,7 @@ impl<'a> ObjText<'a> {
         &self,
         k: usize,
         frame: FrameText,
-        w: &mut (dyn Write + Send),
+        w: &mut dyn Write,
         control: &Control,
     ) -> io::Result<()> {
         let info = self.source.animation.frames()[k];
@@ -237,7 +238,7 @@ impl<'a> ObjText<'a> {
     }
 
     /// The `vt` lines: the same in every frame. OBJ's v axis points up, glTF's down.
-    fn write_vt(&self, w: &mut (dyn Write + Send), control: &Control) -> io::Result<()> {
+    fn write_vt(&self, w: &mut dyn Write, control: &Control) -> io::Result<()> {
         if let Some((vt, _)) = &self.shared {
             return write_checked(w, vt, control);
         }
@@ -248,7 +249,7 @@ impl<'a> ObjText<'a> {
     }
 
     /// The material and face lines: the same in every frame.
-    fn write_faces(&self, w: &mut (dyn Write + Send), control: &Control) -> io::Result<()> {
+    fn write_faces(&self, w: &mut dyn Write, control: &Control) -> io::Result<()> {
         if let Some((_, faces)) = &self.shared {
             return write_checked(w, faces, control);
         }
@@ -265,7 +266,7 @@ impl<'a> ObjText<'a> {
     /// Writes lines `0..n`, each made by `line`, formatted in pieces on every thread.
     fn lines(
         &self,
-        w: &mut (dyn Write + Send),
+        w: &mut dyn Write,
         n: usize,
         control: &Control,
         line: impl Fn(usize, &mut Vec<u8>) + Sync,
@@ -289,7 +290,7 @@ impl<'a> ObjText<'a> {
 }
 
 /// Writes `bytes` in pieces, checking for cancellation between them.
-fn write_checked(w: &mut (dyn Write + Send), bytes: &[u8], control: &Control) -> io::Result<()> {
+fn write_checked(w: &mut dyn Write, bytes: &[u8], control: &Control) -> io::Result<()> {
     for piece in bytes.chunks(4 << 20) {
         control.check()?;
         w.write_all(piece)?;
@@ -302,12 +303,9 @@ fn mtl_text(layout: &MeshLayout, images: &[Image], stem: &str) -> String {
     let mut out = String::from("# pagecurl paper\n");
     for part in layout.parts() {
         let image = images.iter().find(|i| i.part == part);
-        // Kd is the same linear off-white as the glTF materials; white under an image.
-        let kd = match (part, image) {
-            (_, Some(_)) => "1 1 1",
-            (Part::Rim, None) => "0.8 0.77 0.7",
-            _ => "0.913 0.879 0.807",
-        };
+        // Kd is the same linear colour as the glTF materials' base colour.
+        let [r, g, b, _] = crate::format::part_color(part, image.is_some());
+        let kd = format!("{r} {g} {b}");
         out.push_str(&format!(
             "\nnewmtl {}\nKa 0 0 0\nKd {kd}\nKs 0.04 0.04 0.04\nNs 10\nd 1\nillum 2\n",
             material(part)
@@ -334,15 +332,8 @@ pub(crate) fn companion_paths(path: &Path, images: &[Image]) -> Vec<PathBuf> {
 }
 
 /// Exports the sequence for output path `path` (`DIR/STEM.obj`).
-pub(crate) fn export(
-    path: &Path,
-    animation: &Animation,
-    options: &Options,
-    images: &[Image],
-    plan: Plan,
-    control: &Control,
-) -> Result<Summary> {
-    let source = Source::new(animation, options);
+pub(crate) fn export(path: &Path, scene: &Scene, control: &Control) -> Result<Summary> {
+    let (source, images, plan) = (scene.source(), &scene.images[..], scene.batches);
     let frames = source.frames();
     let stem = file_stem(path);
     let names: Vec<String> = (0..frames)
@@ -408,7 +399,7 @@ pub(crate) fn stage_companions(
             w.write_all(&image.bytes)
         })?;
     }
-    let sidecar = Metadata::new(source, metrics, Some(files));
+    let sidecar = sidecar(source, metrics, Some(files));
     let json = serde_json::to_vec_pretty(&sidecar).expect("sidecar serialises");
     bytes += staging.write(&path.with_file_name(format!("{stem}.json")), |w| {
         w.write_all(&json)
@@ -484,14 +475,10 @@ fn read_listed_files(path: &Path) -> Option<Vec<String>> {
         .read_to_end(&mut bytes)
         .ok()?;
     let value: serde_json::Value = serde_json::from_slice(&bytes).ok()?;
-    value.get("version")?.as_u64()?;
-    let files = value.get("files")?.as_array()?;
-    Some(
-        files
-            .iter()
-            .filter_map(|f| f.as_str().map(String::from))
-            .collect(),
-    )
+    let sidecar = Sidecar::read(&value);
+    sidecar.version.0?;
+    sidecar.files.0.as_ref()?;
+    Some(sidecar.listed_files().map(String::from).collect())
 }
 
 /// Whether `name` is a frame file name of the sequence `stem`: `STEM_NNNN.obj` with at least
@@ -510,6 +497,7 @@ fn is_frame_name(name: &str, stem: &str) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::options::Options;
 
     #[test]
     fn frame_names_are_recognised_strictly() {

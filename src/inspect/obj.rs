@@ -6,7 +6,8 @@
 //! i-th `v` line; reading the lines directly also lets errors name the line.
 
 use super::measure::{self, Frames};
-use super::{FileKind, Parts, Report, WHAT, curl_block, file_name, invalid};
+use super::sidecar::CurlBlock;
+use super::{FileKind, InspectError, Parts, Report, WHAT, curl_block, file_name, invalid};
 use crate::Result;
 use crate::input::{self, Kind};
 use glam::DVec3;
@@ -30,7 +31,7 @@ fn numbers<'a>(
     tokens: impl Iterator<Item = &'a [u8]>,
     line: usize,
     what: &str,
-) -> std::result::Result<DVec3, String> {
+) -> std::result::Result<DVec3, InspectError> {
     let mut v = [0.0; 3];
     let mut tokens = tokens;
     for slot in &mut v {
@@ -53,7 +54,7 @@ fn numbers<'a>(
 /// Parses OBJ text: `v`, `vn` and `f` lines (with `\` line continuations and `#` comments);
 /// everything else is ignored. What it holds is counted against inspect's memory budget as
 /// it grows (a face of a few bytes makes a triangle of many).
-pub(super) fn parse(bytes: &[u8]) -> std::result::Result<Obj, String> {
+pub(super) fn parse(bytes: &[u8]) -> std::result::Result<Obj, InspectError> {
     let mut obj = Obj {
         positions: Vec::new(),
         normals: Vec::new(),
@@ -117,7 +118,7 @@ pub(super) fn parse(bytes: &[u8]) -> std::result::Result<Obj, String> {
                     let defined = obj.positions.len();
                     let too_large = || format!("line {line}: vertex index {index} is too large");
                     let index = match index {
-                        0 => return Err(format!("line {line}: vertex index 0 (OBJ counts from 1)")),
+                        0 => return Err(format!("line {line}: vertex index 0 (OBJ counts from 1)").into()),
                         i if i < 0 => usize::try_from(defined as i64 + i).map_err(|_| {
                             format!(
                                 "line {line}: vertex index {i} reaches before the first vertex ({defined} defined so far)"
@@ -138,7 +139,8 @@ pub(super) fn parse(bytes: &[u8]) -> std::result::Result<Obj, String> {
                     return Err(format!(
                         "line {line}: a face needs at least 3 vertices, this one has {}",
                         corners.len()
-                    ));
+                    )
+                    .into());
                 }
                 let first = corners.first().copied().unwrap_or_default();
                 for pair in corners.get(1..).unwrap_or_default().windows(2) {
@@ -155,7 +157,8 @@ pub(super) fn parse(bytes: &[u8]) -> std::result::Result<Obj, String> {
                 "line {line}: a face refers to vertex {}, but the file has {} vertices",
                 index + 1,
                 obj.positions.len()
-            ));
+            )
+            .into());
         }
     }
     Ok(obj)
@@ -272,32 +275,11 @@ pub(super) fn inspect(path: &Path) -> Result<Report> {
         ));
     }
 
-    // The sidecar, if any: its problems are notes, not errors.
-    let sidecar_path = dir.join(format!("{prefix}.json"));
-    let sidecar = if lone || std::fs::metadata(&sidecar_path).is_err() {
+    let sidecar = if lone {
         None
     } else {
-        match input::read(&sidecar_path, "the sidecar", Kind::Sidecar)
-            .map_err(|e| e.to_string())
-            .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).map_err(|e| e.to_string()))
-        {
-            Ok(v) => Some(curl_block(&v, files.len(), &mut notes)),
-            Err(e) => {
-                notes.push(format!("sidecar {prefix}.json left out: {e}"));
-                None
-            }
-        }
+        read_sidecar(&dir, &prefix, &files, &mut notes)
     };
-    if let Some(listed) = sidecar.as_ref().and_then(|s| s.files.as_ref()) {
-        let names: Vec<String> = files.iter().map(|(_, f)| file_name(f)).collect();
-        if *listed != names {
-            notes.push(format!(
-                "sidecar {prefix}.json lists {} files, which are not the {} found",
-                listed.len(),
-                names.len()
-            ));
-        }
-    }
     let times = sidecar.as_ref().and_then(|s| s.times.clone());
 
     let mut frames: Option<(Frames, Obj)> = None;
@@ -318,7 +300,12 @@ pub(super) fn inspect(path: &Path) -> Result<Report> {
                     obj.triangles.len() as u64,
                     files.len() as u64,
                 )
-                .map_err(|m| invalid(path, format!("the sequence of {} files: {m}", files.len())))?;
+                .map_err(|m| {
+                    invalid(
+                        path,
+                        m.within(format_args!("the sequence of {} files", files.len())),
+                    )
+                })?;
                 let mut f = Frames::new(obj.positions.len(), &obj.triangles);
                 if let Some(g) = sidecar.as_ref().and_then(|c| super::face_vertices(&c.report)) {
                     f.pair_faces(g);
@@ -328,32 +315,7 @@ pub(super) fn inspect(path: &Path) -> Result<Report> {
             }
             Some((f, first)) => {
                 let first_name = files.first().map(|(_, p)| file_name(p)).unwrap_or_default();
-                if obj.positions.len() != first.positions.len() {
-                    return Err(invalid(
-                        file,
-                        format!(
-                            "{} vertices where {first_name} has {}: every frame of a sequence must have the same vertices and faces",
-                            obj.positions.len(),
-                            first.positions.len()
-                        ),
-                    ));
-                }
-                if obj.triangles != first.triangles {
-                    let at = obj
-                        .triangles
-                        .iter()
-                        .zip(&first.triangles)
-                        .position(|(a, b)| a != b)
-                        .unwrap_or(obj.triangles.len().min(first.triangles.len()));
-                    return Err(invalid(
-                        file,
-                        format!(
-                            "its faces differ from {first_name}'s ({} triangles against {}, first difference at triangle {at}): every frame of a sequence must have the same vertices and faces",
-                            obj.triangles.len(),
-                            first.triangles.len()
-                        ),
-                    ));
-                }
+                same_topology(file, &obj, first, &first_name)?;
                 f.push(file_name(file), time, &obj.positions, normals);
             }
         }
@@ -361,19 +323,7 @@ pub(super) fn inspect(path: &Path) -> Result<Report> {
     let Some((frames, first)) = frames else {
         return Err(invalid(path, "no frames"));
     };
-    let source = match (files.first(), files.last()) {
-        _ if lone => "a single OBJ file (no NAME_<digits>.obj sequence): one frame".to_string(),
-        (Some(a), Some(b)) if files.len() > 1 => format!(
-            "OBJ sequence {} … {} ({} files)",
-            file_name(&a.1),
-            file_name(&b.1),
-            files.len()
-        ),
-        _ => format!(
-            "OBJ sequence of one file, {}",
-            file_name(&files.first().map(|f| f.1.clone()).unwrap_or_default())
-        ),
-    };
+    let source = source_line(&files, lone);
     let parts = Parts {
         kind: FileKind::Obj,
         source,
@@ -390,6 +340,91 @@ pub(super) fn inspect(path: &Path) -> Result<Report> {
     Ok(parts.finish(path, 0, &curl_frames, false))
 }
 
+/// The sequence's sidecar `PREFIX.json` in `dir`, if there is one, read as a curl block for
+/// `files`: its problems (and a file list that is not the files found) are notes, not errors.
+fn read_sidecar(
+    dir: &Path,
+    prefix: &str,
+    files: &[(String, PathBuf)],
+    notes: &mut Vec<String>,
+) -> Option<CurlBlock> {
+    let sidecar_path = dir.join(format!("{prefix}.json"));
+    let sidecar = if std::fs::metadata(&sidecar_path).is_err() {
+        None
+    } else {
+        match input::read(&sidecar_path, "the sidecar", Kind::Sidecar)
+            .map_err(|e| e.to_string())
+            .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).map_err(|e| e.to_string()))
+        {
+            Ok(v) => Some(curl_block(&v, files.len(), notes)),
+            Err(e) => {
+                notes.push(format!("sidecar {prefix}.json left out: {e}"));
+                None
+            }
+        }
+    };
+    if let Some(listed) = sidecar.as_ref().and_then(|s| s.files.as_ref()) {
+        let names: Vec<String> = files.iter().map(|(_, f)| file_name(f)).collect();
+        if *listed != names {
+            notes.push(format!(
+                "sidecar {prefix}.json lists {} files, which are not the {} found",
+                listed.len(),
+                names.len()
+            ));
+        }
+    }
+    sidecar
+}
+
+/// Checks that frame `obj` (read from `file`) has the vertices and faces of the first frame,
+/// `first` (read from `first_name`).
+fn same_topology(file: &Path, obj: &Obj, first: &Obj, first_name: &str) -> Result<()> {
+    if obj.positions.len() != first.positions.len() {
+        return Err(invalid(
+            file,
+            format!(
+                "{} vertices where {first_name} has {}: every frame of a sequence must have the same vertices and faces",
+                obj.positions.len(),
+                first.positions.len()
+            ),
+        ));
+    }
+    if obj.triangles != first.triangles {
+        let at = obj
+            .triangles
+            .iter()
+            .zip(&first.triangles)
+            .position(|(a, b)| a != b)
+            .unwrap_or(obj.triangles.len().min(first.triangles.len()));
+        return Err(invalid(
+            file,
+            format!(
+                "its faces differ from {first_name}'s ({} triangles against {}, first difference at triangle {at}): every frame of a sequence must have the same vertices and faces",
+                obj.triangles.len(),
+                first.triangles.len()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The report's source line: which files were read.
+fn source_line(files: &[(String, PathBuf)], lone: bool) -> String {
+    match (files.first(), files.last()) {
+        _ if lone => "a single OBJ file (no NAME_<digits>.obj sequence): one frame".to_string(),
+        (Some(a), Some(b)) if files.len() > 1 => format!(
+            "OBJ sequence {} … {} ({} files)",
+            file_name(&a.1),
+            file_name(&b.1),
+            files.len()
+        ),
+        _ => format!(
+            "OBJ sequence of one file, {}",
+            file_name(&files.first().map(|f| f.1.clone()).unwrap_or_default())
+        ),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -403,11 +438,14 @@ mod tests {
 
     #[test]
     fn errors_name_the_line() {
-        let e = parse(b"v 0 0 0\nv 1 0 0\nf 1 2 7\nv 0 1 0\n").err().unwrap();
+        let e = parse(b"v 0 0 0\nv 1 0 0\nf 1 2 7\nv 0 1 0\n")
+            .err()
+            .unwrap()
+            .to_string();
         assert!(e.contains("line 3") && e.contains("vertex 7"), "{e}");
-        let e = parse(b"v 0 zero 0\n").err().unwrap();
+        let e = parse(b"v 0 zero 0\n").err().unwrap().to_string();
         assert!(e.contains("line 1") && e.contains("\"zero\""), "{e}");
-        let e = parse(b"v 0 0 0\nf 1 1\n").err().unwrap();
+        let e = parse(b"v 0 0 0\nf 1 1\n").err().unwrap().to_string();
         assert!(e.contains("at least 3"), "{e}");
     }
 

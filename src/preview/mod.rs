@@ -17,10 +17,10 @@
 mod font;
 mod raster;
 
-use crate::export::Orientation;
 use crate::mesh::{MeshLayout, Part};
+use crate::options::Options;
 use crate::sample::FrameBuf;
-use crate::{Error, Options, Result};
+use crate::{Error, Result};
 use glam::{Vec2, Vec3};
 use raster::{Canvas, Fragment, Projected, srgb8_to_linear};
 use std::path::{Path, PathBuf};
@@ -300,10 +300,7 @@ pub fn render_frames(options: &Options, preview: &Preview) -> Result<Vec<Picture
     for k in 0..animation.frames().len() {
         animation.sample_into(k, &mut frame);
         layout.fill(&frame, &mut positions, &mut normals);
-        let to_page = |v: Vec3| match options.orientation {
-            Orientation::Flat => Vec3::new(v.x, -v.z, v.y),
-            Orientation::Upright => v,
-        };
+        let to_page = |v: Vec3| options.orientation.unmap(v);
         for (p, nrm) in positions.iter_mut().zip(normals.iter_mut()) {
             *p = to_page(*p);
             *nrm = to_page(*nrm);
@@ -326,7 +323,8 @@ impl Prints {
             front: None,
             back: None,
         };
-        for image in crate::export::images::load(options)? {
+        let (front, back) = (options.front_image.as_deref(), options.back_image.as_deref());
+        for image in crate::export::images::load(front, back)? {
             let path = match image.part {
                 Part::Back => &options.back_image,
                 _ => &options.front_image,
