@@ -358,16 +358,16 @@ pub(crate) fn run() -> ExitCode {
 }
 
 fn export(args: ExportArgs) -> ExitCode {
-    if let (Ok(format), Some(_)) = (Format::from_path(&args.output), args.turn.interpolation) {
-        if !format.plays() {
-            return report(&Error::InvalidOption {
-                option: "interpolation",
-                message: format!(
-                    "applies to glTF output only (.glb, .gltf); a .{} export holds frames, not playback",
-                    format.name()
-                ),
-            });
-        }
+    if let (Ok(format), Some(_)) = (Format::from_path(&args.output), args.turn.interpolation)
+        && !format.plays()
+    {
+        return report(&Error::InvalidOption {
+            option: "interpolation",
+            message: format!(
+                "applies to glTF output only (.glb, .gltf); a .{} export holds frames, not playback",
+                format.name()
+            ),
+        });
     }
     let options = match args.turn.options() {
         Ok(options) => options,

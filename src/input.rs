@@ -94,10 +94,10 @@ pub(crate) fn open(path: &Path, what: &str, kind: Kind) -> Result<Input> {
         Err(e) => {
             // Some special files refuse to be opened at all (a Unix socket: ENXIO); say what
             // they are rather than what the open said.
-            if let Ok(meta) = std::fs::metadata(path) {
-                if !meta.is_file() {
-                    return Err(not_regular(path, what, &meta));
-                }
+            if let Ok(meta) = std::fs::metadata(path)
+                && !meta.is_file()
+            {
+                return Err(not_regular(path, what, &meta));
             }
             return Err(cannot_read(path, what, e));
         }

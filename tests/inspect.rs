@@ -268,11 +268,11 @@ fn glb_bytes(root: &Value, bin: &[u8]) -> Vec<u8> {
 /// GLB bytes around any JSON text.
 fn glb_raw(json: &[u8], bin: &[u8]) -> Vec<u8> {
     let mut json = json.to_vec();
-    while json.len() % 4 != 0 {
+    while !json.len().is_multiple_of(4) {
         json.push(b' ');
     }
     let mut bin = bin.to_vec();
-    while bin.len() % 4 != 0 {
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     let total = 12 + 8 + json.len() + 8 + bin.len();
@@ -650,7 +650,7 @@ fn point_caches_with_and_without_their_obj() {
 /// Appends `bytes` to the buffer `bin` of `root` as a new buffer view; returns the view's
 /// index.
 fn append(root: &mut Value, bin: &mut Vec<u8>, bytes: &[u8]) -> usize {
-    while bin.len() % 4 != 0 {
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     let views = root["bufferViews"].as_array_mut().unwrap();

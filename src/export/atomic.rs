@@ -322,10 +322,10 @@ impl Backup {
 /// Makes the renames in `dir` durable (best effort: not every file system syncs folders).
 fn sync_folder(dir: &Path) {
     #[cfg(unix)]
-    if let Ok(d) = File::open(dir) {
-        if d.sync_all().is_ok() {
-            note(|| Durable::FolderSynced);
-        }
+    if let Ok(d) = File::open(dir)
+        && d.sync_all().is_ok()
+    {
+        note(|| Durable::FolderSynced);
     }
     #[cfg(not(unix))]
     let _ = dir;

@@ -358,15 +358,15 @@ fn check_output_name(path: &Path, format: Format) -> Result<()> {
             ),
         });
     };
-    if matches!(format, Format::Obj | Format::Pc2 | Format::Mdd) {
-        if let Some(problem) = obj_name_problem(name) {
-            return Err(Error::InvalidOption {
-                option: "output",
-                message: format!(
-                    "the file name {name:?} holds {problem}, which OBJ and MTL files cannot refer to ('#' starts a comment in them, and white space or a control character ends a file name); rename the output"
-                ),
-            });
-        }
+    if matches!(format, Format::Obj | Format::Pc2 | Format::Mdd)
+        && let Some(problem) = obj_name_problem(name)
+    {
+        return Err(Error::InvalidOption {
+            option: "output",
+            message: format!(
+                "the file name {name:?} holds {problem}, which OBJ and MTL files cannot refer to ('#' starts a comment in them, and white space or a control character ends a file name); rename the output"
+            ),
+        });
     }
     Ok(())
 }

@@ -230,14 +230,14 @@ pub(super) fn worst(frames: &[FrameReport]) -> Worst {
     let pick = |value: fn(&FrameReport) -> Option<f64>, better: fn(f64, f64) -> bool| {
         let mut best: Option<Extreme> = None;
         for f in frames {
-            if let Some(v) = value(f) {
-                if best.as_ref().is_none_or(|b| better(v, b.value)) {
-                    best = Some(Extreme {
-                        value: v,
-                        frame: f.index,
-                        label: f.label.clone(),
-                    });
-                }
+            if let Some(v) = value(f)
+                && best.as_ref().is_none_or(|b| better(v, b.value))
+            {
+                best = Some(Extreme {
+                    value: v,
+                    frame: f.index,
+                    label: f.label.clone(),
+                });
             }
         }
         best

@@ -71,12 +71,12 @@ pub(super) fn parse(bytes: &[u8]) -> std::result::Result<Obj, InspectError> {
         if logical.is_empty() {
             first_line = n + 1;
         }
-        if let Some(head) = raw.strip_suffix(b"\\") {
-            if lines.peek().is_some() {
-                logical.extend_from_slice(head);
-                logical.push(b' ');
-                continue;
-            }
+        if let Some(head) = raw.strip_suffix(b"\\")
+            && lines.peek().is_some()
+        {
+            logical.extend_from_slice(head);
+            logical.push(b' ');
+            continue;
         }
         logical.extend_from_slice(raw);
         let text = std::mem::take(&mut logical);
@@ -151,15 +151,15 @@ pub(super) fn parse(bytes: &[u8]) -> std::result::Result<Obj, InspectError> {
             _ => {}
         }
     }
-    if let Some((index, line)) = largest {
-        if index >= obj.positions.len() {
-            return Err(format!(
-                "line {line}: a face refers to vertex {}, but the file has {} vertices",
-                index + 1,
-                obj.positions.len()
-            )
-            .into());
-        }
+    if let Some((index, line)) = largest
+        && index >= obj.positions.len()
+    {
+        return Err(format!(
+            "line {line}: a face refers to vertex {}, but the file has {} vertices",
+            index + 1,
+            obj.positions.len()
+        )
+        .into());
     }
     Ok(obj)
 }

@@ -125,10 +125,10 @@ impl Asset<'_> {
         } else {
             self.dir
         };
-        if let (Ok(dir), Ok(target)) = (dir.canonicalize(), file.canonicalize()) {
-            if !target.starts_with(&dir) {
-                return Err("leads out of the asset's folder through a symbolic link");
-            }
+        if let (Ok(dir), Ok(target)) = (dir.canonicalize(), file.canonicalize())
+            && !target.starts_with(&dir)
+        {
+            return Err("leads out of the asset's folder through a symbolic link");
         }
         Ok(())
     }

@@ -89,7 +89,7 @@ impl Asset<'_> {
             // Non-indexed: consecutive vertices make the triangles.
             None => (0..vertices as u32).collect(),
         };
-        if flat.len() % 3 != 0 {
+        if !flat.len().is_multiple_of(3) {
             notes.push(format!(
                 "{what}: {} {} is not a multiple of 3; the last {} ignored",
                 flat.len(),
@@ -399,13 +399,13 @@ impl Asset<'_> {
         let n = self.root.accessors.len();
         for (mi, m) in self.root.meshes.iter().enumerate() {
             for (pi, p) in m.primitives.iter().enumerate() {
-                if let Some(i) = p.attributes.get(&Valid(json::mesh::Semantic::Positions)) {
-                    if i.value() >= n {
-                        return Err(format!(
+                if let Some(i) = p.attributes.get(&Valid(json::mesh::Semantic::Positions))
+                    && i.value() >= n
+                {
+                    return Err(format!(
                             "mesh {mi} primitive {pi}: POSITION refers to accessor {}, but the file has {n} accessors",
                             i.value()
                         ).into());
-                    }
                 }
             }
         }
