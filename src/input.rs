@@ -8,7 +8,7 @@
 //! - **as a regular file only**: the opened handle is checked (`fstat`), so a FIFO, a device
 //!   such as `/dev/zero` or `/dev/null`, a folder or a socket is refused with a message that
 //!   says what it is ("it is a FIFO, not a regular file");
-//! - **with a size limit that fits its kind** ([`Kind`], the limits are in [`crate::limits`]):
+//! - **with a size limit that fits its kind** (the limits are in [`crate::limits`]):
 //!   the length of the opened file is compared with the limit before anything is read, and a
 //!   file that grows while it is read is cut off at the limit and refused.
 //!

@@ -16,7 +16,7 @@
 //!   the page starts and lands at rest. Every vertex then follows a C¹ cubic through its key
 //!   positions.
 //!
-//! [`playback_error`] measures what is shown against the exact turn ([`crate::curl`], `f64`)
+//! [`Keyed::error_at`] measures what is shown against the exact turn ([`crate::curl`], `f64`)
 //! at many instants: the largest relative change of a paper edge's length (the *playback
 //! stretch*) and the largest distance of a vertex from where the exact turn has it, in page
 //! heights (the *playback position error*). The keyframe error (the chord error of flat
