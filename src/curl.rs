@@ -163,6 +163,15 @@ pub fn deform_normal(p: DVec2, params: CurlParams) -> DVec3 {
     rotate(curl_normal(p, params.theta, params.apex_y), params.rotation)
 }
 
+/// The smallest half-angle θ at which the lower outer corner (W, 0) of a page of `width` is
+/// wrapped no more than half way round the cone (β ≤ π) with the apex at `apex_y`:
+/// `asin(α / π)`, α being the corner's angle about the apex (capped at π/2).
+#[inline]
+#[must_use]
+pub fn half_turn_theta(width: f64, apex_y: f64) -> f64 {
+    (width.atan2(-apex_y) / PI).min(1.0).asin()
+}
+
 /// The elevation (radians) of the most-curled page point above the page's own plane, seen
 /// from the binding: `atan(cos θ · tan(β_c / 2))`, where β_c is the wrap angle of the lower
 /// outer corner (W, 0), the point with the largest β.

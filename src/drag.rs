@@ -94,12 +94,6 @@ fn reach(width: f64, theta: f64, apex_y: f64) -> f64 {
     c.x.hypot(c.z)
 }
 
-/// The smallest θ that keeps the corner from winding past half a turn (β ≤ π) at `apex_y`.
-fn tightest_theta(width: f64, apex_y: f64) -> f64 {
-    let alpha = width.atan2(-apex_y);
-    (alpha / PI).min(1.0).asin()
-}
-
 /// The pose whose corner is at `pointer` (page frame), solved for θ, Ay and ρ, or the nearest
 /// pose that keeps every rule of a turn when the pointer is out of reach.
 ///
@@ -123,7 +117,7 @@ pub fn free(size: PageSize, pointer: DVec3) -> Grab {
     };
     // θ: the corner's distance from the binding falls as θ falls, from W (flat) to its
     // tightest at the half-turn wrap.
-    let (mut lo, mut hi) = (tightest_theta(w, apex_y), FLAT_THETA);
+    let (mut lo, mut hi) = (curl::half_turn_theta(w, apex_y), FLAT_THETA);
     let theta = if d >= reach(w, hi, apex_y) {
         hi
     } else if d <= reach(w, lo, apex_y) {
@@ -172,7 +166,7 @@ mod tests {
         // What the bisection in `free` rests on.
         let w = size().width;
         for apex in [-0.01, -0.1, -1.0, -100.0] {
-            let lo = tightest_theta(w, apex);
+            let lo = curl::half_turn_theta(w, apex);
             let reaches: Vec<f64> = (0..=200)
                 .map(|k| reach(w, lo + (FLAT_THETA - lo) * f64::from(k) / 200.0, apex))
                 .collect();
@@ -235,7 +229,7 @@ mod tests {
         for _ in 0..1000 {
             // Poses that keep the rules: their corners are within reach.
             let apex_y = -(0.05 + 10.0 * random()) * h;
-            let lo = tightest_theta(w, apex_y);
+            let lo = curl::half_turn_theta(w, apex_y);
             let theta = lo + (FLAT_THETA - lo) * (0.02 + 0.98 * random());
             let elevation = curl::corner_elevation(w, theta, apex_y);
             let rotation = (PI - elevation) * random();

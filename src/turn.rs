@@ -289,8 +289,7 @@ pub fn theta_for_elevation(elevation: f64, width: f64, apex_y: f64) -> f64 {
     if elevation <= 0.0 {
         return FLAT_THETA;
     }
-    let corner_angle = width.atan2(-apex_y);
-    let (mut lo, mut hi) = ((corner_angle / PI).min(1.0).asin(), FLAT_THETA);
+    let (mut lo, mut hi) = (curl::half_turn_theta(width, apex_y), FLAT_THETA);
     loop {
         let mid = 0.5 * (lo + hi);
         if mid <= lo || mid >= hi {
