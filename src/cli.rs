@@ -2,7 +2,9 @@
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use pagecurl::input::printable;
-use pagecurl::{Control, Error, Format, Grid, Interpolation, Options, Orientation, PageSize, Turn, limits};
+use pagecurl::{
+    Control, Error, Format, Grid, Interpolation, Keys, Options, Orientation, PageSize, Turn, limits,
+};
 use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -131,6 +133,17 @@ struct ExportArgs {
     #[command(flatten)]
     turn: TurnArgs,
 
+    /// The most playback error allowed, at every instant: a relative change of a paper
+    /// edge's length, and a distance from the exact turn in page heights. glTF keys are
+    /// placed where the turn needs them to keep within it [default: 1e-3; 1e-6 to 0.1].
+    #[arg(long, value_name = "E", value_parser = parse_max_error, allow_hyphen_values = true)]
+    max_error: Option<f64>,
+
+    /// The most morph targets the placed keys may take: a bound that needs more is refused
+    /// [default: 240; 1 to 9999].
+    #[arg(long, value_name = "N", value_parser = parse_targets, allow_hyphen_values = true)]
+    max_targets: Option<usize>,
+
     /// Print nothing on success and show no progress bar (errors still go to stderr).
     #[arg(short, long)]
     quiet: bool,
@@ -180,14 +193,22 @@ struct PreviewArgs {
 /// The options that shape a turn and its mesh, shared by `export` and `preview`.
 #[derive(Args)]
 struct TurnArgs {
-    /// Frames sampled, both ends included [default: 31; 2 to 10000].
-    #[arg(long, value_name = "N", default_value = "31", hide_default_value = true, value_parser = parse_frames, allow_hyphen_values = true)]
-    frames: usize,
+    /// Exactly N evenly spaced frames, both ends included: glTF keys then sit there
+    /// instead of where the turn needs them (OBJ sequences, point caches and animated
+    /// previews always take evenly spaced frames) [default: 31 over one second; 2 to 10000].
+    #[arg(long, value_name = "N", value_parser = parse_frames, allow_hyphen_values = true)]
+    frames: Option<usize>,
 
-    /// Playback rate in frames per second; frame k plays at k / FPS seconds
-    /// [default: 30; 0.001 to 1000].
-    #[arg(long, value_name = "FPS", default_value = "30", hide_default_value = true, value_parser = parse_fps, allow_hyphen_values = true)]
-    fps: f64,
+    /// The rate of evenly spaced frames: frame k plays at k / FPS seconds. With --frames
+    /// it sets the turn's length; alone, the frames over --duration [default: 30; 0.001 to
+    /// 1000].
+    #[arg(long, value_name = "FPS", value_parser = parse_fps, allow_hyphen_values = true)]
+    fps: Option<f64>,
+
+    /// The turn's length in seconds [default: 1, or (frames - 1) / fps when both are given;
+    /// 0.001 to 100000].
+    #[arg(long, value_name = "SECONDS", value_parser = parse_duration, allow_hyphen_values = true)]
+    duration: Option<f64>,
 
     /// Quads across × along the page [default: 24x36; each 1 to 4096].
     #[arg(long, value_name = "COLSxROWS", value_parser = parse_grid, default_value = "24x36", hide_default_value = true, allow_hyphen_values = true)]
@@ -231,8 +252,10 @@ struct TurnArgs {
     #[arg(long, value_name = "IMAGE")]
     back: Option<PathBuf>,
 
-    /// How glTF playback blends between frames [default: linear]. glTF output only: OBJ
-    /// sequences and point caches hold frames, not playback.
+    /// How glTF playback blends between keys [default: cubic]. cubic: a smooth curve
+    /// through the key shapes (CUBICSPLINE); linear: straight chords, along which the page's
+    /// edges shrink; step: each key held until the next (evenly spaced frames). glTF output
+    /// only: OBJ sequences and point caches hold frames, not playback.
     #[arg(long, value_enum)]
     interpolation: Option<InterpolationArg>,
 
@@ -254,7 +277,9 @@ struct TurnArgs {
 
 #[derive(Clone, Copy, ValueEnum)]
 enum InterpolationArg {
-    /// Blend linearly between neighbouring frames (glTF LINEAR).
+    /// A smooth curve through the key shapes (glTF CUBICSPLINE).
+    Cubic,
+    /// Blend linearly between neighbouring keys (glTF LINEAR).
     Linear,
     /// Hold each frame until the next (glTF STEP).
     Step,
@@ -299,6 +324,39 @@ fn parse_fps(s: &str) -> Result<f64, String> {
     s.trim().parse().map_err(|_| {
         format!(
             "must be a number from {} to {} (got '{s}')",
+            range.start(),
+            range.end()
+        )
+    })
+}
+
+fn parse_max_error(s: &str) -> Result<f64, String> {
+    let range = &limits::MAX_ERROR;
+    s.trim().parse().map_err(|_| {
+        format!(
+            "must be a number from {:e} to {} (got '{s}')",
+            range.start(),
+            range.end()
+        )
+    })
+}
+
+fn parse_targets(s: &str) -> Result<usize, String> {
+    let range = &limits::TARGETS;
+    s.trim().parse().map_err(|_| {
+        format!(
+            "must be a whole number from {} to {} (got '{s}')",
+            range.start(),
+            range.end()
+        )
+    })
+}
+
+fn parse_duration(s: &str) -> Result<f64, String> {
+    let range = &limits::DURATION_S;
+    s.trim().trim_end_matches('s').trim().parse().map_err(|_| {
+        format!(
+            "must be a number of seconds from {} to {} (got '{s}')",
             range.start(),
             range.end()
         )
@@ -358,18 +416,24 @@ pub(crate) fn run() -> ExitCode {
 }
 
 fn export(args: ExportArgs) -> ExitCode {
-    if let (Ok(format), Some(_)) = (Format::from_path(&args.output), args.turn.interpolation)
+    let playback_only = [
+        ("interpolation", args.turn.interpolation.is_some()),
+        ("max-error", args.max_error.is_some()),
+        ("max-targets", args.max_targets.is_some()),
+    ];
+    if let Ok(format) = Format::from_path(&args.output)
         && !format.plays()
+        && let Some((option, _)) = playback_only.iter().find(|o| o.1)
     {
         return report(&Error::InvalidOption {
-            option: "interpolation",
+            option,
             message: format!(
-                "applies to glTF output only (.glb, .gltf); a .{} export holds frames, not playback",
+                "applies to glTF output only (.glb, .gltf); a .{} export holds evenly spaced frames, not playback",
                 format.name()
             ),
         });
     }
-    let options = match args.turn.options() {
+    let options = match args.options() {
         Ok(options) => options,
         Err(e) => return report(&e),
     };
@@ -400,11 +464,23 @@ fn export(args: ExportArgs) -> ExitCode {
             } else {
                 format!("edge error {}", short_sci(m.max_edge_error))
             };
+            let counts = match summary.playback {
+                Some(_) => format!("{} keys", summary.frames),
+                None => format!("{} frames", summary.frames),
+            };
+            let playback = summary.playback.map_or(String::new(), |p| {
+                format!(
+                    "; in playback ({}, at {} Hz and between keys): paper stretch {}, position error {} page heights",
+                    options.interpolation.name(),
+                    pagecurl::playback::RATE_HZ,
+                    short_sci(p.stretch),
+                    short_sci(p.position)
+                )
+            });
             let line = format!(
-                "wrote {} ({}): {} frames, {} vertices, {} bytes; at keyframes: {edges}, lowest point {} m\n",
+                "wrote {} ({}): {counts}, {} vertices, {} bytes; at keyframes: {edges}, lowest point {} m{playback}\n",
                 printable(&output),
                 summary.format.name(),
-                summary.frames,
                 summary.vertices,
                 summary.bytes,
                 short_sci(m.min_height),
@@ -419,9 +495,160 @@ fn export(args: ExportArgs) -> ExitCode {
     }
 }
 
+impl ExportArgs {
+    /// The library's options these arguments give: [`TurnArgs::options`] and where glTF
+    /// keys go.
+    fn options(&self) -> Result<Options, Error> {
+        let mut options = self.turn.options()?;
+        let even = self.turn.frames.is_some() || self.turn.fps.is_some();
+        let fit = [
+            ("max-error", self.max_error.is_some()),
+            ("max-targets", self.max_targets.is_some()),
+        ];
+        if let Some((option, _)) = fit.iter().find(|o| o.1) {
+            let clash = if even {
+                Some(
+                    "--frames and --fps ask for evenly spaced keys; it places keys where the turn needs them: give one or the other",
+                )
+            } else if options.interpolation == Interpolation::Step {
+                Some(
+                    "step interpolation holds each key until the next, so it cannot follow the turn between keys and takes evenly spaced frames (--frames); use cubic or linear to place keys",
+                )
+            } else {
+                None
+            };
+            if let Some(message) = clash {
+                return Err(Error::InvalidOption {
+                    option,
+                    message: message.into(),
+                });
+            }
+        }
+        options.keys = if even {
+            pagecurl::Keys::Even
+        } else {
+            let Keys::Fit {
+                max_error,
+                max_targets,
+            } = Keys::default()
+            else {
+                unreachable!("keys are placed by default")
+            };
+            Keys::Fit {
+                max_error: self.max_error.or(max_error),
+                max_targets: self.max_targets.unwrap_or(max_targets),
+            }
+        };
+        Ok(options)
+    }
+}
+
 impl TurnArgs {
+    /// Evenly spaced frames and their rate, from --frames, --fps and --duration: any two
+    /// set the third; alone, --duration defaults to one second and --fps to 30.
+    fn timing(&self) -> Result<(usize, f64), Error> {
+        let (frames, fps, duration) = (self.frames, self.fps, self.duration);
+        // A count, rate or length out of range is named as given, before anything is
+        // worked out from it.
+        let duration_range = &limits::DURATION_S;
+        if let Some(d) = duration
+            && !(d.is_finite() && duration_range.contains(&d))
+        {
+            return Err(Error::InvalidOption {
+                option: "duration",
+                message: format!(
+                    "must be a number of seconds from {} to {} (got {d})",
+                    duration_range.start(),
+                    duration_range.end()
+                ),
+            });
+        }
+        let (frames_range, fps_range) = (&limits::FRAMES, &limits::FPS);
+        if let Some(n) = frames
+            && !frames_range.contains(&n)
+        {
+            return Err(Error::InvalidOption {
+                option: "frames",
+                message: format!(
+                    "must be {} to {} (got {n})",
+                    frames_range.start(),
+                    frames_range.end()
+                ),
+            });
+        }
+        if let Some(f) = fps
+            && !(f.is_finite() && fps_range.contains(&f))
+        {
+            return Err(Error::InvalidOption {
+                option: "fps",
+                message: format!("must be {} to {} (got {f})", fps_range.start(), fps_range.end()),
+            });
+        }
+
+        let per_second = |n: usize, d: f64| (n - 1) as f64 / d;
+        let (n, f) = match (frames, fps, duration) {
+            (Some(n), Some(f), Some(d)) => {
+                if ((n - 1) as f64 / f - d).abs() > 1e-9 * d {
+                    return Err(Error::InvalidOption {
+                        option: "duration",
+                        message: format!(
+                            "{n} frames at {f} fps last {} s, not {d} s: give two of --frames, --fps and --duration",
+                            (n - 1) as f64 / f
+                        ),
+                    });
+                }
+                (n, f)
+            }
+            (Some(n), Some(f), None) => (n, f),
+            (Some(n), None, d) => (n, per_second(n, d.unwrap_or(1.0))),
+            (None, Some(f), d) => {
+                let d = d.unwrap_or(1.0);
+                let whole = (f * d).round();
+                if (f * d - whole).abs() > 1e-6 * whole.max(1.0) || whole < 1.0 {
+                    return Err(Error::InvalidOption {
+                        option: "fps",
+                        message: format!(
+                            "{f} fps over {d} s is not a whole number of frames ({}): give --frames N, or a --duration it divides",
+                            f * d
+                        ),
+                    });
+                }
+                (whole as usize + 1, f)
+            }
+            (None, None, d) => {
+                let d = d.unwrap_or(1.0);
+                let n = ((30.0 * d).round() as usize).max(1) + 1;
+                (n, per_second(n, d))
+            }
+        };
+        if !limits::FRAMES.contains(&n) {
+            return Err(Error::InvalidOption {
+                option: "duration",
+                message: format!(
+                    "{} s at {f} fps is {n} frames: must be {} to {}",
+                    (n - 1) as f64 / f,
+                    limits::FRAMES.start(),
+                    limits::FRAMES.end()
+                ),
+            });
+        }
+        if !limits::FPS.contains(&f) {
+            return Err(Error::InvalidOption {
+                option: if fps.is_some() { "fps" } else { "duration" },
+                message: format!(
+                    "{n} frames over {} s are {f} frames a second: must be {} to {}",
+                    (n - 1) as f64 / f,
+                    limits::FPS.start(),
+                    limits::FPS.end()
+                ),
+            });
+        }
+        Ok((n, f))
+    }
+
     /// The library's options these arguments give.
     fn options(&self) -> Result<Options, Error> {
+        let (frames, fps) = self.timing()?;
         let turn = pagecurl::Turn::from_arg(&self.turn)?;
         let size = match (&self.size, &self.paper) {
             (Some(size), _) => *size,
@@ -440,9 +667,11 @@ impl TurnArgs {
             back_image: self.back.clone(),
             size,
             grid: self.grid,
-            frames: self.frames,
-            fps: self.fps,
-            interpolation: match self.interpolation.unwrap_or(InterpolationArg::Linear) {
+            frames,
+            fps,
+            keys: Keys::Even,
+            interpolation: match self.interpolation.unwrap_or(InterpolationArg::Cubic) {
+                InterpolationArg::Cubic => Interpolation::Cubic,
                 InterpolationArg::Linear => Interpolation::Linear,
                 InterpolationArg::Step => Interpolation::Step,
             },

@@ -5,17 +5,19 @@
 //! and in position. It starts from the two ends and, while some instant is out of bounds,
 //! puts a key at the worst instant of the worst interval; then it takes keys out again, one at
 //! a time, wherever the bound still holds without them. Instants are checked at least
-//! [`RATE_HZ`] times a second of playback and at least [`SAMPLES`] times between any two keys.
+//! [`RATE_HZ`] times a second of playback and at least [`SAMPLES`] times between any two keys,
+//! against [`MARGIN`] of the bound. A change of key moves only the intervals its tangents
+//! reach, so only those are measured again.
 //!
 //! The keyframes themselves have the chord error of flat triangles on a curved page, which no
 //! choice of keys removes: a stretch bound at or below it is refused, naming it.
 
 use crate::curl::CurlParams;
 use crate::page::Page;
-use crate::playback::{Blend, Keyed, PlaybackError};
+use crate::playback::{Blend, Keyed, PlaybackError, TANGENT_REACH};
 
 /// Playback instants checked per second, at least: a fast display's rate.
-pub const RATE_HZ: f64 = 240.0;
+pub use crate::playback::RATE_HZ;
 
 /// Instants checked between any two neighbouring keys, at least.
 pub const SAMPLES: usize = 12;
@@ -91,43 +93,55 @@ pub fn floor(page: &Page, params: impl Fn(f64) -> CurlParams, duration: f64) -> 
         .keyframe
 }
 
+/// The share of the bound that keys are placed to meet at the instants checked, so that the
+/// instants between them (a 2400 Hz check finds the same worst instants to within a few per
+/// cent) stay within the whole bound.
+pub const MARGIN: f64 = 0.9;
+
+/// The smallest bound [`place`] takes above an error `e` (the floor, or what too few keys
+/// reach), rounded up to two significant digits.
+#[must_use]
+pub fn least_bound(e: f64) -> f64 {
+    let b = e / MARGIN;
+    let scale = 10f64.powf(b.log10().floor() - 1.0);
+    (b / scale).ceil() * scale
+}
+
 /// Key times (turn time, 0 to 1, both included) for the turn `params` on `page`, played over
 /// `duration` seconds with `blend`, such that playback stays within `bound` at every instant
 /// checked; at most `max_keys` (at least 2) of them.
+///
+/// # Errors
+/// [`KeyingError::BelowFloor`] if the stretch bound is not above the grid's own chord error,
+/// [`KeyingError::TooManyKeys`] if `max_keys` keys do not meet it.
 pub fn place(
     page: &Page,
-    params: impl Fn(f64) -> CurlParams + Copy,
+    params: impl Fn(f64) -> CurlParams + Copy + Sync,
     duration: f64,
     blend: Blend,
     bound: Bound,
     max_keys: usize,
 ) -> Result<Vec<f64>, KeyingError> {
     let floor = floor(page, params, duration);
-    if bound.stretch <= floor * 1.05 {
+    if bound.stretch <= floor / MARGIN {
         return Err(KeyingError::BelowFloor { floor });
     }
-    let samples = |keys: &[f64], k: usize| {
-        let span = (keys[k + 1] - keys[k]) * duration;
-        ((RATE_HZ * span).ceil() as usize).max(SAMPLES)
+    let aim = Bound {
+        stretch: bound.stretch * MARGIN,
+        position: bound.position * MARGIN,
     };
-    let error = |keys: &[f64]| -> Vec<PlaybackError> {
-        let keyed = Keyed::new(page, params, duration, keys);
-        (0..keys.len() - 1)
-            .map(|k| keyed.interval_error(blend, k, samples(keys, k)))
-            .collect()
-    };
-    let mut keys = vec![0.0, 1.0];
+    let mut keyed = Keyed::new(page, params, duration, &[0.0, 1.0]);
+    let mut errors = vec![interval(&keyed, blend, 0)];
     loop {
-        let errors = error(&keys);
         let (worst, e) = errors
             .iter()
             .enumerate()
-            .max_by(|a, b| excess(a.1, &bound).total_cmp(&excess(b.1, &bound)))
+            .max_by(|a, b| excess(a.1, &aim).total_cmp(&excess(b.1, &aim)))
             .expect("one interval at least");
-        if excess(e, &bound) <= 1.0 {
+        if excess(e, &aim) <= 1.0 {
             break;
         }
-        if keys.len() >= max_keys {
+        if keyed.keys().len() >= max_keys.max(2) {
             return Err(KeyingError::TooManyKeys {
                 limit: max_keys,
                 reached: errors
@@ -136,28 +150,56 @@ pub fn place(
             });
         }
         // A key at the worst instant of the worst interval (kept off the interval's ends).
-        let at = if e.stretch / bound.stretch >= e.position / bound.position {
+        let at = if e.stretch / aim.stretch >= e.position / aim.position {
             e.stretch_at
         } else {
             e.position_at
         } / duration;
-        let (a, b) = (keys[worst], keys[worst + 1]);
-        let at = at.clamp(a + 0.1 * (b - a), b - 0.1 * (b - a));
-        keys.insert(worst + 1, at);
+        let (a, b) = (keyed.keys()[worst], keyed.keys()[worst + 1]);
+        keyed.insert(worst + 1, at.clamp(a + 0.1 * (b - a), b - 0.1 * (b - a)));
+        errors.insert(worst + 1, PlaybackError::default());
+        refresh(&keyed, blend, &mut errors, worst + 1);
     }
     // Take keys out where the bound holds without them, the interior ones in turn.
     let mut k = 1;
-    while k + 1 < keys.len() {
-        let mut fewer = keys.clone();
+    while k + 1 < keyed.keys().len() {
+        let taken = keyed.take(k);
+        let mut fewer = errors.clone();
         fewer.remove(k);
-        let errors = error(&fewer);
-        if errors.iter().all(|e| excess(e, &bound) <= 1.0) {
-            keys = fewer;
+        refresh(&keyed, blend, &mut fewer, k);
+        if fewer.iter().all(|e| excess(e, &aim) <= 1.0) {
+            errors = fewer;
         } else {
+            keyed.put(k, taken);
             k += 1;
         }
     }
-    Ok(keys)
+    Ok(keyed.keys().to_vec())
+}
+
+/// The instants checked inside the key interval starting at key `k`: at least [`RATE_HZ`] a
+/// second and [`SAMPLES`] in all.
+fn interval<F: Fn(f64) -> CurlParams>(keyed: &Keyed<F>, blend: Blend, k: usize) -> PlaybackError {
+    let span = keyed.times()[k + 1] - keyed.times()[k];
+    keyed.interval_error(blend, k, ((RATE_HZ * span).ceil() as usize).max(SAMPLES))
+}
+
+/// Measures again, in parallel, the intervals whose playback a change of key `changed`
+/// (inserted or taken out) can move: those whose ends' tangents reach that far.
+fn refresh<F: Fn(f64) -> CurlParams + Sync>(
+    keyed: &Keyed<F>,
+    blend: Blend,
+    errors: &mut [PlaybackError],
+    changed: usize,
+) {
+    use rayon::prelude::*;
+    let reach = TANGENT_REACH + 1;
+    let from = changed.saturating_sub(reach);
+    let to = (changed + reach).min(errors.len());
+    errors[from..to]
+        .par_iter_mut()
+        .enumerate()
+        .for_each(|(i, e)| *e = interval(keyed, blend, from + i));
 }
 
 #[cfg(test)]

@@ -50,7 +50,7 @@ pub use crate::export::{CommitStep, Durable, inject_commit_fault, trace_durabili
 pub use crate::export::{Control, Summary, export, export_with, write_glb};
 pub use crate::format::Format;
 pub use crate::mesh::{Direction, MeshLayout, MeshSize, Orientation, Part, Placement};
-pub use crate::options::{DEFAULT_THICKNESS_M, Interpolation, Options};
+pub use crate::options::{DEFAULT_THICKNESS_M, Interpolation, Keys, Options};
 pub use crate::page::{Grid, PAPERS, Page, PageSize, Paper};
 pub use crate::sample::{Animation, FrameBuf, FrameInfo, FrameMetrics};
 pub use crate::turn::Turn;

@@ -7,6 +7,14 @@ use std::ops::RangeInclusive;
 pub const FRAMES: RangeInclusive<usize> = 2..=10_000;
 /// Playback rate in frames per second.
 pub const FPS: RangeInclusive<f64> = 0.001..=1000.0;
+/// The bound on playback error a glTF export places its keys for (`--max-error`): a
+/// relative change of edge length and a distance in page heights.
+pub const MAX_ERROR: RangeInclusive<f64> = 1e-6..=0.1;
+/// The most morph targets a glTF export with keys placed by the bound may have
+/// (`--max-targets`).
+pub const TARGETS: RangeInclusive<usize> = 1..=9_999;
+/// The turn's length in seconds (`--duration`).
+pub const DURATION_S: RangeInclusive<f64> = 0.001..=100_000.0;
 /// Quads along either side of the page.
 pub const GRID_QUADS: RangeInclusive<u32> = 1..=4096;
 /// Length of either side of the page, in metres.

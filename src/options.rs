@@ -9,15 +9,86 @@ use crate::page::{Grid, Page, PageSize};
 use crate::sample::Animation;
 use crate::turn::Turn;
 
-/// How playback blends between sampled frames.
+/// How playback blends between keyframes.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum Interpolation {
-    /// Blend linearly between neighbouring frames (glTF `LINEAR`).
+    /// A smooth curve through the key shapes (glTF `CUBICSPLINE`, with tangents from
+    /// neighbouring keys: see [`crate::playback`]): every vertex follows a C¹ cubic through its
+    /// keyframe positions, and the page starts and lands at rest.
     #[default]
+    Cubic,
+    /// Blend linearly between neighbouring keys (glTF `LINEAR`): straight chords, along which
+    /// the page's edges shrink.
     Linear,
-    /// Hold each frame until the next (glTF `STEP`).
+    /// Hold each key until the next (glTF `STEP`).
     Step,
+}
+
+impl Interpolation {
+    /// The blend glTF's sampler makes with this interpolation.
+    #[must_use]
+    pub fn blend(self) -> crate::playback::Blend {
+        match self {
+            Interpolation::Cubic => crate::playback::Blend::Cubic,
+            Interpolation::Linear => crate::playback::Blend::Linear,
+            Interpolation::Step => crate::playback::Blend::Step,
+        }
+    }
+
+    /// The glTF sampler's name for it: `CUBICSPLINE`, `LINEAR` or `STEP`.
+    #[must_use]
+    pub fn gltf_name(self) -> &'static str {
+        match self {
+            Interpolation::Cubic => "CUBICSPLINE",
+            Interpolation::Linear => "LINEAR",
+            Interpolation::Step => "STEP",
+        }
+    }
+
+    /// The name `--interpolation` takes: cubic, linear or step.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Interpolation::Cubic => "cubic",
+            Interpolation::Linear => "linear",
+            Interpolation::Step => "step",
+        }
+    }
+}
+
+/// Where a glTF export puts its keys (OBJ sequences and point caches, which have no
+/// playback of their own, always take [`Options::frames`] evenly spaced frames).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum Keys {
+    /// Where the turn needs them: the fewest keys (see [`crate::keying`]) for which what the
+    /// interpolation shows at every instant of playback stays within `max_error` of the exact
+    /// turn, both as a relative change of a paper edge's length and as a distance in page
+    /// heights. [`Interpolation::Step`] shows each key until the next, so it cannot follow
+    /// the turn between keys: it takes evenly spaced frames whatever this says.
+    Fit {
+        /// The bound, relative edge change and page heights; see [`crate::limits::MAX_ERROR`].
+        /// A bound the grid's own chord error does not leave room for is refused. Default
+        /// (`None`): 1e-3, or on a grid too coarse for that, the least stretch bound above
+        /// its chord error ([`crate::keying::least_bound`]), with 1e-3 page heights still.
+        max_error: Option<f64>,
+        /// The most morph targets (keys less the base shape); see
+        /// [`crate::limits::TARGETS`]. Default: 240 (three.js meshes with more than about 241
+        /// targets do not draw on some phones; Bevy takes 256).
+        max_targets: usize,
+    },
+    /// [`Options::frames`] evenly spaced keys, key k at k / fps.
+    Even,
+}
+
+impl Default for Keys {
+    fn default() -> Self {
+        Keys::Fit {
+            max_error: None,
+            max_targets: 240,
+        }
+    }
 }
 
 /// The default page thickness in metres: 0.1 mm, common 80 g/m² office and book paper.
@@ -31,12 +102,17 @@ pub struct Options {
     pub size: PageSize,
     /// Quads across × along the page. Default: 24 × 36.
     pub grid: Grid,
-    /// Frames sampled, both ends included; see [`crate::limits::FRAMES`]. Default: 31.
+    /// Evenly spaced frames, both ends included: those of OBJ sequences, point caches and
+    /// previews, and the keys of a glTF export with [`Keys::Even`]. See
+    /// [`crate::limits::FRAMES`]. Default: 31.
     pub frames: usize,
-    /// Playback rate; frame k plays at k / fps seconds. See [`crate::limits::FPS`]. Default: 30
-    /// (so the default turn lasts one second).
+    /// The rate of those frames: frame k plays at k / fps seconds, so the turn lasts
+    /// (frames − 1) / fps seconds ([`Options::duration`]) whatever the keys. See
+    /// [`crate::limits::FPS`]. Default: 30 (so the default turn lasts one second).
     pub fps: f64,
-    /// How the animation blends between frames. Default: [`Interpolation::Linear`].
+    /// Where a glTF export puts its keys. Default: [`Keys::Fit`] within 1e-3.
+    pub keys: Keys,
+    /// How glTF playback blends between keys. Default: [`Interpolation::Cubic`].
     pub interpolation: Interpolation,
     /// Where the book lies in the output's coordinates. Default: [`Orientation::Flat`].
     pub orientation: Orientation,
@@ -67,6 +143,7 @@ impl Default for Options {
             grid: Grid::default(),
             frames: 31,
             fps: 30.0,
+            keys: Keys::default(),
             interpolation: Interpolation::default(),
             orientation: Orientation::default(),
             turn: Turn::default(),
@@ -80,13 +157,91 @@ impl Default for Options {
 }
 
 impl Options {
-    /// Validates the options and samples the turn they describe.
+    /// The turn's length in seconds: (frames − 1) / fps.
+    #[must_use]
+    pub fn duration(&self) -> f64 {
+        (self.frames.max(2) - 1) as f64 / self.fps
+    }
+
+    /// Validates the options and samples the turn they describe at [`Options::frames`]
+    /// evenly spaced frames.
     pub fn animation(&self) -> Result<Animation> {
         let page = Page::new(self.size, self.grid)?;
         let animation = Animation::new(page, &self.turn, self.frames, self.fps, self.reverse)?;
-        let times = animation.frames().iter().map(|f| f.t);
-        mesh::check_thickness(&self.turn, page.size(), times, self.thickness)?;
+        self.check_thickness(&animation)?;
         Ok(animation)
+    }
+
+    /// Whether a glTF export places its keys where the turn needs them ([`Keys::Fit`], with
+    /// an interpolation that blends between keys), rather than taking evenly spaced frames.
+    #[must_use]
+    pub fn places_keys(&self) -> bool {
+        matches!(self.keys, Keys::Fit { .. }) && self.interpolation != Interpolation::Step
+    }
+
+    /// Validates the options and samples the turn they describe at the keys a glTF export
+    /// writes: placed as [`Options::keys`] says for the interpolation, or evenly spaced.
+    pub fn keyed_animation(&self) -> Result<Animation> {
+        let Keys::Fit {
+            max_error,
+            max_targets,
+        } = self.keys
+        else {
+            return self.animation();
+        };
+        if !self.places_keys() {
+            return self.animation();
+        }
+        check_fit(max_error, max_targets)?;
+        let page = Page::new(self.size, self.grid)?;
+        crate::sample::check_sampling(self.frames, self.fps)?;
+        // The rules first, on the whole curves: keys are placed only on a valid turn.
+        crate::turn::check(&self.turn, &page)?;
+        let (size, reverse) = (page.size(), self.reverse);
+        let turn = &self.turn;
+        let params = move |u: f64| turn.params(if reverse { 1.0 - u } else { u }, size);
+        let bound = match max_error {
+            Some(e) => crate::keying::Bound {
+                stretch: e,
+                position: e,
+            },
+            None => {
+                let default = crate::keying::Bound::default();
+                let floor = crate::keying::floor(&page, params, self.duration());
+                crate::keying::Bound {
+                    stretch: default.stretch.max(1.5 * crate::keying::least_bound(floor)),
+                    ..default
+                }
+            }
+        };
+        let max_error = bound.stretch;
+        let blend = self.interpolation.blend();
+        let keys = crate::keying::place(&page, params, self.duration(), blend, bound, max_targets + 1)
+            .map_err(|e| fit_error(&e, max_error, max_targets))?;
+        let animation =
+            Animation::keyed(page, &self.turn, &keys, self.duration(), self.reverse)?.placed_for(max_error);
+        self.check_thickness(&animation)?;
+        Ok(animation)
+    }
+
+    /// What glTF playback of `animation`'s frames as keys shows with these options'
+    /// interpolation, against the exact turn (see [`crate::playback`]): the paper's (the
+    /// mid-surface's) edge stretch and the distance from the exact turn in page heights, at
+    /// [`crate::playback::RATE_HZ`] instants a second and halfway between keys.
+    #[must_use]
+    pub fn playback_error(&self, animation: &Animation) -> crate::playback::PlaybackError {
+        let page = animation.page();
+        let (size, reverse, turn) = (page.size(), self.reverse, &self.turn);
+        let params = move |u: f64| turn.params(if reverse { 1.0 - u } else { u }, size);
+        let frames = animation.frames();
+        let duration = frames.last().expect("two frames").time;
+        let keys: Vec<f64> = frames.iter().map(|f| f.time / duration).collect();
+        crate::playback::Keyed::new(page, params, duration, &keys).playback_error(self.interpolation.blend())
+    }
+
+    fn check_thickness(&self, animation: &Animation) -> Result<()> {
+        let times = animation.frames().iter().map(|f| f.t);
+        mesh::check_thickness(&self.turn, animation.page().size(), times, self.thickness)
     }
 
     /// How these options place the page: orientation, direction and thickness.
@@ -103,5 +258,51 @@ impl Options {
     #[must_use]
     pub fn layout(&self, animation: &Animation) -> MeshLayout {
         MeshLayout::new(*animation.page(), self.placement())
+    }
+}
+
+/// Checks [`Keys::Fit`]'s values against their ranges.
+fn check_fit(max_error: Option<f64>, max_targets: usize) -> Result<()> {
+    use crate::limits::{MAX_ERROR, TARGETS, describe_range, short_number};
+    if let Some(max_error) = max_error
+        && !(max_error.is_finite() && MAX_ERROR.contains(&max_error))
+    {
+        let range = format!(
+            "{} to {}",
+            short_number(*MAX_ERROR.start()),
+            short_number(*MAX_ERROR.end())
+        );
+        return Err(crate::Error::invalid("max-error", short_number(max_error), range));
+    }
+    if !TARGETS.contains(&max_targets) {
+        return Err(crate::Error::invalid(
+            "max-targets",
+            max_targets,
+            describe_range(&TARGETS, ""),
+        ));
+    }
+    Ok(())
+}
+
+/// The refusal of a bound that keys cannot meet, naming what would be met.
+fn fit_error(e: &crate::keying::KeyingError, max_error: f64, max_targets: usize) -> crate::Error {
+    use crate::keying::KeyingError;
+    match e {
+        KeyingError::BelowFloor { floor } => crate::Error::InvalidOption {
+            option: "max-error",
+            message: format!(
+                "{max_error:e} is not above what the keyframes themselves have: flat triangles on the curled page change its edges by up to {floor:.2e} on this grid (their chord error), whatever the keys; give --max-error {:.1e} or more, or a finer --grid",
+                crate::keying::least_bound(*floor)
+            ),
+        },
+        KeyingError::TooManyKeys { reached, .. } => crate::Error::InvalidOption {
+            option: "max-targets",
+            message: format!(
+                "{max_targets} morph targets do not keep playback within {max_error:e}: the keys placed reach a stretch of {:.2e} and a position error of {:.2e} page heights; give --max-error {:.1e} or more, more --max-targets, or --frames N for evenly spaced keys",
+                reached.stretch,
+                reached.position,
+                crate::keying::least_bound(reached.stretch.max(reached.position))
+            ),
+        },
     }
 }

@@ -11,10 +11,11 @@
 //!   (a straight chord between key shapes: edges shrink in between);
 //! - `CUBICSPLINE`: the cubic Hermite curve through `P_k` and `P_{k+1}` whose tangents are
 //!   given by the keys' in- and out-tangents. [`Blend::Cubic`] takes each key's tangent from its
-//!   neighbours: the slope at `t_k` of the parabola through keys k − 1, k, k + 1, which is right
-//!   for unevenly spaced keys (second-order accurate), and 0 at the first and last key so that
-//!   the page starts and lands at rest. Every vertex then follows a C¹ cubic through its key
-//!   positions.
+//!   neighbours ([`tangent`]): the slope at `t_k` of the polynomial through keys k − 2 … k + 2,
+//!   which is right for unevenly spaced keys (fourth-order accurate), and 0 at the first and
+//!   last key so that the page starts and lands at rest. Every vertex then follows a C¹ cubic
+//!   through its key positions. (The parabola through three keys, second-order accurate, needs
+//!   about a quarter more keys for the same bound on the built-in turns.)
 //!
 //! [`Keyed::error_at`] measures what is shown against the exact turn ([`crate::curl`], `f64`)
 //! at many instants: the largest relative change of a paper edge's length (the *playback
@@ -24,6 +25,9 @@
 //! bound below it can be refused ([`crate::keying`]).
 
 use crate::curl::{self, CurlParams};
+
+/// Instants a second [`Keyed::playback_error`] measures: a fast display's rate.
+pub const RATE_HZ: f64 = 240.0;
 use crate::page::Page;
 use glam::{DVec2, DVec3};
 
@@ -76,20 +80,37 @@ pub fn weights(times: &[f64], blend: Blend, time: f64) -> Vec<(usize, f64)> {
     }
 }
 
+/// Keys on either side of key k whose shapes make its tangent: five keys in all where there
+/// are as many, fewer near the ends.
+pub const TANGENT_REACH: usize = 2;
+
 /// The tangent at key `k` as a combination of key shapes: `Σ c_i P_i` over `(i, c_i)`. The
-/// slope of the parabola through keys k − 1, k and k + 1 at t_k; none (zero) at either end.
+/// slope at t_k of the polynomial through keys k − 2 … k + 2 (as many as there are), which is
+/// exact for key values on a polynomial of degree four (and of degree three next to the
+/// ends), however unevenly the keys are spaced; none (zero) at either end, so that the page
+/// starts and lands at rest.
 #[must_use]
 pub fn tangent(times: &[f64], k: usize) -> Vec<(usize, f64)> {
-    if k == 0 || k + 1 >= times.len() {
+    let n = times.len();
+    if k == 0 || k + 1 >= n {
         return Vec::new();
     }
-    let h0 = times[k] - times[k - 1];
-    let h1 = times[k + 1] - times[k];
-    vec![
-        (k - 1, -h1 / (h0 * (h0 + h1))),
-        (k, (h1 - h0) / (h0 * h1)),
-        (k + 1, h0 / (h1 * (h0 + h1))),
-    ]
+    let (lo, hi) = (k.saturating_sub(TANGENT_REACH), (k + TANGENT_REACH).min(n - 1));
+    let t = |i: usize| times[i];
+    // The derivative at t_k of each Lagrange basis polynomial on keys lo..=hi.
+    (lo..=hi)
+        .map(|i| {
+            let c = if i == k {
+                (lo..=hi).filter(|&m| m != k).map(|m| 1.0 / (t(k) - t(m))).sum()
+            } else {
+                let others = || (lo..=hi).filter(move |&m| m != i);
+                let num: f64 = others().filter(|&m| m != k).map(|m| t(k) - t(m)).product();
+                let den: f64 = others().map(|m| t(i) - t(m)).product();
+                num / den
+            };
+            (i, c)
+        })
+        .collect()
 }
 
 /// `(key, weight)` pairs with each key once, in key order.
@@ -150,34 +171,74 @@ impl PlaybackError {
 /// A turn as keys: the page, the curl parameters at each key and the key times.
 ///
 /// `params(u)` gives the exact turn at turn time u ∈ [0, 1], which plays at `u × duration`
-/// seconds. The key shapes are the exact turn at the keys (`f64`).
+/// seconds. The key shapes are the exact turn at the keys (`f64`), on the page's grid or, for
+/// a big grid, on probes: [`PROBES`] grid vertices at most, spread evenly over the page, each
+/// with its grid edges (the errors are smooth over the page, so probes find their largest
+/// values to within a few per cent).
 pub struct Keyed<'a, F: Fn(f64) -> CurlParams> {
     page: &'a Page,
     params: F,
     duration: f64,
+    /// Key times in turn time (0 to 1).
+    keys: Vec<f64>,
     /// Key times in seconds.
     times: Vec<f64>,
     shapes: Vec<Vec<DVec3>>,
+    /// Rest positions of the probed vertices.
     rest: Vec<DVec2>,
-    /// Unique grid edges `(a, b, rest length)`.
+    /// Edges between probed vertices `(a, b, rest length)`, by index into `rest`.
     edges: Vec<(usize, usize, f64)>,
 }
+
+/// About the most grid vertices [`Keyed`] follows: all of them on grids of up to a quarter as
+/// many (45 × 45 quads); on bigger grids each probe brings the far ends of its edges.
+pub const PROBES: usize = 8192;
 
 impl<'a, F: Fn(f64) -> CurlParams> Keyed<'a, F> {
     /// Keys at turn times `keys` (strictly increasing, from 0 to 1) of the turn `params` on
     /// `page`, played over `duration` seconds.
     pub fn new(page: &'a Page, params: F, duration: f64, keys: &[f64]) -> Keyed<'a, F> {
-        let rest = page.rest_points();
-        let shapes = keys.iter().map(|&u| shape(&rest, params(u))).collect();
-        Keyed {
+        let (rest, edges) = probes(page);
+        let mut keyed = Keyed {
             page,
             params,
             duration,
-            times: keys.iter().map(|u| u * duration).collect(),
-            shapes,
-            edges: grid_edges(page, &rest),
+            keys: Vec::new(),
+            times: Vec::new(),
+            shapes: Vec::new(),
             rest,
+            edges,
+        };
+        for &u in keys {
+            keyed.insert(keyed.keys.len(), u);
         }
+        keyed
+    }
+
+    /// Puts a key at turn time `u` in place `index` (between its neighbours).
+    pub fn insert(&mut self, index: usize, u: f64) {
+        self.keys.insert(index, u);
+        self.times.insert(index, u * self.duration);
+        self.shapes.insert(index, shape(&self.rest, (self.params)(u)));
+    }
+
+    /// Takes key `index` out, returning it (its turn time and shape) for [`Keyed::put`].
+    pub fn take(&mut self, index: usize) -> (f64, Vec<DVec3>) {
+        self.times.remove(index);
+        (self.keys.remove(index), self.shapes.remove(index))
+    }
+
+    /// Puts back in place `index` a key [`Keyed::take`] took out.
+    pub fn put(&mut self, index: usize, (u, shape): (f64, Vec<DVec3>)) {
+        self.keys.insert(index, u);
+        self.times.insert(index, u * self.duration);
+        self.shapes.insert(index, shape);
+    }
+
+    /// Key times in turn time (0 to 1).
+    #[must_use]
+    pub fn keys(&self) -> &[f64] {
+        &self.keys
     }
 
     /// Key times in seconds.
@@ -186,7 +247,7 @@ impl<'a, F: Fn(f64) -> CurlParams> Keyed<'a, F> {
         &self.times
     }
 
-    /// The shape shown at `time` seconds (page frame).
+    /// The shape shown at `time` seconds (page frame, probed vertices).
     #[must_use]
     pub fn shown(&self, blend: Blend, time: f64) -> Vec<DVec3> {
         let mut out = vec![DVec3::ZERO; self.rest.len()];
@@ -225,6 +286,32 @@ impl<'a, F: Fn(f64) -> CurlParams> Keyed<'a, F> {
         worst
     }
 
+    /// [`Keyed::error_at`] over `times`, measured in parallel.
+    #[must_use]
+    pub fn error_par(&self, blend: Blend, times: &[f64]) -> PlaybackError
+    where
+        F: Sync,
+    {
+        use rayon::prelude::*;
+        times
+            .par_chunks(16)
+            .map(|chunk| self.error_at(blend, chunk.iter().copied()))
+            .reduce(PlaybackError::default, PlaybackError::worst)
+    }
+
+    /// What a player shows over the whole playback, against the exact turn: at [`RATE_HZ`]
+    /// instants a second (the first and last included) and halfway between every two keys.
+    #[must_use]
+    pub fn playback_error(&self, blend: Blend) -> PlaybackError
+    where
+        F: Sync,
+    {
+        let n = ((RATE_HZ * self.duration).ceil() as usize).max(1);
+        let mut times: Vec<f64> = (0..=n).map(|i| self.duration * i as f64 / n as f64).collect();
+        times.extend(self.times.windows(2).map(|w| 0.5 * (w[0] + w[1])));
+        self.error_par(blend, &times)
+    }
+
     /// The playback error over the key interval starting at key `k`, at `samples` instants
     /// spread evenly inside it (its ends are keys).
     #[must_use]
@@ -237,35 +324,60 @@ impl<'a, F: Fn(f64) -> CurlParams> Keyed<'a, F> {
     }
 }
 
-/// The exact shape of the page's grid at `params` (page frame, `f64`).
-fn shape(rest: &[DVec2], params: CurlParams) -> Vec<DVec3> {
-    rest.iter().map(|&p| curl::deform(p, params)).collect()
-}
-
-/// The unique edges of the page's triangles (along x, along y, and the (+x, +y) diagonal),
-/// with their rest lengths.
-fn grid_edges(page: &Page, rest: &[DVec2]) -> Vec<(usize, usize, f64)> {
+/// The probed vertices' rest positions and their grid edges: every grid vertex on a grid of
+/// up to [`PROBES`] vertices, else the vertices on every s-th column and row (and the last),
+/// each with the three grid edges leaving it (along x, along y and the (+x, +y) diagonal: the
+/// unique edges of the page's triangles), their far ends probed too.
+fn probes(page: &Page) -> (Vec<DVec2>, Vec<(usize, usize, f64)>) {
     let grid = page.grid();
+    let all = page.rest_points();
+    let stride = |quads: u32| -> u32 {
+        let s = (2.0 * (all.len() as f64 / PROBES as f64).sqrt()).ceil() as u32;
+        s.clamp(1, quads.max(1))
+    };
+    let lines = |quads: u32| -> Vec<u32> {
+        let s = stride(quads);
+        let mut v: Vec<u32> = (0..=quads).step_by(s as usize).collect();
+        if *v.last().expect("one line") != quads {
+            v.push(quads);
+        }
+        v
+    };
+    let (cols, rows) = (lines(grid.cols), lines(grid.rows));
+    let mut index = std::collections::HashMap::new();
+    let mut rest = Vec::new();
+    let mut id = |i: u32, j: u32, rest: &mut Vec<DVec2>| -> usize {
+        *index.entry((i, j)).or_insert_with(|| {
+            rest.push(all[page.index(i, j) as usize]);
+            rest.len() - 1
+        })
+    };
     let mut edges = Vec::new();
-    for j in 0..=grid.rows {
-        for i in 0..=grid.cols {
-            let a = page.index(i, j) as usize;
-            let mut push = |b: u32| {
-                let b = b as usize;
-                edges.push((a, b, rest[a].distance(rest[b])));
-            };
+    for &j in &rows {
+        for &i in &cols {
+            let a = id(i, j, &mut rest);
+            let mut ends = Vec::with_capacity(3);
             if i < grid.cols {
-                push(page.index(i + 1, j));
+                ends.push((i + 1, j));
             }
             if j < grid.rows {
-                push(page.index(i, j + 1));
+                ends.push((i, j + 1));
                 if i < grid.cols {
-                    push(page.index(i + 1, j + 1));
+                    ends.push((i + 1, j + 1));
                 }
+            }
+            for (bi, bj) in ends {
+                let b = id(bi, bj, &mut rest);
+                edges.push((a, b, rest[a].distance(rest[b])));
             }
         }
     }
-    edges
+    (rest, edges)
+}
+
+/// The exact shape of the page's grid at `params` (page frame, `f64`).
+fn shape(rest: &[DVec2], params: CurlParams) -> Vec<DVec3> {
+    rest.iter().map(|&p| curl::deform(p, params)).collect()
 }
 
 /// The largest relative change of an edge's length from its rest length.
@@ -310,15 +422,15 @@ mod tests {
     }
 
     #[test]
-    fn the_cubic_reproduces_a_parabola_through_uneven_keys() {
-        // Values of a quadratic at uneven keys: the parabola tangents make the interior
-        // Hermite pieces exact (the end pieces have zero end tangents, so are not).
-        let times = [0.0, 0.2, 0.5, 0.6, 1.0];
-        let f = |t: f64| 3.0 * t * t - 2.0 * t + 0.5;
-        for k in 1..=2 {
+    fn the_cubic_reproduces_a_cubic_through_uneven_keys() {
+        // Values of a cubic at uneven keys: the tangents (exact for it) make every interior
+        // Hermite piece exact; the end pieces have zero end tangents, so are not.
+        let times = [0.0, 0.2, 0.5, 0.6, 0.75, 1.0];
+        let f = |t: f64| 4.0 * t * t * t + 3.0 * t * t - 2.0 * t + 0.5;
+        for k in 1..=3 {
             let (a, b) = (times[k], times[k + 1]);
             for i in 1..10 {
-                let t = a + (b - a) * i as f64 / 10.0;
+                let t = a + (b - a) * f64::from(i) / 10.0;
                 let v: f64 = weights(&times, Blend::Cubic, t)
                     .iter()
                     .map(|&(j, w)| w * f(times[j]))
@@ -326,5 +438,39 @@ mod tests {
                 assert!((v - f(t)).abs() < 1e-12, "t = {t}: {v} vs {}", f(t));
             }
         }
+    }
+
+    #[test]
+    fn tangents_are_exact_for_a_quartic_inside_and_zero_at_the_ends() {
+        let times = [0.0, 0.1, 0.25, 0.3, 0.6, 0.7, 1.0];
+        let f = |t: f64| t.powi(4) - 2.0 * t * t * t + t;
+        let df = |t: f64| 4.0 * t.powi(3) - 6.0 * t * t + 1.0;
+        for k in 2..=4 {
+            let slope: f64 = tangent(&times, k).iter().map(|&(i, c)| c * f(times[i])).sum();
+            assert!((slope - df(times[k])).abs() < 1e-10, "key {k}: {slope}");
+        }
+        assert!(tangent(&times, 0).is_empty() && tangent(&times, 6).is_empty());
+    }
+
+    #[test]
+    fn probes_cover_a_big_page_with_its_own_edges() {
+        use crate::page::{Grid, PageSize};
+        let small = Page::new(PageSize::default(), Grid { cols: 24, rows: 36 }).unwrap();
+        let (rest, edges) = probes(&small);
+        assert_eq!(rest.len(), small.grid_vertex_count());
+        assert_eq!(edges.len(), 24 * 37 + 25 * 36 + 24 * 36);
+        let big = Page::new(PageSize::default(), Grid { cols: 400, rows: 600 }).unwrap();
+        let (rest, edges) = probes(&big);
+        assert!(
+            rest.len() <= PROBES * 5 / 4 && rest.len() > PROBES / 8,
+            "{}",
+            rest.len()
+        );
+        // Every probed edge is a grid edge: one quad long at most.
+        let (w, h) = (big.size().width / 400.0, big.size().height / 600.0);
+        assert!(edges.iter().all(|e| e.2 <= (w * w + h * h).sqrt() * (1.0 + 1e-9)));
+        // The page's far corner is probed.
+        let far = DVec2::new(big.size().width, big.size().height);
+        assert!(rest.iter().any(|p| p.distance(far) < 1e-12));
     }
 }

@@ -71,7 +71,10 @@ impl FrameMetrics {
 #[derive(Clone, Debug)]
 pub struct Animation {
     page: Page,
-    fps: f64,
+    /// The rate of evenly spaced frames; none for keys placed where the turn needs them.
+    fps: Option<f64>,
+    /// The playback bound the keys were placed for, if they were.
+    bound: Option<f64>,
     frames: Vec<FrameInfo>,
     rest: Vec<Vec2>,
 }
@@ -85,19 +88,48 @@ impl Animation {
     pub fn new(page: Page, turn: &Turn, frames: usize, fps: f64, reverse: bool) -> Result<Animation> {
         check_sampling(frames, fps)?;
         let last = (frames - 1) as f64;
-        let frames: Vec<FrameInfo> = (0..frames)
-            .map(|index| {
-                let t = if reverse {
-                    (last - index as f64) / last
-                } else {
-                    index as f64 / last
-                };
-                FrameInfo {
-                    index,
-                    t,
-                    time: index as f64 / fps,
-                    params: turn.params(t, page.size()),
-                }
+        let instants = (0..frames).map(|index| {
+            let t = if reverse {
+                (last - index as f64) / last
+            } else {
+                index as f64 / last
+            };
+            (t, index as f64 / fps)
+        });
+        Animation::at(page, turn, instants, Some(fps))
+    }
+
+    /// Samples `turn` on `page` at the playback fractions `keys` (strictly increasing, from 0
+    /// to 1: frame k plays at `keys[k] × duration` seconds); backwards if `reverse`. Checks
+    /// the turn as [`Animation::new`] does.
+    ///
+    /// # Panics
+    /// If `keys` are fewer than two or do not increase.
+    pub fn keyed(page: Page, turn: &Turn, keys: &[f64], duration: f64, reverse: bool) -> Result<Animation> {
+        assert!(
+            keys.len() >= 2 && keys.windows(2).all(|w| w[0] < w[1]),
+            "keys increase"
+        );
+        let instants = keys
+            .iter()
+            .map(|&u| (if reverse { 1.0 - u } else { u }, u * duration));
+        Animation::at(page, turn, instants, None)
+    }
+
+    /// Samples `turn` at `(turn time, playback time)` instants and checks it.
+    fn at(
+        page: Page,
+        turn: &Turn,
+        instants: impl Iterator<Item = (f64, f64)>,
+        fps: Option<f64>,
+    ) -> Result<Animation> {
+        let frames: Vec<FrameInfo> = instants
+            .enumerate()
+            .map(|(index, (t, time))| FrameInfo {
+                index,
+                t,
+                time,
+                params: turn.params(t, page.size()),
             })
             .collect();
         turn::check(turn, &page)?;
@@ -107,6 +139,7 @@ impl Animation {
         Ok(Animation {
             page,
             fps,
+            bound: None,
             frames,
             rest,
         })
@@ -118,10 +151,24 @@ impl Animation {
         &self.page
     }
 
-    /// Playback rate in frames per second.
+    /// Playback rate in frames per second of evenly spaced frames; none for keys placed
+    /// where the turn needs them.
     #[must_use]
-    pub fn fps(&self) -> f64 {
+    pub fn fps(&self) -> Option<f64> {
         self.fps
+    }
+
+    /// The bound on playback error (relative edge change and page heights) the keys were
+    /// placed for ([`crate::keying`]); none for evenly spaced frames.
+    #[must_use]
+    pub fn bound(&self) -> Option<f64> {
+        self.bound
+    }
+
+    /// Records the bound the keys were placed for.
+    pub(crate) fn placed_for(mut self, bound: f64) -> Animation {
+        self.bound = Some(bound);
+        self
     }
 
     /// The sampled instants, in order.

@@ -15,7 +15,8 @@ fn default_export_needs_no_options_and_prints_one_summary_line() {
     let line = lines[0];
     for part in [
         "(glb)",
-        "31 frames",
+        " keys, ",
+        "in playback (cubic, at 240 Hz and between keys): paper stretch",
         "2330 vertices",
         &format!("{bytes} bytes"),
         "paper edge error",
@@ -41,12 +42,14 @@ fn help_gives_every_default_and_range() {
     let (status, stdout, _) = run(&["export", "--help"], std::path::Path::new("."));
     assert!(status.success());
     for part in [
-        "default: 31; 2 to 10000",
+        "default: 31 over one second; 2 to 10000",
         "default: 30; 0.001 to 1000",
         "default: 24x36; each 1 to 4096",
         "default: 0.108x0.175",
         "each 1 mm to 10 m",
-        "[default: linear]",
+        "[default: cubic]",
+        "[default: 1e-3; 1e-6 to 0.1]",
+        "[default: 240; 1 to 9999]",
         "[default: flat]",
         "Exit status",
     ] {
@@ -60,6 +63,15 @@ fn a_bad_option_is_named_with_its_range_and_writes_nothing() {
     for (args, expect) in [
         (vec!["--frames", "1"], "--frames: must be 2 to 10000 (got 1)"),
         (vec!["--fps", "0"], "--fps: must be 0.001 to 1000 (got 0)"),
+        (vec!["--max-error", "0"], "--max-error: must be"),
+        (
+            vec!["--max-targets", "0"],
+            "--max-targets: must be 1 to 9999 (got 0)",
+        ),
+        (
+            vec!["--duration", "0"],
+            "--duration: must be a number of seconds from 0.001",
+        ),
         (vec!["--grid", "0x5"], "--grid: columns must be 1 to 4096 (got 0)"),
         (
             vec!["--size", "0.1x-2"],

@@ -106,7 +106,7 @@ fn prints_read_the_right_way_round_in_both_directions() {
         let asset = load_gltf(&path);
         let g = asset.base.len() / 2;
         let (start, _) = asset.frame(0);
-        let (end, _) = asset.frame(asset.targets.len() - 1);
+        let (end, _) = asset.frame(asset.keys() - 1);
         // Seen from above (+Y), with +X to the right and −Z away from the viewer: the side
         // facing up must have its image's top-left at the top-left of the page as it lies.
         let sign = if direction == Direction::Ltr { 1.0 } else { -1.0 };
@@ -130,7 +130,7 @@ fn prints_read_the_right_way_round_in_both_directions() {
         );
         // And each side faces up when it should.
         let (_, n0) = asset.frame(0);
-        let (_, n1) = asset.frame(asset.targets.len() - 1);
+        let (_, n1) = asset.frame(asset.keys() - 1);
         assert!(
             n0[..g].iter().all(|n| n.y > 0.999) && n1[g..].iter().all(|n| n.y > 0.999),
             "{direction:?}"
@@ -248,7 +248,7 @@ fn a_small_and_a_large_page_turn_alike() {
 
 /// Frames of a glTF export as absolute positions (base + delta).
 fn frames(asset: &common::GltfAsset) -> Vec<Vec<Vec3>> {
-    (0..asset.targets.len()).map(|k| asset.frame(k).0).collect()
+    (0..asset.keys()).map(|k| asset.frame(k).0).collect()
 }
 
 #[test]
@@ -366,7 +366,7 @@ fn the_faces_stay_one_thickness_apart_and_the_mid_surface_is_isometric() {
         .map(|i| (to_page(base[i]) + to_page(base[g + i])) / 2.0)
         .collect();
     let grid_tris: Vec<[u32; 3]> = asset.triangles[..asset.parts[0].1].to_vec();
-    for k in 0..asset.targets.len() {
+    for k in 0..asset.keys() {
         let (pos, nrm) = asset.frame(k);
         for i in 0..g {
             let (front, back) = (to_page(pos[i]), to_page(pos[g + i]));
@@ -415,7 +415,7 @@ fn the_faces_bend_like_card_shorter_inside_the_curl_and_longer_outside() {
         .map(|(a, b)| base[a].distance(base[b]) as f64)
         .fold(0.0, f64::max);
     let mut seen_curl = false;
-    for k in 0..asset.targets.len() {
+    for k in 0..asset.keys() {
         let (pos, _) = asset.frame(k);
         let kappa = if theta[k] == std::f64::consts::FRAC_PI_2 {
             0.0
@@ -457,7 +457,7 @@ fn the_faces_bend_like_card_shorter_inside_the_curl_and_longer_outside() {
 #[test]
 fn the_rim_closes_the_page_in_every_frame() {
     let (_dir, asset) = thick_frames();
-    for k in [0, asset.targets.len() / 2, asset.targets.len() - 1] {
+    for k in [0, asset.keys() / 2, asset.keys() - 1] {
         let (pos, _) = asset.frame(k);
         // Weld vertices that coincide; then every edge must have exactly two triangles.
         let key = |v: Vec3| {
@@ -578,7 +578,7 @@ fn the_thinnest_page_has_unit_normals_on_its_faces_and_rim() {
     pagecurl::export(&path, &options).unwrap();
     let asset = load_gltf(&path);
     let g = 7 * 10; // grid vertices of one face
-    for k in 0..asset.targets.len() {
+    for k in 0..asset.keys() {
         let (positions, normals) = asset.frame(k);
         for (i, n) in normals.iter().enumerate() {
             assert!(

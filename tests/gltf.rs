@@ -13,10 +13,12 @@ use pagecurl::{Grid, Interpolation, Options, Orientation, PageSize, Turn};
 use std::f64::consts::{FRAC_PI_2, PI};
 
 /// The default options with the bare sheet: its two faces are the paper (thick pages have
-/// their own tests in tests/features.rs).
+/// their own tests in tests/features.rs), and 31 evenly spaced keys (tests/playback.rs
+/// tests keys placed where the turn needs them).
 fn sheet() -> Options {
     Options {
         thickness: 0.0,
+        keys: pagecurl::Keys::Even,
         ..Options::default()
     }
 }
@@ -55,12 +57,13 @@ fn rest_point(options: &Options, v: Vec3) -> DVec2 {
 
 fn check_playback(options: &Options, asset: &GltfAsset) {
     let n = options.frames;
-    assert_eq!(asset.targets.len(), n, "one morph target per frame");
+    assert_eq!(asset.keys(), n, "one key per frame");
     assert_eq!(asset.times.len(), n, "one keyframe per frame");
+    // CUBICSPLINE holds an in-tangent, a value and an out-tangent per key and target.
     assert_eq!(
         asset.weights.len(),
-        n * n,
-        "sampler output count = targets × keyframes"
+        3 * n * n,
+        "sampler output count = 3 × targets × keyframes"
     );
     assert!(
         asset.times.windows(2).all(|w| w[0] < w[1]),
@@ -107,6 +110,7 @@ fn playback_at_each_keyframe_time_reproduces_the_exact_curl() {
     }
     let options = Options {
         frames: 7,
+        keys: pagecurl::Keys::Even,
         fps: 24.0,
         grid: Grid { cols: 5, rows: 7 },
         orientation: Orientation::Upright,
@@ -118,7 +122,11 @@ fn playback_at_each_keyframe_time_reproduces_the_exact_curl() {
 
 #[test]
 fn linear_blends_neighbouring_frames_and_step_holds_them() {
-    let options = Options { frames: 5, ..sheet() };
+    let options = Options {
+        frames: 5,
+        interpolation: Interpolation::Linear,
+        ..sheet()
+    };
     let (_dir, linear) = export(&options, "linear.glb");
     assert_eq!(linear.interpolation, gltf::animation::Interpolation::Linear);
     let mid = 1.5 / options.fps;
@@ -185,6 +193,7 @@ fn a_keyframed_turn_records_its_keys_and_plays_them_back() {
     let path = fixture("turn-example.json");
     let options = Options {
         frames: 21,
+        keys: pagecurl::Keys::Even,
         grid: Grid { cols: 8, rows: 12 },
         turn: Turn::from_arg(path.to_str().unwrap()).unwrap(),
         ..sheet()
@@ -221,6 +230,7 @@ fn every_position_accessor_states_the_exact_bounds_of_its_data() {
     // deltas, not the positions they lead to.
     let upright = Options {
         frames: 7,
+        keys: pagecurl::Keys::Even,
         orientation: Orientation::Upright,
         ..Options::default()
     };
@@ -255,7 +265,7 @@ fn each_side_has_its_own_outward_normals_and_reads_the_right_way_round() {
     assert!(asset.base_normals[..grid].iter().all(|n| *n == Vec3::Y));
     assert!(asset.base_normals[grid..].iter().all(|n| *n == Vec3::NEG_Y));
     // Every triangle winds counter-clockwise seen from its own normal's side, in every frame.
-    for k in 0..asset.targets.len() {
+    for k in 0..asset.keys() {
         let (pos, nrm) = asset.frame(k);
         for tri in &asset.triangles {
             let [a, b, c] = tri.map(|i| pos[i as usize]);

@@ -601,6 +601,7 @@ fn inspect_ends_with_130_on_sigterm_sighup_and_sigint() {
     // first bytes, long after its signal handling is in place.
     let options = Options {
         frames: 400,
+        keys: pagecurl::Keys::Even,
         ..small(3)
     };
     pagecurl::export(d.join("page.glb"), &options).unwrap();

@@ -410,7 +410,7 @@ fn gltf_names_with_spaces_and_hashes_become_valid_uris() {
     assert_eq!(json["images"][0]["uri"], "my%20page%231%20100%25_front.png");
     // The gltf crate resolves the URIs to the files beside the asset.
     let asset = common::load_gltf(&path);
-    assert_eq!(asset.targets.len(), 3);
+    assert_eq!(asset.keys(), 3);
     let (doc, _, images) = gltf::import(&path).unwrap();
     assert_eq!((doc.images().count(), images.len()), (1, 1));
 }
@@ -495,6 +495,7 @@ fn a_cancel_during_the_preparation_of_a_large_export_is_acted_on_promptly() {
                 rows: 2048,
             },
             frames: 2,
+            keys: pagecurl::Keys::Even,
             ..Options::default()
         };
         let cancel = AtomicBool::new(false);

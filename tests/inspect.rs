@@ -154,6 +154,7 @@ fn long_animations_list_the_ends_and_the_worst_frames() {
     let dir = temp_dir();
     let options = Options {
         frames: 61,
+        keys: pagecurl::Keys::Even,
         ..sheet(9)
     };
     pagecurl::export(dir.path().join("page.glb"), &options).unwrap();

@@ -22,7 +22,7 @@ fn gltf_reports(path: &std::path::Path) -> Vec<EdgeReport> {
     let rest: Vec<DVec3> = asset.base.iter().map(|v| to_page_frame(*v)).collect();
     assert!(rest.iter().all(|p| p.z == 0.0), "base mesh is the flat rest page");
     let (theta, apex_y) = (asset.column("theta"), asset.column("apex_y"));
-    (0..asset.targets.len())
+    (0..asset.keys())
         .map(|k| {
             let (pos, _) = asset.frame(k);
             let pos: Vec<DVec3> = pos.iter().map(|v| to_page_frame(*v)).collect();
@@ -124,7 +124,7 @@ fn the_check_catches_a_page_scaled_by_one_percent() {
     let asset = load_gltf(&path);
     let rest: Vec<DVec3> = asset.base.iter().map(|v| to_page_frame(*v)).collect();
     let (theta, apex_y) = (asset.column("theta"), asset.column("apex_y"));
-    let k = asset.targets.len() / 2;
+    let k = asset.keys() / 2;
     let (pos, _) = asset.frame(k);
     let scaled: Vec<DVec3> = pos.iter().map(|v| to_page_frame(*v) * 1.01).collect();
     let r = check_edges(&rest, &asset.triangles, &scaled, theta[k], apex_y[k]);

@@ -1,9 +1,10 @@
 //! What every writer shares: the exported mesh frame by frame, and the curl parameters stored
 //! beside it.
 
-use crate::format::sidecar::{self, Columns, Lenient, PageBlock, Sidecar, column};
+use crate::format::sidecar::{self, Columns, Lenient, PageBlock, PlaybackBlock, Sidecar, column};
 use crate::mesh::MeshLayout;
 use crate::options::Options;
+use crate::playback::PlaybackError;
 use crate::sample::{Animation, FrameBuf, FrameMetrics};
 use glam::Vec3;
 
@@ -92,7 +93,12 @@ impl<'a> Source<'a> {
 /// The sidecar of an export of `source`'s frames with their `metrics`: the block stored in
 /// `mesh.extras.pagecurl` (glTF) and in the sidecar JSON of OBJ sequences and point caches
 /// (with their `files`).
-pub(crate) fn sidecar(source: &Source, metrics: &[FrameMetrics], files: Option<Vec<String>>) -> Sidecar {
+pub(crate) fn sidecar(
+    source: &Source,
+    metrics: &[FrameMetrics],
+    files: Option<Vec<String>>,
+    playback: Option<&PlaybackError>,
+) -> Sidecar {
     let page = source.animation.page();
     let frames = source.animation.frames();
     let options = source.options;
@@ -110,7 +116,7 @@ pub(crate) fn sidecar(source: &Source, metrics: &[FrameMetrics], files: Option<V
         orientation: options.orientation.name().to_owned().into(),
         direction: options.direction.name().to_owned().into(),
         reverse: options.reverse.into(),
-        fps: source.animation.fps().into(),
+        fps: Lenient(source.animation.fps()),
         files: Lenient(files.map(|f| f.into_iter().map(Lenient::from).collect())),
         frames: Columns {
             time: column(frames.iter().map(|f| f.time)),
@@ -122,5 +128,14 @@ pub(crate) fn sidecar(source: &Source, metrics: &[FrameMetrics], files: Option<V
             min_height: column(metrics.iter().map(|m| m.min_height)),
         }
         .into(),
+        playback: Lenient(playback.map(|p| PlaybackBlock {
+            interpolation: options.interpolation.gltf_name().to_owned().into(),
+            max_error: Lenient(source.animation.bound()),
+            rate_hz: crate::playback::RATE_HZ.into(),
+            stretch: p.stretch.into(),
+            position: p.position.into(),
+            stretch_at: p.stretch_at.into(),
+            position_at: p.position_at.into(),
+        })),
     }
 }

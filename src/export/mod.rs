@@ -50,6 +50,9 @@ pub struct Summary {
     pub files: Vec<PathBuf>,
     /// The worst metrics over all frames, measured on the positions as written.
     pub metrics: FrameMetrics,
+    /// What glTF playback shows between keys, with the file's interpolation, against the
+    /// exact turn (see [`Options::playback_error`]); none for formats without playback.
+    pub playback: Option<crate::playback::PlaybackError>,
 }
 
 /// Hooks into a running export: progress reports and cancellation.
@@ -141,6 +144,7 @@ impl Summary {
                 .copied()
                 .reduce(FrameMetrics::worst)
                 .expect("at least two frames"),
+            playback: None,
         }
     }
 }
@@ -201,16 +205,30 @@ fn start<'a>(
     let page = crate::Page::new(options.size, options.grid)?;
     crate::sample::check_sampling(options.frames, options.fps)?;
     let size = MeshSize::of(&page, options.thickness);
-    check_size(format, &size, options.frames)?;
-    plan_memory(format, &size, options, 0)?;
+    // Keys placed where the turn needs them are counted once placed; evenly spaced frames
+    // before any work.
+    let placed = format.plays() && options.places_keys();
+    if !placed {
+        check_size(format, &size, options.frames)?;
+        plan_memory(format, &size, options.frames, options, 0)?;
+    }
     let cancelled = |e| io_error_at(path, e);
     if let Some(path) = path {
         check_destination_dir(path)?;
         control.check().map_err(cancelled)?;
     }
-    let animation = options.animation()?;
+    let animation = if placed {
+        options.keyed_animation()?
+    } else {
+        options.animation()?
+    };
+    let frames = animation.frames().len();
+    if placed {
+        check_size(format, &size, frames)?;
+        plan_memory(format, &size, frames, options, 0)?;
+    }
     let images = images::load(options.front_image.as_deref(), options.back_image.as_deref())?;
-    let batches = plan_memory(format, &size, options, images::bytes(&images))?;
+    let batches = plan_memory(format, &size, frames, options, images::bytes(&images))?;
     control.check().map_err(cancelled)?;
     Ok(Scene {
         animation,
@@ -242,8 +260,13 @@ fn check_size(format: Format, size: &MeshSize, frames: usize) -> Result<()> {
 
 /// How an export of `size` in `format` batches its frames within
 /// [`crate::limits::MEMORY_BUDGET`], or its refusal when it cannot fit (see [`memory`]).
-fn plan_memory(format: Format, size: &MeshSize, options: &Options, image_bytes: u64) -> Result<memory::Plan> {
-    let frames = options.frames;
+fn plan_memory(
+    format: Format,
+    size: &MeshSize,
+    frames: usize,
+    options: &Options,
+    image_bytes: u64,
+) -> Result<memory::Plan> {
     let common = memory::Needs::common(size, frames, image_bytes);
     let own = match format {
         Format::Glb | Format::Gltf => gltf::needs(size, frames),
@@ -442,6 +465,7 @@ mod tests {
         let options = Options {
             grid: crate::Grid { cols: 3, rows: 4 },
             frames: 5,
+            keys: crate::Keys::Even,
             ..Options::default()
         };
         let bytes = std::rc::Rc::new(std::cell::RefCell::new(Vec::new()));

@@ -399,7 +399,7 @@ pub(crate) fn stage_companions(
             w.write_all(&image.bytes)
         })?;
     }
-    let sidecar = sidecar(source, metrics, Some(files));
+    let sidecar = sidecar(source, metrics, Some(files), None);
     let json = serde_json::to_vec_pretty(&sidecar).expect("sidecar serialises");
     bytes += staging.write(&path.with_file_name(format!("{stem}.json")), |w| {
         w.write_all(&json)

@@ -84,6 +84,8 @@ pub(crate) struct Sidecar {
     /// `ltr` or `rtl`.
     pub(crate) direction: Lenient<String>,
     pub(crate) reverse: Lenient<bool>,
+    /// The rate of evenly spaced frames (none for keys placed where the turn needs them).
+    #[serde(skip_serializing_if = "Lenient::is_none")]
     pub(crate) fps: Lenient<f64>,
     /// The files of the export (OBJ sequences and point caches; none in glTF, where the
     /// field is left out).
@@ -91,6 +93,29 @@ pub(crate) struct Sidecar {
     pub(crate) files: Lenient<Vec<Lenient<String>>>,
     #[serde(deserialize_with = "object")]
     pub(crate) frames: Lenient<Columns>,
+    /// What glTF playback shows between keys (glTF only).
+    #[serde(deserialize_with = "object", skip_serializing_if = "Lenient::is_none")]
+    pub(crate) playback: Lenient<PlaybackBlock>,
+}
+
+/// What the animation shows at every instant of playback, against the exact turn.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(default)]
+pub(crate) struct PlaybackBlock {
+    /// The sampler's interpolation: `CUBICSPLINE`, `LINEAR` or `STEP`.
+    pub(crate) interpolation: Lenient<String>,
+    /// The bound the keys were placed for (`--max-error`), or none for evenly spaced keys.
+    #[serde(skip_serializing_if = "Lenient::is_none")]
+    pub(crate) max_error: Lenient<f64>,
+    /// Instants measured a second (and halfway between every two keys).
+    pub(crate) rate_hz: Lenient<f64>,
+    /// The largest relative change of a paper (mid-surface) edge's length.
+    pub(crate) stretch: Lenient<f64>,
+    /// The largest distance of a vertex from the exact turn, in page heights.
+    pub(crate) position: Lenient<f64>,
+    /// Playback times, seconds, of the worst stretch and the worst position.
+    pub(crate) stretch_at: Lenient<f64>,
+    pub(crate) position_at: Lenient<f64>,
 }
 
 /// The page: size and thickness in metres, quads across and along.
@@ -185,7 +210,7 @@ mod tests {
             ..Sidecar::default()
         };
         let json = serde_json::to_value(&sidecar).unwrap();
-        assert_eq!(json["version"], 1);
+        assert_eq!(json["version"], VERSION);
         assert_eq!(json["frames"]["time"], serde_json::json!([0.0, 0.5]));
         assert!(json.get("files").is_none(), "no files, no field");
         let back = Sidecar::read(&json);

@@ -20,6 +20,7 @@ pub fn temp_dir() -> tempfile::TempDir {
 pub fn small(frames: usize) -> Options {
     Options {
         frames,
+        keys: pagecurl::Keys::Even,
         grid: Grid { cols: 6, rows: 9 },
         ..Options::default()
     }
@@ -175,18 +176,29 @@ impl GltfAsset {
         (pos, nrm)
     }
 
-    /// Frame k: base + target k.
+    /// Frame (key) k: base + target k.
     pub fn frame(&self, k: usize) -> (Vec<Vec3>, Vec<Vec3>) {
         let mut w = vec![0.0; self.targets.len()];
         w[k] = 1.0;
         self.blend(&w)
     }
 
-    /// The morph weights the animation's sampler gives at `time` seconds, evaluated as a glTF
-    /// player does (LINEAR or STEP), with a double-precision clock as browsers and engines have.
+    /// Keys (frames), a morph target each.
+    pub fn keys(&self) -> usize {
+        self.times.len()
+    }
+
+    /// The morph weights the animation's sampler gives at `time` seconds, evaluated as the
+    /// glTF specification defines STEP, LINEAR and CUBICSPLINE, with a double-precision clock
+    /// as browsers and engines have.
     pub fn weights_at(&self, time: f64) -> Vec<f32> {
         let n = self.targets.len();
-        let key = |i: usize| &self.weights[i * n..(i + 1) * n];
+        let cubic = self.interpolation == gltf::animation::Interpolation::CubicSpline;
+        let per_key = if cubic { 3 * n } else { n };
+        // A key's value (for CUBICSPLINE, the middle of in-tangent, value, out-tangent).
+        let block = |i: usize, b: usize| &self.weights[i * per_key + b * n..i * per_key + (b + 1) * n];
+        let value = if cubic { 1 } else { 0 };
+        let key = |i: usize| block(i, value);
         let times: Vec<f64> = self.times.iter().map(|t| f64::from(*t)).collect();
         let last = times.len() - 1;
         if time <= times[0] {
@@ -206,7 +218,28 @@ impl GltfAsset {
                     .map(|(a, b)| a + s * (b - a))
                     .collect()
             }
-            other => panic!("unexpected interpolation {other:?}"),
+            gltf::animation::Interpolation::CubicSpline => {
+                let dt = times[i + 1] - times[i];
+                let s = (time - times[i]) / dt;
+                let (s2, s3) = (s * s, s * s * s);
+                let h = [
+                    2.0 * s3 - 3.0 * s2 + 1.0,
+                    dt * (s3 - 2.0 * s2 + s),
+                    -2.0 * s3 + 3.0 * s2,
+                    dt * (s3 - s2),
+                ];
+                (0..n)
+                    .map(|j| {
+                        let terms = [
+                            block(i, 1)[j],
+                            block(i, 2)[j],
+                            block(i + 1, 1)[j],
+                            block(i + 1, 0)[j],
+                        ];
+                        h.iter().zip(terms).map(|(h, v)| h * f64::from(v)).sum::<f64>() as f32
+                    })
+                    .collect()
+            }
         }
     }
 

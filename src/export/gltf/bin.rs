@@ -86,7 +86,8 @@ impl Prepared<'_> {
                     .collect();
                 w.write_all(&bytes)?;
             }
-            Content::Weights => self.write_weights(w, control)?,
+            Content::WeightIndices => w.write_all(&self.weights.index_data())?,
+            Content::WeightValues => w.write_all(&self.weights.value_data())?,
             Content::TargetPositions(_) | Content::TargetNormals(_) => return self.write_targets(w, control),
         }
         w.write_all(&[0; 3][..view.padding()])
@@ -103,21 +104,6 @@ impl Prepared<'_> {
                 } else {
                     bytes.extend_from_slice(&(i as u16).to_le_bytes());
                 }
-            }
-            w.write_all(&bytes)?;
-        }
-        Ok(())
-    }
-
-    /// One row of weights per keyframe: 1 for its own target, 0 for the rest.
-    fn write_weights(&self, w: &mut Counted, control: &Control) -> io::Result<()> {
-        let frames = self.plan.frames;
-        let mut bytes = Vec::with_capacity(4 * frames);
-        for k in 0..frames {
-            control.check()?;
-            bytes.clear();
-            for j in 0..frames {
-                bytes.extend_from_slice(&(if j == k { 1.0f32 } else { 0.0 }).to_le_bytes());
             }
             w.write_all(&bytes)?;
         }

@@ -3,6 +3,7 @@
 //! morph targets, and the animation that plays them.
 
 use super::plan::{BufferPlan, Content};
+use super::weights::SparseWeights;
 use crate::export::images::Image;
 use crate::format::sidecar::Sidecar;
 use crate::mesh::Part;
@@ -14,6 +15,48 @@ use json::validation::Checked::Valid;
 use json::validation::USize64;
 use serde::Serialize;
 use std::collections::BTreeMap;
+
+/// The weights accessor: all zeros (no buffer view) but for its sparse entries.
+fn sparse_weights(
+    root: &mut json::Root,
+    weights: &SparseWeights,
+    indices: json::Index<json::buffer::View>,
+    values: json::Index<json::buffer::View>,
+) -> json::Index<json::Accessor> {
+    use json::accessor::sparse;
+    let index_type = if weights.wide() { C::U32 } else { C::U16 };
+    root.push(json::Accessor {
+        buffer_view: None,
+        byte_offset: None,
+        count: USize64::from(weights.count),
+        component_type: Valid(json::accessor::GenericComponentType(C::F32)),
+        type_: Valid(T::Scalar),
+        min: None,
+        max: None,
+        name: None,
+        normalized: false,
+        sparse: Some(sparse::Sparse {
+            count: USize64::from(weights.entries.len()),
+            indices: sparse::Indices {
+                buffer_view: indices,
+                byte_offset: USize64(0),
+                component_type: Valid(json::accessor::IndexComponentType(index_type)),
+                extensions: None,
+                extras: None,
+            },
+            values: sparse::Values {
+                buffer_view: values,
+                byte_offset: USize64(0),
+                extensions: None,
+                extras: None,
+            },
+            extensions: None,
+            extras: None,
+        }),
+        extensions: None,
+        extras: None,
+    })
+}
 
 /// Per-component minimum and maximum of an accessor.
 pub(super) type Bounds = (Vec<f32>, Vec<f32>);
@@ -48,6 +91,8 @@ pub(super) struct Described<'a> {
     pub(super) last_time: f32,
     /// How playback blends between keyframes.
     pub(super) interpolation: Interpolation,
+    /// The animation's weights output, as its non-zero entries.
+    pub(super) weights: &'a SparseWeights,
     /// The mesh's extras.
     pub(super) extras: MeshExtras,
 }
@@ -77,7 +122,8 @@ fn root(plan: &BufferPlan, d: Described) -> json::Root {
     let (verts, frames) = (plan.vertices, plan.frames);
     let index_type = if plan.wide_indices { C::U32 } else { C::U16 };
     let mut parts = Vec::new();
-    let (mut base, mut times, mut weights) = (BTreeMap::new(), None, None);
+    let (mut base, mut times) = (BTreeMap::new(), None);
+    let (mut weight_indices, mut weight_values) = (None, None);
     let mut targets: Vec<json::mesh::MorphTarget> = Vec::with_capacity(frames);
     let mut embedded = BTreeMap::new();
     let mut target_bounds = d.target_bounds.into_iter();
@@ -120,7 +166,8 @@ fn root(plan: &BufferPlan, d: Described) -> json::Root {
                 let bounds = (vec![0.0], vec![d.last_time]);
                 times = Some(push(frames, C::F32, T::Scalar, Some(bounds)));
             }
-            Content::Weights => weights = Some(push(frames * frames, C::F32, T::Scalar, None)),
+            Content::WeightIndices => weight_indices = Some(view),
+            Content::WeightValues => weight_values = Some(view),
             Content::TargetPositions(_) => targets.push(json::mesh::MorphTarget {
                 positions: Some(push(verts, C::F32, T::Vec3, target_bounds.next())),
                 normals: None,
@@ -165,8 +212,18 @@ fn root(plan: &BufferPlan, d: Described) -> json::Root {
         extras: None,
     });
     root.scene = Some(scene);
-    let (times, weights) = (times.expect("a times view"), weights.expect("a weights view"));
-    root.push(animation(node, times, weights, d.interpolation));
+    let weights = sparse_weights(
+        &mut root,
+        d.weights,
+        weight_indices.expect("a weight indices view"),
+        weight_values.expect("a weight values view"),
+    );
+    root.push(animation(
+        node,
+        times.expect("a times view"),
+        weights,
+        d.interpolation,
+    ));
     root
 }
 
@@ -180,7 +237,7 @@ fn target(content: Content) -> Option<Target> {
         | Content::Uvs
         | Content::TargetPositions(_)
         | Content::TargetNormals(_) => Some(Target::ArrayBuffer),
-        Content::Image(_) | Content::Times | Content::Weights => None,
+        Content::Image(_) | Content::Times | Content::WeightIndices | Content::WeightValues => None,
     }
 }
 
@@ -289,6 +346,7 @@ fn animation(
     interpolation: Interpolation,
 ) -> json::Animation {
     let interpolation = match interpolation {
+        Interpolation::Cubic => json::animation::Interpolation::CubicSpline,
         Interpolation::Linear => json::animation::Interpolation::Linear,
         Interpolation::Step => json::animation::Interpolation::Step,
     };

@@ -22,6 +22,7 @@ mod bin;
 mod glb;
 mod json;
 mod plan;
+mod weights;
 
 use super::atomic::Staging;
 use super::frames::{Source, sidecar};
@@ -33,10 +34,11 @@ use crate::sample::{FrameBuf, FrameMetrics};
 use crate::{Error, Format, Result, limits};
 use glam::Vec3;
 use json::{Bounds, Companions, Described, MeshExtras};
-use plan::BufferPlan;
+use plan::{BufferPlan, WeightBytes};
 use std::io::{self, Write};
 use std::path::Path;
 use std::sync::atomic::AtomicU64;
+use weights::SparseWeights;
 
 /// The largest `f32` that is not later than `seconds` (≥ 0).
 ///
@@ -58,7 +60,13 @@ const JSON_PER_FRAME: u64 = 2048;
 /// An upper bound on the size of the whole asset (JSON and binary, images aside), cheap
 /// enough to check before any work is done.
 pub(crate) fn estimated_bytes(size: &MeshSize, frames: usize) -> u64 {
-    let bin = BufferPlan::new(size, frames, &[]).len();
+    // At most eleven non-zero weights a key (see `weights`), 32-bit indices.
+    let entries = 11 * frames as u64;
+    let weights = WeightBytes {
+        indices: 4 * entries,
+        values: 4 * entries,
+    };
+    let bin = BufferPlan::new(size, frames, weights, &[]).len();
     glb::len((64 << 10) + JSON_PER_FRAME * frames as u64, bin)
 }
 
@@ -85,6 +93,10 @@ pub(crate) struct Prepared<'a> {
     base: (Vec<Vec3>, Vec<Vec3>),
     /// Every frame's metrics.
     metrics: Vec<FrameMetrics>,
+    /// What playback shows, against the exact turn.
+    playback: crate::playback::PlaybackError,
+    /// The animation's weights.
+    weights: SparseWeights,
     /// How frames are batched.
     batches: Plan,
 }
@@ -160,10 +172,22 @@ fn prepare<'a>(scene: &'a Scene, companions: Option<&Companions>, control: &Cont
         None => images.iter().map(|i| i.bytes.len() as u64).collect(),
         Some(_) => Vec::new(),
     };
-    let plan = BufferPlan::new(&source.layout.size(), frames, &embedded);
+    let times: Vec<f64> = animation
+        .frames()
+        .iter()
+        .map(|f| f64::from(key_time(f.time)))
+        .collect();
+    let weights = SparseWeights::new(&times, options.interpolation);
+    let weight_bytes = WeightBytes {
+        indices: weights.index_bytes(),
+        values: weights.value_bytes(),
+    };
+    let plan = BufferPlan::new(&source.layout.size(), frames, weight_bytes, &embedded);
+    let playback = options.playback_error(animation);
     let described = Described {
         base_bounds: bounds_of(&pass.base.0),
         target_bounds: pass.target_bounds,
+        weights: &weights,
         images,
         companions,
         last_time: key_time(animation.frames().last().expect("frames").time),
@@ -172,7 +196,7 @@ fn prepare<'a>(scene: &'a Scene, companions: Option<&Companions>, control: &Cont
             target_names: (0..frames)
                 .map(|k| format!("frame_{}", frame_label(k, frames)))
                 .collect(),
-            pagecurl: sidecar(&source, &pass.metrics, None),
+            pagecurl: sidecar(&source, &pass.metrics, None, Some(&playback)),
         },
     };
     let json = json::to_bytes(&plan, described);
@@ -183,6 +207,8 @@ fn prepare<'a>(scene: &'a Scene, companions: Option<&Companions>, control: &Cont
         plan,
         base: pass.base,
         metrics: pass.metrics,
+        playback,
+        weights,
         batches,
     })
 }
@@ -190,7 +216,9 @@ fn prepare<'a>(scene: &'a Scene, companions: Option<&Companions>, control: &Cont
 impl Prepared<'_> {
     /// The summary of this asset written as `format`: `bytes` in `files`.
     fn summary(&self, format: Format, bytes: u64, files: Vec<std::path::PathBuf>) -> Summary {
-        Summary::new(format, &self.source, bytes, files, &self.metrics)
+        let mut summary = Summary::new(format, &self.source, bytes, files, &self.metrics);
+        summary.playback = Some(self.playback);
+        summary
     }
 
     fn check_size(&self, format: Format, total: u64) -> Result<()> {

@@ -32,13 +32,16 @@ pub(super) enum Content {
     Uvs,
     /// An embedded image, by its index among the images: the file's bytes.
     Image(usize),
-    /// The animation's keyframe times: one `f32` per frame.
+    /// The animation's keyframe times: one `f32` per key.
     Times,
-    /// The animation's weights: frames × frames `f32`, one row of weights per keyframe.
-    Weights,
-    /// Frame k's morph target, POSITION deltas from the base.
+    /// The indices of the weights output's non-zero entries (see [`super::weights`]).
+    WeightIndices,
+    /// Their values, `f32`.
+    WeightValues,
+    /// Morph target k (key k; the first key's shape is the base, its deltas zero), POSITION
+    /// deltas from the base.
     TargetPositions(usize),
-    /// Frame k's morph target, NORMAL deltas from the base.
+    /// Morph target k, NORMAL deltas from the base.
     TargetNormals(usize),
 }
 
@@ -67,14 +70,22 @@ pub(super) struct BufferPlan {
     pub(super) wide_indices: bool,
     /// Vertices of the mesh.
     pub(super) vertices: usize,
-    /// Frames (and morph targets).
+    /// Keys: the base shape and one morph target for each of the others.
     pub(super) frames: usize,
 }
 
+/// The bytes of the weights output's sparse entries: indices, then values.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct WeightBytes {
+    pub(super) indices: u64,
+    pub(super) values: u64,
+}
+
 impl BufferPlan {
-    /// The layout for a mesh of `size` over `frames` frames, with images of `images` bytes
-    /// embedded after the UVs (none for a `.gltf`, whose images are files of their own).
-    pub(super) fn new(size: &MeshSize, frames: usize, images: &[u64]) -> BufferPlan {
+    /// The layout for a mesh of `size` over `frames` keys whose weights take `weights`, with
+    /// images of `images` bytes embedded after the UVs (none for a `.gltf`, whose images are
+    /// files of their own).
+    pub(super) fn new(size: &MeshSize, frames: usize, weights: WeightBytes, images: &[u64]) -> BufferPlan {
         let verts = size.vertices as u64;
         let wide = wide_indices(size.vertices);
         let vec3 = 12 * verts;
@@ -92,7 +103,11 @@ impl BufferPlan {
         ]);
         contents.extend(images.iter().enumerate().map(|(i, &b)| (Content::Image(i), b)));
         let f = frames as u64;
-        contents.extend([(Content::Times, 4 * f), (Content::Weights, 4 * f * f)]);
+        contents.extend([
+            (Content::Times, 4 * f),
+            (Content::WeightIndices, weights.indices),
+            (Content::WeightValues, weights.values),
+        ]);
         for k in 0..frames {
             contents.extend([
                 (Content::TargetPositions(k), vec3),
@@ -137,6 +152,11 @@ mod tests {
     use super::*;
     use crate::page::{Grid, Page, PageSize};
 
+    const WEIGHTS: WeightBytes = WeightBytes {
+        indices: 6,
+        values: 12,
+    };
+
     fn size(cols: u32, rows: u32, thickness: f64) -> MeshSize {
         MeshSize::of(
             &Page::new(PageSize::default(), Grid { cols, rows }).unwrap(),
@@ -151,7 +171,7 @@ mod tests {
             (size(3, 5, 1e-4), vec![5, 8]),
             (size(200, 200, 0.0), vec![1]),
         ] {
-            let plan = BufferPlan::new(&size, 4, &images);
+            let plan = BufferPlan::new(&size, 4, WEIGHTS, &images);
             let mut end = 0;
             for view in plan.views() {
                 assert_eq!(view.offset, end, "{view:?}");
@@ -165,19 +185,19 @@ mod tests {
                 .filter(|v| matches!(v.content, Content::Indices { .. }))
                 .count();
             assert_eq!(parts, size.present_parts().count());
-            assert_eq!(plan.views().len(), parts + 3 + images.len() + 2 + 2 * 4);
+            assert_eq!(plan.views().len(), parts + 3 + images.len() + 3 + 2 * 4);
         }
     }
 
     #[test]
     fn indices_widen_past_65535_vertices() {
         // 200 × 200 quads: 2 × 201² = 80802 vertices.
-        let plan = BufferPlan::new(&size(200, 200, 0.0), 2, &[]);
+        let plan = BufferPlan::new(&size(200, 200, 0.0), 2, WEIGHTS, &[]);
         assert!(plan.wide_indices);
         let Content::Indices { triangles, .. } = plan.views()[0].content else {
             panic!("indices first")
         };
         assert_eq!(plan.views()[0].bytes, 12 * triangles as u64);
-        assert!(!BufferPlan::new(&size(24, 36, 0.0), 2, &[]).wide_indices);
+        assert!(!BufferPlan::new(&size(24, 36, 0.0), 2, WEIGHTS, &[]).wide_indices);
     }
 }

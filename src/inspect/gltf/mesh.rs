@@ -197,10 +197,17 @@ impl Asset<'_> {
             .filter(|n| n.len() == targets);
         let (animation, times) = self.animation(mi, targets)?;
 
+        // An animation that shows one target per keyframe, in order, is a frame sequence: its
+        // frames are the targets, and the base shape (never shown alone) is only the
+        // reference. Otherwise the base shape is frame 0 and target k is frame k + 1.
+        let sequence = animation
+            .as_ref()
+            .is_some_and(|a| targets > 0 && a.in_order && a.not_one_hot.is_empty() && a.keyframes == targets);
+        let frame_count = if sequence { targets } else { targets + 1 };
         let curl = extras
             .as_ref()
             .and_then(|e| e.get("pagecurl"))
-            .map(|block| curl_block(block, targets, &mut notes));
+            .map(|block| curl_block(block, frame_count, &mut notes));
         let mut frames = Frames::new(g.total, &g.triangles);
         if let Some(g) = curl.as_ref().and_then(|c| super::super::face_vertices(&c.report)) {
             frames.pair_faces(g);
@@ -222,12 +229,6 @@ impl Asset<'_> {
             frames.push(label, time, &positions, has_normals.then_some(normals.as_slice()));
         }
 
-        // An animation that shows one target per keyframe, in order, is a frame sequence: its
-        // frames are the targets, and the base shape (never shown alone) is only the
-        // reference. Otherwise the base shape is frame 0 and target k is frame k + 1.
-        let sequence = animation
-            .as_ref()
-            .is_some_and(|a| targets > 0 && a.in_order && a.not_one_hot.is_empty() && a.keyframes == targets);
         let source = source_line(
             &mesh_name(mi, mesh),
             mesh.primitives.len(),

@@ -1,0 +1,177 @@
+//! The animation's weights, stored sparse: what the sampler's output holds, as the few values
+//! that are not zero.
+//!
+//! Key k is morph target k (the first key's target holds zero deltas: its shape is the base).
+//! A key's value is one-hot: 1 for its own target, 0 for every other. A
+//! `CUBICSPLINE` output also holds each key's in- and out-tangent, both the slope of the
+//! polynomial through the neighbouring keys ([`crate::playback::tangent`]): a few weights a
+//! key. glTF lays a sampler's output out key after key, `targets` floats each (for
+//! `CUBICSPLINE`: in-tangent, value, out-tangent). Of those N × targets (× 3) floats, O(N)
+//! are not zero: a sparse accessor without a buffer view holds just them, their indices and
+//! values, so the file grows with the keys, not with their square.
+
+use crate::options::Interpolation;
+use crate::playback::tangent;
+
+/// The weights output of a sampler, as its non-zero entries.
+#[derive(Clone, Debug, PartialEq)]
+pub(super) struct SparseWeights {
+    /// Floats in the whole output (keys × targets, × 3 for `CUBICSPLINE`).
+    pub(super) count: usize,
+    /// `(index into the output, value)`, indices strictly increasing.
+    pub(super) entries: Vec<(u32, f32)>,
+}
+
+impl SparseWeights {
+    /// The output for keys at `times` (seconds, increasing), a target each, played with
+    /// `interpolation`.
+    pub(super) fn new(times: &[f64], interpolation: Interpolation) -> SparseWeights {
+        let keys = times.len();
+        let targets = keys;
+        let cubic = interpolation == Interpolation::Cubic;
+        let per_key = if cubic { 3 * targets } else { targets };
+        let mut entries = Vec::with_capacity(if cubic { 11 * keys } else { keys });
+        for k in 0..keys {
+            let start = k * per_key;
+            let mut put = |block: usize, pairs: &[(usize, f64)]| {
+                for &(i, w) in pairs {
+                    if w != 0.0 {
+                        let index = start + block * targets + i;
+                        entries.push((u32::try_from(index).expect("output fits u32"), w as f32));
+                    }
+                }
+            };
+            if cubic {
+                let slope = tangent(times, k);
+                put(0, &slope);
+                put(1, &[(k, 1.0)]);
+                put(2, &slope);
+            } else {
+                put(0, &[(k, 1.0)]);
+            }
+        }
+        SparseWeights {
+            count: keys * per_key,
+            entries,
+        }
+    }
+
+    /// Whether the indices need 32 bits.
+    pub(super) fn wide(&self) -> bool {
+        self.count > usize::from(u16::MAX)
+    }
+
+    /// Bytes of the indices.
+    pub(super) fn index_bytes(&self) -> u64 {
+        self.entries.len() as u64 * if self.wide() { 4 } else { 2 }
+    }
+
+    /// Bytes of the values.
+    pub(super) fn value_bytes(&self) -> u64 {
+        4 * self.entries.len() as u64
+    }
+
+    /// The indices' bytes, little-endian.
+    pub(super) fn index_data(&self) -> Vec<u8> {
+        let wide = self.wide();
+        let mut out = Vec::with_capacity(self.index_bytes() as usize);
+        for &(i, _) in &self.entries {
+            if wide {
+                out.extend_from_slice(&i.to_le_bytes());
+            } else {
+                out.extend_from_slice(&(i as u16).to_le_bytes());
+            }
+        }
+        out
+    }
+
+    /// The values' bytes, little-endian.
+    pub(super) fn value_data(&self) -> Vec<u8> {
+        self.entries.iter().flat_map(|e| e.1.to_le_bytes()).collect()
+    }
+
+    /// The whole output, dense (for tests).
+    #[cfg(test)]
+    fn dense(&self) -> Vec<f32> {
+        let mut out = vec![0.0; self.count];
+        for &(i, v) in &self.entries {
+            out[i as usize] = v;
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::playback::{Blend, weights};
+
+    /// The weights glTF's sampler computes from a dense output at `time`, per the
+    /// specification's formulas.
+    fn sampled(times: &[f64], out: &[f32], cubic: bool, time: f64) -> Vec<f64> {
+        let targets = times.len();
+        let at = |k: usize, block: usize, j: usize| {
+            let per_key = if cubic { 3 * targets } else { targets };
+            f64::from(out[k * per_key + block * targets + j])
+        };
+        let value = if cubic { 1 } else { 0 };
+        let k = times
+            .partition_point(|&t| t <= time)
+            .saturating_sub(1)
+            .min(times.len() - 2);
+        let dt = times[k + 1] - times[k];
+        let s = ((time - times[k]) / dt).clamp(0.0, 1.0);
+        (0..targets)
+            .map(|j| {
+                if cubic {
+                    let (s2, s3) = (s * s, s * s * s);
+                    (2.0 * s3 - 3.0 * s2 + 1.0) * at(k, 1, j)
+                        + dt * (s3 - 2.0 * s2 + s) * at(k, 2, j)
+                        + (-2.0 * s3 + 3.0 * s2) * at(k + 1, 1, j)
+                        + dt * (s3 - s2) * at(k + 1, 0, j)
+                } else {
+                    (1.0 - s) * at(k, value, j) + s * at(k + 1, value, j)
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_sparse_output_plays_as_the_playback_model_says() {
+        let times = [0.0, 0.1, 0.3, 0.35, 0.6, 1.0];
+        for (interpolation, blend, cubic) in [
+            (Interpolation::Cubic, Blend::Cubic, true),
+            (Interpolation::Linear, Blend::Linear, false),
+        ] {
+            let w = SparseWeights::new(&times, interpolation);
+            assert!(w.entries.windows(2).all(|p| p[0].0 < p[1].0), "indices increase");
+            let dense = w.dense();
+            for i in 0..=200 {
+                let time = f64::from(i) / 200.0;
+                let got = sampled(&times, &dense, cubic, time);
+                let mut want = vec![0.0; times.len()];
+                for (k, weight) in weights(&times, blend, time) {
+                    want[k] += weight;
+                }
+                for (g, w) in got.iter().zip(&want) {
+                    assert!(
+                        (g - w).abs() < 1e-6,
+                        "{interpolation:?} at {time}: {got:?} vs {want:?}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_entries_grow_with_the_keys_not_their_square() {
+        let times = |n: usize| (0..n).map(|k| k as f64 / (n - 1) as f64).collect::<Vec<_>>();
+        for n in [10, 100, 3000] {
+            let cubic = SparseWeights::new(&times(n), Interpolation::Cubic);
+            assert_eq!(cubic.count, 3 * n * n);
+            assert!(cubic.entries.len() <= 11 * n, "{n}: {}", cubic.entries.len());
+            let step = SparseWeights::new(&times(n), Interpolation::Step);
+            assert_eq!(step.entries.len(), n);
+        }
+    }
+}
