@@ -21,6 +21,9 @@
 mod bin;
 mod glb;
 mod json;
+// Not yet wired into the writer: `--compress` will be.
+#[allow(dead_code)]
+mod meshopt;
 mod plan;
 
 use super::atomic::Staging;
