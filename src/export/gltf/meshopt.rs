@@ -12,6 +12,19 @@
 //! rounded to a few mantissa bits with one exponent per component ([`exponential`]) compress
 //! like small integers and still decode to `f32`, which every morph target accepts.
 //!
+//! What `--compress` stores, chosen by measuring the default turn (18 keys) with
+//! `scripts/compress_bench`: positions and position deltas as floats through the exponential
+//! filter, at a step tied to the playback bound and the shortest paper edge
+//! ([`position_exponent`]); normal deltas the same way at 2^-8 ([`NORMAL_EXPONENT`]: they
+//! reach 2 on a page that turns over, beyond any normalized integer); UVs as 16-bit
+//! normalized integers (`KHR_mesh_quantization`, [`unorm16`]). 16-bit positions under
+//! `KHR_mesh_quantization` were a little smaller, but the x deltas of a turn span twice the
+//! page's width, which fixes their step at 2W / 32767 (6.6 µm on the default page, 2.0e-3 of
+//! added stretch there, and more on finer grids). The codec sees byte-wise differences
+//! between consecutive elements, so the order of the vertices matters as much as the
+//! rounding: along the binding the turn changes least from one vertex to the next, and each
+//! face stored that way takes half the bytes of rows across the page.
+//!
 //! The codecs are meshoptimizer's, through the `meshopt` crate. The extension fixes their
 //! format versions: version 0 of the attribute codec (header byte `0xa0`; newer versions
 //! belong to `KHR_meshopt_compression`), version 1 of the index codecs (`0xe1`, `0xd1`).
@@ -320,6 +333,23 @@ pub(crate) fn step_exponent(step: f64) -> i32 {
     (step.log2().floor() as i32).clamp(MIN_EXPONENT, MAX_EXPONENT)
 }
 
+/// The step exponent for positions and position deltas under `--compress`: the largest
+/// power of two not above `max_error × shortest_edge` (metres), the playback bound times the
+/// shortest paper edge. Rounding both ends of an edge of length L by up to half a step each
+/// changes its length by about step / L at most, so the stretch this adds stays near the
+/// bound the keys were placed for, on any grid and any page size; on the default page (edges
+/// of 4.5 mm, bound 1e-3) it is 2^-18 m, which adds 1.4e-3 of stretch and 2.5e-5 page
+/// heights on the default turn.
+#[must_use]
+pub(crate) fn position_exponent(max_error: f64, shortest_edge: f64) -> i32 {
+    step_exponent(max_error * shortest_edge)
+}
+
+/// The step exponent for normal deltas under `--compress`: normals are unit vectors whose
+/// deltas reach 2 on a page that turns over, and 2^-8 keeps what is shown within about 0.2°
+/// of the uncompressed normals.
+pub(crate) const NORMAL_EXPONENT: i32 = -8;
+
 /// The float a word stored for the exponential filter decodes to: its low 24 bits as a
 /// signed mantissa m, its top 8 bits as a signed exponent e, the value m × 2^e (exact in
 /// `f32`).
@@ -554,6 +584,8 @@ mod tests {
             (step_exponent(1.0), step_exponent(0.99), step_exponent(3.8e-6)),
             (0, -1, -19)
         );
+        // The default page: 24 × 36 quads over 108 × 175 mm, bound 1e-3.
+        assert_eq!(position_exponent(1e-3, 0.108 / 24.0), -18);
     }
 
     #[test]
