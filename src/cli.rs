@@ -465,7 +465,7 @@ fn export(args: ExportArgs) -> ExitCode {
                 format!("edge error {}", short_sci(m.max_edge_error))
             };
             let counts = match summary.playback {
-                Some(_) => format!("{} keys", summary.frames),
+                Some(_) => format!("{} keys ({} morph targets)", summary.frames, summary.frames - 1),
                 None => format!("{} frames", summary.frames),
             };
             let playback = summary.playback.map_or(String::new(), |p| {

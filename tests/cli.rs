@@ -15,7 +15,8 @@ fn default_export_needs_no_options_and_prints_one_summary_line() {
     let line = lines[0];
     for part in [
         "(glb)",
-        " keys, ",
+        "keys (",
+        "morph targets)",
         "in playback (cubic, at 240 Hz and between keys): paper stretch",
         "2330 vertices",
         &format!("{bytes} bytes"),

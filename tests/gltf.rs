@@ -62,7 +62,7 @@ fn check_playback(options: &Options, asset: &GltfAsset) {
     // CUBICSPLINE holds an in-tangent, a value and an out-tangent per key and target.
     assert_eq!(
         asset.weights.len(),
-        3 * n * n,
+        3 * n * (n - 1),
         "sampler output count = 3 × targets × keyframes"
     );
     assert!(
@@ -129,10 +129,11 @@ fn linear_blends_neighbouring_frames_and_step_holds_them() {
     };
     let (_dir, linear) = export(&options, "linear.glb");
     assert_eq!(linear.interpolation, gltf::animation::Interpolation::Linear);
+    // Halfway from key 1 to key 2: targets 0 and 1 (key 0 is the base shape).
     let mid = 1.5 / options.fps;
     let w = linear.weights_at(mid);
     assert!(
-        (w[1] - 0.5).abs() < 1e-6 && (w[2] - 0.5).abs() < 1e-6 && w[0] == 0.0,
+        (w[0] - 0.5).abs() < 1e-6 && (w[1] - 0.5).abs() < 1e-6 && w[2] == 0.0,
         "{w:?}"
     );
 
@@ -144,11 +145,13 @@ fn linear_blends_neighbouring_frames_and_step_holds_them() {
         "step.glb",
     );
     assert_eq!(step.interpolation, gltf::animation::Interpolation::Step);
-    assert_eq!(step.weights_at(mid), vec![0.0, 1.0, 0.0, 0.0, 0.0]);
+    assert_eq!(step.weights_at(mid), vec![1.0, 0.0, 0.0, 0.0]);
     // At exactly k / fps a STEP player shows frame k, never the one before.
     for k in 0..5 {
-        let mut want = vec![0.0; 5];
-        want[k] = 1.0;
+        let mut want = vec![0.0; 4];
+        if k > 0 {
+            want[k - 1] = 1.0;
+        }
         assert_eq!(step.weights_at(k as f64 / options.fps), want, "frame {k}");
     }
 }
@@ -163,8 +166,9 @@ fn extras_name_the_targets_and_carry_the_curl_parameters() {
         .iter()
         .map(|v| v.as_str().unwrap())
         .collect();
-    assert_eq!(names.len(), 31);
-    assert_eq!((names[0], names[30]), ("frame_0001", "frame_0031"));
+    // A target for every key but the first, whose shape is the base.
+    assert_eq!(names.len(), 30);
+    assert_eq!((names[0], names[29]), ("key_0002", "key_0031"));
     // The default turn is the code's own curve; what is known of it from outside is that it
     // starts flat on the right and ends flat on the left, half a turn later.
     let (t, time) = (asset.column("t"), asset.column("time"));

@@ -74,7 +74,9 @@ pub fn load_gltf(path: &Path) -> GltfAsset {
     assert_eq!(doc.meshes().count(), 1, "one mesh");
     let mesh = doc.meshes().next().unwrap();
     // One primitive per part of the page (front, back, rim), all sharing the same vertex
-    // attributes and morph targets.
+    // attributes and morph targets; or, for a bare sheet, a vertex set a face whose POSITION
+    // accessors (base and targets) are the same. The sets are read one after the other, in
+    // the order of their first primitive, into one mesh.
     let prims: Vec<_> = mesh.primitives().collect();
     assert!(prims.len() >= 2, "a primitive per side");
     let attribute_set = |p: &gltf::Primitive| {
@@ -90,45 +92,72 @@ pub fn load_gltf(path: &Path) -> GltfAsset {
             .map(|t| (t.positions().map(|a| a.index()), t.normals().map(|a| a.index())))
             .collect::<Vec<_>>()
     };
-    for p in &prims[1..] {
-        assert_eq!(
-            attribute_set(p),
-            attribute_set(&prims[0]),
-            "primitives share attributes"
-        );
+    let position_of = |p: &gltf::Primitive| {
+        let base = p.get(&gltf::Semantic::Positions).map(|a| a.index());
+        let targets: Vec<_> = p
+            .morph_targets()
+            .map(|t| t.positions().map(|a| a.index()))
+            .collect();
+        (base, targets)
+    };
+    let mut sets: Vec<Vec<(String, usize)>> = Vec::new();
+    for p in &prims {
+        let set = attribute_set(p);
+        if !sets.contains(&set) {
+            sets.push(set);
+        }
+        let first = prims
+            .iter()
+            .find(|q| attribute_set(q) == attribute_set(p))
+            .unwrap();
         assert_eq!(
             targets_of(p),
-            targets_of(&prims[0]),
-            "primitives share morph targets"
+            targets_of(first),
+            "primitives of a vertex set share morph targets"
         );
     }
-    let prim = prims[0].clone();
-    let reader = prim.reader(|b| Some(&buffers[b.index()]));
+    assert!(sets.len() <= 2, "one vertex set, or one a face of a sheet");
+    if sets.len() == 2 {
+        assert_eq!(prims.len(), 2, "two vertex sets only for a bare sheet");
+        assert_eq!(
+            position_of(&prims[0]),
+            position_of(&prims[1]),
+            "a sheet's faces share positions"
+        );
+    }
     let v3 = |a: [f32; 3]| Vec3::from_array(a);
-    let base: Vec<Vec3> = reader.read_positions().expect("POSITION").map(v3).collect();
-    let base_normals = reader.read_normals().expect("NORMAL").map(v3).collect();
-    let uvs = reader
-        .read_tex_coords(0)
-        .expect("TEXCOORD_0")
-        .into_f32()
-        .collect();
+    let (mut base, mut base_normals, mut uvs) = (Vec::new(), Vec::new(), Vec::new());
+    let mut targets: Vec<(Vec<Vec3>, Vec<Vec3>)> = Vec::new();
+    let mut firsts = Vec::new();
+    for set in &sets {
+        let p = prims.iter().find(|q| attribute_set(q) == *set).unwrap();
+        let reader = p.reader(|b| Some(&buffers[b.index()]));
+        firsts.push(base.len() as u32);
+        base.extend(reader.read_positions().expect("POSITION").map(v3));
+        base_normals.extend(reader.read_normals().expect("NORMAL").map(v3));
+        uvs.extend(reader.read_tex_coords(0).expect("TEXCOORD_0").into_f32());
+        for (k, (dp, dn, _)) in reader.read_morph_targets().enumerate() {
+            if targets.len() <= k {
+                targets.push((Vec::new(), Vec::new()));
+            }
+            targets[k].0.extend(dp.expect("target POSITION").map(v3));
+            targets[k].1.extend(dn.expect("target NORMAL").map(v3));
+        }
+    }
     let mut triangles = Vec::new();
     let mut parts = Vec::new();
     for p in &prims {
+        let first = firsts[sets.iter().position(|s| *s == attribute_set(p)).unwrap()];
         let r = p.reader(|b| Some(&buffers[b.index()]));
-        let flat: Vec<u32> = r.read_indices().expect("indices").into_u32().collect();
+        let flat: Vec<u32> = r
+            .read_indices()
+            .expect("indices")
+            .into_u32()
+            .map(|i| i + first)
+            .collect();
         triangles.extend(flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]));
         parts.push((p.material().name().unwrap_or("").to_owned(), flat.len() / 3));
     }
-    let targets = reader
-        .read_morph_targets()
-        .map(|(p, n, _)| {
-            (
-                p.expect("target POSITION").map(v3).collect(),
-                n.expect("target NORMAL").map(v3).collect(),
-            )
-        })
-        .collect();
     assert_eq!(doc.animations().count(), 1, "one animation");
     let anim = doc.animations().next().unwrap();
     assert_eq!(anim.channels().count(), 1, "one channel");
@@ -176,14 +205,16 @@ impl GltfAsset {
         (pos, nrm)
     }
 
-    /// Frame (key) k: base + target k.
+    /// Frame (key) k: the base for the first, base + target k − 1 for the others.
     pub fn frame(&self, k: usize) -> (Vec<Vec3>, Vec<Vec3>) {
         let mut w = vec![0.0; self.targets.len()];
-        w[k] = 1.0;
+        if k > 0 {
+            w[k - 1] = 1.0;
+        }
         self.blend(&w)
     }
 
-    /// Keys (frames), a morph target each.
+    /// Keys (frames): the base shape and a morph target for each of the others.
     pub fn keys(&self) -> usize {
         self.times.len()
     }

@@ -60,8 +60,18 @@ impl Prepared<'_> {
     fn write_view(&self, view: &View, w: &mut Counted, control: &Control) -> io::Result<()> {
         let layout = &self.source.layout;
         match view.content {
-            Content::Indices { part, .. } => self.write_indices(layout.triangles(part), w, control)?,
-            Content::Positions => write_pieces(&self.base.0, w, control)?,
+            Content::Indices { part, .. } => {
+                // A bare sheet's back face indexes its own vertex set, from 0.
+                let first = match (self.plan.shared_face, part) {
+                    (Some(g), crate::mesh::Part::Back) => g as u32,
+                    _ => 0,
+                };
+                self.write_indices(layout.triangles(part), first, w, control)?;
+            }
+            Content::Positions => {
+                let points = self.plan.shared_face.unwrap_or(self.base.0.len());
+                write_pieces(&self.base.0[..points], w, control)?;
+            }
             Content::Normals => write_pieces(&self.base.1, w, control)?,
             Content::Uvs => {
                 let uvs = layout.uvs();
@@ -93,12 +103,20 @@ impl Prepared<'_> {
         w.write_all(&[0; 3][..view.padding()])
     }
 
-    fn write_indices(&self, triangles: &[[u32; 3]], w: &mut Counted, control: &Control) -> io::Result<()> {
+    /// Writes `triangles`' indices less `first`, the first vertex of their vertex set.
+    fn write_indices(
+        &self,
+        triangles: &[[u32; 3]],
+        first: u32,
+        w: &mut Counted,
+        control: &Control,
+    ) -> io::Result<()> {
         let mut bytes = Vec::new();
         for piece in triangles.chunks(PIECE) {
             control.check()?;
             bytes.clear();
             for &i in piece.iter().flatten() {
+                let i = i - first;
                 if self.plan.wide_indices {
                     bytes.extend_from_slice(&i.to_le_bytes());
                 } else {
@@ -110,20 +128,21 @@ impl Prepared<'_> {
         Ok(())
     }
 
-    /// Every morph target, POSITION then NORMAL deltas from the base, frame after frame: the
-    /// second pass over the frames.
+    /// Every morph target, POSITION then NORMAL deltas from the base, key after key (the
+    /// first key is the base: it has none): the second pass over the frames.
     fn write_targets(&self, w: &mut Counted, control: &Control) -> io::Result<()> {
         let (source, frames) = (&self.source, self.plan.frames);
-        let done = AtomicU64::new(frames as u64);
+        let done = AtomicU64::new(frames as u64 + 1);
         let (base, verts) = (&self.base, self.plan.vertices);
         // Target buffers go back to a pool once written, so that each frame reuses memory
         // already mapped instead of faulting in a fresh allocation.
         let pool: Mutex<Vec<Vec<Vec3>>> = Mutex::new(Vec::new());
         stream::ordered(
-            frames,
+            frames - 1,
             self.batches,
             FrameBuf::default,
-            |frame, k| {
+            |frame, target| {
+                let k = target + 1;
                 control.check()?;
                 let mut target = pool
                     .lock()
@@ -140,7 +159,14 @@ impl Prepared<'_> {
             },
             |_, target| {
                 control.tick(&done, 2 * frames as u64)?;
-                write_vec3s(w, &target)?;
+                match self.plan.shared_face {
+                    // The front face's position deltas alone, then every normal delta.
+                    Some(g) => {
+                        write_vec3s(w, &target[..g])?;
+                        write_vec3s(w, &target[verts..])?;
+                    }
+                    None => write_vec3s(w, &target)?,
+                }
                 pool.lock().unwrap_or_else(|e| e.into_inner()).push(target);
                 Ok(())
             },

@@ -121,59 +121,108 @@ fn root(plan: &BufferPlan, d: Described) -> json::Root {
     });
     let (verts, frames) = (plan.vertices, plan.frames);
     let index_type = if plan.wide_indices { C::U32 } else { C::U16 };
+    // The vertex sets: one for every part, or for a bare sheet one a face (the back's
+    // positions and position deltas are the front's accessors; its normals and UVs the
+    // second half of those views).
+    let sets: Vec<(u64, usize)> = match plan.shared_face {
+        Some(g) => vec![(0, g), (g as u64, g)],
+        None => vec![(0, verts)],
+    };
     let mut parts = Vec::new();
-    let (mut base, mut times) = (BTreeMap::new(), None);
-    let (mut weight_indices, mut weight_values) = (None, None);
-    let mut targets: Vec<json::mesh::MorphTarget> = Vec::with_capacity(frames);
+    let mut attributes = vec![BTreeMap::new(); sets.len()];
+    let mut targets: Vec<Vec<json::mesh::MorphTarget>> = vec![Vec::with_capacity(frames); sets.len()];
+    let (mut times, mut weight_indices, mut weight_values) = (None, None, None);
     let mut embedded = BTreeMap::new();
     let mut target_bounds = d.target_bounds.into_iter();
     let mut base_bounds = Some(d.base_bounds);
     for planned in plan.views() {
+        // Views that several accessors read (one a vertex set) state their elements' size.
+        let stride = match planned.content {
+            Content::Normals | Content::TargetNormals(_) if sets.len() > 1 => Some(12),
+            Content::Uvs if sets.len() > 1 => Some(8),
+            _ => None,
+        };
         let view = root.push(json::buffer::View {
             buffer,
             byte_length: USize64(planned.bytes),
             byte_offset: Some(USize64(planned.offset)),
-            byte_stride: None,
+            byte_stride: stride.map(json::buffer::Stride),
             name: None,
             target: target(planned.content).map(Valid),
             extensions: None,
             extras: None,
         });
-        let mut push =
-            |count, component, type_, bounds| accessor(&mut root, view, count, component, type_, bounds);
+        // One accessor per vertex set on a view of `size`-byte elements, each set's
+        // elements from its first vertex on.
+        let per_set = |root: &mut json::Root, size: u64, type_, bounds: Option<Bounds>| -> Vec<_> {
+            sets.iter()
+                .map(|&(first, count)| {
+                    accessor(root, view, first * size, count, C::F32, type_, bounds.clone())
+                })
+                .collect::<Vec<_>>()
+        };
+        // Positions: the sets' own, or for a bare sheet the front's for both.
+        let positions = |root: &mut json::Root, bounds: Option<Bounds>| -> Vec<_> {
+            match plan.shared_face {
+                Some(g) => vec![accessor(root, view, 0, g, C::F32, T::Vec3, bounds); sets.len()],
+                None => vec![accessor(root, view, 0, verts, C::F32, T::Vec3, bounds)],
+            }
+        };
+        let semantic = |s| Valid(s);
         match planned.content {
             Content::Indices { part, triangles } => {
-                parts.push((part, push(3 * triangles, index_type, T::Scalar, None)));
+                let indices = accessor(&mut root, view, 0, 3 * triangles, index_type, T::Scalar, None);
+                parts.push((part, indices));
             }
             Content::Positions => {
-                let positions = push(verts, C::F32, T::Vec3, base_bounds.take());
-                base.insert(Valid(json::mesh::Semantic::Positions), positions);
+                for (set, a) in attributes
+                    .iter_mut()
+                    .zip(positions(&mut root, base_bounds.take()))
+                {
+                    set.insert(semantic(json::mesh::Semantic::Positions), a);
+                }
             }
             Content::Normals => {
-                base.insert(
-                    Valid(json::mesh::Semantic::Normals),
-                    push(verts, C::F32, T::Vec3, None),
-                );
+                for (set, a) in attributes.iter_mut().zip(per_set(&mut root, 12, T::Vec3, None)) {
+                    set.insert(semantic(json::mesh::Semantic::Normals), a);
+                }
             }
             Content::Uvs => {
-                let uvs = push(verts, C::F32, T::Vec2, None);
-                base.insert(Valid(json::mesh::Semantic::TexCoords(0)), uvs);
+                for (set, a) in attributes.iter_mut().zip(per_set(&mut root, 8, T::Vec2, None)) {
+                    set.insert(semantic(json::mesh::Semantic::TexCoords(0)), a);
+                }
             }
             Content::Image(i) => {
                 embedded.insert(i, view);
             }
             Content::Times => {
                 let bounds = (vec![0.0], vec![d.last_time]);
-                times = Some(push(frames, C::F32, T::Scalar, Some(bounds)));
+                times = Some(accessor(
+                    &mut root,
+                    view,
+                    0,
+                    frames,
+                    C::F32,
+                    T::Scalar,
+                    Some(bounds),
+                ));
             }
             Content::WeightIndices => weight_indices = Some(view),
             Content::WeightValues => weight_values = Some(view),
-            Content::TargetPositions(_) => targets.push(json::mesh::MorphTarget {
-                positions: Some(push(verts, C::F32, T::Vec3, target_bounds.next())),
-                normals: None,
-                tangents: None,
-            }),
-            Content::TargetNormals(k) => targets[k].normals = Some(push(verts, C::F32, T::Vec3, None)),
+            Content::TargetPositions(_) => {
+                for (set, a) in targets.iter_mut().zip(positions(&mut root, target_bounds.next())) {
+                    set.push(json::mesh::MorphTarget {
+                        positions: Some(a),
+                        normals: None,
+                        tangents: None,
+                    });
+                }
+            }
+            Content::TargetNormals(k) => {
+                for (set, a) in targets.iter_mut().zip(per_set(&mut root, 12, T::Vec3, None)) {
+                    set[k].normals = Some(a);
+                }
+            }
         }
     }
     let textures = textures(&mut root, d.images, d.companions, &embedded);
@@ -182,12 +231,14 @@ fn root(plan: &BufferPlan, d: Described) -> json::Root {
         .map(|(part, indices)| {
             let texture = textures.get(part.name()).copied();
             let material = root.push(material(part, texture));
+            // A bare sheet's back face is the second vertex set.
+            let set = usize::from(plan.shared_face.is_some() && part == Part::Back);
             json::mesh::Primitive {
-                attributes: base.clone(),
+                attributes: attributes[set].clone(),
                 indices: Some(indices),
                 material: Some(material),
                 mode: Valid(json::mesh::Mode::Triangles),
-                targets: Some(targets.clone()),
+                targets: Some(targets[set].clone()),
                 extensions: None,
                 extras: None,
             }
@@ -196,7 +247,7 @@ fn root(plan: &BufferPlan, d: Described) -> json::Root {
     let mesh = root.push(json::Mesh {
         name: Some("page".into()),
         primitives,
-        weights: Some(vec![0.0; frames]),
+        weights: Some(vec![0.0; frames - 1]),
         extensions: None,
         extras: Some(serde_json::value::to_raw_value(&d.extras).expect("extras serialise")),
     });
@@ -244,6 +295,7 @@ fn target(content: Content) -> Option<Target> {
 fn accessor(
     root: &mut json::Root,
     view: json::Index<json::buffer::View>,
+    offset: u64,
     count: usize,
     component: C,
     type_: T,
@@ -255,7 +307,7 @@ fn accessor(
     };
     root.push(json::Accessor {
         buffer_view: Some(view),
-        byte_offset: None,
+        byte_offset: (offset > 0).then_some(USize64(offset)),
         count: USize64::from(count),
         component_type: Valid(json::accessor::GenericComponentType(component)),
         type_: Valid(type_),

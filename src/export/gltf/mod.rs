@@ -189,15 +189,16 @@ fn prepare<'a>(scene: &'a Scene, companions: Option<&Companions>, control: &Cont
     let playback = options.playback_error(animation);
     let described = Described {
         base_bounds: bounds_of(&pass.base.0),
-        target_bounds: pass.target_bounds,
+        // The first key is the base shape: it has no target.
+        target_bounds: pass.target_bounds.into_iter().skip(1).collect(),
         weights: &weights,
         images,
         companions,
         last_time: key_time(animation.frames().last().expect("frames").time),
         interpolation: options.interpolation,
         extras: MeshExtras {
-            target_names: (0..frames)
-                .map(|k| format!("frame_{}", frame_label(k, frames)))
+            target_names: (1..frames)
+                .map(|k| format!("key_{}", frame_label(k, frames)))
                 .collect(),
             pagecurl: sidecar(&source, &pass.metrics, None, Some(&playback)),
         },

@@ -38,8 +38,8 @@ pub(super) enum Content {
     WeightIndices,
     /// Their values, `f32`.
     WeightValues,
-    /// Morph target k (key k; the first key's shape is the base, its deltas zero), POSITION
-    /// deltas from the base.
+    /// Morph target k (key k + 1: the first key's shape is the base), POSITION deltas from
+    /// the base.
     TargetPositions(usize),
     /// Morph target k, NORMAL deltas from the base.
     TargetNormals(usize),
@@ -72,6 +72,11 @@ pub(super) struct BufferPlan {
     pub(super) vertices: usize,
     /// Keys: the base shape and one morph target for each of the others.
     pub(super) frames: usize,
+    /// For a bare sheet, whose two faces lie at the same places: the vertices of one face.
+    /// Then positions and position deltas are stored for the front face only, and the back
+    /// face's primitive shares them (its normals and UVs are its own, in the second half of
+    /// those views).
+    pub(super) shared_face: Option<usize>,
 }
 
 /// The bytes of the weights output's sparse entries: indices, then values.
@@ -89,6 +94,12 @@ impl BufferPlan {
         let verts = size.vertices as u64;
         let wide = wide_indices(size.vertices);
         let vec3 = 12 * verts;
+        let shared_face = size
+            .present_parts()
+            .all(|(p, _)| p != Part::Rim)
+            .then_some(size.grid_vertices);
+        // Positions: the front face's alone when the back shares them.
+        let points = shared_face.map_or(vec3, |g| 12 * g as u64);
         let mut contents: Vec<(Content, u64)> = size
             .present_parts()
             .map(|(part, triangles)| {
@@ -97,7 +108,7 @@ impl BufferPlan {
             })
             .collect();
         contents.extend([
-            (Content::Positions, vec3),
+            (Content::Positions, points),
             (Content::Normals, vec3),
             (Content::Uvs, 8 * verts),
         ]);
@@ -108,9 +119,9 @@ impl BufferPlan {
             (Content::WeightIndices, weights.indices),
             (Content::WeightValues, weights.values),
         ]);
-        for k in 0..frames {
+        for k in 0..frames - 1 {
             contents.extend([
-                (Content::TargetPositions(k), vec3),
+                (Content::TargetPositions(k), points),
                 (Content::TargetNormals(k), vec3),
             ]);
         }
@@ -133,6 +144,7 @@ impl BufferPlan {
             wide_indices: wide,
             vertices: size.vertices,
             frames,
+            shared_face,
         }
     }
 
@@ -185,7 +197,7 @@ mod tests {
                 .filter(|v| matches!(v.content, Content::Indices { .. }))
                 .count();
             assert_eq!(parts, size.present_parts().count());
-            assert_eq!(plan.views().len(), parts + 3 + images.len() + 3 + 2 * 4);
+            assert_eq!(plan.views().len(), parts + 3 + images.len() + 3 + 2 * 3);
         }
     }
 

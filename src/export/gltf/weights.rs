@@ -1,8 +1,9 @@
 //! The animation's weights, stored sparse: what the sampler's output holds, as the few values
 //! that are not zero.
 //!
-//! Key k is morph target k (the first key's target holds zero deltas: its shape is the base).
-//! A key's value is one-hot: 1 for its own target, 0 for every other. A
+//! The base shape is the first key's, so key k > 0 is morph target k − 1 and the first key
+//! has no target (its deltas would all be zero). A key's value is one-hot: 1 for its own
+//! target, 0 for every other (all 0 at the first key). A
 //! `CUBICSPLINE` output also holds each key's in- and out-tangent, both the slope of the
 //! polynomial through the neighbouring keys ([`crate::playback::tangent`]): a few weights a
 //! key. glTF lays a sampler's output out key after key, `targets` floats each (for
@@ -23,20 +24,21 @@ pub(super) struct SparseWeights {
 }
 
 impl SparseWeights {
-    /// The output for keys at `times` (seconds, increasing), a target each, played with
-    /// `interpolation`.
+    /// The output for keys at `times` (seconds, increasing; the first key is the base shape)
+    /// played with `interpolation`.
     pub(super) fn new(times: &[f64], interpolation: Interpolation) -> SparseWeights {
         let keys = times.len();
-        let targets = keys;
+        let targets = keys - 1;
         let cubic = interpolation == Interpolation::Cubic;
         let per_key = if cubic { 3 * targets } else { targets };
         let mut entries = Vec::with_capacity(if cubic { 11 * keys } else { keys });
         for k in 0..keys {
             let start = k * per_key;
+            // Key shape i is target i − 1; the base (key 0) carries no weight.
             let mut put = |block: usize, pairs: &[(usize, f64)]| {
                 for &(i, w) in pairs {
-                    if w != 0.0 {
-                        let index = start + block * targets + i;
+                    if i > 0 && w != 0.0 {
+                        let index = start + block * targets + (i - 1);
                         entries.push((u32::try_from(index).expect("output fits u32"), w as f32));
                     }
                 }
@@ -109,7 +111,7 @@ mod tests {
     /// The weights glTF's sampler computes from a dense output at `time`, per the
     /// specification's formulas.
     fn sampled(times: &[f64], out: &[f32], cubic: bool, time: f64) -> Vec<f64> {
-        let targets = times.len();
+        let targets = times.len() - 1;
         let at = |k: usize, block: usize, j: usize| {
             let per_key = if cubic { 3 * targets } else { targets };
             f64::from(out[k * per_key + block * targets + j])
@@ -149,9 +151,11 @@ mod tests {
             for i in 0..=200 {
                 let time = f64::from(i) / 200.0;
                 let got = sampled(&times, &dense, cubic, time);
-                let mut want = vec![0.0; times.len()];
+                let mut want = vec![0.0; times.len() - 1];
                 for (k, weight) in weights(&times, blend, time) {
-                    want[k] += weight;
+                    if k > 0 {
+                        want[k - 1] += weight;
+                    }
                 }
                 for (g, w) in got.iter().zip(&want) {
                     assert!(
@@ -168,10 +172,10 @@ mod tests {
         let times = |n: usize| (0..n).map(|k| k as f64 / (n - 1) as f64).collect::<Vec<_>>();
         for n in [10, 100, 3000] {
             let cubic = SparseWeights::new(&times(n), Interpolation::Cubic);
-            assert_eq!(cubic.count, 3 * n * n);
+            assert_eq!(cubic.count, 3 * n * (n - 1));
             assert!(cubic.entries.len() <= 11 * n, "{n}: {}", cubic.entries.len());
             let step = SparseWeights::new(&times(n), Interpolation::Step);
-            assert_eq!(step.entries.len(), n);
+            assert_eq!(step.entries.len(), n - 1);
         }
     }
 }
