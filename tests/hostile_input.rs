@@ -470,7 +470,7 @@ fn text_from_files_reaches_the_terminal_escaped() {
     // targetNames in a glTF: the report lists them.
     let mut root = small_gltf(d);
     root["meshes"][0]["extras"]["targetNames"] =
-        serde_json::json!([format!("a{CONTROLS}"), "b", format!("c{CONTROLS}")]);
+        serde_json::json!([format!("a{CONTROLS}"), format!("c{CONTROLS}")]);
     root["meshes"][0]["name"] = serde_json::json!(format!("mesh{CONTROLS}"));
     std::fs::write(d.join("page.gltf"), root.to_string()).unwrap();
     let out = run(&["inspect", "page.gltf"], d);
@@ -493,7 +493,7 @@ fn text_from_files_reaches_the_terminal_escaped() {
         String::from_utf8_lossy(&out.stdout).escape_debug()
     );
     let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(report["per_frame"][0]["label"], format!("a{CONTROLS}"));
+    assert_eq!(report["per_frame"][1]["label"], format!("a{CONTROLS}"));
 
     // A GLB chunk's tag, in an error.
     let mut glb = b"glTF".to_vec();

@@ -106,11 +106,13 @@ fn own_exports_agree_with_the_exporters_metrics() {
         }
         if gltf {
             let a = report.animation.as_ref().expect("animation");
+            // The first key shows the base shape: every other key a target of its own.
             assert_eq!(a.keyframes, summary.frames);
-            assert_eq!(a.one_hot, summary.frames);
+            assert_eq!(a.one_hot, summary.frames - 1);
             assert!(a.in_order && a.not_one_hot.is_empty());
-            assert_eq!(a.interpolation, "LINEAR");
-            assert_eq!(report.per_frame[0].label, "frame_0001");
+            assert_eq!(a.interpolation, "CUBICSPLINE");
+            assert_eq!(report.per_frame[0].label, "base");
+            assert_eq!(report.per_frame[1].label, "key_0002");
             assert!(
                 report.source.contains("played one per keyframe"),
                 "{}",
@@ -1163,7 +1165,8 @@ fn a_thick_page_is_measured_on_its_paper_and_on_its_faces_as_the_export_measures
         );
         assert!(faces > 2.0 * paper, "{name}: faces {faces}, paper {paper}");
         // glTF morph targets carry NORMAL deltas; OBJ frames have normals of their own.
-        let targets = (!name.ends_with(".obj")).then_some((summary.frames, summary.frames));
+        // The first key is the base shape: every other key is a target.
+        let targets = (!name.ends_with(".obj")).then_some((summary.frames - 1, summary.frames - 1));
         assert_eq!(report.target_normals, targets, "{name}");
         let text = report.to_string();
         for part in ["paper err", "face err", "paper edge error", "face edge error"] {

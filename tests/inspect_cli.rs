@@ -28,7 +28,7 @@ fn inspect_prints_frames_and_vertices() {
     for part in [
         "paper edge error",
         "face edge error",
-        "frame_0007",
+        "key_0007",
         "paper err",
         "face err",
         "min height",

@@ -72,7 +72,10 @@ impl Asset<'_> {
             .into());
         }
         let outputs = self.read(output, Type::Scalar, &format!("{what} output"), true)?;
-        let (mut one_hot, mut not_one_hot, mut in_order) = (0, Vec::new(), keys == targets);
+        // In order: key k shows target k, or (the base being the first key's shape) the base
+        // at key 0 and target k − 1 at key k.
+        let offset = keys.wrapping_sub(targets);
+        let (mut one_hot, mut not_one_hot, mut in_order) = (0, Vec::new(), offset <= 1);
         for (k, key) in outputs.chunks_exact(targets * per_key).enumerate() {
             // CUBICSPLINE stores in-tangents, values and out-tangents: the values are the middle.
             let weights = key
@@ -84,13 +87,13 @@ impl Asset<'_> {
             match ones.as_slice() {
                 [j] if zeros == targets - 1 => {
                     one_hot += 1;
-                    in_order &= *j == k;
+                    in_order &= *j + offset == k;
                     if let Some(slot) = times.targets.get_mut(*j) {
                         slot.get_or_insert(time.unwrap_or(f64::NAN));
                     }
                 }
                 [] if zeros == targets => {
-                    in_order = false;
+                    in_order &= offset == 1 && k == 0;
                     times.base.get_or_insert(time.unwrap_or(f64::NAN));
                 }
                 _ => {

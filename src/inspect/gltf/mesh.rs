@@ -235,6 +235,9 @@ impl Asset<'_> {
             g.sets.len(),
             targets,
             sequence,
+            animation
+                .as_ref()
+                .is_some_and(|a| a.in_order && a.not_one_hot.is_empty() && a.keyframes == targets + 1),
         );
         let parts = Parts {
             kind,
@@ -260,7 +263,10 @@ impl Asset<'_> {
             notes,
         };
         let curl_frames = curl.map(|c| c.frames).unwrap_or_default();
-        Ok(parts.finish(path, if sequence { 0 } else { 1 }, &curl_frames, sequence))
+        // Parameters for every frame (a sequence's, or one per key with the base the first
+        // key's) start at frame 0; for the targets alone, at frame 1.
+        let first = usize::from(!sequence && curl_frames.len() != targets + 1);
+        Ok(parts.finish(path, first, &curl_frames, sequence))
     }
 
     /// Adds primitive `p` to the mesh read so far: its vertex set (read, with its base
@@ -435,7 +441,14 @@ impl Asset<'_> {
 
 /// The report's source line: which mesh, how its primitives share vertices, and how its
 /// targets become frames.
-fn source_line(mesh: &str, primitives: usize, sets: usize, targets: usize, sequence: bool) -> String {
+fn source_line(
+    mesh: &str,
+    primitives: usize,
+    sets: usize,
+    targets: usize,
+    sequence: bool,
+    base_keyed: bool,
+) -> String {
     let mut source = format!(
         "{mesh}: {primitives} primitive{}",
         if primitives == 1 { "" } else { "s" }
@@ -452,7 +465,12 @@ fn source_line(mesh: &str, primitives: usize, sets: usize, targets: usize, seque
         ));
     } else if targets > 0 {
         source.push_str(&format!(
-            ", {targets} morph targets; frame 0 is the base shape, frame k is base + target k-1"
+            ", {targets} morph targets; frame 0 is the base shape, frame k is base + target k-1{}",
+            if base_keyed {
+                ", played one per keyframe (the first keyframe shows the base shape)"
+            } else {
+                ""
+            }
         ));
     } else {
         source.push_str(", no morph targets: the base shape is the only frame");
