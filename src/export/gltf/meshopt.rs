@@ -64,15 +64,13 @@ impl Mode {
     }
 }
 
-/// What a decoder does to attribute data after decompressing it (the extension's `filter`).
+/// What a decoder does to attribute data after decompressing it (the extension's `filter`;
+/// of its four, the two the writer uses: the octahedral and quaternion filters are for unit
+/// vectors and rotations, which a page's normal deltas and weights are not).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum Filter {
     /// Nothing: the data is used as stored.
     None,
-    /// Unit vectors in octahedral encoding, 4 or 8 bytes each.
-    Octahedral,
-    /// Unit quaternions, 8 bytes each.
-    Quaternion,
     /// Floats as a mantissa and an exponent in each 32-bit word ([`exponential`]).
     Exponential,
 }
@@ -82,19 +80,16 @@ impl Filter {
     pub(crate) fn name(self) -> &'static str {
         match self {
             Filter::None => "NONE",
-            Filter::Octahedral => "OCTAHEDRAL",
-            Filter::Quaternion => "QUATERNION",
             Filter::Exponential => "EXPONENTIAL",
         }
     }
 }
 
-/// A buffer view's compressed form: the bytes, and what the extension's JSON says of them.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub(crate) struct Compressed {
+/// How a buffer view is stored: its bitstream, filter and elements (the extension's `mode`,
+/// `filter`, `count` and `byteStride`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Layout {
     /// The bitstream.
-    pub(crate) bytes: Vec<u8>,
-    /// Its mode.
     pub(crate) mode: Mode,
     /// The filter a decoder applies after decompressing.
     pub(crate) filter: Filter,
@@ -104,17 +99,69 @@ pub(crate) struct Compressed {
     pub(crate) stride: usize,
 }
 
-/// Compresses `data`, `count` elements of `stride` bytes (little-endian, as glTF stores
-/// them; already filtered when `filter` is not [`Filter::None`]).
+impl Layout {
+    /// The view's bytes once decompressed: `count × stride`.
+    #[must_use]
+    pub(crate) fn bytes(&self) -> u64 {
+        self.count as u64 * self.stride as u64
+    }
+
+    /// The most bytes [`compress`] makes of a view of this layout, whatever its data
+    /// (meshoptimizer's own bounds, `meshopt_encode*Bound`).
+    #[must_use]
+    pub(crate) fn bound(&self) -> u64 {
+        let (count, stride) = (self.count as u64, self.stride as u64);
+        match self.mode {
+            Mode::Attributes => {
+                // Blocks of up to 256 elements, a multiple of the codec's groups of 16: per
+                // block a control byte for every 4 bytes of an element, and per byte of an
+                // element a header of 2 bits a group and a byte for every element; then a
+                // header byte, and the tail (the first element, padded to at least 32 bytes).
+                let block = ((8192 / stride) & !15).min(256);
+                let blocks = count.div_ceil(block);
+                let header = (block / 16).div_ceil(4);
+                let tail = (stride + stride / 4).max(32);
+                1 + blocks * (stride / 4 + stride * (header + block)) + tail
+            }
+            // Bounded by the largest index the view may hold: 2^(8 × stride) − 1.
+            Mode::Triangles => {
+                let groups = (8 * stride + 1).div_ceil(7);
+                1 + count / 3 * (2 + 3 * groups) + 16
+            }
+            Mode::Indices => {
+                let groups = (8 * stride + 2).div_ceil(7);
+                1 + count * groups + 4
+            }
+        }
+    }
+}
+
+/// A buffer view's compressed form: the bytes, and what the extension's JSON says of them.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub(crate) struct Compressed {
+    /// The bitstream.
+    pub(crate) bytes: Vec<u8>,
+    /// How it is laid out.
+    pub(crate) layout: Layout,
+}
+
+/// Compresses `data`, laid out as `layout` says (little-endian, as glTF stores it; already
+/// filtered when the layout's filter is not [`Filter::None`]).
 ///
 /// # Panics
 ///
 /// If `data` is not `count × stride` bytes, or the mode, filter and stride break the
-/// extension's rules: attributes need a stride that is a multiple of 4 up to 256 (4 or 8 for
-/// the octahedral filter, 8 for the quaternion one); triangles and indices a stride of 2 or 4,
-/// no filter, and for triangles a count that is a multiple of 3.
+/// extension's rules: attributes need a stride that is a multiple of 4 up to 256; triangles
+/// and indices a stride of 2 or 4, no filter, and for triangles a count that is a multiple of
+/// 3.
 #[must_use]
-pub(crate) fn compress(data: &[u8], count: usize, stride: usize, mode: Mode, filter: Filter) -> Compressed {
+pub(crate) fn compress(data: &[u8], layout: Layout) -> Compressed {
+    let Layout {
+        mode,
+        filter,
+        count,
+        stride,
+    } = layout;
     check_layout(data.len(), count, stride, mode, filter);
     let bytes = match mode {
         Mode::Attributes => encode_attributes(data, stride),
@@ -128,13 +175,7 @@ pub(crate) fn compress(data: &[u8], count: usize, stride: usize, mode: Mode, fil
             encoded.expect("the index codecs encode any indices")
         }
     };
-    Compressed {
-        bytes,
-        mode,
-        filter,
-        count,
-        stride,
-    }
+    Compressed { bytes, layout }
 }
 
 /// The rules the extension puts on a view's layout.
@@ -150,11 +191,6 @@ fn check_layout(len: usize, count: usize, stride: usize, mode: Mode, filter: Fil
                 stride > 0 && stride.is_multiple_of(4) && stride <= 256,
                 "attribute stride {stride}"
             );
-            match filter {
-                Filter::Octahedral => assert!(stride == 4 || stride == 8, "octahedral stride {stride}"),
-                Filter::Quaternion => assert_eq!(stride, 8, "quaternion stride"),
-                Filter::None | Filter::Exponential => {}
-            }
         }
         Mode::Triangles | Mode::Indices => {
             assert!(stride == 2 || stride == 4, "index stride {stride}");
@@ -371,6 +407,15 @@ pub(crate) fn unorm16(x: f32) -> u16 {
 mod tests {
     use super::*;
 
+    fn layout(mode: Mode, filter: Filter, count: usize, stride: usize) -> Layout {
+        Layout {
+            mode,
+            filter,
+            count,
+            stride,
+        }
+    }
+
     /// A smooth field of `n` vec3s, like a morph target's deltas along a grid.
     fn smooth(n: usize) -> Vec<f32> {
         (0..n)
@@ -393,7 +438,7 @@ mod tests {
                 let data: Vec<u8> = (0..count * stride)
                     .map(|i| (i * 7 + i / stride * 3 + (i * i) % 11) as u8)
                     .collect();
-                let c = compress(&data, count, stride, Mode::Attributes, Filter::None);
+                let c = compress(&data, layout(Mode::Attributes, Filter::None, count, stride));
                 assert_eq!(
                     c.bytes[0], 0xa0,
                     "version 0 header, stride {stride} count {count}"
@@ -408,10 +453,51 @@ mod tests {
     }
 
     #[test]
+    fn the_bounds_are_meshoptimizers_and_hold_for_data_that_does_not_compress() {
+        // Bytes with no pattern the codecs can use: an xorshift sequence.
+        let mut state = 0x9e37_79b9u32;
+        let mut noise = |n: usize| -> Vec<u8> {
+            (0..n)
+                .map(|_| {
+                    state ^= state << 13;
+                    state ^= state >> 17;
+                    state ^= state << 5;
+                    state as u8
+                })
+                .collect()
+        };
+        for stride in [4, 12, 20, 256] {
+            for count in [0, 1, 17, 256, 1000] {
+                let l = layout(Mode::Attributes, Filter::None, count, stride);
+                // SAFETY: a pure function of two sizes, with the preconditions it asserts
+                // (a stride that is a multiple of 4, up to 256) met.
+                let theirs = unsafe { ::meshopt::ffi::meshopt_encodeVertexBufferBound(count, stride) };
+                assert_eq!(l.bound(), theirs as u64, "stride {stride} count {count}");
+                let c = compress(&noise(count * stride), l);
+                assert!(c.bytes.len() as u64 <= l.bound(), "stride {stride} count {count}");
+            }
+        }
+        for (stride, vertices) in [(2, 1usize << 16), (4, 1 << 32)] {
+            let (t, i) = (
+                layout(Mode::Triangles, Filter::None, 3000, stride),
+                layout(Mode::Indices, Filter::None, 3000, stride),
+            );
+            // SAFETY: as above; the index count is a multiple of 3.
+            let (ts, is) = unsafe {
+                (
+                    ::meshopt::ffi::meshopt_encodeIndexBufferBound(3000, vertices),
+                    ::meshopt::ffi::meshopt_encodeIndexSequenceBound(3000, vertices),
+                )
+            };
+            assert_eq!((t.bound(), i.bound()), (ts as u64, is as u64), "stride {stride}");
+        }
+    }
+
+    #[test]
     fn smooth_floats_shrink_and_come_back_exactly() {
         let values = smooth(2000);
         let data = bytes_of(&values);
-        let c = compress(&data, 2000, 12, Mode::Attributes, Filter::None);
+        let c = compress(&data, layout(Mode::Attributes, Filter::None, 2000, 12));
         assert_eq!(
             decompress(&c.bytes, 2000, 12, Mode::Attributes),
             Some(data.clone())
@@ -457,7 +543,10 @@ mod tests {
             } else {
                 indices.iter().flat_map(|&i| i.to_le_bytes()).collect()
             };
-            let c = compress(&data, indices.len(), stride, Mode::Triangles, Filter::None);
+            let c = compress(
+                &data,
+                layout(Mode::Triangles, Filter::None, indices.len(), stride),
+            );
             assert_eq!(c.bytes[0], 0xe1, "version 1 header");
             let back = decompress(&c.bytes, indices.len(), stride, Mode::Triangles).expect("decodes");
             assert_eq!(canonical(&widen(&back, stride)), canonical(&indices));
@@ -486,7 +575,7 @@ mod tests {
             } else {
                 indices.iter().flat_map(|&i| i.to_le_bytes()).collect()
             };
-            let c = compress(&data, indices.len(), stride, Mode::Indices, Filter::None);
+            let c = compress(&data, layout(Mode::Indices, Filter::None, indices.len(), stride));
             assert_eq!(c.bytes[0], 0xd1, "version 1 header");
             assert_eq!(
                 decompress(&c.bytes, indices.len(), stride, Mode::Indices),
@@ -498,7 +587,7 @@ mod tests {
     #[test]
     fn a_bitstream_of_another_layout_is_refused() {
         let data = bytes_of(&smooth(100));
-        let c = compress(&data, 100, 12, Mode::Attributes, Filter::None);
+        let c = compress(&data, layout(Mode::Attributes, Filter::None, 100, 12));
         assert_eq!(decompress(&c.bytes, 100, 16, Mode::Attributes), None);
         assert_eq!(
             decompress(&c.bytes[..c.bytes.len() - 1], 100, 12, Mode::Attributes),
@@ -509,13 +598,13 @@ mod tests {
     #[test]
     #[should_panic(expected = "attribute stride 6")]
     fn attributes_need_a_stride_of_whole_words() {
-        let _ = compress(&[0; 12], 2, 6, Mode::Attributes, Filter::None);
+        let _ = compress(&[0; 12], layout(Mode::Attributes, Filter::None, 2, 6));
     }
 
     #[test]
     #[should_panic(expected = "indices take no filter")]
     fn indices_take_no_filter() {
-        let _ = compress(&[0; 6], 3, 2, Mode::Triangles, Filter::Exponential);
+        let _ = compress(&[0; 6], layout(Mode::Triangles, Filter::Exponential, 3, 2));
     }
 
     #[test]
