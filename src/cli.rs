@@ -144,6 +144,13 @@ struct ExportArgs {
     #[arg(long, value_name = "N", value_parser = parse_targets, allow_hyphen_values = true)]
     max_targets: Option<usize>,
 
+    /// Compress the glTF (EXT_meshopt_compression, required by the file): positions and
+    /// normals rounded to fixed steps, every buffer view through meshoptimizer's codecs. Read
+    /// by three.js, Babylon.js and glTFast (with its meshopt package), not by Blender 3.4 or
+    /// Godot. The playback error printed is the compressed file's. glTF output only.
+    #[arg(long)]
+    compress: bool,
+
     /// Print nothing on success and show no progress bar (errors still go to stderr).
     #[arg(short, long)]
     quiet: bool,
@@ -468,9 +475,11 @@ fn export(args: ExportArgs) -> ExitCode {
                 Some(_) => format!("{} keys ({} morph targets)", summary.frames, summary.frames - 1),
                 None => format!("{} frames", summary.frames),
             };
+            // A compressed file's figures are measured on its positions as a reader decodes them.
+            let decoded = if options.compress { ", as decoded" } else { "" };
             let playback = summary.playback.map_or(String::new(), |p| {
                 format!(
-                    "; in playback ({}, at {} Hz and between keys): paper stretch {}, position error {} page heights",
+                    "; in playback ({}, at {} Hz and between keys{decoded}): paper stretch {}, position error {} page heights",
                     options.interpolation.name(),
                     pagecurl::playback::RATE_HZ,
                     short_sci(p.stretch),
@@ -478,7 +487,7 @@ fn export(args: ExportArgs) -> ExitCode {
                 )
             });
             let line = format!(
-                "wrote {} ({}): {counts}, {} vertices, {} bytes; at keyframes: {edges}, lowest point {} m{playback}\n",
+                "wrote {} ({}): {counts}, {} vertices, {} bytes; at keyframes{decoded}: {edges}, lowest point {} m{playback}\n",
                 printable(&output),
                 summary.format.name(),
                 summary.vertices,
@@ -500,6 +509,7 @@ impl ExportArgs {
     /// keys go.
     fn options(&self) -> Result<Options, Error> {
         let mut options = self.turn.options()?;
+        options.compress = self.compress;
         let even = self.turn.frames.is_some() || self.turn.fps.is_some();
         let fit = [
             ("max-error", self.max_error.is_some()),
@@ -665,6 +675,7 @@ impl TurnArgs {
             thickness: self.thickness,
             front_image: self.front.clone(),
             back_image: self.back.clone(),
+            compress: false,
             size,
             grid: self.grid,
             frames,

@@ -134,6 +134,12 @@ pub struct Options {
     pub front_image: Option<std::path::PathBuf>,
     /// An image printed on the back, read after the turn. Default: none (plain paper).
     pub back_image: Option<std::path::PathBuf>,
+    /// Write a glTF export compressed (`EXT_meshopt_compression`, which the file then
+    /// requires): positions and normals rounded to fixed steps, texture coordinates to 16-bit
+    /// integers, every buffer view through meshoptimizer's codecs. The playback error then
+    /// reported is that of the file as decoded. glTF only: other formats refuse it. Default:
+    /// false.
+    pub compress: bool,
 }
 
 impl Default for Options {
@@ -152,6 +158,7 @@ impl Default for Options {
             thickness: DEFAULT_THICKNESS_M,
             front_image: None,
             back_image: None,
+            compress: false,
         }
     }
 }
@@ -230,13 +237,22 @@ impl Options {
     /// [`crate::playback::RATE_HZ`] instants a second and halfway between keys.
     #[must_use]
     pub fn playback_error(&self, animation: &Animation) -> crate::playback::PlaybackError {
+        self.keyed(animation).playback_error(self.interpolation.blend())
+    }
+
+    /// `animation`'s frames as the keys of glTF playback, on the exact turn these options
+    /// describe (see [`Options::playback_error`]).
+    pub(crate) fn keyed<'a>(
+        &'a self,
+        animation: &'a Animation,
+    ) -> crate::playback::Keyed<'a, impl Fn(f64) -> crate::curl::CurlParams + Sync + 'a> {
         let page = animation.page();
         let (size, reverse, turn) = (page.size(), self.reverse, &self.turn);
         let params = move |u: f64| turn.params(if reverse { 1.0 - u } else { u }, size);
         let frames = animation.frames();
         let duration = frames.last().expect("two frames").time;
         let keys: Vec<f64> = frames.iter().map(|f| f.time / duration).collect();
-        crate::playback::Keyed::new(page, params, duration, &keys).playback_error(self.interpolation.blend())
+        crate::playback::Keyed::new(page, params, duration, &keys)
     }
 
     fn check_thickness(&self, animation: &Animation) -> Result<()> {

@@ -186,9 +186,14 @@ pub struct Keyed<'a, F: Fn(f64) -> CurlParams> {
     shapes: Vec<Vec<DVec3>>,
     /// Rest positions of the probed vertices.
     rest: Vec<DVec2>,
-    /// Edges between probed vertices `(a, b, rest length)`, by index into `rest`.
-    edges: Vec<(usize, usize, f64)>,
+    /// The probed vertices' grid indices.
+    grid: Vec<u32>,
+    /// Edges between probed vertices, by index into `rest`.
+    edges: Vec<Edge>,
 }
+
+/// An edge between two probed vertices: `(a, b, rest length)`.
+type Edge = (usize, usize, f64);
 
 /// About the most grid vertices [`Keyed`] follows: all of them on grids of up to a quarter as
 /// many (45 × 45 quads); on bigger grids each probe brings the far ends of its edges.
@@ -198,7 +203,7 @@ impl<'a, F: Fn(f64) -> CurlParams> Keyed<'a, F> {
     /// Keys at turn times `keys` (strictly increasing, from 0 to 1) of the turn `params` on
     /// `page`, played over `duration` seconds.
     pub fn new(page: &'a Page, params: F, duration: f64, keys: &[f64]) -> Keyed<'a, F> {
-        let (rest, edges) = probes(page);
+        let (rest, grid, edges) = probes(page);
         let mut keyed = Keyed {
             page,
             params,
@@ -207,6 +212,7 @@ impl<'a, F: Fn(f64) -> CurlParams> Keyed<'a, F> {
             times: Vec::new(),
             shapes: Vec::new(),
             rest,
+            grid,
             edges,
         };
         for &u in keys {
@@ -233,6 +239,18 @@ impl<'a, F: Fn(f64) -> CurlParams> Keyed<'a, F> {
         self.keys.insert(index, u);
         self.times.insert(index, u * self.duration);
         self.shapes.insert(index, shape);
+    }
+
+    /// Moves key `index`'s shape by `by[i]` at every grid vertex i (page frame, metres): the
+    /// key as a file stores it after rounding, rather than the exact turn there.
+    ///
+    /// # Panics
+    /// If `by` does not hold one vector per grid vertex.
+    pub(crate) fn shift(&mut self, index: usize, by: &[glam::Vec3]) {
+        assert_eq!(by.len(), self.page.grid_vertex_count());
+        for (p, &i) in self.shapes[index].iter_mut().zip(&self.grid) {
+            *p += by[i as usize].as_dvec3();
+        }
     }
 
     /// Key times in turn time (0 to 1).
@@ -324,11 +342,12 @@ impl<'a, F: Fn(f64) -> CurlParams> Keyed<'a, F> {
     }
 }
 
-/// The probed vertices' rest positions and their grid edges: every grid vertex on a grid of
+/// The probed vertices' rest positions, their grid indices and their grid edges: every grid
+/// vertex on a grid of
 /// up to [`PROBES`] vertices, else the vertices on every s-th column and row (and the last),
 /// each with the three grid edges leaving it (along x, along y and the (+x, +y) diagonal: the
 /// unique edges of the page's triangles), their far ends probed too.
-fn probes(page: &Page) -> (Vec<DVec2>, Vec<(usize, usize, f64)>) {
+fn probes(page: &Page) -> (Vec<DVec2>, Vec<u32>, Vec<Edge>) {
     let grid = page.grid();
     let all = page.rest_points();
     let stride = |quads: u32| -> u32 {
@@ -345,9 +364,10 @@ fn probes(page: &Page) -> (Vec<DVec2>, Vec<(usize, usize, f64)>) {
     };
     let (cols, rows) = (lines(grid.cols), lines(grid.rows));
     let mut index = std::collections::HashMap::new();
-    let mut rest = Vec::new();
+    let (mut rest, mut probed) = (Vec::new(), Vec::new());
     let mut id = |i: u32, j: u32, rest: &mut Vec<DVec2>| -> usize {
         *index.entry((i, j)).or_insert_with(|| {
+            probed.push(page.index(i, j));
             rest.push(all[page.index(i, j) as usize]);
             rest.len() - 1
         })
@@ -372,7 +392,7 @@ fn probes(page: &Page) -> (Vec<DVec2>, Vec<(usize, usize, f64)>) {
             }
         }
     }
-    (rest, edges)
+    (rest, probed, edges)
 }
 
 /// The exact shape of the page's grid at `params` (page frame, `f64`).
@@ -381,7 +401,7 @@ fn shape(rest: &[DVec2], params: CurlParams) -> Vec<DVec3> {
 }
 
 /// The largest relative change of an edge's length from its rest length.
-fn stretch_of(points: &[DVec3], edges: &[(usize, usize, f64)]) -> f64 {
+fn stretch_of(points: &[DVec3], edges: &[Edge]) -> f64 {
     edges
         .iter()
         .map(|&(a, b, rest)| (points[a].distance(points[b]) - rest).abs() / rest)
@@ -456,11 +476,11 @@ mod tests {
     fn probes_cover_a_big_page_with_its_own_edges() {
         use crate::page::{Grid, PageSize};
         let small = Page::new(PageSize::default(), Grid { cols: 24, rows: 36 }).unwrap();
-        let (rest, edges) = probes(&small);
+        let (rest, _, edges) = probes(&small);
         assert_eq!(rest.len(), small.grid_vertex_count());
         assert_eq!(edges.len(), 24 * 37 + 25 * 36 + 24 * 36);
         let big = Page::new(PageSize::default(), Grid { cols: 400, rows: 600 }).unwrap();
-        let (rest, edges) = probes(&big);
+        let (rest, _, edges) = probes(&big);
         assert!(
             rest.len() <= PROBES * 5 / 4 && rest.len() > PROBES / 8,
             "{}",

@@ -202,6 +202,15 @@ fn start<'a>(
     path: Option<&Path>,
     control: &Control,
 ) -> Result<Scene<'a>> {
+    if options.compress && !format.plays() {
+        return Err(Error::InvalidOption {
+            option: "compress",
+            message: format!(
+                "applies to glTF output only (.glb, .gltf), whose buffer views EXT_meshopt_compression compresses; a .{} export has none",
+                format.name()
+            ),
+        });
+    }
     let page = crate::Page::new(options.size, options.grid)?;
     crate::sample::check_sampling(options.frames, options.fps)?;
     let size = MeshSize::of(&page, options.thickness);
@@ -209,7 +218,7 @@ fn start<'a>(
     // before any work.
     let placed = format.plays() && options.places_keys();
     if !placed {
-        check_size(format, &size, options.frames)?;
+        check_size(format, &size, options.frames, options)?;
         plan_memory(format, &size, options.frames, options, 0)?;
     }
     let cancelled = |e| io_error_at(path, e);
@@ -224,7 +233,7 @@ fn start<'a>(
     };
     let frames = animation.frames().len();
     if placed {
-        check_size(format, &size, frames)?;
+        check_size(format, &size, frames, options)?;
         plan_memory(format, &size, frames, options, 0)?;
     }
     let images = images::load(options.front_image.as_deref(), options.back_image.as_deref())?;
@@ -239,9 +248,12 @@ fn start<'a>(
 }
 
 /// Refuses an output larger than its format (or this tool) allows, before any work is done.
-fn check_size(format: Format, size: &MeshSize, frames: usize) -> Result<()> {
+fn check_size(format: Format, size: &MeshSize, frames: usize, options: &Options) -> Result<()> {
     let (bytes, limit) = match format {
-        Format::Glb | Format::Gltf => (gltf::estimated_bytes(size, frames), crate::limits::GLTF_MAX_BYTES),
+        Format::Glb | Format::Gltf => (
+            gltf::estimated_bytes(size, frames, options.compress),
+            crate::limits::GLTF_MAX_BYTES,
+        ),
         Format::Obj => (obj::estimated_bytes(size, frames), crate::limits::OBJ_MAX_BYTES),
         Format::Pc2 | Format::Mdd => (
             cache::cache_bytes(format, size, frames),
@@ -269,7 +281,7 @@ fn plan_memory(
 ) -> Result<memory::Plan> {
     let common = memory::Needs::common(size, frames, image_bytes);
     let own = match format {
-        Format::Glb | Format::Gltf => gltf::needs(size, frames),
+        Format::Glb | Format::Gltf => gltf::needs(size, frames, options.compress),
         Format::Obj => obj::needs(size),
         Format::Pc2 | Format::Mdd => cache::needs(size),
     };

@@ -135,6 +135,24 @@ impl MeshLayout {
         }
     }
 
+    /// Maps an output vector (a difference of output positions, or a normal) back into the
+    /// page frame: the inverse of the orientation and of a right-to-left page's mirroring.
+    #[inline]
+    #[must_use]
+    pub fn unmap(&self, v: Vec3) -> Vec3 {
+        let v = self.orientation.unmap(v);
+        match self.direction {
+            Direction::Ltr => v,
+            Direction::Rtl => Vec3::new(-v.x, v.y, v.z),
+        }
+    }
+
+    /// Half the page's thickness, metres (0 for a bare sheet).
+    #[must_use]
+    pub fn half_thickness(&self) -> f32 {
+        self.half_thickness
+    }
+
     /// The page.
     #[must_use]
     pub fn page(&self) -> &Page {

@@ -1,6 +1,7 @@
 //! The binary buffer, written view after view as the buffer plan lays it out: the mesh's
 //! indices, base shape and UVs, embedded images, the animation's times and weights, then the
-//! morph targets, streamed frame by frame.
+//! morph targets, streamed frame by frame; or under `--compress`, the bitstreams the first
+//! pass made (and the images as they are).
 
 use super::Prepared;
 use super::key_time;
@@ -44,6 +45,14 @@ impl Prepared<'_> {
     pub(super) fn write_bin(&self, w: &mut dyn Write, control: &Control) -> io::Result<()> {
         let mut w = Counted { inner: w, written: 0 };
         for view in self.plan.views() {
+            if let Some(packed) = self.packed.as_ref().filter(|_| view.compressed.is_some()) {
+                debug_assert_eq!(w.written, view.offset, "{view:?}");
+                control.check()?;
+                let c = packed.get(view.content).expect("a packed view");
+                w.write_all(&c.bytes)?;
+                w.write_all(&[0; 3][..view.padding()])?;
+                continue;
+            }
             if matches!(view.content, Content::TargetNormals(_))
                 || matches!(view.content, Content::TargetPositions(k) if k > 0)
             {

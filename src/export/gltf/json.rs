@@ -2,6 +2,7 @@
 //! view per planned view, an accessor on each, the images, materials, the mesh with its
 //! morph targets, and the animation that plays them.
 
+use super::meshopt;
 use super::plan::{BufferPlan, Content};
 use super::weights::SparseWeights;
 use crate::export::images::Image;
@@ -119,6 +120,21 @@ fn root(plan: &BufferPlan, d: Described) -> json::Root {
         extensions: None,
         extras: None,
     });
+    // Compressed: the views decompressed lie in a buffer that holds no data (a GLB's must
+    // not be the first, which is its BIN chunk).
+    let fallback = plan.fallback_len().map(|len| {
+        root.extensions_used.push(meshopt::EXTENSION.into());
+        root.extensions_required.push(meshopt::EXTENSION.into());
+        root.push(json::Buffer {
+            byte_length: USize64(len),
+            name: None,
+            uri: None,
+            extensions: Some(json::extensions::buffer::Buffer {
+                others: extension(serde_json::json!({ "fallback": true })),
+            }),
+            extras: None,
+        })
+    });
     let (verts, frames) = (plan.vertices, plan.frames);
     let index_type = if plan.wide_indices { C::U32 } else { C::U16 };
     // The vertex sets: one for every part, or for a bare sheet one a face (the back's
@@ -134,32 +150,69 @@ fn root(plan: &BufferPlan, d: Described) -> json::Root {
     let (mut times, mut weight_indices, mut weight_values) = (None, None, None);
     let mut embedded = BTreeMap::new();
     let mut target_bounds = d.target_bounds.into_iter();
+    // Compressed, UVs are 16-bit normalized integers (which glTF allows for TEXCOORD_n).
+    let (uv_size, uv_component, uv_normalized) = match plan.fallback_len() {
+        Some(_) => (4, C::U16, true),
+        None => (8, C::F32, false),
+    };
     let mut base_bounds = Some(d.base_bounds);
     for planned in plan.views() {
         // Views that several accessors read (one a vertex set) state their elements' size.
         let stride = match planned.content {
             Content::Normals | Content::TargetNormals(_) if sets.len() > 1 => Some(12),
-            Content::Uvs if sets.len() > 1 => Some(8),
+            Content::Uvs if sets.len() > 1 => Some(uv_size as usize),
             _ => None,
         };
-        let view = root.push(json::buffer::View {
-            buffer,
-            byte_length: USize64(planned.bytes),
-            byte_offset: Some(USize64(planned.offset)),
-            byte_stride: stride.map(json::buffer::Stride),
-            name: None,
-            target: target(planned.content).map(Valid),
-            extensions: None,
-            extras: None,
+        let view = root.push(match (planned.compressed, fallback) {
+            (Some(unpacked), Some(fallback)) => {
+                let l = unpacked.layout;
+                let mut compressed = serde_json::json!({
+                    "buffer": buffer.value(),
+                    "byteOffset": planned.offset,
+                    "byteLength": planned.bytes,
+                    "byteStride": l.stride,
+                    "count": l.count,
+                    "mode": l.mode.name(),
+                });
+                if l.filter != meshopt::Filter::None {
+                    compressed["filter"] = l.filter.name().into();
+                }
+                json::buffer::View {
+                    buffer: fallback,
+                    byte_length: USize64(l.bytes()),
+                    byte_offset: Some(USize64(unpacked.offset)),
+                    byte_stride: stride.map(json::buffer::Stride),
+                    name: None,
+                    target: target(planned.content).map(Valid),
+                    extensions: Some(json::extensions::buffer::View {
+                        others: extension(compressed),
+                    }),
+                    extras: None,
+                }
+            }
+            _ => json::buffer::View {
+                buffer,
+                byte_length: USize64(planned.bytes),
+                byte_offset: Some(USize64(planned.offset)),
+                byte_stride: stride.map(json::buffer::Stride),
+                name: None,
+                target: target(planned.content).map(Valid),
+                extensions: None,
+                extras: None,
+            },
         });
         // One accessor per vertex set on a view of `size`-byte elements, each set's
         // elements from its first vertex on.
-        let per_set = |root: &mut json::Root, size: u64, type_, bounds: Option<Bounds>| -> Vec<_> {
-            sets.iter()
-                .map(|&(first, count)| {
-                    accessor(root, view, first * size, count, C::F32, type_, bounds.clone())
-                })
-                .collect::<Vec<_>>()
+        let per_set_of =
+            |root: &mut json::Root, size: u64, component, type_, bounds: Option<Bounds>| -> Vec<_> {
+                sets.iter()
+                    .map(|&(first, count)| {
+                        accessor(root, view, first * size, count, component, type_, bounds.clone())
+                    })
+                    .collect::<Vec<_>>()
+            };
+        let per_set = |root: &mut json::Root, size: u64, type_, bounds: Option<Bounds>| {
+            per_set_of(root, size, C::F32, type_, bounds)
         };
         // Positions: the sets' own, or for a bare sheet the front's for both.
         let positions = |root: &mut json::Root, bounds: Option<Bounds>| -> Vec<_> {
@@ -188,7 +241,12 @@ fn root(plan: &BufferPlan, d: Described) -> json::Root {
                 }
             }
             Content::Uvs => {
-                for (set, a) in attributes.iter_mut().zip(per_set(&mut root, 8, T::Vec2, None)) {
+                for (set, a) in
+                    attributes
+                        .iter_mut()
+                        .zip(per_set_of(&mut root, uv_size, uv_component, T::Vec2, None))
+                {
+                    root.accessors[a.value()].normalized = uv_normalized;
                     set.insert(semantic(json::mesh::Semantic::TexCoords(0)), a);
                 }
             }
@@ -276,6 +334,11 @@ fn root(plan: &BufferPlan, d: Described) -> json::Root {
         d.interpolation,
     ));
     root
+}
+
+/// An extension object named `EXT_meshopt_compression`, holding `value`.
+fn extension(value: serde_json::Value) -> serde_json::Map<String, serde_json::Value> {
+    serde_json::Map::from_iter([(meshopt::EXTENSION.to_owned(), value)])
 }
 
 /// The buffer-view target of a view's content: vertex attributes and indices have one,

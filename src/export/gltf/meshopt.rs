@@ -17,13 +17,13 @@
 //! filter, at a step tied to the playback bound and the shortest paper edge
 //! ([`position_exponent`]); normal deltas the same way at 2^-8 ([`NORMAL_EXPONENT`]: they
 //! reach 2 on a page that turns over, beyond any normalized integer); UVs as 16-bit
-//! normalized integers (`KHR_mesh_quantization`, [`unorm16`]). 16-bit positions under
-//! `KHR_mesh_quantization` were a little smaller, but the x deltas of a turn span twice the
-//! page's width, which fixes their step at 2W / 32767 (6.6 µm on the default page, 2.0e-3 of
-//! added stretch there, and more on finer grids). The codec sees byte-wise differences
+//! normalized integers ([`unorm16`], which glTF allows for texture coordinates without an
+//! extension). 16-bit positions under `KHR_mesh_quantization` were a little smaller, but the
+//! x deltas of a turn span twice the page's width, which fixes their step at 2W / 32767
+//! (6.6 µm on the default page, 2.0e-3 of added stretch there, and more on finer grids); so
+//! the file needs `EXT_meshopt_compression` alone. The codec sees byte-wise differences
 //! between consecutive elements, so the order of the vertices matters as much as the
-//! rounding: along the binding the turn changes least from one vertex to the next, and each
-//! face stored that way takes half the bytes of rows across the page.
+//! rounding (see [`super::pack`]).
 //!
 //! The codecs are meshoptimizer's, through the `meshopt` crate. The extension fixes their
 //! format versions: version 0 of the attribute codec (header byte `0xa0`; newer versions

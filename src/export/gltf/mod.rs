@@ -14,30 +14,36 @@
 //! flat however long the animation, and batched within the memory budget (see
 //! [`super::memory`]). Every long loop checks for cancellation between frames or pieces.
 //!
+//! Under `--compress` ([`Options::compress`](crate::Options::compress)) the first pass also
+//! packs every frame ([`pack`]): its target's views are compressed there and held until they
+//! are written, so there is no second pass; the bounds, the metrics and the playback error
+//! are then measured on the positions as decoded.
+//!
 //! The rooms: [`plan`] lays out the binary buffer once; [`json`] builds the JSON from that
-//! plan, [`bin`] writes the buffer by it, [`glb`] wraps both in a GLB container; this file
-//! runs the first pass and puts the files in place.
+//! plan, [`bin`] writes the buffer by it, [`glb`] wraps both in a GLB container; [`pack`]
+//! and [`meshopt`] make the compressed views; this file runs the first pass and puts the
+//! files in place.
 
 mod bin;
 mod glb;
 mod json;
-// Not yet wired into the writer: `--compress` will be.
-#[allow(dead_code)]
 mod meshopt;
+mod pack;
 mod plan;
 mod weights;
 
 use super::atomic::Staging;
-use super::frames::{Source, sidecar};
+use super::frames::{Scratch, Source, sidecar};
 use super::images::Image;
 use super::memory::{Needs, Plan};
 use super::{Control, Scene, Summary, file_stem, frame_label, io_error, io_error_at, stream};
-use crate::mesh::MeshSize;
-use crate::sample::{FrameBuf, FrameMetrics};
+use crate::mesh::{self, MeshSize};
+use crate::sample::FrameMetrics;
 use crate::{Error, Format, Result, limits};
 use glam::Vec3;
 use json::{Bounds, Companions, Described, MeshExtras};
-use plan::{BufferPlan, WeightBytes};
+use pack::{Packed, Packer};
+use plan::{BufferPlan, WeightEntries};
 use std::io::{self, Write};
 use std::path::Path;
 use std::sync::atomic::AtomicU64;
@@ -57,19 +63,22 @@ fn key_time(seconds: f64) -> f32 {
     }
 }
 
-/// Each frame adds two accessors, two buffer views, a name and a row of extras to the JSON.
+/// Each frame adds two accessors, two buffer views (compressed: with their extension
+/// objects), a name and a row of extras to the JSON.
 const JSON_PER_FRAME: u64 = 2048;
 
 /// An upper bound on the size of the whole asset (JSON and binary, images aside), cheap
-/// enough to check before any work is done.
-pub(crate) fn estimated_bytes(size: &MeshSize, frames: usize) -> u64 {
+/// enough to check before any work is done; compressed, with every view at the most its
+/// codec can make of it.
+pub(crate) fn estimated_bytes(size: &MeshSize, frames: usize, compress: bool) -> u64 {
     // At most eleven non-zero weights a key (see `weights`), 32-bit indices.
-    let entries = 11 * frames as u64;
-    let weights = WeightBytes {
-        indices: 4 * entries,
-        values: 4 * entries,
+    let weights = WeightEntries {
+        entries: 11 * frames,
+        wide: true,
     };
-    let bin = BufferPlan::new(size, frames, weights, &[]).len();
+    let bound = |_, layout: meshopt::Layout| layout.bound();
+    let compressed = compress.then_some(&bound as plan::CompressedLen);
+    let bin = BufferPlan::new(size, frames, weights, &[], compressed).len();
     glb::len((64 << 10) + JSON_PER_FRAME * frames as u64, bin)
 }
 
@@ -77,11 +86,39 @@ pub(crate) fn estimated_bytes(size: &MeshSize, frames: usize) -> u64 {
 /// bytes a vertex), the UVs while they are written (12), the JSON (its objects and its text,
 /// twice [`JSON_PER_FRAME`] a frame); and per frame in flight its sample (24 bytes a grid
 /// vertex) and its target's deltas (24 bytes a vertex).
-pub(crate) fn needs(size: &MeshSize, frames: usize) -> Needs {
+///
+/// Compressed, also the vertex order and the base as decoded (32 bytes a vertex), the
+/// triangles while they are sorted (12 bytes each) and every view's bitstream, held until it
+/// is written (each at the most its codec makes of it); and per frame in flight its positions
+/// and normals (24 bytes a vertex), their deltas and the words stored (48), the positions as
+/// decoded, in the output and in the page frame (36), the target's bitstreams (at most what
+/// their codec makes of them), and the paper and its error (24 bytes a grid vertex).
+pub(crate) fn needs(size: &MeshSize, frames: usize, compress: bool) -> Needs {
     let verts = size.vertices as u64;
+    let json = 2 * JSON_PER_FRAME * frames as u64;
+    if !compress {
+        return Needs {
+            fixed: 36 * verts + json,
+            per_frame: 24 * size.grid_vertices as u64 + 24 * verts,
+        };
+    }
+    let entries = 11 * frames;
+    let weights = WeightEntries { entries, wide: true };
+    let bound = |_, layout: meshopt::Layout| layout.bound();
+    let held = BufferPlan::new(size, frames, weights, &[], Some(&bound)).len();
+    let points = plan::shared_face(size).unwrap_or(size.vertices);
+    let target = |count: usize| {
+        meshopt::Layout {
+            mode: meshopt::Mode::Attributes,
+            filter: meshopt::Filter::Exponential,
+            count,
+            stride: 12,
+        }
+        .bound()
+    };
     Needs {
-        fixed: 36 * verts + 2 * JSON_PER_FRAME * frames as u64,
-        per_frame: 24 * size.grid_vertices as u64 + 24 * verts,
+        fixed: 36 * verts + json + 32 * verts + 12 * size.triangles as u64 + held,
+        per_frame: 48 * size.grid_vertices as u64 + 108 * verts + target(points) + target(size.vertices),
     }
 }
 
@@ -102,57 +139,98 @@ pub(crate) struct Prepared<'a> {
     weights: SparseWeights,
     /// How frames are batched.
     batches: Plan,
+    /// Under `--compress`, every view's bitstream.
+    packed: Option<Packed>,
 }
 
 /// What the first pass over the frames finds.
 struct FirstPass {
-    /// Frame 0: the base shape, positions then normals.
-    base: (Vec<Vec3>, Vec<Vec3>),
-    /// Every frame's metrics.
+    /// Every frame's metrics (compressed: of the frame as decoded).
     metrics: Vec<FrameMetrics>,
-    /// The exact bounds of every target's POSITION deltas.
+    /// The exact bounds of every target's POSITION deltas (compressed: as decoded); the
+    /// first key, the base, has none.
     target_bounds: Vec<Bounds>,
+    /// Compressed, every target's bitstreams.
+    targets: Vec<pack::Target>,
 }
 
-/// The first pass: the base shape, exact bounds of every target's POSITION deltas, and the
-/// metrics.
-fn first_pass(source: &Source, batches: Plan, control: &Control) -> Result<FirstPass> {
+/// What the first pass finds of one frame.
+struct Pass1Frame {
+    metrics: FrameMetrics,
+    bounds: Bounds,
+    /// Compressed: the target's bitstreams (none for the base).
+    target: Option<pack::Target>,
+    /// Compressed: how far the paper as decoded lies from the exact key, at every grid vertex.
+    paper_error: Option<Vec<Vec3>>,
+}
+
+/// The first pass: the exact bounds of every target's POSITION deltas from `base`, and the
+/// metrics; with a packer, every target packed, and `keyed`'s keys moved to where the file
+/// as decoded has them.
+fn first_pass<F: Fn(f64) -> crate::curl::CurlParams>(
+    source: &Source,
+    base: &(Vec<Vec3>, Vec<Vec3>),
+    batches: Plan,
+    control: &Control,
+    packer: Option<&Packer>,
+    keyed: &mut crate::playback::Keyed<'_, F>,
+) -> Result<FirstPass> {
     let frames = source.frames();
-    let base = {
-        let mut s = source.scratch();
-        source.frame(0, &mut s);
-        (s.positions, s.normals)
-    };
     let (work, done) = (2 * frames as u64, AtomicU64::new(0));
-    let (mut metrics, mut target_bounds) = (Vec::with_capacity(frames), Vec::with_capacity(frames));
+    let mut pass = FirstPass {
+        metrics: Vec::with_capacity(frames),
+        target_bounds: Vec::with_capacity(frames),
+        targets: Vec::new(),
+    };
     stream::ordered(
         frames,
         batches,
-        FrameBuf::default,
-        |frame, k| {
+        || match packer {
+            Some(_) => source.scratch(),
+            None => Scratch::default(),
+        },
+        |s: &mut Scratch, k| {
             control.check()?;
+            if let Some(packer) = packer {
+                source.frame(k, s);
+                let params = source.animation.frames()[k].params;
+                let key = packer.key(&source.layout, &s.positions, &s.normals, params, k > 0);
+                return Ok(Pass1Frame {
+                    metrics: key.metrics,
+                    bounds: key.bounds,
+                    target: key.target,
+                    paper_error: Some(key.paper_error),
+                });
+            }
             let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
-            let metrics = source.frame_with(k, frame, |i, p, _| {
+            let metrics = source.frame_with(k, &mut s.frame, |i, p, _| {
                 let d = p - base.0[i];
                 lo = lo.min(d);
                 hi = hi.max(d);
             });
-            Ok((metrics, (lo.to_array().to_vec(), hi.to_array().to_vec())))
+            Ok(Pass1Frame {
+                metrics,
+                bounds: (lo.to_array().to_vec(), hi.to_array().to_vec()),
+                target: None,
+                paper_error: None,
+            })
         },
-        |_, (m, bounds): (FrameMetrics, Bounds)| {
+        |k, frame: Pass1Frame| {
             control.tick(&done, work)?;
-            metrics.push(m);
-            target_bounds.push(bounds);
+            pass.metrics.push(frame.metrics);
+            if k > 0 {
+                pass.target_bounds.push(frame.bounds);
+            }
+            if let Some(paper_error) = frame.paper_error {
+                keyed.shift(k, &paper_error);
+            }
+            pass.targets.extend(frame.target);
             Ok(())
         },
     )
     // Only a cancellation stops this pass: it computes frames and touches no file.
     .map_err(|e: io::Error| io_error_at(None, e))?;
-    Ok(FirstPass {
-        base,
-        metrics,
-        target_bounds,
-    })
+    Ok(pass)
 }
 
 /// Per-component bounds of `values`.
@@ -170,7 +248,11 @@ fn prepare<'a>(scene: &'a Scene, companions: Option<&Companions>, control: &Cont
     let (source, images, batches) = (scene.source(), &scene.images[..], scene.batches);
     let (animation, options) = (&scene.animation, scene.options);
     let frames = source.frames();
-    let pass = first_pass(&source, batches, control)?;
+    let base = {
+        let mut s = source.scratch();
+        source.frame(0, &mut s);
+        (s.positions, s.normals)
+    };
     let embedded: Vec<u64> = match companions {
         None => images.iter().map(|i| i.bytes.len() as u64).collect(),
         Some(_) => Vec::new(),
@@ -181,16 +263,51 @@ fn prepare<'a>(scene: &'a Scene, companions: Option<&Companions>, control: &Cont
         .map(|f| f64::from(key_time(f.time)))
         .collect();
     let weights = SparseWeights::new(&times, options.interpolation);
-    let weight_bytes = WeightBytes {
-        indices: weights.index_bytes(),
-        values: weights.value_bytes(),
+    let entries = WeightEntries {
+        entries: weights.entries.len(),
+        wide: weights.wide(),
     };
-    let plan = BufferPlan::new(&source.layout.size(), frames, weight_bytes, &embedded);
-    let playback = options.playback_error(animation);
+    let size = source.layout.size();
+    let shared_face = plan::shared_face(&size);
+    let packer = options.compress.then(|| {
+        let page = animation.page();
+        let bound = animation
+            .bound()
+            .unwrap_or(crate::keying::Bound::default().stretch);
+        let exponent = pack::position_exponent(page, options.thickness, bound);
+        Packer::new(&source.layout, shared_face, exponent, &base)
+    });
+    let mut keyed = options.keyed(animation);
+    let pass = first_pass(
+        &source,
+        &base,
+        batches,
+        control,
+        packer.as_ref().map(|p| &p.0),
+        &mut keyed,
+    )?;
+    let playback = keyed.playback_error(options.interpolation.blend());
+    let (packed, base_bounds) = match packer {
+        Some((packer, packed_base)) => {
+            let bounds = packed_base.bounds.clone();
+            let packed = pack_views(&source, &packer, packed_base, &weights, pass.targets);
+            (Some(packed), bounds)
+        }
+        None => (None, bounds_of(&base.0)),
+    };
+    let stored = |content, layout| {
+        let c = packed
+            .as_ref()
+            .and_then(|p| p.get(content))
+            .expect("a packed view");
+        debug_assert_eq!(c.layout, layout, "{content:?}");
+        c.bytes.len() as u64
+    };
+    let compressed = packed.is_some().then_some(&stored as plan::CompressedLen);
+    let plan = BufferPlan::new(&size, frames, entries, &embedded, compressed);
     let described = Described {
-        base_bounds: bounds_of(&pass.base.0),
-        // The first key is the base shape: it has no target.
-        target_bounds: pass.target_bounds.into_iter().skip(1).collect(),
+        base_bounds,
+        target_bounds: pass.target_bounds,
         weights: &weights,
         images,
         companions,
@@ -209,12 +326,51 @@ fn prepare<'a>(scene: &'a Scene, companions: Option<&Companions>, control: &Cont
         images,
         json,
         plan,
-        base: pass.base,
+        base,
         metrics: pass.metrics,
         playback,
         weights,
         batches,
+        packed,
     })
+}
+
+/// Every view but the targets' (packed in the first pass) packed.
+fn pack_views(
+    source: &Source,
+    packer: &Packer,
+    base: pack::PackedBase,
+    weights: &SparseWeights,
+    targets: Vec<pack::Target>,
+) -> Packed {
+    let layout = &source.layout;
+    let wide = plan::wide_indices(layout.vertex_count());
+    let shared_face = plan::shared_face(&layout.size());
+    let indices = layout
+        .parts()
+        .into_iter()
+        .map(|part| {
+            let first = match (shared_face, part) {
+                (Some(g), mesh::Part::Back) => g as u32,
+                _ => 0,
+            };
+            (part, packer.triangles(layout, part, first, wide))
+        })
+        .collect();
+    let times: Vec<u8> = (source.animation.frames().iter())
+        .flat_map(|f| key_time(f.time).to_le_bytes())
+        .collect();
+    let index_stride = if weights.wide() { 4 } else { 2 };
+    Packed {
+        indices,
+        positions: base.positions,
+        normals: base.normals,
+        uvs: packer.uvs(&layout.uvs()),
+        times: pack::exact(&times, meshopt::Mode::Attributes, 4),
+        weight_indices: pack::exact(&weights.index_data(), meshopt::Mode::Indices, index_stride),
+        weight_values: pack::exact(&weights.value_data(), meshopt::Mode::Attributes, 4),
+        targets,
+    }
 }
 
 impl Prepared<'_> {
@@ -314,5 +470,59 @@ mod tests {
             }
         }
         assert_eq!(key_time(0.0), 0.0);
+    }
+
+    #[test]
+    fn the_size_estimate_and_the_memory_held_bound_what_is_written() {
+        use crate::Options;
+        let cases = [
+            Options::default(),
+            Options {
+                thickness: 0.0,
+                grid: crate::Grid { cols: 2, rows: 2 },
+                keys: crate::Keys::Even,
+                frames: 600,
+                ..Options::default()
+            },
+            Options {
+                grid: crate::Grid { cols: 200, rows: 200 },
+                keys: crate::Keys::Even,
+                frames: 3,
+                ..Options::default()
+            },
+        ];
+        for plain in cases {
+            for compress in [false, true] {
+                let options = Options {
+                    compress,
+                    ..plain.clone()
+                };
+                let scene = super::super::start(Format::Glb, &options, None, &Control::default()).unwrap();
+                let prepared = prepare(&scene, None, &Control::default()).unwrap();
+                let size = prepared.source.layout.size();
+                let frames = prepared.source.frames();
+                let mut written = Vec::new();
+                prepared.write_glb(&mut written, &Control::default()).unwrap();
+                let what = format!("{:?} × {frames}, compress {compress}", options.grid);
+                assert_eq!(written.len() as u64, prepared.glb_len(), "{what}");
+                assert!(
+                    written.len() as u64 <= estimated_bytes(&size, frames, compress),
+                    "{what}: {} bytes",
+                    written.len()
+                );
+                assert!(
+                    prepared.json.len() as u64 <= (64 << 10) + JSON_PER_FRAME * frames as u64,
+                    "{what}: {} bytes of JSON",
+                    prepared.json.len()
+                );
+                if compress {
+                    // Every bitstream within the bound its memory is counted at.
+                    for view in prepared.plan.views() {
+                        let layout = view.compressed.expect("every view compressed").layout;
+                        assert!(view.bytes <= layout.bound(), "{what}: {view:?}");
+                    }
+                }
+            }
+        }
     }
 }

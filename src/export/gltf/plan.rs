@@ -1,7 +1,14 @@
 //! The binary buffer's layout, worked out once: every buffer view in the order it is
 //! written, with its offset, length and content. The JSON's buffer views and accessors, the
 //! binary writer and the size estimate all read it.
+//!
+//! Under `--compress` every view but the images is written compressed
+//! (`EXT_meshopt_compression`): the buffer holds the views' bitstreams, and each view also
+//! has the place it takes once decompressed, in a *fallback* buffer that holds no data (its
+//! `byteLength` only: a decoder writes the views into memory of that size). The
+//! [`Content::form`] of each view says how it is stored.
 
+use super::meshopt::{Filter, Layout, Mode};
 use crate::mesh::{MeshSize, Part};
 
 /// `n` rounded up to a multiple of 4: every buffer view starts 4-byte aligned.
@@ -12,6 +19,14 @@ pub(super) fn pad4(n: u64) -> u64 {
 /// Whether vertex indices need 32 bits (16-bit indices may not use 65535, the restart value).
 pub(super) fn wide_indices(vertices: usize) -> bool {
     vertices > usize::from(u16::MAX)
+}
+
+/// For a bare sheet, whose two faces lie at the same places: the vertices of one face (see
+/// [`BufferPlan::shared_face`]); `None` for a page with a rim.
+pub(super) fn shared_face(size: &MeshSize) -> Option<usize> {
+    size.present_parts()
+        .all(|(p, _)| p != Part::Rim)
+        .then_some(size.grid_vertices)
 }
 
 /// What a buffer view holds.
@@ -28,7 +43,7 @@ pub(super) enum Content {
     Positions,
     /// The base shape's normals.
     Normals,
-    /// Texture coordinates: `f32` u, v per vertex.
+    /// Texture coordinates: `f32` u, v per vertex (compressed: 16-bit normalized integers).
     Uvs,
     /// An embedded image, by its index among the images: the file's bytes.
     Image(usize),
@@ -45,13 +60,22 @@ pub(super) enum Content {
     TargetNormals(usize),
 }
 
-/// One buffer view: where it starts in the buffer, how many bytes it holds (before its
-/// padding) and what.
+/// One buffer view: where it starts in the buffer, how many bytes it holds there (before
+/// its padding) and what; compressed, where it lies once decompressed.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct View {
     pub(super) content: Content,
     pub(super) offset: u64,
     pub(super) bytes: u64,
+    pub(super) compressed: Option<Unpacked>,
+}
+
+/// A compressed view once decompressed: its layout, and its place in the fallback buffer
+/// (`layout.bytes()` from `offset`).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Unpacked {
+    pub(super) layout: Layout,
+    pub(super) offset: u64,
 }
 
 impl View {
@@ -61,11 +85,13 @@ impl View {
     }
 }
 
-/// Every buffer view of the asset's one buffer, in the order they are written.
+/// Every buffer view of the asset's buffer, in the order they are written.
 #[derive(Clone, Debug)]
 pub(super) struct BufferPlan {
     views: Vec<View>,
     len: u64,
+    /// Under `--compress`, the fallback buffer's length: every view decompressed.
+    fallback_len: Option<u64>,
     /// Whether indices are 32-bit.
     pub(super) wide_indices: bool,
     /// Vertices of the mesh.
@@ -79,60 +105,140 @@ pub(super) struct BufferPlan {
     pub(super) shared_face: Option<usize>,
 }
 
-/// The bytes of the weights output's sparse entries: indices, then values.
+/// The weights output's sparse entries: how many, and whether their indices take 32 bits.
 #[derive(Clone, Copy, Debug)]
-pub(super) struct WeightBytes {
-    pub(super) indices: u64,
-    pub(super) values: u64,
+pub(super) struct WeightEntries {
+    pub(super) entries: usize,
+    pub(super) wide: bool,
+}
+
+/// The compressed size of each view under `--compress`: its bytes as compressed (or an
+/// upper bound on them, for an estimate), given its content and layout.
+pub(super) type CompressedLen<'a> = &'a dyn Fn(Content, Layout) -> u64;
+
+/// The counts that fix every view's size.
+#[derive(Clone, Copy, Debug)]
+struct Counts {
+    vertices: usize,
+    /// Positions stored: every vertex's, or a bare sheet's front face's.
+    points: usize,
+    frames: usize,
+    wide_indices: bool,
+    weights: WeightEntries,
+}
+
+impl Counts {
+    /// How `--compress` stores `content` (`None`: as it is; images, compressed already).
+    ///
+    /// Positions, normals and their deltas are floats rounded for the exponential filter
+    /// (see [`super::meshopt`]); UVs 16-bit normalized integers; indices, times and weights
+    /// exactly as they are.
+    fn form(&self, content: Content) -> Option<Layout> {
+        let index_stride = |wide: bool| if wide { 4 } else { 2 };
+        let (mode, filter, count, stride) = match content {
+            Content::Indices { triangles, .. } => (
+                Mode::Triangles,
+                Filter::None,
+                3 * triangles,
+                index_stride(self.wide_indices),
+            ),
+            Content::Positions | Content::TargetPositions(_) => {
+                (Mode::Attributes, Filter::Exponential, self.points, 12)
+            }
+            Content::Normals | Content::TargetNormals(_) => {
+                (Mode::Attributes, Filter::Exponential, self.vertices, 12)
+            }
+            Content::Uvs => (Mode::Attributes, Filter::None, self.vertices, 4),
+            Content::Image(_) => return None,
+            Content::Times => (Mode::Attributes, Filter::None, self.frames, 4),
+            Content::WeightIndices => (
+                Mode::Indices,
+                Filter::None,
+                self.weights.entries,
+                index_stride(self.weights.wide),
+            ),
+            Content::WeightValues => (Mode::Attributes, Filter::None, self.weights.entries, 4),
+        };
+        Some(Layout {
+            mode,
+            filter,
+            count,
+            stride,
+        })
+    }
+
+    /// The bytes of `content` stored as it is (images aside, whose sizes are given).
+    fn plain_bytes(&self, content: Content) -> u64 {
+        let index = |wide: bool| if wide { 4 } else { 2 };
+        let (verts, points) = (self.vertices as u64, self.points as u64);
+        let entries = self.weights.entries as u64;
+        match content {
+            Content::Indices { triangles, .. } => 3 * triangles as u64 * index(self.wide_indices),
+            Content::Positions | Content::TargetPositions(_) => 12 * points,
+            Content::Normals | Content::TargetNormals(_) => 12 * verts,
+            Content::Uvs => 8 * verts,
+            Content::Image(_) => unreachable!("an image's size is its file's"),
+            Content::Times => 4 * self.frames as u64,
+            Content::WeightIndices => entries * index(self.weights.wide),
+            Content::WeightValues => 4 * entries,
+        }
+    }
 }
 
 impl BufferPlan {
-    /// The layout for a mesh of `size` over `frames` keys whose weights take `weights`, with
-    /// images of `images` bytes embedded after the UVs (none for a `.gltf`, whose images are
-    /// files of their own).
-    pub(super) fn new(size: &MeshSize, frames: usize, weights: WeightBytes, images: &[u64]) -> BufferPlan {
-        let verts = size.vertices as u64;
+    /// The layout for a mesh of `size` over `frames` keys whose weights have `weights`
+    /// entries, with images of `images` bytes embedded after the UVs (none for a `.gltf`,
+    /// whose images are files of their own); under `--compress`, with every other view
+    /// compressed to the bytes `compressed` gives.
+    pub(super) fn new(
+        size: &MeshSize,
+        frames: usize,
+        weights: WeightEntries,
+        images: &[u64],
+        compressed: Option<CompressedLen>,
+    ) -> BufferPlan {
         let wide = wide_indices(size.vertices);
-        let vec3 = 12 * verts;
-        let shared_face = size
+        let shared_face = shared_face(size);
+        let counts = Counts {
+            vertices: size.vertices,
+            // Positions: the front face's alone when the back shares them.
+            points: shared_face.unwrap_or(size.vertices),
+            frames,
+            wide_indices: wide,
+            weights,
+        };
+        let mut contents: Vec<Content> = size
             .present_parts()
-            .all(|(p, _)| p != Part::Rim)
-            .then_some(size.grid_vertices);
-        // Positions: the front face's alone when the back shares them.
-        let points = shared_face.map_or(vec3, |g| 12 * g as u64);
-        let mut contents: Vec<(Content, u64)> = size
-            .present_parts()
-            .map(|(part, triangles)| {
-                let bytes = 3 * triangles as u64 * if wide { 4 } else { 2 };
-                (Content::Indices { part, triangles }, bytes)
-            })
+            .map(|(part, triangles)| Content::Indices { part, triangles })
             .collect();
-        contents.extend([
-            (Content::Positions, points),
-            (Content::Normals, vec3),
-            (Content::Uvs, 8 * verts),
-        ]);
-        contents.extend(images.iter().enumerate().map(|(i, &b)| (Content::Image(i), b)));
-        let f = frames as u64;
-        contents.extend([
-            (Content::Times, 4 * f),
-            (Content::WeightIndices, weights.indices),
-            (Content::WeightValues, weights.values),
-        ]);
+        contents.extend([Content::Positions, Content::Normals, Content::Uvs]);
+        contents.extend((0..images.len()).map(Content::Image));
+        contents.extend([Content::Times, Content::WeightIndices, Content::WeightValues]);
         for k in 0..frames - 1 {
-            contents.extend([
-                (Content::TargetPositions(k), points),
-                (Content::TargetNormals(k), vec3),
-            ]);
+            contents.extend([Content::TargetPositions(k), Content::TargetNormals(k)]);
         }
-        let mut offset = 0;
+        let (mut offset, mut fallback) = (0, 0);
         let views = contents
             .into_iter()
-            .map(|(content, bytes)| {
+            .map(|content| {
+                let form = compressed.and_then(|len| Some((counts.form(content)?, len)));
+                let (bytes, compressed) = match (content, form) {
+                    (Content::Image(i), _) => (images[i], None),
+                    (_, Some((layout, len))) => {
+                        let unpacked = Unpacked {
+                            layout,
+                            offset: fallback,
+                        };
+                        fallback += pad4(layout.bytes());
+                        (len(content, layout), Some(unpacked))
+                    }
+                    (_, None) => (counts.plain_bytes(content), None),
+                };
                 let view = View {
                     content,
                     offset,
                     bytes,
+                    compressed,
                 };
                 offset += pad4(bytes);
                 view
@@ -141,6 +247,7 @@ impl BufferPlan {
         BufferPlan {
             views,
             len: offset,
+            fallback_len: compressed.map(|_| fallback),
             wide_indices: wide,
             vertices: size.vertices,
             frames,
@@ -151,6 +258,11 @@ impl BufferPlan {
     /// The buffer's length in bytes, padding included.
     pub(super) fn len(&self) -> u64 {
         self.len
+    }
+
+    /// Under `--compress`, the fallback buffer's length: where the views lie decompressed.
+    pub(super) fn fallback_len(&self) -> Option<u64> {
+        self.fallback_len
     }
 
     /// Every view, in the order they are written.
@@ -164,9 +276,9 @@ mod tests {
     use super::*;
     use crate::page::{Grid, Page, PageSize};
 
-    const WEIGHTS: WeightBytes = WeightBytes {
-        indices: 6,
-        values: 12,
+    const WEIGHTS: WeightEntries = WeightEntries {
+        entries: 3,
+        wide: false,
     };
 
     fn size(cols: u32, rows: u32, thickness: f64) -> MeshSize {
@@ -183,7 +295,7 @@ mod tests {
             (size(3, 5, 1e-4), vec![5, 8]),
             (size(200, 200, 0.0), vec![1]),
         ] {
-            let plan = BufferPlan::new(&size, 4, WEIGHTS, &images);
+            let plan = BufferPlan::new(&size, 4, WEIGHTS, &images, None);
             let mut end = 0;
             for view in plan.views() {
                 assert_eq!(view.offset, end, "{view:?}");
@@ -204,12 +316,44 @@ mod tests {
     #[test]
     fn indices_widen_past_65535_vertices() {
         // 200 × 200 quads: 2 × 201² = 80802 vertices.
-        let plan = BufferPlan::new(&size(200, 200, 0.0), 2, WEIGHTS, &[]);
+        let plan = BufferPlan::new(&size(200, 200, 0.0), 2, WEIGHTS, &[], None);
         assert!(plan.wide_indices);
         let Content::Indices { triangles, .. } = plan.views()[0].content else {
             panic!("indices first")
         };
         assert_eq!(plan.views()[0].bytes, 12 * triangles as u64);
-        assert!(!BufferPlan::new(&size(24, 36, 0.0), 2, WEIGHTS, &[]).wide_indices);
+        assert!(!BufferPlan::new(&size(24, 36, 0.0), 2, WEIGHTS, &[], None).wide_indices);
+    }
+
+    #[test]
+    fn compressed_views_have_a_place_in_the_fallback_buffer_and_images_stay_as_they_are() {
+        for size in [size(3, 5, 1e-4), size(24, 36, 0.0)] {
+            // Every view compresses to 5 bytes but the images (7 and 9 bytes).
+            let plan = BufferPlan::new(&size, 4, WEIGHTS, &[7, 9], Some(&|_, _| 5));
+            let (mut end, mut fallback) = (0, 0);
+            for view in plan.views() {
+                assert_eq!(view.offset, end, "{view:?}");
+                end = view.offset + pad4(view.bytes);
+                match (view.content, view.compressed) {
+                    (Content::Image(i), None) => assert_eq!(view.bytes, [7, 9][i]),
+                    (_, Some(unpacked)) => {
+                        assert_eq!(view.bytes, 5);
+                        assert_eq!(unpacked.offset, fallback, "{view:?}");
+                        fallback += pad4(unpacked.layout.bytes());
+                    }
+                    _ => panic!("{view:?}"),
+                }
+            }
+            assert_eq!((plan.len(), plan.fallback_len()), (end, Some(fallback)));
+            let uvs = plan.views().iter().find(|v| v.content == Content::Uvs).unwrap();
+            assert_eq!(uvs.compressed.unwrap().layout.bytes(), 4 * size.vertices as u64);
+            let positions = plan
+                .views()
+                .iter()
+                .find(|v| v.content == Content::Positions)
+                .unwrap();
+            let points = plan.shared_face.unwrap_or(size.vertices);
+            assert_eq!(positions.compressed.unwrap().layout.count, points);
+        }
     }
 }

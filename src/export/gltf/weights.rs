@@ -68,11 +68,6 @@ impl SparseWeights {
         self.entries.len() as u64 * if self.wide() { 4 } else { 2 }
     }
 
-    /// Bytes of the values.
-    pub(super) fn value_bytes(&self) -> u64 {
-        4 * self.entries.len() as u64
-    }
-
     /// The indices' bytes, little-endian.
     pub(super) fn index_data(&self) -> Vec<u8> {
         let wide = self.wide();
