@@ -33,6 +33,7 @@ Examples:
   pagecurl export -o card.glb --thickness 1.5mm        a card page
   pagecurl preview -o turn.png --turn flick            a contact sheet of the flick
   pagecurl inspect page.glb                            frames, vertices and errors of a file
+  pagecurl shader --lang glsl -o pagecurl.glsl         the curl as a GPU shader library
 
 Environment: PAGECURL_KERNEL=portable, avx2 or avx512 picks the curl kernel's instruction \
 set (default: the fastest this CPU has; every choice writes the same bytes, only the speed \
@@ -77,6 +78,20 @@ Exit status: 0 success, 2 usage error, 3 the file is missing, not a regular file
 or not a valid animated mesh, 4 I/O error (a file that exists cannot be read), 130 \
 interrupted, 141 standard output closed early.";
 
+const SHADER_HELP: &str = "Examples:
+  pagecurl shader --lang glsl -o pagecurl.glsl               GLSL ES 3.00 (WebGL 2), no #version, no main
+  pagecurl shader --lang wgsl                                WGSL to standard output
+  pagecurl shader --lang hlsl --orientation upright --thickness 0 -o pagecurl.hlsl
+
+Every language has the same functions: pagecurl_position(page_xy, curl) and \
+pagecurl_normal(page_xy, curl) for the front face, pagecurl_back_position and \
+pagecurl_back_normal for the back, pagecurl_rim_normal(a_xy, b_xy, curl) for the rim; page_xy \
+in metres (page frame), curl = (theta, apex_y, rotation) in radians and metres; they return \
+glTF coordinates, the numbers an export with the same options holds.
+
+Exit status: 0 success, 2 usage error, 4 I/O error (the file cannot be written), 141 standard \
+output closed early.";
+
 /// Long work shows a progress bar on a terminal once it has run this long.
 const PROGRESS_AFTER: Duration = Duration::from_millis(500);
 
@@ -118,6 +133,52 @@ enum Command {
         #[arg(long)]
         allow_outside: bool,
     },
+    /// Write the curl as a GPU shader library in WGSL, GLSL or HLSL: the same curl, rotation
+    /// and placement as the exports, for an engine or a web page that turns the page itself.
+    #[command(after_help = SHADER_HELP)]
+    Shader(ShaderArgs),
+}
+
+#[derive(Args)]
+struct ShaderArgs {
+    /// The shading language: wgsl, glsl (GLSL ES 3.00, for WebGL 2 and OpenGL) or hlsl
+    /// (Shader Model 5.0).
+    #[arg(long, value_enum)]
+    lang: LangArg,
+
+    /// Output file [default: standard output]. An extension .wgsl, .glsl or .hlsl must name
+    /// the --lang.
+    #[arg(short, long, value_name = "PATH")]
+    output: Option<PathBuf>,
+
+    /// Where the book lies: flat on the ground (XZ plane, page facing +Y) or upright on a
+    /// reading stand (XY plane, page facing +Z).
+    #[arg(long, value_enum, default_value_t = OrientationArg::Flat)]
+    orientation: OrientationArg,
+
+    /// Reading direction: ltr pages start on the right and land on the left; rtl start on
+    /// the left and land on the right.
+    #[arg(long, value_enum, default_value_t = DirectionArg::Ltr)]
+    direction: DirectionArg,
+
+    /// Page thickness, as export takes it: millimetres, or a length with a unit (0.1mm,
+    /// 100um) [default: 0.1 (mm); 0, or 0.001 to 10 mm].
+    #[arg(long, value_name = "LENGTH", default_value = "0.1", hide_default_value = true, value_parser = parse_thickness, allow_hyphen_values = true)]
+    thickness: f64,
+
+    /// Print nothing on success (with -o).
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum LangArg {
+    /// WGSL (WebGPU, wgpu).
+    Wgsl,
+    /// GLSL ES 3.00 (WebGL 2, OpenGL ES 3; desktop GLSL 3.30 and later).
+    Glsl,
+    /// HLSL, Shader Model 5.0.
+    Hlsl,
 }
 
 #[derive(Args)]
@@ -354,6 +415,7 @@ pub(crate) fn run() -> ExitCode {
             json,
             allow_outside,
         } => inspect(&file, json, allow_outside),
+        Command::Shader(args) => shader(&args),
     }
 }
 
@@ -419,6 +481,58 @@ fn export(args: ExportArgs) -> ExitCode {
     }
 }
 
+fn direction(arg: DirectionArg) -> pagecurl::Direction {
+    match arg {
+        DirectionArg::Ltr => pagecurl::Direction::Ltr,
+        DirectionArg::Rtl => pagecurl::Direction::Rtl,
+    }
+}
+
+fn orientation(arg: OrientationArg) -> Orientation {
+    match arg {
+        OrientationArg::Flat => Orientation::Flat,
+        OrientationArg::Upright => Orientation::Upright,
+    }
+}
+
+fn shader(args: &ShaderArgs) -> ExitCode {
+    use pagecurl::shader::Language;
+    let language = match args.lang {
+        LangArg::Wgsl => Language::Wgsl,
+        LangArg::Glsl => Language::Glsl,
+        LangArg::Hlsl => Language::Hlsl,
+    };
+    let placement = pagecurl::Placement {
+        orientation: orientation(args.orientation),
+        direction: direction(args.direction),
+        thickness: args.thickness,
+    };
+    let Some(output) = &args.output else {
+        return match pagecurl::shader::source(language, placement) {
+            Ok(text) => match write_stdout(&text, "cannot write the shader") {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(code) => code,
+            },
+            Err(e) => report(&e),
+        };
+    };
+    match pagecurl::shader::write(output, language, placement) {
+        Ok(bytes) => {
+            if args.quiet {
+                return ExitCode::SUCCESS;
+            }
+            let output = output.display().to_string();
+            let output = printable(&output);
+            let line = format!("wrote {output} ({language}): {bytes} bytes\n");
+            match write_stdout(&line, &format!("wrote {output}, but cannot write the summary")) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(code) => code,
+            }
+        }
+        Err(e) => report(&e),
+    }
+}
+
 impl TurnArgs {
     /// The library's options these arguments give.
     fn options(&self) -> Result<Options, Error> {
@@ -430,10 +544,7 @@ impl TurnArgs {
         };
         Ok(Options {
             turn,
-            direction: match self.direction {
-                DirectionArg::Ltr => pagecurl::Direction::Ltr,
-                DirectionArg::Rtl => pagecurl::Direction::Rtl,
-            },
+            direction: direction(self.direction),
             reverse: self.reverse,
             thickness: self.thickness,
             front_image: self.front.clone(),
@@ -446,10 +557,7 @@ impl TurnArgs {
                 InterpolationArg::Linear => Interpolation::Linear,
                 InterpolationArg::Step => Interpolation::Step,
             },
-            orientation: match self.orientation {
-                OrientationArg::Flat => Orientation::Flat,
-                OrientationArg::Upright => Orientation::Upright,
-            },
+            orientation: orientation(self.orientation),
         })
     }
 

@@ -41,6 +41,8 @@ pub mod page;
 pub mod playback;
 pub mod preview;
 mod sample;
+#[cfg(feature = "shader")]
+pub mod shader;
 pub mod turn;
 
 pub use crate::curl::CurlParams;

@@ -18,6 +18,8 @@
 
 mod placement;
 
+#[cfg(feature = "shader")]
+pub(crate) use placement::check_thickness_range;
 pub use placement::{Direction, Orientation, Placement, check_thickness};
 
 use crate::page::{Page, Side};

@@ -96,18 +96,7 @@ pub fn check_thickness(
     times: impl IntoIterator<Item = f64>,
     thickness: f64,
 ) -> Result<()> {
-    let in_range = thickness == 0.0 || thickness >= limits::THICKNESS_MIN_M;
-    if !(thickness.is_finite() && limits::THICKNESS_M.contains(&thickness) && in_range) {
-        return Err(Error::invalid(
-            "thickness",
-            format!("{} mm", limits::short_number(thickness * 1e3)),
-            format!(
-                "0 (no thickness) or {} to {} mm",
-                limits::THICKNESS_MIN_M * 1e3,
-                limits::THICKNESS_M.end() * 1e3
-            ),
-        ));
-    }
+    check_thickness_range(thickness)?;
     if thickness == 0.0 {
         return Ok(());
     }
@@ -122,6 +111,25 @@ pub fn check_thickness(
                 radius * 1e3
             ),
         });
+    }
+    Ok(())
+}
+
+/// Checks a page thickness (metres) against [`limits::THICKNESS_M`] and
+/// [`limits::THICKNESS_MIN_M`] alone, for what has no turn to check it against (a shader).
+#[cfg_attr(not(feature = "shader"), allow(dead_code))]
+pub fn check_thickness_range(thickness: f64) -> Result<()> {
+    let in_range = thickness == 0.0 || thickness >= limits::THICKNESS_MIN_M;
+    if !(thickness.is_finite() && limits::THICKNESS_M.contains(&thickness) && in_range) {
+        return Err(Error::invalid(
+            "thickness",
+            format!("{} mm", limits::short_number(thickness * 1e3)),
+            format!(
+                "0 (no thickness) or {} to {} mm",
+                limits::THICKNESS_MIN_M * 1e3,
+                limits::THICKNESS_M.end() * 1e3
+            ),
+        ));
     }
     Ok(())
 }
