@@ -34,6 +34,7 @@ Examples:
   pagecurl preview -o turn.png --turn flick            a contact sheet of the flick
   pagecurl inspect page.glb                            frames, vertices and errors of a file
   pagecurl shader --lang glsl -o pagecurl.glsl         the curl as a GPU shader library
+  pagecurl curves --turn flick --json                  a turn's curves as data
 
 Environment: PAGECURL_KERNEL=portable, avx2 or avx512 picks the curl kernel's instruction \
 set (default: the fastest this CPU has; every choice writes the same bytes, only the speed \
@@ -92,6 +93,19 @@ glTF coordinates, the numbers an export with the same options holds.
 Exit status: 0 success, 2 usage error, 4 I/O error (the file cannot be written), 141 standard \
 output closed early.";
 
+const CURVES_HELP: &str = "Examples:
+  pagecurl curves                                  the default turn's knobs
+  pagecurl curves --turn my-turn.toml --json       a keyframed turn's keys and slopes, as JSON
+
+A keyframed turn gives its keys (t, theta_deg, apex in page heights, rotation_deg) and the \
+slopes of its monotone cubic at each key; a built-in turn gives the knobs of its construction \
+(pagecurl::turn::DefaultTurn). web/pagecurl.js evaluates either as pagecurl does. A keyframe \
+file is checked as it is read; the rules that depend on the page (no scroll, nothing below \
+the book) are checked by export and preview, for their page.
+
+Exit status: 0 success, 2 usage error, 3 invalid input (the turn file), 4 I/O error, 141 \
+standard output closed early.";
+
 /// Long work shows a progress bar on a terminal once it has run this long.
 const PROGRESS_AFTER: Duration = Duration::from_millis(500);
 
@@ -137,6 +151,23 @@ enum Command {
     /// and placement as the exports, for an engine or a web page that turns the page itself.
     #[command(after_help = SHADER_HELP)]
     Shader(ShaderArgs),
+    /// Print a turn's curves as data: a keyframed turn's keys and the slopes of its monotone
+    /// cubic, or a built-in turn's knobs, for a program that evaluates the turn itself.
+    #[command(after_help = CURVES_HELP)]
+    Curves {
+        /// The turn: a built-in turn (default, flick, lazy) or a keyframe file (.toml or
+        /// .json) [default: default].
+        #[arg(
+            long,
+            value_name = "NAME|FILE",
+            default_value = "default",
+            hide_default_value = true
+        )]
+        turn: String,
+        /// Print the curves as JSON.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 #[derive(Args)]
@@ -416,6 +447,7 @@ pub(crate) fn run() -> ExitCode {
             allow_outside,
         } => inspect(&file, json, allow_outside),
         Command::Shader(args) => shader(&args),
+        Command::Curves { turn, json } => curves(&turn, json),
     }
 }
 
@@ -530,6 +562,67 @@ fn shader(args: &ShaderArgs) -> ExitCode {
             }
         }
         Err(e) => report(&e),
+    }
+}
+
+fn curves(turn: &str, json: bool) -> ExitCode {
+    let curves = match Turn::from_arg(turn) {
+        Ok(turn) => turn.curves(),
+        Err(e) => return report(&e),
+    };
+    let text = if json {
+        match serde_json::to_string_pretty(&curves) {
+            Ok(text) => pagecurl::input::printable_json(&text).into_owned() + "\n",
+            Err(e) => {
+                say(format_args!("error: cannot write the curves as JSON: {e}"));
+                return ExitCode::from(1);
+            }
+        }
+    } else {
+        curves_text(&curves)
+    };
+    match write_stdout(&text, "cannot write the curves") {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(code) => code,
+    }
+}
+
+/// The curves as a table.
+fn curves_text(curves: &pagecurl::turn::Curves) -> String {
+    use pagecurl::turn::CurvesKind;
+    let name = printable(&curves.turn);
+    match &curves.kind {
+        CurvesKind::BuiltIn { built_in: k } => format!(
+            "turn {name}: built in (pagecurl::turn::DefaultTurn) with lead {}, curl {}, apex_far {} and apex_near {} page heights\n",
+            k.lead, k.curl, k.apex_far, k.apex_near
+        ),
+        CurvesKind::Keyframes { keys, slopes } => {
+            let mut text = format!(
+                "turn {name}: {} keys joined by monotone cubics (slopes per unit of t)\n{:>8} {:>11} {:>11} {:>9} {:>11} {:>12} {:>11}\n",
+                keys.t.len(),
+                "t",
+                "theta_deg",
+                "slope",
+                "apex",
+                "slope",
+                "rotation_deg",
+                "slope"
+            );
+            for k in 0..keys.t.len() {
+                text += &format!(
+                    "{:>8.4} {:>11.4} {:>11.4} {:>9.4} {:>11.4} {:>12.4} {:>11.4}\n",
+                    keys.t[k],
+                    keys.theta_deg[k],
+                    slopes.theta_deg[k],
+                    keys.apex[k],
+                    slopes.apex[k],
+                    keys.rotation_deg[k],
+                    slopes.rotation_deg[k]
+                );
+            }
+            text
+        }
+        _ => format!("turn {name}\n"),
     }
 }
 

@@ -41,8 +41,10 @@ use std::f64::consts::PI;
 use std::fmt;
 use std::path::Path;
 
+pub mod curves;
 pub mod keys;
 
+pub use curves::{Curves, CurvesKind};
 pub use keys::{Key, KeyFormat, KeyframeError, Keyframes, MonotoneCubic};
 
 /// A page turn.
