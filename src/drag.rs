@@ -24,7 +24,7 @@ use crate::page::PageSize;
 use crate::turn::Turn;
 use crate::turn::keys::APEX_FARTHEST;
 use glam::{DVec2, DVec3};
-use std::f64::consts::PI;
+use std::f64::consts::{FRAC_PI_2, PI};
 
 /// A pose of the page that puts its lower outer corner at, or as near as the rules allow to,
 /// the pointer.
@@ -103,9 +103,15 @@ fn reach(width: f64, theta: f64, apex_y: f64) -> f64 {
 #[must_use]
 pub fn free(size: PageSize, pointer: DVec3) -> Grab {
     let (w, h) = (size.width, size.height);
-    // The pointer in cylinder coordinates about the binding, kept above the book.
+    // The pointer in cylinder coordinates about the binding, kept above the book: one below
+    // it is taken to the nearer side, the right-hand pages (0) or the left-hand ones (π).
     let y = pointer.y;
-    let angle = pointer.z.atan2(pointer.x).clamp(0.0, PI);
+    let angle = pointer.z.atan2(pointer.x);
+    let angle = if angle < 0.0 {
+        if angle < -FRAC_PI_2 { PI } else { 0.0 }
+    } else {
+        angle
+    };
     let d = pointer.x.hypot(pointer.z);
     let (apex_lo, apex_hi) = (APEX_FARTHEST * h, -1e-6 * h);
     // The apex the corner's distance from it demands; flat (any apex) when the pointer is at
@@ -264,5 +270,19 @@ mod tests {
             refused += usize::from(!g.reached);
         }
         assert!(refused > 500, "{refused} of the box's 1000 out of reach");
+    }
+
+    #[test]
+    fn a_pointer_just_below_the_book_takes_the_page_to_the_nearer_side() {
+        let w = size().width;
+        // At rest on either side, a hair below the book: flat there, not on the other side.
+        for (x, rotation) in [(w, 0.0), (-w, PI)] {
+            let g = free(size(), DVec3::new(x, 0.0, -1e-17));
+            assert!(
+                g.params.theta == FLAT_THETA && g.params.rotation == rotation,
+                "x = {x}: {:?}",
+                g.params
+            );
+        }
     }
 }

@@ -250,7 +250,9 @@ function reach(width, theta, apexY) {
 export function free(size, pointer) {
   const w = size.width, h = size.height;
   const y = pointer[1];
-  const angle = Math.min(Math.max(Math.atan2(pointer[2], pointer[0]), 0), Math.PI);
+  // Below the book, the nearer side: the right-hand pages (0) or the left-hand ones (π).
+  const raw = Math.atan2(pointer[2], pointer[0]);
+  const angle = raw < 0 ? (raw < -Math.PI / 2 ? Math.PI : 0) : raw;
   const d = Math.hypot(pointer[0], pointer[2]);
   const apexLo = APEX_FARTHEST * h, apexHi = -1e-6 * h;
   const apexY = y > 0 ? Math.min(Math.max((d * d + y * y - w * w) / (2 * y), apexLo), apexHi) : apexLo;

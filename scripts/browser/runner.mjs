@@ -132,8 +132,9 @@ export function startServer(dir, route) {
 // is SwiftShader), waits until the page sets window.__pagecurlCheck.done and returns what it
 // published, with the problems seen on the way (blocked requests, page errors, failed
 // requests, HTTP errors, and what onConsole(message, problems, notes) makes of the console)
-// and notes. Closes the browser and the server.
-export async function runPage(chromium, server, page, { timeout, polling, onConsole }) {
+// and notes. drive(tab), if given, runs once the page has loaded, to work it as a person
+// would (pointer, keys, screenshots). Closes the browser and the server.
+export async function runPage(chromium, server, page, { timeout, polling, onConsole, drive = null }) {
   const origin = `http://127.0.0.1:${server.address().port}`;
   const userDataDir = await fsp.mkdtemp(path.join(os.tmpdir(), 'pagecurl-chromium-'));
   let context, state;
@@ -167,6 +168,7 @@ export async function runPage(chromium, server, page, { timeout, polling, onCons
     tab.on('response', (r) => { if (r.status() >= 400 && !r.url().endsWith('/favicon.ico')) problems.push(`HTTP ${r.status()} for ${r.url()}`); });
 
     await tab.goto(`${origin}${page}`, { waitUntil: 'load', timeout: timeout * 1000 });
+    if (drive) await drive(tab);
     await tab.waitForFunction(() => window.__pagecurlCheck?.done === true, null, { timeout: timeout * 1000, polling });
     state = await tab.evaluate(() => window.__pagecurlCheck);
   } catch (e) {
