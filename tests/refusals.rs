@@ -7,6 +7,8 @@ use common::{listing, run, temp_dir};
 
 #[derive(Clone)]
 struct Row {
+    /// The subcommand the table is about: `export`, `shader`.
+    command: &'static str,
     what: String,
     args: Vec<String>,
     exit: i32,
@@ -20,12 +22,23 @@ fn code(cell: &str) -> Option<&str> {
     Some(&cell[start..end])
 }
 
+/// Every table of refusals: `export`'s, then `shader`'s.
 fn rows() -> Vec<Row> {
+    let rows = table("refusals", "export");
+    assert!(rows.len() >= 30, "only {} rows", rows.len());
+    let shader = table("refusals shader", "shader");
+    assert!(shader.len() >= 5, "only {} rows for shader", shader.len());
+    rows.into_iter().chain(shader).collect()
+}
+
+/// The rows of the README's table between `<!-- MARKER -->` and `<!-- /MARKER -->`, each run
+/// as `pagecurl COMMAND …`.
+fn table(marker: &str, command: &'static str) -> Vec<Row> {
     let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
     let table = readme
-        .split("<!-- refusals -->")
+        .split(&format!("<!-- {marker} -->"))
         .nth(1)
-        .and_then(|rest| rest.split("<!-- /refusals -->").next())
+        .and_then(|rest| rest.split(&format!("<!-- /{marker} -->")).next())
         .expect("README has the refusals table");
     let rows: Vec<Row> = table
         .lines()
@@ -35,6 +48,7 @@ fn rows() -> Vec<Row> {
             let cells: Vec<&str> = line.trim_matches('|').split(" | ").map(str::trim).collect();
             assert_eq!(cells.len(), 4, "row: {line}");
             Row {
+                command,
                 what: cells[0].to_owned(),
                 args: code(cells[1])
                     .map(|a| a.split_whitespace().map(String::from).collect())
@@ -48,7 +62,6 @@ fn rows() -> Vec<Row> {
             }
         })
         .collect();
-    assert!(rows.len() >= 30, "only {} rows", rows.len());
     rows
 }
 
@@ -68,7 +81,7 @@ fn problems(row: &Row) -> Vec<String> {
         std::fs::copy(entry.path(), dir.path().join(entry.file_name())).unwrap();
     }
     let before = listing(dir.path());
-    let mut args = vec!["export"];
+    let mut args = vec![row.command];
     args.extend(row.args.iter().map(String::as_str));
     let (status, stdout, stderr) = run(&args, dir.path());
     let problems = [
