@@ -1179,3 +1179,43 @@ fn a_thick_page_is_measured_on_its_paper_and_on_its_faces_as_the_export_measures
     assert!(report.worst.paper_edge_error.is_none());
     assert!((report.worst.max_edge_error.unwrap().value - summary.metrics.max_edge_error).abs() < 1e-6);
 }
+
+#[test]
+fn inspect_plays_the_animation_between_keys_and_agrees_with_the_export() {
+    let dir = temp_dir();
+    for (name, options) in [
+        ("cubic.gltf", Options::default()),
+        (
+            "linear.glb",
+            Options {
+                keys: pagecurl::Keys::Even,
+                interpolation: pagecurl::Interpolation::Linear,
+                ..Options::default()
+            },
+        ),
+    ] {
+        let path = dir.path().join(name);
+        let summary = pagecurl::export(&path, &options).unwrap();
+        let said = summary.playback.expect("glTF playback");
+        let report = ok(&path);
+        let played = report.playback.as_ref().expect("played");
+        assert!(played.paper, "{name}: measured on the paper");
+        let stretch = played.stretch.unwrap();
+        // inspect plays the file's f32 data by the glTF rules; the export measured its f64
+        // keys: they agree to a few per cent.
+        assert!(
+            (stretch - said.stretch).abs() <= 0.05 * said.stretch,
+            "{name}: {stretch} vs {}",
+            said.stretch
+        );
+        let claimed = played.claimed.expect("the file says");
+        assert_eq!(claimed.stretch, Some(said.stretch));
+        assert_eq!(claimed.position, Some(said.position));
+        assert!(report.to_string().contains("playback   "), "{report}");
+    }
+    // Linear chords shrink the page: what inspect finds between the keys is ten times the
+    // keyframes' own error.
+    let report = ok(&dir.path().join("linear.glb"));
+    let stretch = report.playback.unwrap().stretch.unwrap();
+    assert!(stretch > 5e-3, "{stretch}");
+}

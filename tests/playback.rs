@@ -20,18 +20,20 @@ struct Shown {
 /// Instants measured a second: four times the rate keys are placed for.
 const RATE_HZ: f64 = 960.0;
 
-/// The exported mesh of the exact turn at playback fraction `u` (0 to 1).
-fn exact(options: &Options, u: f64) -> Vec<Vec3> {
+/// The exported mesh of the exact turn at each playback fraction of `us` (0 to 1,
+/// increasing).
+fn exact(options: &Options, us: &[f64]) -> Vec<Vec<Vec3>> {
     let page = pagecurl::Page::new(options.size, options.grid).unwrap();
-    let (keys, k) = if u > 0.0 { ([0.0, u], 1) } else { ([0.0, 1.0], 0) };
-    let animation = Animation::keyed(page, &options.turn, &keys, 1.0, options.reverse).unwrap();
+    let animation = Animation::keyed(page, &options.turn, us, 1.0, options.reverse).unwrap();
     let layout = options.layout(&animation);
-    let (mut p, mut n) = (
-        vec![Vec3::ZERO; layout.vertex_count()],
-        vec![Vec3::ZERO; layout.vertex_count()],
-    );
-    layout.fill(&animation.sample(k), &mut p, &mut n);
-    p
+    (0..us.len())
+        .map(|k| {
+            let n = layout.vertex_count();
+            let (mut p, mut normals) = (vec![Vec3::ZERO; n], vec![Vec3::ZERO; n]);
+            layout.fill(&animation.sample(k), &mut p, &mut normals);
+            p
+        })
+        .collect()
 }
 
 /// Plays `asset` (exported with `options`) at [`RATE_HZ`] and halfway between keys.
@@ -45,10 +47,13 @@ fn play(asset: &GltfAsset, options: &Options) -> Shown {
     let n = (RATE_HZ * duration).ceil() as usize;
     let mut instants: Vec<f64> = (0..=n).map(|i| duration * i as f64 / n as f64).collect();
     instants.extend(asset.times.windows(2).map(|w| 0.5 * f64::from(w[0] + w[1])));
+    instants.sort_by(f64::total_cmp);
+    instants.dedup();
+    let us: Vec<f64> = instants.iter().map(|t| (t / duration).min(1.0)).collect();
+    let exact_meshes = exact(options, &us);
     let mut worst = Shown::default();
-    for time in instants {
+    for (time, exact) in instants.into_iter().zip(exact_meshes) {
         let (shown, _) = asset.blend(&asset.weights_at(time));
-        let exact = exact(options, time / duration);
         let position = shown
             .iter()
             .zip(&exact)

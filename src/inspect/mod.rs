@@ -76,7 +76,10 @@ mod report;
 mod sidecar;
 
 pub use error::InspectError;
-pub use report::{AnimationReport, CurlReport, Extreme, FrameCurl, FrameReport, Report, Worst};
+pub use report::{
+    AnimationReport, ClaimedPlayback, CurlReport, Extreme, FrameCurl, FrameReport, PlaybackReport, Report,
+    Worst,
+};
 
 /// The kinds of file [`inspect`] reads: the formats export writes.
 pub use crate::format::Format as FileKind;

@@ -38,6 +38,8 @@ pub struct Report {
     pub time_unit: Option<&'static str>,
     /// The glTF animation on the mesh's morph weights, if there is one.
     pub animation: Option<AnimationReport>,
+    /// What the animation shows between its keys, if it has any.
+    pub playback: Option<PlaybackReport>,
     /// pagecurl's curl parameters, if the file carries them.
     pub curl: Option<CurlReport>,
     /// Every frame, in order.
@@ -137,6 +139,42 @@ pub struct AnimationReport {
     pub in_order: bool,
 }
 
+/// What the file's animation shows between its keys, measured by playing its sampler.
+#[derive(Clone, Debug, Serialize)]
+#[non_exhaustive]
+pub struct PlaybackReport {
+    /// The sampler's interpolation: `LINEAR`, `STEP` or `CUBICSPLINE`.
+    pub interpolation: &'static str,
+    /// Instants played a second, over the keys' span.
+    pub rate_hz: f64,
+    /// Instants played in all (the rate's and one halfway between every two keys).
+    pub instants: usize,
+    /// Whether `stretch` is the paper's (the mid-surface of a page in pagecurl's layout) or
+    /// every edge's.
+    pub paper: bool,
+    /// The largest relative change of an edge's length from frame 0 at any instant played.
+    pub stretch: Option<f64>,
+    /// When, in seconds.
+    pub stretch_at: Option<f64>,
+    /// The lowest Y shown at any instant.
+    pub lowest: Option<f64>,
+    /// What the file itself says of its playback (pagecurl's `mesh.extras.pagecurl.playback`),
+    /// against the exact turn, which only its writer knows.
+    pub claimed: Option<ClaimedPlayback>,
+}
+
+/// The playback figures a pagecurl file states.
+#[derive(Clone, Copy, Debug, Serialize)]
+#[non_exhaustive]
+pub struct ClaimedPlayback {
+    /// The paper's largest relative edge change.
+    pub stretch: Option<f64>,
+    /// The largest distance from the exact turn, in page heights.
+    pub position: Option<f64>,
+    /// The bound the keys were placed for, if they were.
+    pub max_error: Option<f64>,
+}
+
 /// One measure's worst frame.
 #[derive(Clone, Debug, Serialize)]
 pub struct Extreme {
@@ -173,6 +211,7 @@ pub(super) struct Parts {
     pub(super) target_normals: Option<(usize, usize)>,
     pub(super) time_unit: Option<&'static str>,
     pub(super) animation: Option<AnimationReport>,
+    pub(super) playback: Option<PlaybackReport>,
     pub(super) curl: Option<CurlReport>,
     pub(super) notes: Vec<String>,
 }
@@ -217,6 +256,7 @@ impl Parts {
             target_normals: self.target_normals,
             time_unit: self.time_unit,
             animation: self.animation,
+            playback: self.playback,
             curl: self.curl,
             per_frame,
             worst,

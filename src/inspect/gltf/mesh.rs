@@ -208,10 +208,24 @@ impl Asset<'_> {
             .as_ref()
             .and_then(|e| e.get("pagecurl"))
             .map(|block| curl_block(block, frame_count, &mut notes));
-        let mut frames = Frames::new(g.total, &g.triangles);
-        if let Some(g) = curl.as_ref().and_then(|c| super::super::face_vertices(&c.report)) {
-            frames.pair_faces(g);
-        }
+        let faces = curl.as_ref().and_then(|c| super::super::face_vertices(&c.report));
+        let new_frames = || {
+            let mut frames = Frames::new(g.total, &g.triangles);
+            if let Some(g) = faces {
+                frames.pair_faces(g);
+            }
+            frames
+        };
+        let mut frames = new_frames();
+        // Playing the animation keeps every target's deltas: within the working memory, or
+        // not played.
+        let keep = times.sampler.is_some()
+            && measure::check_bytes(
+                (targets as u64).saturating_mul(g.total as u64).saturating_mul(24),
+                "the morph targets' deltas, to play the animation",
+            )
+            .is_ok();
+        let mut deltas: Vec<Vec<DVec3>> = Vec::new();
         let normals = |n: &[DVec3]| if has_normals { Some(n.to_vec()) } else { None };
         frames.push(
             "base".into(),
@@ -227,7 +241,30 @@ impl Asset<'_> {
             };
             let time = times.targets.get(k).copied().flatten();
             frames.push(label, time, &positions, has_normals.then_some(normals.as_slice()));
+            if keep {
+                deltas.push(positions.iter().zip(&g.base).map(|(p, b)| *p - *b).collect());
+            }
         }
+        let playback = match (&times.sampler, keep) {
+            (Some(sampler), true) => {
+                super::playback::play(sampler, &g.base, &deltas, new_frames()).map(|mut p| {
+                    p.claimed = extras
+                        .as_ref()
+                        .and_then(|e| e.pointer("/pagecurl/playback"))
+                        .map(|c| crate::inspect::report::ClaimedPlayback {
+                            stretch: c.get("stretch").and_then(serde_json::Value::as_f64),
+                            position: c.get("position").and_then(serde_json::Value::as_f64),
+                            max_error: c.get("max_error").and_then(serde_json::Value::as_f64),
+                        });
+                    p
+                })
+            }
+            (Some(_), false) => {
+                notes.push("the animation is not played between its keys: its targets' deltas do not fit the working memory".into());
+                None
+            }
+            _ => None,
+        };
 
         let source = source_line(
             &mesh_name(mi, mesh),
@@ -259,6 +296,7 @@ impl Asset<'_> {
             )),
             time_unit: animation.as_ref().map(|_| "seconds"),
             animation,
+            playback,
             curl: curl.as_ref().map(|c| c.report.clone()),
             notes,
         };
