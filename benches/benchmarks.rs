@@ -205,7 +205,7 @@ fn mb(x: f64) -> String {
 }
 
 /// The benchmark's sections, in the order they run.
-const SECTIONS: [&str; 5] = ["kernel", "glb", "obj", "memory", "scaling"];
+const SECTIONS: [&str; 6] = ["kernel", "glb", "playback", "obj", "memory", "scaling"];
 
 /// Runs the sections named in `only` (all when empty).
 fn run(plan: &Plan, dir: &Path, only: &[String]) -> std::io::Result<()> {
@@ -218,6 +218,9 @@ fn run(plan: &Plan, dir: &Path, only: &[String]) -> std::io::Result<()> {
     }
     if wanted("glb") {
         glb(out, plan, dir)?;
+    }
+    if wanted("playback") {
+        playback(out, plan, dir)?;
     }
     if wanted("obj") {
         obj(out, plan, dir)?;
@@ -412,6 +415,7 @@ fn glb(out: &mut dyn Write, plan: &Plan, dir: &Path) -> std::io::Result<()> {
     let options = Options {
         grid,
         frames,
+        keys: pagecurl::Keys::Even,
         ..Options::default()
     };
     let path = dir.join("bench.glb");
@@ -455,11 +459,88 @@ fn glb(out: &mut dyn Write, plan: &Plan, dir: &Path) -> std::io::Result<()> {
     Ok(())
 }
 
+/// What playback shows and what it costs: keys placed for cubic playback against evenly
+/// spaced linear and step keys, for every built-in turn and the example keyframe file; and
+/// a long run of keys on a small grid.
+fn playback(out: &mut dyn Write, plan: &Plan, dir: &Path) -> std::io::Result<()> {
+    use pagecurl::{Interpolation, Keys, Turn};
+    writeln!(out, "## Playback between keys
+")?;
+    writeln!(
+        out,
+        "Default page and grid, one-second turn. Playback error: the largest paper edge stretch and distance from the exact turn (page heights) at 240 instants a second and halfway between keys, with the file's own interpolation (the summary line's figures). Time: median of {} rounds of `pagecurl::export` to `.glb`, key placement included.\n",
+        plan.rounds
+    )?;
+    writeln!(out, "| turn | keys | interpolation | morph targets | bytes | stretch | position | time |")?;
+    writeln!(out, "|---|---|---|---|---|---|---|---|")?;
+    let example = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/turn-example.toml");
+    let mut turns = vec![Turn::Default, Turn::Flick, Turn::Lazy];
+    if let Ok(t) = Turn::from_arg(example.to_str().unwrap_or_default()) {
+        turns.push(t);
+    }
+    let path = dir.join("bench-playback.glb");
+    for turn in turns {
+        for (keys, interpolation, label) in [
+            (Keys::default(), Interpolation::Cubic, "placed (`--max-error 1e-3`)"),
+            (Keys::Even, Interpolation::Cubic, "31 even"),
+            (Keys::Even, Interpolation::Linear, "31 even"),
+            (Keys::Even, Interpolation::Step, "31 even"),
+        ] {
+            let options = Options {
+                turn: turn.clone(),
+                keys,
+                interpolation,
+                ..Options::default()
+            };
+            let summary = export(&path, &options);
+            let mut e = || {
+                export(&path, &options);
+            };
+            let t = race(plan.rounds, &mut [&mut e])[0];
+            let p = summary.playback.expect("glTF playback");
+            writeln!(
+                out,
+                "| {} | {label} | {} | {} | {} | {:.2e} | {:.2e} | {:.3} s |",
+                turn.label(),
+                interpolation.gltf_name(),
+                summary.frames - 1,
+                summary.bytes,
+                p.stretch,
+                p.position,
+                t.as_secs_f64()
+            )?;
+        }
+    }
+    // Many keys on a small grid: the weights are sparse, so the file grows with the keys.
+    writeln!(out, "\n| 2×2 grid, 3000 even keys over 10 s | bytes | time |")?;
+    writeln!(out, "|---|---|---|")?;
+    for (thickness, label) in [(pagecurl::DEFAULT_THICKNESS_M, "0.1 mm page"), (0.0, "bare sheet")] {
+        let options = Options {
+            grid: pagecurl::Grid { cols: 2, rows: 2 },
+            frames: 3000,
+            fps: 299.9,
+            keys: Keys::Even,
+            thickness,
+            ..Options::default()
+        };
+        let summary = export(&path, &options);
+        let mut e = || {
+            export(&path, &options);
+        };
+        let t = race(plan.rounds, &mut [&mut e])[0];
+        writeln!(out, "| {label} | {} | {:.3} s |", summary.bytes, t.as_secs_f64())?;
+    }
+    writeln!(out)?;
+    std::fs::remove_file(&path)?;
+    Ok(())
+}
+
 fn obj(out: &mut dyn Write, plan: &Plan, dir: &Path) -> std::io::Result<()> {
     let (grid, frames) = plan.obj;
     let options = Options {
         grid,
         frames,
+        keys: pagecurl::Keys::Even,
         ..Options::default()
     };
     let path = dir.join("bench.obj");
@@ -526,6 +607,7 @@ fn peak_export(mut args: impl Iterator<Item = String>) -> ExitCode {
     };
     let options = Options {
         frames,
+        keys: pagecurl::Keys::Even,
         ..Options::default()
     };
     if let Err(e) = pagecurl::export(path, &options) {
@@ -610,6 +692,7 @@ fn scaling(out: &mut dyn Write, plan: &Plan, dir: &Path) -> std::io::Result<()> 
         let options = Options {
             grid: Grid { cols, rows },
             frames,
+            keys: pagecurl::Keys::Even,
             ..Options::default()
         };
         let mut bytes = 0;
