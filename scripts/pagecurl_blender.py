@@ -1,9 +1,10 @@
-"""Open a pagecurl turn in Blender: the right frame rate and range, one Blender frame per frame.
+"""Open a pagecurl turn in Blender: the right frame rate and range, the keys where they belong.
 
-    blender --python scripts/pagecurl_blender.py -- FILE [--start 1] [--save OUT.blend]
+    blender --python scripts/pagecurl_blender.py -- FILE [--start 1] [--fps 30] [--save OUT.blend]
 
 FILE is any of pagecurl's exports:
-  page.glb, page.gltf        the glTF importer, with smooth shading
+  page.glb, page.gltf        the glTF importer, with smooth shading and the
+                             file's own playback between keys
   page_0001.obj (any frame)  an OBJ sequence: frame 1 imported, every frame a shape key
   or its sidecar page.json
   page.pc2, page.mdd         a point cache: the base OBJ with a Mesh Cache modifier
@@ -17,21 +18,41 @@ camera moved to where a reader sits, or adds it to the .blend named before
 `--python`. Exit status 1 (in the background) when the file cannot be opened.
 
 What it does:
-  1. Reads the frame rate and frame count from the file: glTF
-     `mesh.extras.pagecurl.fps` and its `targetNames`; for OBJ sequences and
-     point caches the sidecar STEM.json (`fps`, `files`) and the cache header.
-  2. Sets the scene's rate to exactly that rate (render.fps / render.fps_base:
-     29.97 is 30 / 1.001001) and its range to frames START .. START + N - 1
-     (START = 1, Blender's default, unless --start says otherwise), so frame k
-     of the turn (0-based) is Blender frame START + k.
-  3. Imports the file so that Blender frame START + k shows frame k exactly and
-     frames in between blend the two neighbours linearly (STEP glTF files hold
-     each frame instead):
+  1. Reads the frame rate and the keys from the file: for glTF the animation's
+     key times (its sampler input) and `mesh.extras.pagecurl.fps`, which only
+     files of evenly spaced keys (`--frames`, `--fps`) have; for OBJ sequences
+     and point caches the sidecar STEM.json (`fps`, `files`) and the cache
+     header.
+  2. Sets the scene's rate to exactly the file's rate (render.fps /
+     render.fps_base: 29.97 is 30 / 1.001001), or, for a glTF file without one
+     (keys placed where the turn needs them, pagecurl's default), to --fps
+     (default 30, the rate of pagecurl's OBJ sequences and point caches, so
+     that every export of one turn shows the same shape on the same frame).
+     The range is frames START .. START + duration x rate (START = 1,
+     Blender's default, unless --start says otherwise): time t of the turn is
+     Blender frame START + t x rate.
+  3. Imports the file so that Blender shows at every instant what the file
+     means there:
        - glTF: Blender's importer with Shading "Smooth". Its default shading
          ("Use Normal Data") marks every face flat when the base shape is flat,
          as a page at rest is, so the curled page would look faceted. The
-         importer keys glTF time t on frame t * render.fps (an integer rate);
-         the keys are then moved to START + k.
+         importer keys glTF time t on frame t * render.fps (a whole rate, from
+         frame 0); each key is moved to START + t x rate, exactly: placed keys
+         land between whole frames, which Blender's F-curves hold as they are
+         (a render of frame 12 shows the turn at (12 - START) / rate seconds,
+         as an engine would). LINEAR and STEP keys become LINEAR and CONSTANT
+         F-curves. For CUBICSPLINE, Blender 3.4's importer makes Bezier keys
+         with automatic, clamped handles, which are flat at every key: the
+         weights then ease in and out of each key and the glTF tangents are
+         lost (the page moves along straight chords between key shapes, the
+         stretch the file's tangents exist to avoid). The handles are set here
+         from the file's tangents instead: a key's right handle a third of the
+         way to the next key, at value + (time to the next key) x out-tangent
+         / 3, its left handle the same way with the in-tangent, which makes
+         each F-curve segment the glTF Hermite cubic itself. Shape-key values
+         outside 0 .. 1 (the tangents make them dip below 0 next to a key) are
+         clamped by Blender to the key's slider range, which is widened here
+         to what the F-curve reaches.
        - OBJ sequence: Blender has no importer for sequences and a Mesh Cache
          modifier cannot read OBJ files, so frame 1 is imported and every frame
          file becomes a shape key `frame_NNNN` (read here: the files share one
@@ -99,30 +120,130 @@ class TurnError(Exception):
 # --------------------------------------------------------------------------
 
 
+DEFAULT_FPS = 30.0  # pagecurl's own --fps: its OBJ sequences and point caches play at it
+
+
 class Turn:
     """What to import: kind ('gltf', 'obj-sequence', 'point-cache'), the file
-    to import, the frame count and rate (None when no file says), and for
-    OBJ sequences the frame files, for point caches the cache."""
+    to import, its frame (or key) count and rate (None when no file says), and
+    for glTF the key times (seconds) and the sampler's interpolation, for OBJ
+    sequences the frame files, for point caches the cache. `load` adds the
+    scene's rate (`rate`) and the Blender frames the turn covers (`frames`)."""
 
-    def __init__(self, kind, path, frames, fps, files=None, cache=None, meta=None):
-        self.kind, self.path, self.frames, self.fps = kind, path, frames, fps
+    def __init__(self, kind, path, keys, fps, files=None, cache=None, meta=None, times=None, interpolation=None):
+        self.kind, self.path, self.keys, self.fps = kind, path, keys, fps
         self.files, self.cache, self.meta = files, cache, meta or {}
+        self.times, self.interpolation = times, interpolation
+        self.rate = fps
+        self.frames = keys
+
+    @property
+    def duration(self):
+        """Seconds from the first frame to the last, when known."""
+        if self.times is not None:
+            return float(self.times[-1] - self.times[0])
+        return (self.keys - 1) / self.fps if self.fps else None
 
     def describe(self):
+        if self.kind == "gltf":
+            spacing = f"evenly spaced at {self.fps:g} fps" if self.fps else "placed"
+            return (f"{os.path.basename(self.path)} (glTF): {self.keys} {spacing} keys over "
+                    f"{self.duration:g} s, {self.interpolation}")
         rate = f"{self.fps:g} fps" if self.fps else "no frame rate in the files"
-        return f"{os.path.basename(self.path)} ({self.kind}): {self.frames} frames, {rate}"
+        return f"{os.path.basename(self.path)} ({self.kind}): {self.keys} frames, {rate}"
 
 
 def read_gltf_json(path):
     """The JSON document of a .glb (its first chunk) or a .gltf."""
-    with open(path, "rb") as f:
-        data = f.read()
-    if data[:4] != b"glTF":
-        return json.loads(data.decode("utf-8"))
-    length, kind = struct.unpack_from("<II", data, 12)
-    if kind != 0x4E4F534A:  # b"JSON"
-        raise TurnError(f"{path}: the first GLB chunk is not JSON")
-    return json.loads(data[20 : 20 + length].decode("utf-8"))
+    return GltfFile(path).doc
+
+
+COMPONENTS = {5120: "i1", 5121: "u1", 5122: "<i2", 5123: "<u2", 5125: "<u4", 5126: "<f4"}
+WIDTHS = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
+
+
+class GltfFile:
+    """A .glb or .gltf: its JSON document and its accessors' data, read
+    without Blender (the importer keeps neither the key times in seconds nor
+    the CUBICSPLINE tangents)."""
+
+    def __init__(self, path):
+        self.path = path
+        with open(path, "rb") as f:
+            data = f.read()
+        self.binary = None
+        if data[:4] != b"glTF":
+            self.doc = json.loads(data.decode("utf-8"))
+        else:
+            length, kind = struct.unpack_from("<II", data, 12)
+            if kind != 0x4E4F534A:  # b"JSON"
+                raise TurnError(f"{path}: the first GLB chunk is not JSON")
+            self.doc = json.loads(data[20 : 20 + length].decode("utf-8"))
+            at = 20 + length
+            if at + 8 <= len(data):
+                size, kind = struct.unpack_from("<II", data, at)
+                if kind == 0x004E4942:  # b"BIN\0"
+                    self.binary = data[at + 8 : at + 8 + size]
+        self._buffers = {}
+
+    def buffer(self, index):
+        if index not in self._buffers:
+            uri = self.doc["buffers"][index].get("uri")
+            if uri is None:
+                if self.binary is None:
+                    raise TurnError(f"{self.path}: buffer {index} has no data")
+                self._buffers[index] = self.binary
+            elif uri.startswith("data:"):
+                import base64
+
+                self._buffers[index] = base64.b64decode(uri.split(",", 1)[1])
+            else:
+                from urllib.parse import unquote
+
+                with open(os.path.join(os.path.dirname(self.path), unquote(uri)), "rb") as f:
+                    self._buffers[index] = f.read()
+        return self._buffers[index]
+
+    def _read(self, view_index, offset, count, dtype, width):
+        view = self.doc["bufferViews"][view_index]
+        data = self.buffer(view["buffer"])
+        start = view.get("byteOffset", 0) + offset
+        item = numpy.dtype(dtype).itemsize
+        stride = view.get("byteStride") or item * width
+        if count and start + stride * (count - 1) + item * width > len(data):
+            raise TurnError(f"{self.path}: buffer view {view_index} is shorter than its accessor")
+        return numpy.ndarray((count, width), dtype=dtype, buffer=data, offset=start, strides=(stride, item))
+
+    def accessor(self, index):
+        """Accessor `index` as a (count, components) float64 array, sparse
+        substitution applied (a sparse accessor without a buffer view starts
+        from zeros, as glTF says)."""
+        a = self.doc["accessors"][index]
+        dtype, width, count = COMPONENTS[a["componentType"]], WIDTHS[a["type"]], a["count"]
+        if "bufferView" in a:
+            out = self._read(a["bufferView"], a.get("byteOffset", 0), count, dtype, width).astype(numpy.float64)
+        else:
+            out = numpy.zeros((count, width), dtype=numpy.float64)
+        sparse = a.get("sparse")
+        if sparse:
+            n = sparse["count"]
+            where = sparse["indices"]
+            indices = self._read(where["bufferView"], where.get("byteOffset", 0), n,
+                                 COMPONENTS[where["componentType"]], 1)[:, 0].astype(numpy.int64)
+            what = sparse["values"]
+            out[indices] = self._read(what["bufferView"], what.get("byteOffset", 0), n, dtype, width)
+        if a.get("normalized"):
+            top = {"i1": 127.0, "u1": 255.0, "<i2": 32767.0, "<u2": 65535.0}[dtype]
+            out = numpy.maximum(-1.0, out / top)
+        return out
+
+    def weights_sampler(self):
+        """The first animation sampler that drives a node's morph weights, or None."""
+        for animation in self.doc.get("animations") or []:
+            for channel in animation.get("channels") or []:
+                if (channel.get("target") or {}).get("path") == "weights":
+                    return animation["samplers"][channel["sampler"]]
+        return None
 
 
 def read_sidecar(path):
@@ -149,27 +270,31 @@ def cache_frame_count(path):
         return frames, times
 
 
+# Extensions a file may require that Blender 3.4's importer cannot read.
+UNREADABLE = {"EXT_meshopt_compression": "written with --compress"}
+
+
 def gltf_turn(path):
-    doc = read_gltf_json(path)
+    gltf = GltfFile(path)
+    doc = gltf.doc
+    for name in doc.get("extensionsRequired") or []:
+        if name in UNREADABLE:
+            raise TurnError(f"{path}: {UNREADABLE[name]} ({name}), which Blender 3.4's glTF importer cannot "
+                            "read; export it without --compress for Blender")
     try:
         mesh = doc["meshes"][0]
     except (KeyError, IndexError):
         raise TurnError(f"{path} holds no mesh") from None
-    extras = mesh.get("extras") or {}
-    meta = extras.get("pagecurl") or {}
-    names = extras.get("targetNames") or []
-    frames = len(names) or len((meta.get("frames") or {}).get("time") or [])
+    meta = (mesh.get("extras") or {}).get("pagecurl") or {}
+    sampler = gltf.weights_sampler()
+    if sampler is None:
+        raise TurnError(f"{path} has no morph-target animation")
+    times = gltf.accessor(sampler["input"])[:, 0]
+    if len(times) < 2 or not numpy.all(numpy.diff(times) > 0):
+        raise TurnError(f"{path}: the animation has {len(times)} key(s), not increasing times")
     fps = meta.get("fps")
-    if not frames or not fps:
-        # Not written by pagecurl: the animation's keys say both.
-        try:
-            times = doc["accessors"][doc["animations"][0]["samplers"][0]["input"]]
-            frames = frames or times["count"]
-            if fps is None and times["count"] > 1 and times["max"][0] > 0:
-                fps = (times["count"] - 1) / times["max"][0]
-        except (KeyError, IndexError):
-            raise TurnError(f"{path} has no morph-target animation") from None
-    return Turn("gltf", path, frames, float(fps) if fps else None, meta=meta)
+    return Turn("gltf", path, len(times), float(fps) if fps else None, meta=meta, times=times,
+                interpolation=sampler.get("interpolation", "LINEAR"))
 
 
 def obj_turn(path):
@@ -250,9 +375,17 @@ def scene_rate(fps):
     return whole, (1.0 if whole == fps else whole / fps)
 
 
-def set_scene_range(scene, turn, start):
-    if turn.fps:
-        scene.render.fps, scene.render.fps_base = scene_rate(turn.fps)
+def set_scene_range(scene, turn, start, fps=None):
+    """The scene's rate (the file's, else fps, else DEFAULT_FPS for a glTF
+    file and the scene's own for others) and range START .. START + duration x
+    rate; keeps them on the turn as `rate` and `frames`."""
+    rate = turn.fps or fps or (DEFAULT_FPS if turn.kind == "gltf" else None)
+    if rate:
+        scene.render.fps, scene.render.fps_base = scene_rate(rate)
+    turn.rate = scene.render.fps / scene.render.fps_base
+    if turn.kind == "gltf":
+        # Whole frames up to the last key's time (a rounding error past one is that one).
+        turn.frames = 1 + math.ceil(turn.duration * turn.rate - 1e-6)
     scene.frame_start = start
     scene.frame_end = start + turn.frames - 1
     scene.frame_current = start
@@ -274,32 +407,58 @@ def the_mesh(objects, path):
 
 
 def import_gltf(turn, scene, start):
-    # The importer keys glTF time t on frame t * render.fps (a whole rate);
-    # each key then moves to START + t * fps, which is START + k for frame k.
-    rate_at_import = scene.render.fps
     objects = import_new_objects(lambda: bpy.ops.import_scene.gltf(filepath=turn.path, import_shading="SMOOTH"))
     obj = the_mesh(objects, turn.path)
     keys = obj.data.shape_keys
     action = keys.animation_data.action if keys and keys.animation_data else None
     if action is None:
         raise TurnError(f"{turn.path}: Blender imported no shape-key animation")
-    fps = turn.fps or rate_at_import
-    for fcurve in action.fcurves:
-        points = fcurve.keyframe_points
-        co = numpy.empty(2 * len(points), dtype=numpy.float64)
-        points.foreach_get("co", co)
-        frame = co[0::2] * (fps / rate_at_import)  # the turn's frame number k (float32 times)
+    gltf = GltfFile(turn.path)
+    sampler = gltf.weights_sampler()
+    blocks = list(keys.key_blocks)[1:]  # the importer makes them in target order
+    cubic = turn.interpolation == "CUBICSPLINE"
+    output = gltf.accessor(sampler["output"]).reshape(turn.keys, 3 if cubic else 1, -1)
+    if output.shape[2] != len(blocks):
+        raise TurnError(f"{turn.path}: the animation drives {output.shape[2]} weights, "
+                        f"Blender made {len(blocks)} shape keys")
+    value = output[:, 1 if cubic else 0, :]
+    # Every key at START + t x rate; seconds between keys, and in frames.
+    frame = start + (turn.times - turn.times[0]) * turn.rate
+    if turn.fps:  # evenly spaced keys: whole frames (the times are float32)
         whole = numpy.round(frame)
-        frame = numpy.where(numpy.abs(frame - whole) < 1e-3, whole, frame) + start
-        shift = frame - co[0::2]
-        co[0::2] = frame
-        points.foreach_set("co", co)
-        for side in ("handle_left", "handle_right"):
-            handles = numpy.empty(2 * len(points), dtype=numpy.float64)
-            points.foreach_get(side, handles)
-            handles[0::2] += shift
-            points.foreach_set(side, handles)
+        frame = numpy.where(numpy.abs(frame - whole) < 1e-3, whole, frame)
+    gap, gap_frames = numpy.diff(turn.times), numpy.diff(frame)
+    index = {f'key_blocks["{bpy.utils.escape_identifier(b.name)}"].value': j for j, b in enumerate(blocks)}
+    for fcurve in action.fcurves:
+        j = index.get(fcurve.data_path)
+        points = fcurve.keyframe_points
+        if j is None or len(points) != turn.keys:
+            raise TurnError(f"{turn.path}: Blender's F-curve {fcurve.data_path} has {len(points)} keys, "
+                            f"the file {turn.keys}")
+        v = value[:, j]
+        points.foreach_set("co", numpy.column_stack([frame, v]).ravel())
+        if cubic:
+            # The Bezier segment whose handles lie a third of the way along,
+            # at value +- gap x tangent / 3, is the glTF Hermite cubic.
+            in_tangent, out_tangent = output[:, 0, j], output[:, 2, j]
+            left = numpy.column_stack([frame - numpy.r_[gap_frames[:1], gap_frames] / 3,
+                                       v - numpy.r_[0.0, gap * in_tangent[1:]] / 3])
+            right = numpy.column_stack([frame + numpy.r_[gap_frames, gap_frames[-1:]] / 3,
+                                        v + numpy.r_[gap * out_tangent[:-1], 0.0] / 3])
+            for point in points:  # (foreach_set leaves enum properties as they are)
+                point.handle_left_type = point.handle_right_type = "FREE"
+            points.foreach_set("handle_left", left.ravel())
+            points.foreach_set("handle_right", right.ravel())
+            low, high = hermite_range(v, in_tangent, out_tangent, gap)
+        else:
+            for side, shift in (("handle_left", -1.0), ("handle_right", 1.0)):
+                points.foreach_set(side, numpy.column_stack([frame + shift, v]).ravel())
+            low, high = v.min(), v.max()
         fcurve.update()
+        # Blender clamps a shape key's value to its slider range (0 .. 1 by default).
+        block = blocks[j]
+        block.slider_min = min(block.slider_min, math.floor(low * 1000) / 1000)
+        block.slider_max = max(block.slider_max, math.ceil(high * 1000) / 1000)
     # The importer also keeps the action on a muted NLA strip (a stash); keep
     # its range on the moved keys.
     first, last = action.frame_range
@@ -309,6 +468,26 @@ def import_gltf(turn, scene, start):
                 set_range(strip, "action_frame_start", "action_frame_end", first, last)
                 set_range(strip, "frame_start", "frame_end", first, last)
     return obj
+
+
+def hermite_range(value, in_tangent, out_tangent, gap):
+    """The lowest and highest values of glTF's CUBICSPLINE curve through
+    `value` (one weight's keys), with the keys' tangents and the `gap`s (s)
+    between them: at the keys, and where a segment's derivative is zero."""
+    p0, p1 = value[:-1], value[1:]
+    m0, m1 = gap * out_tangent[:-1], gap * in_tangent[1:]
+    # p(s) = a s^3 + b s^2 + c s + d on s in [0, 1].
+    a = 2 * p0 + m0 - 2 * p1 + m1
+    b = -3 * p0 - 2 * m0 + 3 * p1 - m1
+    c = m0
+    found = [value]
+    for k in range(len(p0)):
+        for s in numpy.roots([3 * a[k], 2 * b[k], c[k]]) if abs(a[k]) + abs(b[k]) > 0 else []:
+            if abs(s.imag) < 1e-12 and 0 < s.real < 1:
+                s = s.real
+                found.append(numpy.array([((a[k] * s + b[k]) * s + c[k]) * s + p0[k]]))
+    every = numpy.concatenate(found)
+    return float(every.min()), float(every.max())
 
 
 def set_range(strip, low, high, first, last):
@@ -394,20 +573,22 @@ def import_point_cache(turn, scene, start):
 IMPORTERS = {"gltf": import_gltf, "obj-sequence": import_obj_sequence, "point-cache": import_point_cache}
 
 
-def load(path, start=1, scene=None):
+def load(path, start=1, scene=None, fps=None):
     """Import the turn in FILE into the scene (the current one by default),
-    with the scene's rate and range set to it. Returns (object, Turn)."""
+    with the scene's rate and range set to it (fps: the rate for a glTF file
+    that has none, DEFAULT_FPS when None). Returns (object, Turn)."""
     turn = read_turn(path)
     scene = scene or bpy.context.scene
-    if turn.frames < 2:
-        raise TurnError(f"{path}: {turn.frames} frame(s); a turn has at least 2")
-    set_scene_range(scene, turn, start)
+    if turn.keys < 2:
+        raise TurnError(f"{path}: {turn.keys} frame(s); a turn has at least 2")
+    set_scene_range(scene, turn, start, fps)
     obj = IMPORTERS[turn.kind](turn, scene, start)
     scene.frame_set(start)
     say(f"{turn.describe()} -> object '{obj.name}' on Blender frames {scene.frame_start} .. "
-        f"{scene.frame_end} at {scene.render.fps}/{scene.render.fps_base:g} = "
-        f"{scene.render.fps / scene.render.fps_base:g} fps")
-    if not turn.fps:
+        f"{scene.frame_end} at {scene.render.fps}/{scene.render.fps_base:g} = {turn.rate:g} fps")
+    if turn.kind == "gltf" and not turn.fps:
+        say(f"keys at Blender frames {', '.join(f'{start + t * turn.rate:.4g}' for t in turn.times)}")
+    if turn.kind != "gltf" and not turn.fps:
         say(f"note: no file gives the frame rate; the scene keeps {scene.render.fps} fps")
     return obj, turn
 
@@ -429,10 +610,13 @@ class IMPORT_SCENE_OT_pagecurl(bpy.types.Operator, ImportHelper):
     filter_glob: bpy.props.StringProperty(default="*.glb;*.gltf;*.obj;*.json;*.pc2;*.mdd", options={"HIDDEN"})
     start: bpy.props.IntProperty(name="Start Frame", description="Blender frame of the turn's first frame",
                                  default=1, min=0)
+    fps: bpy.props.FloatProperty(name="Frame Rate", description="The scene's rate for a glTF file whose keys "
+                                 "are placed (the file has no rate of its own)", default=DEFAULT_FPS,
+                                 min=0.001, max=1000.0)
 
     def execute(self, context):
         try:
-            load(self.filepath, start=self.start, scene=context.scene)
+            load(self.filepath, start=self.start, scene=context.scene, fps=self.fps)
         except (TurnError, OSError, ValueError) as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
@@ -505,6 +689,9 @@ def main(argv):
         description="Open a pagecurl turn (.glb, .gltf, OBJ sequence, .pc2, .mdd) at its own frame rate.")
     parser.add_argument("file", help="page.glb, page.gltf, page_0001.obj or page.json, page.pc2, page.mdd")
     parser.add_argument("--start", type=int, default=1, help="Blender frame of the turn's first frame (default: 1)")
+    parser.add_argument("--fps", type=float, default=DEFAULT_FPS,
+                        help="the scene's rate for a glTF file whose keys are placed, which has no rate of "
+                        f"its own (default: {DEFAULT_FPS:g}); files with a rate keep theirs")
     parser.add_argument("--save", metavar="OUT.blend", help="save the .blend there afterwards")
     try:
         args = parser.parse_args(argv)
@@ -517,7 +704,7 @@ def main(argv):
         for o in [o for o in scene.objects if o.type == "MESH"]:
             bpy.data.objects.remove(o, do_unlink=True)
     try:
-        obj, _ = load(args.file, start=args.start)
+        obj, _ = load(args.file, start=args.start, fps=args.fps)
     except (TurnError, OSError, ValueError) as error:
         say(f"error: {error}")
         return 1
