@@ -29,11 +29,15 @@ What it checks, for each engine, at the first, middle and last frame, seen
 from above (Blender's Top view: X to the right, Y up the image) and from
 below (the camera under the book looking up, Y up the image, so X runs to
 the left):
-  1. The scene: frames 1 .. N at the file's rate (and with --fps, that rate
-     is the one given); smooth faces whose normals follow the animated shape
-     (not the flat base page's); with --reference-dir (the OBJ sequence of
-     the same export options) the mesh at Blender frame 1 + k is OBJ frame
-     k + 1, for the first, second, middle and last frame.
+  1. The scene: frames 1 .. N at the file's rate, or for a glTF file of
+     placed keys (no rate of its own) at 30 fps, pagecurl_blender.py's
+     choice (and with --fps, that rate is the one given); smooth faces whose
+     normals follow the animated shape (not the flat base page's); with
+     --reference-dir (the OBJ sequence of the same export options) the mesh
+     at Blender frame 1 + k is OBJ frame k + 1, for the first, second, middle
+     and last frame: within 1e-6 m, and for a glTF file within its own
+     playback position error (extras.pagecurl.playback) more, since its
+     frames fall between its keys.
   2. The page is drawn where its geometry is (the alpha channel's bounding
      box against the evaluated mesh's, projected: within 2 pixels).
   3. Not black: the page's mean brightness (Rec. 709 luma of the sRGB
@@ -54,7 +58,7 @@ Options:
                          --back fixtures/back.jpg
   --reference-dir DIR    folder of the OBJ sequence (STEM_0001.obj ...) of the same
                          options; --reference-stem STEM (default: page)
-  --fps F                the rate the export was made with
+  --fps F                the rate the export's frames were made at (its OBJ sequence's)
   --plain                open a glTF file the way Blender does without pagecurl_blender.py
                          (its importer's defaults, the scene's 24 fps and frames 1 .. 250):
                          the checks of step 1 then fail, as they should
@@ -227,15 +231,20 @@ def check_scene(checks, scene, turn, args, obj):
     start, end = scene.frame_start, scene.frame_end
     rate = scene.render.fps / scene.render.fps_base
     checks.record("scene range is the turn's frames from frame 1", (start, end) == (1, turn.frames),
-                  f"frames {start} .. {end}, {turn.frames} in the file")
+                  f"frames {start} .. {end}, {turn.frames} at the turn's rate")
     if turn.fps:
         checks.record("scene rate is the file's", abs(rate - turn.fps) <= 1e-6 * turn.fps,
                       f"{scene.render.fps}/{scene.render.fps_base:.9g} = {rate:.9g} fps, file {turn.fps:g}")
+    elif turn.kind == "gltf":
+        # Placed keys: the file has no rate; pagecurl_blender.py takes pagecurl's own.
+        default = pagecurl_blender.DEFAULT_FPS
+        checks.record(f"scene rate is {default:g} fps (the file's keys are placed, it has no rate)",
+                      abs(rate - default) <= 1e-9, f"{rate:.9g} fps")
     else:
         checks.record("the file gives its rate", False, "no fps in the file or its sidecar")
     if args.fps is not None:
-        checks.record("the file's rate is the export's", turn.fps is not None and abs(turn.fps - args.fps) <= 1e-9,
-                      f"{turn.fps} vs --fps {args.fps:g}")
+        checks.record("the scene's rate is the export's", abs(rate - args.fps) <= 1e-6 * args.fps,
+                      f"{rate:.9g} fps vs --fps {args.fps:g}")
     mesh = obj.data
     smooth = sum(p.use_smooth for p in mesh.polygons)
     checks.record("faces are smooth, their normals follow the animated shape",
@@ -247,6 +256,12 @@ def check_scene(checks, scene, turn, args, obj):
     files, _ = pc.obj_sequence(args.reference_dir, args.reference_stem)
     checks.record("reference OBJ sequence has the turn's frames", len(files) == turn.frames,
                   f"{len(files)} files, {turn.frames} frames")
+    # A glTF file's frames between its keys are what its playback shows there: within the
+    # file's own playback position error of the exact turn (the OBJ frame).
+    tolerance = 1e-6
+    playback = turn.meta.get("playback") or {}
+    if turn.kind == "gltf" and "position" in playback:
+        tolerance += float(playback["position"]) * float(turn.meta["page"]["height"])
     for k in sorted({0, 1, (turn.frames - 1) // 2, turn.frames - 1}):
         if k >= len(files):
             continue
@@ -257,9 +272,9 @@ def check_scene(checks, scene, turn, args, obj):
             checks.record(f"Blender frame {start + k} is {os.path.basename(files[k])}", False,
                           f"{len(got)} vertices vs {len(want)}")
             continue
-        diff = float(numpy.abs(got - want).max())
-        checks.record(f"Blender frame {start + k} is {os.path.basename(files[k])}", diff <= 1e-4,
-                      f"max |diff| {diff:.2e} m")
+        diff = float(numpy.linalg.norm(got - want, axis=1).max())
+        checks.record(f"Blender frame {start + k} is {os.path.basename(files[k])}", diff <= tolerance,
+                      f"max distance {diff:.2e} m (tolerance {tolerance:.2g})")
 
 
 def check_render(checks, label, pixels, drawn_box, frame_kind, face):

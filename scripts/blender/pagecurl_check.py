@@ -85,6 +85,46 @@ def obj_sequence(obj_dir, stem):
     return [os.path.join(obj_dir, name) for _, name in numbered], sidecar
 
 
+def exact_faces(meta, k):
+    """The two faces' grid vertices (front grid, then back grid: the first
+    2 (cols + 1) (rows + 1) vertices of every export, in glTF/OBJ axes) of the
+    exact turn at key or frame k of `meta` (mesh.extras.pagecurl or an OBJ
+    sidecar), computed here from its curl parameters in float64 with the cone
+    curl of Hong, Card and Chen (README "Curl parameters in the files"),
+    independently of pagecurl's own code: the mid-surface lifted by half the
+    thickness and rotated about the binding at that height, each face half
+    the thickness along its normal, mirrored for right to left, placed flat
+    or upright."""
+    page, frames = meta["page"], meta["frames"]
+    width, height, half = float(page["width"]), float(page["height"]), 0.5 * float(page.get("thickness", 0.0))
+    cols, rows = int(page["cols"]), int(page["rows"])
+    theta, apex, rho = (float(frames[name][k]) for name in ("theta", "apex_y", "rotation"))
+    j, i = numpy.meshgrid(numpy.arange(rows + 1), numpy.arange(cols + 1), indexing="ij")
+    x, y = (width * i / cols).ravel(), (height * j / rows).ravel()
+    if theta == math.pi / 2 or apex == -math.inf:
+        point = numpy.stack([x, y, numpy.zeros_like(x)], axis=1)
+        normal = numpy.tile([0.0, 0.0, 1.0], (len(x), 1))
+    else:
+        st, ct = math.sin(theta), math.cos(theta)
+        radius = numpy.hypot(x, y - apex)
+        beta = numpy.arctan2(x, y - apex) / st
+        r, bend = radius * st, 1.0 - numpy.cos(beta)
+        point = numpy.stack([r * numpy.sin(beta), radius + apex - r * bend * st, r * bend * ct], axis=1)
+        normal = numpy.stack([-ct * numpy.sin(beta), st * ct * bend, 1.0 - ct * ct * bend], axis=1)
+    sr, cr = math.sin(rho), math.cos(rho)
+
+    def rotate(v):
+        return numpy.stack([v[:, 0] * cr - v[:, 2] * sr, v[:, 1], v[:, 0] * sr + v[:, 2] * cr], axis=1)
+
+    mid, normal = rotate(point) + [0.0, 0.0, half], rotate(normal)
+    faces = numpy.concatenate([mid + half * normal, mid - half * normal])
+    if meta.get("direction", "ltr") == "rtl":
+        faces[:, 0] = -faces[:, 0]
+    if meta.get("orientation", "flat") == "flat":
+        faces = numpy.stack([faces[:, 0], faces[:, 2], -faces[:, 1]], axis=1)
+    return faces
+
+
 # --------------------------------------------------------------------------
 # Blender
 # --------------------------------------------------------------------------
