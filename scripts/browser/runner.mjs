@@ -13,8 +13,9 @@ import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 
-// What the check pages import as /shared/page.mjs.
-const PAGE_MODULE = fileURLToPath(new URL('page.mjs', import.meta.url));
+// What the check pages import from /shared/: publishing checks (page.mjs), and reading a
+// glTF file and measuring its playback without an engine (gltf.mjs).
+const SHARED = Object.fromEntries(['page.mjs', 'gltf.mjs'].map((n) => [`/shared/${n}`, fileURLToPath(new URL(n, import.meta.url))]));
 const CHROMIUM = process.env.CHROMIUM ?? '/usr/bin/chromium';
 
 // usage(msg) for a check: prints the message and the usage line, exits 2.
@@ -67,7 +68,7 @@ export function parseArgs(argv, { usage, defaults, missing, options = {}, valida
   if (!opts.file) usage(`missing ${missing}`);
   if (opts.frames !== null && !(Number.isInteger(opts.frames) && opts.frames >= 2)) usage('--frames must be a whole number >= 2');
   if (opts.fps !== null && !(opts.fps > 0)) usage('--fps must be a positive number');
-  if (opts.interpolation !== null && !['linear', 'step'].includes(opts.interpolation)) usage('--interpolation must be linear or step');
+  if (opts.interpolation !== null && !['cubic', 'linear', 'step'].includes(opts.interpolation)) usage('--interpolation must be cubic, linear or step');
   if (opts.direction !== null && !['ltr', 'rtl'].includes(opts.direction)) usage('--direction must be ltr or rtl');
   if (opts.thickness !== null && !(opts.thickness >= 0)) usage('--thickness must be a number of millimetres >= 0');
   if (!(opts.timeout > 0)) usage('--timeout must be positive');
@@ -99,7 +100,7 @@ export function fileUnder(dir, prefix, p) {
 }
 
 // Serves GET and HEAD on 127.0.0.1 (a free port): / and /index.html (dir's index.html),
-// /shared/page.mjs (page.mjs of this folder), and whatever route(pathname) names: a file, or
+// /shared/page.mjs and /shared/gltf.mjs (of this folder), and whatever route(pathname) names: a file, or
 // a status (403); null is 404.
 export function startServer(dir, route) {
   const send = (res, status, type, body) => { res.writeHead(status, { 'content-type': type, 'cache-control': 'no-store' }); res.end(body); };
@@ -115,7 +116,7 @@ export function startServer(dir, route) {
     try { p = decodeURIComponent(url.pathname); } catch { return send(res, 400, 'text/plain', 'bad path'); }
     if (req.method !== 'GET' && req.method !== 'HEAD') return send(res, 405, 'text/plain', 'method not allowed');
     if (p === '/' || p === '/index.html') return sendFile(res, path.join(dir, 'index.html'));
-    if (p === '/shared/page.mjs') return sendFile(res, PAGE_MODULE);
+    if (Object.hasOwn(SHARED, p)) return sendFile(res, SHARED[p]);
     if (p === '/favicon.ico') return send(res, 204, 'text/plain', '');
     const found = route(p);
     if (typeof found === 'string') return sendFile(res, found);
