@@ -4,28 +4,35 @@
 //
 //   npm ci --prefix scripts/babylon_check
 //   node scripts/babylon_check/check.mjs out/page.glb|out/page.gltf [--screenshot OUT.png]
-//        [--frames N] [--fps F] [--interpolation linear|step] [--size WxH]
+//        [--frames N] [--fps F] [--interpolation cubic|linear|step] [--size WxH]
 //        [--direction ltr|rtl] [--reverse] [--thickness MM] [--orientation flat|upright]
 //        [--prints] [--obj-dir DIR [--obj-stem STEM]] [--rate HZ] [--tolerance H]
+//        [--reference REF.glb [--max-error E]]
 //        [--morph-storage texture|attributes] [--no-render] [--timeout S]
 //
-// --frames, --fps, --interpolation, --size, --direction, --reverse, --thickness and
+// --frames (keys), --fps, --interpolation, --size, --direction, --reverse, --thickness and
 // --orientation are what the file is expected to hold; each one left out is taken from the
-// file's own mesh.extras.pagecurl, and each one given must agree with it (--size takes
-// pagecurl's units: 0.21x0.297, 210mmx297mm). --prints says the export was printed with
+// file itself (its keys and interpolation from its sampler, the rest from its
+// mesh.extras.pagecurl), and each one given must agree with it (--size takes pagecurl's
+// units: 0.21x0.297, 210mmx297mm). --prints says the export was printed with
 // `--front fixtures/front.png --back fixtures/back.jpg` (64 × 96 images); without it no
 // material may have a texture. --obj-dir names the folder of an OBJ sequence exported with
 // the same options (STEM_0001.obj …, STEM defaults to page): Babylon's frames are then also
-// compared with pagecurl's own frames. --rate (default 240) is how many times per second of
+// compared with pagecurl's own frames (for a file of evenly spaced keys, one a frame).
+// --reference REF.glb is the exact turn, the same export with a key every 1/HZ s (`pagecurl
+// export -o REF.glb OPTIONS --frames 241 --fps 240 --interpolation step` for a turn of 1 s):
+// what Babylon's GPU shows at HZ instants a second and halfway between every two keys must
+// then stay within E of it, in the paper's stretch and in page heights (E: --max-error, else
+// the file's own bound, else 1e-3). --rate (default 240) is how many times per second of
 // playback the animation is sampled between keys; --tolerance (default 1e-6) the largest
 // position difference allowed, in page heights. --morph-storage attributes makes Babylon keep
 // the targets as vertex attributes, as it does on a device with fewer array texture layers
 // than targets (default: texture, its choice on WebGL2). With --screenshot OUT.png Babylon's
 // render of the middle of the turn goes to OUT.png.
 //
-// Serves index.html (and ../browser/page.mjs), reference.mjs, Babylon (babylon.mjs and the
+// Serves index.html (and ../browser/page.mjs, ../browser/gltf.mjs), Babylon (babylon.mjs and the
 // modules it imports, bundled once by esbuild into node_modules/.cache), the export (and, for
-// a .gltf, exactly the buffers and images it names) and the OBJ frames from a local HTTP
+// a .gltf, exactly the buffers and images it names), the reference and the OBJ frames from a local HTTP
 // server on 127.0.0.1, opens the page in Debian's Chromium (headless, --disable-gpu: WebGL2
 // is SwiftShader) through playwright-core, and prints one line per check. Any request to
 // another origin is refused. The server, the browser and the report are
@@ -46,12 +53,13 @@ const MODULES = ['@babylonjs/core', '@babylonjs/loaders', 'esbuild', 'playwright
 
 const usage = usageFor('usage: node check.mjs PAGE.glb|PAGE.gltf [--screenshot OUT.png] [--frames N] [--fps F] ' +
   '[--interpolation linear|step] [--size WxH] [--direction ltr|rtl] [--reverse] [--thickness MM] ' +
-  '[--orientation flat|upright] [--prints] [--obj-dir DIR [--obj-stem STEM]] [--rate HZ] [--tolerance H] ' +
+  '[--orientation flat|upright] [--prints] [--obj-dir DIR [--obj-stem STEM]] [--rate HZ] [--tolerance H] [--reference REF.glb [--max-error E]] ' +
   '[--morph-storage texture|attributes] [--no-render] [--timeout SECONDS]');
 
 // null: take it from the file's extras.
 const DEFAULTS = { frames: null, fps: null, interpolation: null, width: null, height: null, direction: null, reverse: null,
-  thickness: null, orientation: null, objDir: null, objStem: 'page', rate: 240, tolerance: 1e-6, storage: 'texture', timeout: 180 };
+  thickness: null, orientation: null, objDir: null, objStem: 'page', rate: 240, tolerance: 1e-6, storage: 'texture', timeout: 180,
+  reference: null, maxError: null };
 const OPTIONS = {
   '--orientation': (o, value) => { o.orientation = value().toLowerCase(); },
   '--obj-dir': (o, value) => { o.objDir = value(); },
@@ -59,6 +67,8 @@ const OPTIONS = {
   '--rate': (o, value) => { o.rate = Number(value()); },
   '--tolerance': (o, value) => { o.tolerance = Number(value()); },
   '--morph-storage': (o, value) => { o.storage = value().toLowerCase(); },
+  '--reference': (o, value) => { o.reference = value(); },
+  '--max-error': (o, value) => { o.maxError = Number(value()); },
 };
 function validate(opts) {
   if (!/\.(glb|gltf)$/i.test(opts.file)) usage('the file must be a .glb or a .gltf');
@@ -67,6 +77,12 @@ function validate(opts) {
   if (!(opts.tolerance > 0)) usage('--tolerance must be a positive number of page heights');
   if (!['texture', 'attributes'].includes(opts.storage)) usage('--morph-storage must be texture or attributes');
   if (!/^[A-Za-z0-9._-]+$/.test(opts.objStem)) usage('--obj-stem must be a plain file-name stem');
+  if (opts.maxError !== null && !(opts.maxError > 0)) usage('--max-error must be a positive number');
+  if (opts.reference !== null) {
+    if (!/\.glb$/i.test(opts.reference)) usage('--reference must be a .glb');
+    opts.referencePath = path.resolve(opts.reference);
+    if (!fs.existsSync(opts.referencePath) || !fs.statSync(opts.referencePath).isFile()) usage(`no such file: ${opts.reference}`);
+  }
 }
 
 // The files a .gltf names (buffers and images, relative URIs only), each resolved in its folder.
@@ -84,13 +100,14 @@ function gltfCompanions(file) {
   return out;
 }
 
-// Serves (beside index.html) reference.mjs, /babylon.mjs (the bundle), /model/NAME (the
-// export, and for a .gltf the files it names), and /obj/K (the OBJ frame K, 0-based).
-function route(bundle, modelPath, companions, objFiles) {
+// Serves (beside index.html and /shared/*.mjs) /babylon.mjs (the bundle), /model/NAME (the
+// export, and for a .gltf the files it names), /reference.glb, and /obj/K (the OBJ frame K,
+// 0-based).
+function route(bundle, modelPath, companions, objFiles, referencePath) {
   const modelName = path.basename(modelPath);
   return (p) => {
-    if (p === '/reference.mjs') return path.join(HERE, 'reference.mjs');
     if (p === '/babylon.mjs') return bundle;
+    if (p === '/reference.glb' && referencePath) return referencePath;
     if (p === `/model/${modelName}`) return modelPath;
     if (p.startsWith('/model/') && companions.has(p.slice('/model/'.length))) return companions.get(p.slice('/model/'.length));
     const obj = /^\/obj\/([0-9]+)$/.exec(p);
@@ -135,14 +152,15 @@ async function main() {
 
   const started = Date.now();
   const bundle = await babylonBundle();
-  const server = await startServer(HERE, route(bundle, modelPath, companions, objFiles));
+  const server = await startServer(HERE, route(bundle, modelPath, companions, objFiles, opts.referencePath));
   const expect = {};
   for (const k of ['frames', 'fps', 'interpolation', 'width', 'height', 'direction', 'reverse', 'thickness', 'orientation']) {
     if (opts[k] !== null) expect[k] = k === 'thickness' ? opts[k] / 1000 : opts[k];
   }
   const q = new URLSearchParams({ model: `/model/${encodeURIComponent(path.basename(modelPath))}`, expect: JSON.stringify(expect),
     prints: opts.prints ? '1' : '0', objFrames: String(objFiles.length), rate: String(opts.rate), tolerance: String(opts.tolerance),
-    storage: opts.storage, render: opts.render ? '1' : '0' });
+    storage: opts.storage, render: opts.render ? '1' : '0',
+    ...(opts.reference ? { reference: '/reference.glb' } : {}), ...(opts.maxError !== null ? { bound: String(opts.maxError) } : {}) });
   const result = await runPage(chromium, server, `/index.html?${q}`, { timeout: opts.timeout, polling: 200, onConsole: (m, problems, notes) => {
     const text = m.text();
     // Babylon reports shader compile and link errors, and loader errors, as console errors.
