@@ -464,14 +464,20 @@ fn glb(out: &mut dyn Write, plan: &Plan, dir: &Path) -> std::io::Result<()> {
 /// a long run of keys on a small grid.
 fn playback(out: &mut dyn Write, plan: &Plan, dir: &Path) -> std::io::Result<()> {
     use pagecurl::{Interpolation, Keys, Turn};
-    writeln!(out, "## Playback between keys
-")?;
+    writeln!(
+        out,
+        "## Playback between keys
+"
+    )?;
     writeln!(
         out,
         "Default page and grid, one-second turn. Playback error: the largest paper edge stretch and distance from the exact turn (page heights) at 240 instants a second and halfway between keys, with the file's own interpolation (the summary line's figures). Time: median of {} rounds of `pagecurl::export` to `.glb`, key placement included.\n",
         plan.rounds
     )?;
-    writeln!(out, "| turn | keys | interpolation | morph targets | bytes | stretch | position | time |")?;
+    writeln!(
+        out,
+        "| turn | keys | interpolation | morph targets | bytes | stretch | position | time |"
+    )?;
     writeln!(out, "|---|---|---|---|---|---|---|---|")?;
     let example = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/turn-example.toml");
     let mut turns = vec![Turn::Default, Turn::Flick, Turn::Lazy];
@@ -481,7 +487,11 @@ fn playback(out: &mut dyn Write, plan: &Plan, dir: &Path) -> std::io::Result<()>
     let path = dir.join("bench-playback.glb");
     for turn in turns {
         for (keys, interpolation, label) in [
-            (Keys::default(), Interpolation::Cubic, "placed (`--max-error 1e-3`)"),
+            (
+                Keys::default(),
+                Interpolation::Cubic,
+                "placed (`--max-error 1e-3`)",
+            ),
             (Keys::Even, Interpolation::Cubic, "31 even"),
             (Keys::Even, Interpolation::Linear, "31 even"),
             (Keys::Even, Interpolation::Step, "31 even"),
@@ -514,7 +524,10 @@ fn playback(out: &mut dyn Write, plan: &Plan, dir: &Path) -> std::io::Result<()>
     // Many keys on a small grid: the weights are sparse, so the file grows with the keys.
     writeln!(out, "\n| 2×2 grid, 3000 even keys over 10 s | bytes | time |")?;
     writeln!(out, "|---|---|---|")?;
-    for (thickness, label) in [(pagecurl::DEFAULT_THICKNESS_M, "0.1 mm page"), (0.0, "bare sheet")] {
+    for (thickness, label) in [
+        (pagecurl::DEFAULT_THICKNESS_M, "0.1 mm page"),
+        (0.0, "bare sheet"),
+    ] {
         let options = Options {
             grid: pagecurl::Grid { cols: 2, rows: 2 },
             frames: 3000,

@@ -130,8 +130,39 @@ pub fn place(
         stretch: bound.stretch * MARGIN,
         position: bound.position * MARGIN,
     };
-    let mut keyed = Keyed::new(page, params, duration, &[0.0, 1.0]);
+    // Keys are placed on a few probes first, then checked on all of them and added to where
+    // that is needed (the errors are smooth over the page: the probes see nearly the same).
+    let mut keyed = Keyed::probing(page, params, duration, &[0.0, 1.0], PLACING_PROBES);
     let mut errors = vec![interval(&keyed, blend, 0)];
+    grow(&mut keyed, &mut errors, blend, aim, max_keys)?;
+    prune(&mut keyed, &mut errors, blend, aim);
+    let mut full = Keyed::new(page, params, duration, keyed.keys());
+    let mut errors = measure_all(&full, blend);
+    grow(&mut full, &mut errors, blend, aim, max_keys)?;
+    Ok(full.keys().to_vec())
+}
+
+/// About the most grid vertices keys are first placed on ([`place`]).
+pub const PLACING_PROBES: usize = 400;
+
+/// Every interval's error, measured in parallel.
+fn measure_all<F: Fn(f64) -> CurlParams + Sync>(keyed: &Keyed<F>, blend: Blend) -> Vec<PlaybackError> {
+    use rayon::prelude::*;
+    (0..keyed.keys().len() - 1)
+        .into_par_iter()
+        .map(|k| interval(keyed, blend, k))
+        .collect()
+}
+
+/// Puts keys at the worst instant of the worst interval until every interval is within `aim`.
+fn grow<F: Fn(f64) -> CurlParams + Sync>(
+    keyed: &mut Keyed<F>,
+    errors: &mut Vec<PlaybackError>,
+    blend: Blend,
+    aim: Bound,
+    max_keys: usize,
+) -> Result<(), KeyingError> {
+    let duration = keyed.times()[keyed.times().len() - 1];
     loop {
         let (worst, e) = errors
             .iter()
@@ -145,7 +176,8 @@ pub fn place(
             return Err(KeyingError::TooManyKeys {
                 limit: max_keys,
                 reached: errors
-                    .into_iter()
+                    .iter()
+                    .copied()
                     .fold(PlaybackError::default(), PlaybackError::worst),
             });
         }
@@ -158,23 +190,31 @@ pub fn place(
         let (a, b) = (keyed.keys()[worst], keyed.keys()[worst + 1]);
         keyed.insert(worst + 1, at.clamp(a + 0.1 * (b - a), b - 0.1 * (b - a)));
         errors.insert(worst + 1, PlaybackError::default());
-        refresh(&keyed, blend, &mut errors, worst + 1);
+        refresh(keyed, blend, errors, worst + 1);
     }
-    // Take keys out where the bound holds without them, the interior ones in turn.
+    Ok(())
+}
+
+/// Takes keys out where `aim` holds without them, the interior ones in turn.
+fn prune<F: Fn(f64) -> CurlParams + Sync>(
+    keyed: &mut Keyed<F>,
+    errors: &mut Vec<PlaybackError>,
+    blend: Blend,
+    aim: Bound,
+) {
     let mut k = 1;
     while k + 1 < keyed.keys().len() {
         let taken = keyed.take(k);
         let mut fewer = errors.clone();
         fewer.remove(k);
-        refresh(&keyed, blend, &mut fewer, k);
+        refresh(keyed, blend, &mut fewer, k);
         if fewer.iter().all(|e| excess(e, &aim) <= 1.0) {
-            errors = fewer;
+            *errors = fewer;
         } else {
             keyed.put(k, taken);
             k += 1;
         }
     }
-    Ok(keyed.keys().to_vec())
 }
 
 /// The instants checked inside the key interval starting at key `k`: at least [`RATE_HZ`] a

@@ -198,7 +198,12 @@ impl<'a, F: Fn(f64) -> CurlParams> Keyed<'a, F> {
     /// Keys at turn times `keys` (strictly increasing, from 0 to 1) of the turn `params` on
     /// `page`, played over `duration` seconds.
     pub fn new(page: &'a Page, params: F, duration: f64, keys: &[f64]) -> Keyed<'a, F> {
-        let (rest, edges) = probes(page);
+        Keyed::probing(page, params, duration, keys, PROBES)
+    }
+
+    /// [`Keyed::new`] following about `probes` grid vertices at most (see [`PROBES`]).
+    pub fn probing(page: &'a Page, params: F, duration: f64, keys: &[f64], probes: usize) -> Keyed<'a, F> {
+        let (rest, edges) = probe(page, probes);
         let mut keyed = Keyed {
             page,
             params,
@@ -328,11 +333,11 @@ impl<'a, F: Fn(f64) -> CurlParams> Keyed<'a, F> {
 /// up to [`PROBES`] vertices, else the vertices on every s-th column and row (and the last),
 /// each with the three grid edges leaving it (along x, along y and the (+x, +y) diagonal: the
 /// unique edges of the page's triangles), their far ends probed too.
-fn probes(page: &Page) -> (Vec<DVec2>, Vec<(usize, usize, f64)>) {
+fn probe(page: &Page, most: usize) -> (Vec<DVec2>, Vec<(usize, usize, f64)>) {
     let grid = page.grid();
     let all = page.rest_points();
     let stride = |quads: u32| -> u32 {
-        let s = (2.0 * (all.len() as f64 / PROBES as f64).sqrt()).ceil() as u32;
+        let s = (2.0 * (all.len() as f64 / most.max(4) as f64).sqrt()).ceil() as u32;
         s.clamp(1, quads.max(1))
     };
     let lines = |quads: u32| -> Vec<u32> {
@@ -456,11 +461,11 @@ mod tests {
     fn probes_cover_a_big_page_with_its_own_edges() {
         use crate::page::{Grid, PageSize};
         let small = Page::new(PageSize::default(), Grid { cols: 24, rows: 36 }).unwrap();
-        let (rest, edges) = probes(&small);
+        let (rest, edges) = probe(&small, PROBES);
         assert_eq!(rest.len(), small.grid_vertex_count());
         assert_eq!(edges.len(), 24 * 37 + 25 * 36 + 24 * 36);
         let big = Page::new(PageSize::default(), Grid { cols: 400, rows: 600 }).unwrap();
-        let (rest, edges) = probes(&big);
+        let (rest, edges) = probe(&big, PROBES);
         assert!(
             rest.len() <= PROBES * 5 / 4 && rest.len() > PROBES / 8,
             "{}",
