@@ -360,3 +360,45 @@ fn the_readme_names_the_materials_every_format_writes() {
         );
     }
 }
+
+#[test]
+fn a_bare_sheets_faces_store_their_positions_once() {
+    let dir = temp_dir();
+    let sheet = dir.path().join("sheet.glb");
+    let options = Options {
+        thickness: 0.0,
+        ..Options::default()
+    };
+    pagecurl::export(&sheet, &options).unwrap();
+    let (doc, _, _) = gltf::import(&sheet).unwrap();
+    let prims: Vec<_> = doc.meshes().next().unwrap().primitives().collect();
+    assert_eq!(prims.len(), 2);
+    let page = pagecurl::Page::new(options.size, options.grid).unwrap();
+    let g = page.grid_vertex_count();
+    let positions = |p: &gltf::Primitive| {
+        let a = p.get(&gltf::Semantic::Positions).unwrap();
+        (a.index(), a.count())
+    };
+    // One POSITION accessor for both faces, one face's vertices long; the same for every
+    // target's deltas.
+    assert_eq!(positions(&prims[0]), positions(&prims[1]));
+    assert_eq!(positions(&prims[0]).1, g);
+    for (a, b) in prims[0].morph_targets().zip(prims[1].morph_targets()) {
+        let (a, b) = (a.positions().unwrap(), b.positions().unwrap());
+        assert_eq!((a.index(), a.count()), (b.index(), g));
+    }
+    // Their normals are their own.
+    let normals = |p: &gltf::Primitive| p.get(&gltf::Semantic::Normals).unwrap().index();
+    assert_ne!(normals(&prims[0]), normals(&prims[1]));
+    // The bytes stored for the targets: positions once (one face), normals for both faces.
+    let mut accessors = std::collections::BTreeMap::new();
+    for p in &prims {
+        for t in p.morph_targets() {
+            for a in [t.positions().unwrap(), t.normals().unwrap()] {
+                accessors.insert(a.index(), a.count() * a.size());
+            }
+        }
+    }
+    let targets = prims[0].morph_targets().count();
+    assert_eq!(accessors.values().sum::<usize>(), targets * (g * 12 + 2 * g * 12));
+}
