@@ -400,31 +400,34 @@ fn split_pair(s: &str) -> Result<(&str, &str), String> {
         .ok_or_else(|| format!("expected two values separated by 'x', like 24x36 (got '{s}')"))
 }
 
-fn parse_frames(s: &str) -> Result<usize, String> {
-    let range = &limits::FRAMES;
+/// Parses a number for an option whose range is `range`, `kind` naming what it must be (`a
+/// whole number`, `a number`): the range itself is checked where the value is used, with the
+/// option's name.
+fn parse_in<T: std::str::FromStr + std::fmt::Display>(
+    s: &str,
+    kind: &str,
+    range: &std::ops::RangeInclusive<T>,
+) -> Result<T, String> {
     s.trim().parse().map_err(|_| {
         format!(
-            "must be a whole number from {} to {} (got '{s}')",
+            "must be {kind} from {} to {} (got '{s}')",
             range.start(),
             range.end()
         )
     })
 }
 
+fn parse_frames(s: &str) -> Result<usize, String> {
+    parse_in(s, "a whole number", &limits::FRAMES)
+}
+
 fn parse_fps(s: &str) -> Result<f64, String> {
-    let range = &limits::FPS;
-    s.trim().parse().map_err(|_| {
-        format!(
-            "must be a number from {} to {} (got '{s}')",
-            range.start(),
-            range.end()
-        )
-    })
+    parse_in(s, "a number", &limits::FPS)
 }
 
 fn parse_max_error(s: &str) -> Result<f64, String> {
     let range = &limits::MAX_ERROR;
-    s.trim().parse().map_err(|_| {
+    parse_in(s, "a number", range).map_err(|_| {
         format!(
             "must be a number from {:e} to {} (got '{s}')",
             range.start(),
@@ -434,14 +437,7 @@ fn parse_max_error(s: &str) -> Result<f64, String> {
 }
 
 fn parse_targets(s: &str) -> Result<usize, String> {
-    let range = &limits::TARGETS;
-    s.trim().parse().map_err(|_| {
-        format!(
-            "must be a whole number from {} to {} (got '{s}')",
-            range.start(),
-            range.end()
-        )
-    })
+    parse_in(s, "a whole number", &limits::TARGETS)
 }
 
 fn parse_duration(s: &str) -> Result<f64, String> {
