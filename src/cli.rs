@@ -35,6 +35,8 @@ Examples:
   pagecurl export -o card.glb --thickness 1.5mm        a card page
   pagecurl preview -o turn.png --turn flick            a contact sheet of the flick
   pagecurl inspect page.glb                            frames, vertices and errors of a file
+  pagecurl shader --lang glsl -o pagecurl.glsl         the curl as a GPU shader library
+  pagecurl curves --turn flick --json                  a turn's curves as data
 
 Environment: PAGECURL_KERNEL=portable, avx2 or avx512 picks the curl kernel's instruction \
 set (default: the fastest this CPU has; every choice writes the same bytes, only the speed \
@@ -79,6 +81,33 @@ Exit status: 0 success, 2 usage error, 3 the file is missing, not a regular file
 or not a valid animated mesh, 4 I/O error (a file that exists cannot be read), 130 \
 interrupted, 141 standard output closed early.";
 
+const SHADER_HELP: &str = "Examples:
+  pagecurl shader --lang glsl -o pagecurl.glsl               GLSL ES 3.00 (WebGL 2), no #version, no main
+  pagecurl shader --lang wgsl                                WGSL to standard output
+  pagecurl shader --lang hlsl --orientation upright --thickness 0 -o pagecurl.hlsl
+
+Every language has the same functions: pagecurl_position(page_xy, curl) and \
+pagecurl_normal(page_xy, curl) for the front face, pagecurl_back_position and \
+pagecurl_back_normal for the back, pagecurl_rim_normal(a_xy, b_xy, curl) for the rim; page_xy \
+in metres (page frame), curl = (theta, apex_y, rotation) in radians and metres; they return \
+glTF coordinates, the numbers an export with the same options holds.
+
+Exit status: 0 success, 2 usage error, 4 I/O error (the file cannot be written), 141 standard \
+output closed early.";
+
+const CURVES_HELP: &str = "Examples:
+  pagecurl curves                                  the default turn's knobs
+  pagecurl curves --turn my-turn.toml --json       a keyframed turn's keys and slopes, as JSON
+
+A keyframed turn gives its keys (t, theta_deg, apex in page heights, rotation_deg) and the \
+slopes of its monotone cubic at each key; a built-in turn gives the knobs of its construction \
+(pagecurl::turn::DefaultTurn). web/pagecurl.js evaluates either as pagecurl does. A keyframe \
+file is checked as it is read; the rules that depend on the page (no scroll, nothing below \
+the book) are checked by export and preview, for their page.
+
+Exit status: 0 success, 2 usage error, 3 invalid input (the turn file), 4 I/O error, 141 \
+standard output closed early.";
+
 /// Long work shows a progress bar on a terminal once it has run this long.
 const PROGRESS_AFTER: Duration = Duration::from_millis(500);
 
@@ -120,6 +149,69 @@ enum Command {
         #[arg(long)]
         allow_outside: bool,
     },
+    /// Write the curl as a GPU shader library in WGSL, GLSL or HLSL: the same curl, rotation
+    /// and placement as the exports, for an engine or a web page that turns the page itself.
+    #[command(after_help = SHADER_HELP)]
+    Shader(ShaderArgs),
+    /// Print a turn's curves as data: a keyframed turn's keys and the slopes of its monotone
+    /// cubic, or a built-in turn's knobs, for a program that evaluates the turn itself.
+    #[command(after_help = CURVES_HELP)]
+    Curves {
+        /// The turn: a built-in turn (default, flick, lazy) or a keyframe file (.toml or
+        /// .json) [default: default].
+        #[arg(
+            long,
+            value_name = "NAME|FILE",
+            default_value = "default",
+            hide_default_value = true
+        )]
+        turn: String,
+        /// Print the curves as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+#[derive(Args)]
+struct ShaderArgs {
+    /// The shading language: wgsl, glsl (GLSL ES 3.00, for WebGL 2 and OpenGL) or hlsl
+    /// (Shader Model 5.0).
+    #[arg(long, value_enum)]
+    lang: LangArg,
+
+    /// Output file [default: standard output]. An extension .wgsl, .glsl or .hlsl must name
+    /// the --lang.
+    #[arg(short, long, value_name = "PATH")]
+    output: Option<PathBuf>,
+
+    /// Where the book lies: flat on the ground (XZ plane, page facing +Y) or upright on a
+    /// reading stand (XY plane, page facing +Z).
+    #[arg(long, value_enum, default_value_t = OrientationArg::Flat)]
+    orientation: OrientationArg,
+
+    /// Reading direction: ltr pages start on the right and land on the left; rtl start on
+    /// the left and land on the right.
+    #[arg(long, value_enum, default_value_t = DirectionArg::Ltr)]
+    direction: DirectionArg,
+
+    /// Page thickness, as export takes it: millimetres, or a length with a unit (0.1mm,
+    /// 100um) [default: 0.1 (mm); 0, or 0.001 to 10 mm].
+    #[arg(long, value_name = "LENGTH", default_value = "0.1", hide_default_value = true, value_parser = parse_thickness, allow_hyphen_values = true)]
+    thickness: f64,
+
+    /// Print nothing on success (with -o).
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum LangArg {
+    /// WGSL (WebGPU, wgpu).
+    Wgsl,
+    /// GLSL ES 3.00 (WebGL 2, OpenGL ES 3; desktop GLSL 3.30 and later).
+    Glsl,
+    /// HLSL, Shader Model 5.0.
+    Hlsl,
 }
 
 #[derive(Args)]
@@ -315,31 +407,34 @@ fn split_pair(s: &str) -> Result<(&str, &str), String> {
         .ok_or_else(|| format!("expected two values separated by 'x', like 24x36 (got '{s}')"))
 }
 
-fn parse_frames(s: &str) -> Result<usize, String> {
-    let range = &limits::FRAMES;
+/// Parses a number for an option whose range is `range`, `kind` naming what it must be (`a
+/// whole number`, `a number`): the range itself is checked where the value is used, with the
+/// option's name.
+fn parse_in<T: std::str::FromStr + std::fmt::Display>(
+    s: &str,
+    kind: &str,
+    range: &std::ops::RangeInclusive<T>,
+) -> Result<T, String> {
     s.trim().parse().map_err(|_| {
         format!(
-            "must be a whole number from {} to {} (got '{s}')",
+            "must be {kind} from {} to {} (got '{s}')",
             range.start(),
             range.end()
         )
     })
 }
 
+fn parse_frames(s: &str) -> Result<usize, String> {
+    parse_in(s, "a whole number", &limits::FRAMES)
+}
+
 fn parse_fps(s: &str) -> Result<f64, String> {
-    let range = &limits::FPS;
-    s.trim().parse().map_err(|_| {
-        format!(
-            "must be a number from {} to {} (got '{s}')",
-            range.start(),
-            range.end()
-        )
-    })
+    parse_in(s, "a number", &limits::FPS)
 }
 
 fn parse_max_error(s: &str) -> Result<f64, String> {
     let range = &limits::MAX_ERROR;
-    s.trim().parse().map_err(|_| {
+    parse_in(s, "a number", range).map_err(|_| {
         format!(
             "must be a number from {:e} to {} (got '{s}')",
             range.start(),
@@ -349,14 +444,7 @@ fn parse_max_error(s: &str) -> Result<f64, String> {
 }
 
 fn parse_targets(s: &str) -> Result<usize, String> {
-    let range = &limits::TARGETS;
-    s.trim().parse().map_err(|_| {
-        format!(
-            "must be a whole number from {} to {} (got '{s}')",
-            range.start(),
-            range.end()
-        )
-    })
+    parse_in(s, "a whole number", &limits::TARGETS)
 }
 
 fn parse_duration(s: &str) -> Result<f64, String> {
@@ -419,6 +507,8 @@ pub(crate) fn run() -> ExitCode {
             json,
             allow_outside,
         } => inspect(&file, json, allow_outside),
+        Command::Shader(args) => shader(&args),
+        Command::Curves { turn, json } => curves(&turn, json),
     }
 }
 
@@ -553,6 +643,119 @@ impl ExportArgs {
     }
 }
 
+fn direction(arg: DirectionArg) -> pagecurl::Direction {
+    match arg {
+        DirectionArg::Ltr => pagecurl::Direction::Ltr,
+        DirectionArg::Rtl => pagecurl::Direction::Rtl,
+    }
+}
+
+fn orientation(arg: OrientationArg) -> Orientation {
+    match arg {
+        OrientationArg::Flat => Orientation::Flat,
+        OrientationArg::Upright => Orientation::Upright,
+    }
+}
+
+fn shader(args: &ShaderArgs) -> ExitCode {
+    use pagecurl::shader::Language;
+    let language = match args.lang {
+        LangArg::Wgsl => Language::Wgsl,
+        LangArg::Glsl => Language::Glsl,
+        LangArg::Hlsl => Language::Hlsl,
+    };
+    let placement = pagecurl::Placement {
+        orientation: orientation(args.orientation),
+        direction: direction(args.direction),
+        thickness: args.thickness,
+    };
+    let Some(output) = &args.output else {
+        return match pagecurl::shader::source(language, placement) {
+            Ok(text) => match write_stdout(&text, "cannot write the shader") {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(code) => code,
+            },
+            Err(e) => report(&e),
+        };
+    };
+    match pagecurl::shader::write(output, language, placement) {
+        Ok(bytes) => {
+            if args.quiet {
+                return ExitCode::SUCCESS;
+            }
+            let output = output.display().to_string();
+            let output = printable(&output);
+            let line = format!("wrote {output} ({language}): {bytes} bytes\n");
+            match write_stdout(&line, &format!("wrote {output}, but cannot write the summary")) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(code) => code,
+            }
+        }
+        Err(e) => report(&e),
+    }
+}
+
+fn curves(turn: &str, json: bool) -> ExitCode {
+    let curves = match Turn::from_arg(turn) {
+        Ok(turn) => turn.curves(),
+        Err(e) => return report(&e),
+    };
+    let text = if json {
+        match serde_json::to_string_pretty(&curves) {
+            Ok(text) => pagecurl::input::printable_json(&text).into_owned() + "\n",
+            Err(e) => {
+                say(format_args!("error: cannot write the curves as JSON: {e}"));
+                return ExitCode::from(1);
+            }
+        }
+    } else {
+        curves_text(&curves)
+    };
+    match write_stdout(&text, "cannot write the curves") {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(code) => code,
+    }
+}
+
+/// The curves as a table.
+fn curves_text(curves: &pagecurl::turn::Curves) -> String {
+    use pagecurl::turn::CurvesKind;
+    let name = printable(&curves.turn);
+    match &curves.kind {
+        CurvesKind::BuiltIn { built_in: k } => format!(
+            "turn {name}: built in (pagecurl::turn::DefaultTurn) with lead {}, curl {}, apex_far {} and apex_near {} page heights\n",
+            k.lead, k.curl, k.apex_far, k.apex_near
+        ),
+        CurvesKind::Keyframes { keys, slopes } => {
+            let mut text = format!(
+                "turn {name}: {} keys joined by monotone cubics (slopes per unit of t)\n{:>8} {:>11} {:>11} {:>9} {:>11} {:>12} {:>11}\n",
+                keys.t.len(),
+                "t",
+                "theta_deg",
+                "slope",
+                "apex",
+                "slope",
+                "rotation_deg",
+                "slope"
+            );
+            for k in 0..keys.t.len() {
+                text += &format!(
+                    "{:>8.4} {:>11.4} {:>11.4} {:>9.4} {:>11.4} {:>12.4} {:>11.4}\n",
+                    keys.t[k],
+                    keys.theta_deg[k],
+                    slopes.theta_deg[k],
+                    keys.apex[k],
+                    slopes.apex[k],
+                    keys.rotation_deg[k],
+                    slopes.rotation_deg[k]
+                );
+            }
+            text
+        }
+        _ => format!("turn {name}\n"),
+    }
+}
+
 impl TurnArgs {
     /// Evenly spaced frames and their rate, from --frames, --fps and --duration: any two
     /// set the third; alone, --duration defaults to one second and --fps to 30.
@@ -667,10 +870,7 @@ impl TurnArgs {
         };
         Ok(Options {
             turn,
-            direction: match self.direction {
-                DirectionArg::Ltr => pagecurl::Direction::Ltr,
-                DirectionArg::Rtl => pagecurl::Direction::Rtl,
-            },
+            direction: direction(self.direction),
             reverse: self.reverse,
             thickness: self.thickness,
             front_image: self.front.clone(),
@@ -686,10 +886,7 @@ impl TurnArgs {
                 InterpolationArg::Linear => Interpolation::Linear,
                 InterpolationArg::Step => Interpolation::Step,
             },
-            orientation: match self.orientation {
-                OrientationArg::Flat => Orientation::Flat,
-                OrientationArg::Upright => Orientation::Upright,
-            },
+            orientation: orientation(self.orientation),
         })
     }
 

@@ -180,6 +180,7 @@ pub(super) fn inspect(path: &Path, kind: FileKind) -> Result<Report> {
         target_normals: None,
         time_unit: Some(if mdd { "seconds" } else { "frames" }),
         animation: None,
+        playback: None,
         curl: None,
         notes,
     };

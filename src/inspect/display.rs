@@ -3,7 +3,7 @@
 //! list the first and last [`EDGE_ROWS`] frames and each measure's worst frame, with "…"
 //! where frames are left out (the JSON report always has every frame).
 
-use super::{AnimationReport, CurlReport, Extreme, FrameReport, Report};
+use super::{AnimationReport, CurlReport, Extreme, FrameReport, PlaybackReport, Report};
 use crate::input::printable;
 use std::fmt;
 
@@ -124,6 +124,9 @@ impl Report {
         ];
         if let Some(a) = &self.animation {
             head.push(("animation", animation_line(a)));
+        }
+        if let Some(p) = &self.playback {
+            head.push(("playback", playback_line(p)));
         }
         if let Some(c) = &self.curl {
             head.push(("curl", curl_line(c)));
@@ -256,8 +259,36 @@ fn animation_line(a: &AnimationReport) -> String {
         a.interpolation,
         a.one_hot,
     );
-    if a.in_order {
+    if a.in_order && a.keyframes == a.one_hot + 1 {
+        line.push_str(", keyframe 0 shows the base shape and keyframe k target k-1");
+    } else if a.in_order {
         line.push_str(", keyframe k shows target k");
+    }
+    line
+}
+
+/// The head's playback line: what the animation shows between keys, measured here, and what
+/// the file says of it.
+fn playback_line(p: &PlaybackReport) -> String {
+    let stretch = opt(p.stretch, sci);
+    let at = p.stretch_at.map(|t| format!(" at {t:.4} s")).unwrap_or_default();
+    let mut line = format!(
+        "{} played at {} Hz and halfway between keys ({} instants): {} stretch {stretch}{at} (measured here, against frame 0), lowest point {} m",
+        p.interpolation,
+        p.rate_hz,
+        p.instants,
+        if p.paper { "paper" } else { "edge" },
+        opt(p.lowest, sci),
+    );
+    if let Some(c) = &p.claimed {
+        line.push_str(&format!(
+            "; the file says: stretch {}, position error {} page heights against the exact turn",
+            opt(c.stretch, sci),
+            opt(c.position, sci)
+        ));
+        if let Some(e) = c.max_error {
+            line.push_str(&format!(", keys placed for {}", sci(e)));
+        }
     }
     line
 }

@@ -333,6 +333,7 @@ pub(super) fn inspect(path: &Path) -> Result<Report> {
         target_normals: None,
         time_unit: times.as_ref().map(|_| "seconds"),
         animation: None,
+        playback: None,
         curl: sidecar.as_ref().map(|s| s.report.clone()),
         notes,
     };

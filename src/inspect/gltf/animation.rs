@@ -8,6 +8,8 @@ use super::*;
 pub(super) struct FrameTimes {
     pub(super) base: Option<f64>,
     pub(super) targets: Vec<Option<f64>>,
+    /// The sampler as read, to play it.
+    pub(super) sampler: Option<super::playback::Sampler>,
 }
 
 impl Asset<'_> {
@@ -21,6 +23,7 @@ impl Asset<'_> {
         let mut times = FrameTimes {
             base: None,
             targets: vec![None; targets],
+            sampler: None,
         };
         if targets == 0 {
             return Ok((None, times));
@@ -102,6 +105,12 @@ impl Asset<'_> {
                 }
             }
         }
+        times.sampler = Some(super::playback::Sampler {
+            times: inputs.clone(),
+            outputs,
+            per_key,
+            interpolation,
+        });
         let node = channel.target.node.value();
         Ok((
             Some(AnimationReport {

@@ -28,6 +28,7 @@ mod animation;
 mod buffers;
 mod container;
 mod mesh;
+mod playback;
 
 use accessors::size;
 use container::{check_json, split_glb};
