@@ -2,6 +2,8 @@
 //! (never with pagecurl's own code), and the edge-length check that proves the isometry.
 #![allow(dead_code)]
 
+pub mod playback;
+
 use glam::{DVec2, DVec3, Vec3};
 use pagecurl::{Grid, Options};
 use std::collections::BTreeSet;
@@ -69,8 +71,14 @@ pub struct GltfAsset {
     pub parts: Vec<(String, usize)>,
 }
 
+/// The `.glb` or `.gltf` at `path`, read as an engine does; a file compressed with
+/// `EXT_meshopt_compression` decoded first ([`decompressed`]).
 pub fn load_gltf(path: &Path) -> GltfAsset {
-    let (doc, buffers, _) = gltf::import(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let (doc, buffers, _) = match decompressed(path) {
+        Some(glb) => gltf::import_slice(&glb),
+        None => gltf::import(path),
+    }
+    .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     assert_eq!(doc.meshes().count(), 1, "one mesh");
     let mesh = doc.meshes().next().unwrap();
     // One primitive per part of the page (front, back, rim), all sharing the same vertex
@@ -189,6 +197,164 @@ pub fn load_gltf(path: &Path) -> GltfAsset {
     }
 }
 
+/// The JSON and the buffers of a `.glb` or `.gltf` (a buffer without a URI or GLB chunk has
+/// none).
+fn gltf_parts(path: &Path) -> (serde_json::Value, Vec<Option<Vec<u8>>>) {
+    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let word = |at: usize| u32::from_le_bytes(bytes[at..at + 4].try_into().unwrap()) as usize;
+    let (json, bin): (&[u8], Option<&[u8]>) = if bytes.starts_with(b"glTF") {
+        let json_len = word(12);
+        let bin_at = 20 + json_len;
+        let bin = (bytes.len() > bin_at).then(|| &bytes[bin_at + 8..bin_at + 8 + word(bin_at)]);
+        (&bytes[20..bin_at], bin)
+    } else {
+        (&bytes[..], None)
+    };
+    let root: serde_json::Value = serde_json::from_slice(json).expect("glTF JSON");
+    // Relative URIs, %XX escapes decoded.
+    let file = |uri: &str| {
+        let (mut name, mut bytes) = (Vec::new(), uri.bytes());
+        while let Some(b) = bytes.next() {
+            if b == b'%' {
+                let hex = [bytes.next().unwrap(), bytes.next().unwrap()];
+                name.push(u8::from_str_radix(std::str::from_utf8(&hex).unwrap(), 16).unwrap());
+            } else {
+                name.push(b);
+            }
+        }
+        path.with_file_name(String::from_utf8(name).unwrap())
+    };
+    let buffers = root["buffers"]
+        .as_array()
+        .expect("buffers")
+        .iter()
+        .enumerate()
+        .map(|(i, b)| match b["uri"].as_str() {
+            Some(uri) => Some(std::fs::read(file(uri)).expect("buffer file")),
+            None if i == 0 => bin.map(<[u8]>::to_vec),
+            None => None,
+        })
+        .collect();
+    (root, buffers)
+}
+
+/// A file compressed with `EXT_meshopt_compression`, decoded by meshoptimizer's own decoder
+/// (the `meshopt` crate) and its exponential filter into a plain `.glb` (in memory) holding
+/// one buffer; `None` for a file that is not compressed. Its images must be embedded.
+pub fn decompressed(path: &Path) -> Option<Vec<u8>> {
+    const EXT: &str = "EXT_meshopt_compression";
+    let (mut root, buffers) = gltf_parts(path);
+    let used = |root: &serde_json::Value, key: &str| {
+        root[key].as_array().is_some_and(|a| a.iter().any(|e| e == EXT))
+    };
+    if !used(&root, "extensionsUsed") {
+        return None;
+    }
+    assert!(used(&root, "extensionsRequired"), "{EXT} is required");
+    // One buffer: each old one in turn (a fallback one as zeros), 4-byte aligned.
+    let mut data = Vec::new();
+    let mut starts = Vec::new();
+    for (i, b) in root["buffers"].as_array().unwrap().iter().enumerate() {
+        let len = b["byteLength"].as_u64().unwrap() as usize;
+        starts.push(data.len());
+        match &buffers[i] {
+            Some(bytes) => data.extend_from_slice(&bytes[..len]),
+            None => {
+                assert_eq!(b["extensions"][EXT]["fallback"], true, "buffer {i} without data");
+                data.resize(data.len() + len, 0);
+            }
+        }
+        data.resize(data.len().next_multiple_of(4), 0);
+    }
+    for view in root["bufferViews"].as_array_mut().unwrap() {
+        let old = view["buffer"].as_u64().unwrap() as usize;
+        let offset = view["byteOffset"].as_u64().unwrap_or(0) as usize + starts[old];
+        if let Some(ext) = view["extensions"].as_object_mut().and_then(|e| e.remove(EXT)) {
+            assert!(
+                buffers[old].is_none(),
+                "a compressed view decodes into the fallback"
+            );
+            let get = |k: &str| ext[k].as_u64().unwrap_or(0) as usize;
+            let (count, stride) = (get("count"), get("byteStride"));
+            let source = buffers[get("buffer")].as_ref().expect("compressed data");
+            let encoded = &source[get("byteOffset")..get("byteOffset") + get("byteLength")];
+            let decoded = decode_view(encoded, ext["mode"].as_str().unwrap(), count, stride);
+            let decoded = match ext["filter"].as_str().unwrap_or("NONE") {
+                "NONE" => decoded,
+                "EXPONENTIAL" => {
+                    let mut words: Vec<[u32; 1]> = decoded
+                        .chunks_exact(4)
+                        .map(|w| [u32::from_le_bytes(w.try_into().unwrap())])
+                        .collect();
+                    meshopt::decode_filter_exp(&mut words);
+                    words.iter().flat_map(|w| w[0].to_le_bytes()).collect()
+                }
+                other => panic!("filter {other}"),
+            };
+            assert_eq!(decoded.len(), view["byteLength"].as_u64().unwrap() as usize);
+            data[offset..offset + decoded.len()].copy_from_slice(&decoded);
+            if view["extensions"].as_object().is_some_and(|e| e.is_empty()) {
+                view.as_object_mut().unwrap().remove("extensions");
+            }
+        }
+        view["buffer"] = 0.into();
+        view["byteOffset"] = offset.into();
+    }
+    root["buffers"] = serde_json::json!([{ "byteLength": data.len() }]);
+    for key in ["extensionsUsed", "extensionsRequired"] {
+        root[key].as_array_mut().unwrap().retain(|e| e != EXT);
+    }
+    let mut json = serde_json::to_vec(&root).unwrap();
+    json.resize(json.len().next_multiple_of(4), b' ');
+    let mut glb = Vec::new();
+    glb.extend_from_slice(b"glTF");
+    glb.extend_from_slice(&2u32.to_le_bytes());
+    glb.extend_from_slice(&((28 + json.len() + data.len()) as u32).to_le_bytes());
+    glb.extend_from_slice(&(json.len() as u32).to_le_bytes());
+    glb.extend_from_slice(b"JSON");
+    glb.extend_from_slice(&json);
+    glb.extend_from_slice(&(data.len() as u32).to_le_bytes());
+    glb.extend_from_slice(b"BIN\0");
+    glb.extend_from_slice(&data);
+    Some(glb)
+}
+
+/// One view's bitstream decoded as `mode` says: `count` elements of `stride` bytes.
+fn decode_view(encoded: &[u8], mode: &str, count: usize, stride: usize) -> Vec<u8> {
+    #[derive(Clone, Copy)]
+    struct Element<const N: usize>([u8; N]);
+    impl<const N: usize> Default for Element<N> {
+        fn default() -> Self {
+            Element([0; N])
+        }
+    }
+    fn attributes<const N: usize>(encoded: &[u8], count: usize) -> Vec<u8> {
+        let elements: Vec<Element<N>> =
+            meshopt::decode_vertex_buffer(encoded, count).expect("attributes decode");
+        elements.iter().flat_map(|e| e.0).collect()
+    }
+    fn bytes<T: bytemuck::Pod>(indices: Vec<T>) -> Vec<u8> {
+        bytemuck::cast_slice(&indices).to_vec()
+    }
+    match (mode, stride) {
+        ("ATTRIBUTES", 4) => attributes::<4>(encoded, count),
+        ("ATTRIBUTES", 12) => attributes::<12>(encoded, count),
+        ("TRIANGLES", 2) => {
+            bytes(meshopt::decode_index_buffer::<u16>(encoded, count).expect("triangles decode"))
+        }
+        ("TRIANGLES", 4) => {
+            bytes(meshopt::decode_index_buffer::<u32>(encoded, count).expect("triangles decode"))
+        }
+        ("INDICES", 2) => {
+            bytes(meshopt::decode_index_sequence::<u16>(encoded, count).expect("indices decode"))
+        }
+        ("INDICES", 4) => {
+            bytes(meshopt::decode_index_sequence::<u32>(encoded, count).expect("indices decode"))
+        }
+        other => panic!("mode and stride {other:?}"),
+    }
+}
+
 impl GltfAsset {
     /// Positions with the given morph weights: base + Σ wᵢ·deltaᵢ.
     pub fn blend(&self, weights: &[f32]) -> (Vec<Vec3>, Vec<Vec3>) {
@@ -203,6 +369,82 @@ impl GltfAsset {
             }
         }
         (pos, nrm)
+    }
+
+    /// This asset's vertices renumbered as `reference` (an export of the same page) has
+    /// them: each matched with the reference's vertex at the same place at rest with about
+    /// the same normal (a writer may store the vertices in another order). Where two are
+    /// alike so (the rim's vertices where two of its segments meet), with the one whose
+    /// neighbours (the vertices it shares triangles with) lie where its own do.
+    ///
+    /// # Panics
+    /// If a vertex has no match, or the counts differ.
+    pub fn in_order_of(&self, reference: &GltfAsset) -> GltfAsset {
+        let n = reference.base.len();
+        assert_eq!(self.base.len(), n, "vertex counts");
+        let neighbours = |a: &GltfAsset| {
+            let mut out = vec![Vec::new(); n];
+            for t in &a.triangles {
+                for (i, &v) in t.iter().enumerate() {
+                    out[v as usize].extend([t[(i + 1) % 3], t[(i + 2) % 3]]);
+                }
+            }
+            out
+        };
+        let (mine, theirs) = (neighbours(self), neighbours(reference));
+        // How far vertex i's neighbours lie from the nearest of the reference vertex r's.
+        let apart = |i: usize, r: usize| -> f32 {
+            (mine[i].iter())
+                .map(|&a| {
+                    (theirs[r].iter())
+                        .map(|&b| self.base[a as usize].distance(reference.base[b as usize]))
+                        .fold(f32::INFINITY, f32::min)
+                })
+                .sum()
+        };
+        let mut taken = vec![false; n];
+        // new_index[i]: where this asset's vertex i goes.
+        let mut new_index = vec![0u32; n];
+        for (i, (p, nrm)) in self.base.iter().zip(&self.base_normals).enumerate() {
+            let best = (0..n)
+                .filter(|&r| {
+                    !taken[r]
+                        && p.distance(reference.base[r]) < 1e-4
+                        && nrm.distance(reference.base_normals[r]) < 0.1
+                })
+                .min_by(|&a, &b| apart(i, a).total_cmp(&apart(i, b)))
+                .unwrap_or_else(|| panic!("vertex {i} at {p} is not at any of the reference's"));
+            taken[best] = true;
+            new_index[i] = best as u32;
+        }
+        let reorder = |values: &[Vec3]| -> Vec<Vec3> {
+            let mut out = vec![Vec3::ZERO; n];
+            for (i, v) in values.iter().enumerate() {
+                out[new_index[i] as usize] = *v;
+            }
+            out
+        };
+        let mut uvs = vec![[0.0; 2]; n];
+        for (i, uv) in self.uvs.iter().enumerate() {
+            uvs[new_index[i] as usize] = *uv;
+        }
+        GltfAsset {
+            base: reorder(&self.base),
+            base_normals: reorder(&self.base_normals),
+            uvs,
+            triangles: (self.triangles.iter())
+                .map(|t| t.map(|v| new_index[v as usize]))
+                .collect(),
+            targets: (self.targets.iter())
+                .map(|(p, nrm)| (reorder(p), reorder(nrm)))
+                .collect(),
+            times: self.times.clone(),
+            weights: self.weights.clone(),
+            interpolation: self.interpolation,
+            mesh_extras: self.mesh_extras.clone(),
+            double_sided: self.double_sided,
+            parts: self.parts.clone(),
+        }
     }
 
     /// Frame (key) k: the base for the first, base + target k − 1 for the others.
