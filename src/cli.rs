@@ -71,6 +71,21 @@ that exists cannot be read, or cannot be written), 130 interrupted, 141 standard
 closed early. A failed preview leaves an existing picture as it \
 was.";
 
+const BOOK_HELP: &str = "Examples:
+  pagecurl book -o book.glb                                  20 plain leaves in hard covers
+  pagecurl book -o book.glb --pages 300 --open-at 101        a thick book, open at page 101
+  pagecurl book -o book.glb scans/                           a page a PNG/JPEG, in natural order
+  pagecurl book -o manga.glb p1.png p2.png p3.png --direction rtl --paper b6-jis --cover soft
+  pagecurl book -o book.gltf pages/ --front-cover front.jpg  .gltf + .bin, images beside
+
+Clips: turn_0001 turns leaf 1 (pages 1 and 2) over, back_0001 turns it back, and so on;
+open and close move the front cover. Each plays from the spread it belongs to.
+
+Exit status: 0 success, 2 usage error (bad option or combination), 3 invalid input \
+(a file that is missing, not a regular file, too large or not valid), 4 I/O error, 130 \
+interrupted, 141 standard output closed early. A failed export leaves existing files as \
+they were.";
+
 const INSPECT_HELP: &str = "Examples:
   pagecurl inspect page.glb                 a table of every frame
   pagecurl inspect page_0001.obj --json     an OBJ sequence, as JSON
@@ -103,6 +118,11 @@ enum Command {
     /// rendered from the exported mesh (prints, thickness and all) without a 3D program.
     #[command(after_help = PREVIEW_HELP)]
     Preview(PreviewArgs),
+    /// Export a whole book as one glTF asset: leaves on two stacks, covers and a spine,
+    /// every turn a clip of its own (turn_0001, back_0001, …, open, close), the motion
+    /// stored once for every leaf.
+    #[command(after_help = BOOK_HELP)]
+    Book(BookArgs),
     /// Inspect an animated mesh: a .glb/.gltf with morph targets, an OBJ sequence (give any
     /// of its frames) or a point cache (.pc2, .mdd); frames, vertices, triangles and, per
     /// frame, edge-length error against the first frame, lowest point and normal length error.
@@ -147,6 +167,132 @@ struct ExportArgs {
     /// Print nothing on success and show no progress bar (errors still go to stderr).
     #[arg(short, long)]
     quiet: bool,
+}
+
+#[derive(Args)]
+struct BookArgs {
+    /// Output file: NAME.glb, or NAME.gltf (with NAME.bin and the images beside it).
+    #[arg(short, long, value_name = "PATH")]
+    output: PathBuf,
+
+    /// The pages: PNG or JPEG images, page 1 first (the front of leaf 1, page 2 its back,
+    /// …), or folders of them, whose images are taken in natural order (2.png before 10.png).
+    #[arg(value_name = "PAGES")]
+    page_images: Vec<PathBuf>,
+
+    /// N plain leaves (2N blank pages), without images [default: 20; 1 to 10000].
+    #[arg(
+        long = "pages",
+        value_name = "N",
+        conflicts_with = "page_images",
+        allow_hyphen_values = true
+    )]
+    leaves: Option<usize>,
+
+    /// The covers: hard boards a little larger than the pages, soft card the pages' size,
+    /// or none (the text block alone).
+    #[arg(long, value_enum, default_value_t = CoverArg::Hard)]
+    cover: CoverArg,
+
+    /// The boards' (and the spine's) thickness: millimetres, or a length with a unit
+    /// [default: 2 mm hard, 0.3 mm soft; 0.01 to 20 mm].
+    #[arg(long, value_name = "LENGTH", value_parser = parse_board, allow_hyphen_values = true)]
+    board: Option<f64>,
+
+    /// How far the boards reach past the pages at the head, tail and fore-edge
+    /// [default: 3 mm hard, 0 soft; 0 to 50 mm].
+    #[arg(long, value_name = "LENGTH", value_parser = parse_board, allow_hyphen_values = true)]
+    margin: Option<f64>,
+
+    /// Image printed on the outside of the front cover (PNG or JPEG).
+    #[arg(long, value_name = "IMAGE")]
+    front_cover: Option<PathBuf>,
+
+    /// Image printed on the inside of the front cover, beside page 1.
+    #[arg(long, value_name = "IMAGE")]
+    inside_front_cover: Option<PathBuf>,
+
+    /// Image printed on the inside of the back cover, beside the last page.
+    #[arg(long, value_name = "IMAGE")]
+    inside_back_cover: Option<PathBuf>,
+
+    /// Image printed on the outside of the back cover.
+    #[arg(long, value_name = "IMAGE")]
+    back_cover: Option<PathBuf>,
+
+    /// The page the book lies open at: the spread that shows it [default: 1; 1 to the
+    /// number of pages].
+    #[arg(
+        long,
+        value_name = "PAGE",
+        default_value_t = 1,
+        hide_default_value = true,
+        allow_hyphen_values = true
+    )]
+    open_at: usize,
+
+    /// Every clip's length in seconds [default: 1; 0.001 to 100000].
+    #[arg(long, value_name = "SECONDS", value_parser = parse_duration, allow_hyphen_values = true)]
+    duration: Option<f64>,
+
+    /// Quads across × along every leaf [default: 24x36; each 1 to 4096].
+    #[arg(long, value_name = "COLSxROWS", value_parser = parse_grid, default_value = "24x36", hide_default_value = true, allow_hyphen_values = true)]
+    grid: Grid,
+
+    /// Page width × height, each a number with an optional unit mm, cm, m or in
+    /// [default: 0.108x0.175, a paperback; each 1 mm to 10 m].
+    #[arg(long, value_name = "WxH", value_parser = parse_size, allow_hyphen_values = true, conflicts_with = "paper")]
+    size: Option<PageSize>,
+
+    /// A named paper size, as for export (paperback, a4, a5, a6, b5, b6-jis, letter, legal,
+    /// trade, digest, comic).
+    #[arg(long, value_name = "NAME", value_parser = clap::builder::PossibleValuesParser::new(pagecurl::PAPERS.iter().map(|p| p.name)), hide_possible_values = true, ignore_case = true)]
+    paper: Option<String>,
+
+    /// Reading direction: ltr books start on the right-hand stack, rtl (manga) mirror the
+    /// whole book and start on the left.
+    #[arg(long, value_enum, default_value_t = DirectionArg::Ltr)]
+    direction: DirectionArg,
+
+    /// The paper's thickness: the leaves stack by it [default: 0.1 (mm); 0.001 to 10 mm].
+    #[arg(long, value_name = "LENGTH", default_value = "0.1", hide_default_value = true, value_parser = parse_thickness, allow_hyphen_values = true)]
+    thickness: f64,
+
+    /// Where the book lies: flat on the ground or upright on a reading stand.
+    #[arg(long, value_enum, default_value_t = OrientationArg::Flat)]
+    orientation: OrientationArg,
+
+    /// The turn's curves, the same for every leaf: default, flick, lazy or a keyframe file.
+    #[arg(
+        long,
+        value_name = "NAME|FILE",
+        default_value = "default",
+        hide_default_value = true
+    )]
+    turn: String,
+
+    /// The most playback error allowed at every instant of a turn, as for export
+    /// [default: 1e-3; 1e-6 to 0.1].
+    #[arg(long, value_name = "E", value_parser = parse_max_error, allow_hyphen_values = true)]
+    max_error: Option<f64>,
+
+    /// The most morph targets the leaf's keys may take [default: 240; 1 to 9999].
+    #[arg(long, value_name = "N", value_parser = parse_targets, allow_hyphen_values = true)]
+    max_targets: Option<usize>,
+
+    /// Print nothing on success.
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum CoverArg {
+    /// Hard boards, a little larger than the pages.
+    Hard,
+    /// Soft card, the pages' size.
+    Soft,
+    /// No covers: the text block alone.
+    None,
 }
 
 #[derive(Args)]
@@ -407,6 +553,7 @@ pub(crate) fn run() -> ExitCode {
     match cli.command {
         Command::Export(args) => export(args),
         Command::Preview(args) => preview(args),
+        Command::Book(args) => book(args),
         Command::Inspect {
             file,
             json,
@@ -691,6 +838,126 @@ impl TurnArgs {
             },
             e => e,
         }
+    }
+}
+
+fn parse_board(s: &str) -> Result<f64, String> {
+    pagecurl::page::parse_length(s, pagecurl::page::Unit::MILLIMETRE).ok_or_else(|| {
+        format!(
+            "must be a length: a number of millimetres, or with a unit mm, um, cm, m or in, like 2mm (got '{s}')"
+        )
+    })
+}
+
+impl BookArgs {
+    /// The library's book these arguments give.
+    fn book(&self) -> Result<pagecurl::Book, Error> {
+        let mut images = Vec::new();
+        for path in &self.page_images {
+            if path.is_dir() {
+                images.extend(pagecurl::book::images_in(path)?);
+            } else {
+                images.push(path.clone());
+            }
+        }
+        let pages = match self.leaves {
+            Some(n) => pagecurl::Pages::Plain(n),
+            None if images.is_empty() => pagecurl::Pages::Plain(20),
+            None => pagecurl::Pages::Images(images),
+        };
+        let size = match (&self.size, &self.paper) {
+            (Some(size), _) => *size,
+            (None, Some(name)) => PageSize::paper(name).expect("clap checked the name"),
+            (None, None) => PageSize::default(),
+        };
+        let defaults = pagecurl::Book::default();
+        Ok(pagecurl::Book {
+            pages,
+            cover: match self.cover {
+                CoverArg::Hard => pagecurl::Cover::Hard,
+                CoverArg::Soft => pagecurl::Cover::Soft,
+                CoverArg::None => pagecurl::Cover::None,
+            },
+            board_thickness: self.board,
+            margin: self.margin,
+            cover_images: pagecurl::CoverImages {
+                front: self.front_cover.clone(),
+                inside_front: self.inside_front_cover.clone(),
+                inside_back: self.inside_back_cover.clone(),
+                back: self.back_cover.clone(),
+            },
+            open_at: self.open_at,
+            size,
+            grid: self.grid,
+            thickness: self.thickness,
+            turn: pagecurl::Turn::from_arg(&self.turn)?,
+            direction: match self.direction {
+                DirectionArg::Ltr => pagecurl::Direction::Ltr,
+                DirectionArg::Rtl => pagecurl::Direction::Rtl,
+            },
+            orientation: match self.orientation {
+                OrientationArg::Flat => Orientation::Flat,
+                OrientationArg::Upright => Orientation::Upright,
+            },
+            duration: self.duration.unwrap_or(defaults.duration),
+            max_error: self.max_error,
+            max_targets: self.max_targets.unwrap_or(defaults.max_targets),
+            ..defaults
+        })
+    }
+}
+
+fn book(args: BookArgs) -> ExitCode {
+    let book = match args.book() {
+        Ok(book) => book,
+        Err(e) => return report(&e),
+    };
+    let control = Control {
+        progress: None,
+        cancel: Some(interrupt_flag()),
+    };
+    let name_the_file = |e: Error| match e {
+        Error::Turn(violation) if Turn::built_in(&args.turn).is_none() => Error::InvalidInput {
+            path: PathBuf::from(&args.turn),
+            message: format!("invalid turn: {violation}"),
+        },
+        e => e,
+    };
+    match pagecurl::export_book_with(&args.output, &book, &control).map_err(name_the_file) {
+        Ok(s) => {
+            if args.quiet {
+                return ExitCode::SUCCESS;
+            }
+            let output = args.output.display().to_string();
+            let cover = match book.cover {
+                pagecurl::Cover::None => String::new(),
+                c => format!(" in {} covers", c.name()),
+            };
+            let line = format!(
+                "wrote {} ({}): {} leaves ({} pages){cover}, {} clips, {} keys ({} morph targets, shared by every leaf), {} vertices a leaf, {} bytes; at keyframes: paper edge error {}, face edge error {}; in playback (cubic, at {} Hz and between keys): paper stretch {}, position error {} page heights; leaves overlap by {} m\n",
+                printable(&output),
+                s.format.name(),
+                s.leaves,
+                s.pages,
+                s.clips.len(),
+                s.keys,
+                s.targets,
+                s.vertices,
+                s.bytes,
+                short_sci(s.metrics.max_edge_error),
+                short_sci(s.metrics.max_face_edge_error),
+                pagecurl::playback::RATE_HZ,
+                short_sci(s.playback.stretch),
+                short_sci(s.playback.position),
+                short_sci(s.overlap),
+            );
+            let context = format!("wrote {}, but cannot write the summary", printable(&output));
+            match write_stdout(&line, &context) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(code) => code,
+            }
+        }
+        Err(e) => report(&e),
     }
 }
 

@@ -25,6 +25,7 @@
 //! The maths lives in [`curl`] (exact, `f64`) and [`kernel`] (per frame, `f32`).
 #![deny(missing_docs)]
 
+pub mod book;
 pub mod curl;
 pub mod drag;
 mod error;
@@ -43,6 +44,9 @@ pub mod preview;
 mod sample;
 pub mod turn;
 
+pub use crate::book::{
+    Book, BookSummary, Cover, CoverImages, Pages, export_book, export_book_with, write_book_glb,
+};
 pub use crate::curl::CurlParams;
 pub use crate::error::{Error, Result};
 #[doc(hidden)]

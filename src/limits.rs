@@ -32,6 +32,13 @@ pub const GLTF_MAX_BYTES: u64 = u32::MAX as u64;
 /// The largest OBJ sequence (all frames together) or point cache this tool writes.
 pub const OBJ_MAX_BYTES: u64 = 64 << 30;
 
+/// Leaves in a book (`pagecurl book --pages`, or images / 2).
+pub const BOOK_LEAVES: RangeInclusive<usize> = 1..=10_000;
+/// A book's boards' (and spine's) thickness, in metres (`--board`).
+pub const BOARD_M: RangeInclusive<f64> = 1e-5..=0.02;
+/// How far a book's boards reach past its pages, in metres (`--margin`).
+pub const MARGIN_M: RangeInclusive<f64> = 0.0..=0.05;
+
 /// Width or height of one preview picture, in pixels.
 pub const PREVIEW_SIDE: RangeInclusive<u32> = 16..=4096;
 /// Pictures on a preview's contact sheet.

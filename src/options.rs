@@ -262,7 +262,7 @@ impl Options {
 }
 
 /// Checks [`Keys::Fit`]'s values against their ranges.
-fn check_fit(max_error: Option<f64>, max_targets: usize) -> Result<()> {
+pub(crate) fn check_fit(max_error: Option<f64>, max_targets: usize) -> Result<()> {
     use crate::limits::{MAX_ERROR, TARGETS, describe_range, short_number};
     if let Some(max_error) = max_error
         && !(max_error.is_finite() && MAX_ERROR.contains(&max_error))
@@ -285,7 +285,7 @@ fn check_fit(max_error: Option<f64>, max_targets: usize) -> Result<()> {
 }
 
 /// The refusal of a bound that keys cannot meet, naming what would be met.
-fn fit_error(e: &crate::keying::KeyingError, max_error: f64, max_targets: usize) -> crate::Error {
+pub(crate) fn fit_error(e: &crate::keying::KeyingError, max_error: f64, max_targets: usize) -> crate::Error {
     use crate::keying::KeyingError;
     match e {
         KeyingError::BelowFloor { floor } => crate::Error::InvalidOption {

@@ -86,7 +86,13 @@ pub(crate) fn load(front: Option<&Path>, back: Option<&Path>) -> Result<Vec<Imag
 }
 
 fn read(part: Part, path: &Path) -> Result<Image> {
-    let bytes = input::read(path, &format!("the {} image", part.name()), Kind::Image)?;
+    read_as(part, path, &format!("the {} image", part.name()))
+}
+
+/// Reads and checks one image printed on `part`, named `what` in messages ("the image of
+/// page 3").
+pub(crate) fn read_as(part: Part, path: &Path, what: &str) -> Result<Image> {
+    let bytes = input::read(path, what, Kind::Image)?;
     let (mime, extension) = check(&bytes).map_err(|message| Error::InvalidInput {
         path: path.to_owned(),
         message,

@@ -369,7 +369,7 @@ fn check_destinations<'a>(paths: impl IntoIterator<Item = &'a Path>) -> Result<(
 /// `map_Kd`, the sidecar's file list), so it must be UTF-8 (two names that differ only in
 /// bytes that are not would otherwise name the same companion files), and for the OBJ-based
 /// formats it must not hold what OBJ and MTL syntax cannot (see [`obj_name_problem`]).
-fn check_output_name(path: &Path, format: Format) -> Result<()> {
+pub(crate) fn check_output_name(path: &Path, format: Format) -> Result<()> {
     let Some(name) = path.file_name() else {
         return Ok(());
     };
@@ -409,14 +409,14 @@ fn obj_name_problem(name: &str) -> Option<String> {
 }
 
 /// `stem` of an output path, as a UTF-8 string where possible.
-fn file_stem(path: &Path) -> String {
+pub(crate) fn file_stem(path: &Path) -> String {
     path.file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "page".into())
 }
 
 /// Zero-padded 1-based frame labels: at least four digits, more when there are more frames.
-fn frame_label(index: usize, frames: usize) -> String {
+pub(crate) fn frame_label(index: usize, frames: usize) -> String {
     let width = frames.to_string().len().max(4);
     format!("{:0width$}", index + 1)
 }

@@ -1,0 +1,369 @@
+//! How a book moves: the leaf's curl at its keys (one copy for every leaf), the rotation
+//! about the axle, the covers' hinges, and how far playback strays from the exact motion.
+//!
+//! A leaf's motion is split in two, and each half is stored once for the whole book:
+//!
+//! - the *curl*, the page's cone bend with the rotation left out, as morph targets: keys
+//!   placed where the curl needs them ([`crate::keying::place`] on the curl alone), blended
+//!   by a `CUBICSPLINE` sampler with tangents from the neighbouring keys
+//!   ([`crate::playback::tangent`]); the first and last keys are the flat page, the base
+//!   shape, so only the keys between have targets;
+//! - the *rotation* ρ(t) about the axle, as a quaternion on the leaf's pivot node, at the
+//!   same key times, with the exact rate as its tangents (glTF normalises the blended
+//!   quaternion, so it stays a rotation: the paper is not stretched by it).
+
+use super::layout::Layout;
+use crate::curl::CurlParams;
+use crate::mesh::Orientation;
+use crate::page::{Page, PageSize};
+use crate::playback::{Blend, Keyed, PlaybackError, RATE_HZ};
+use crate::turn::{Turn, smootherstep};
+use glam::{DVec3, DVec4};
+use std::f64::consts::FRAC_PI_2;
+
+/// The curl of `turn` at turn time `u` on a page of `size`, without its rotation.
+pub(crate) fn curl_at(turn: &Turn, size: PageSize, u: f64) -> CurlParams {
+    CurlParams {
+        rotation: 0.0,
+        ..turn.params(u, size)
+    }
+}
+
+/// The turn's rotation ρ at turn time `u`.
+pub(crate) fn rotation_at(turn: &Turn, size: PageSize, u: f64) -> f64 {
+    turn.params(u, size).rotation
+}
+
+/// dρ/du at turn time `u` (central differences inside, one-sided at the ends).
+pub(crate) fn rotation_rate(turn: &Turn, size: PageSize, u: f64) -> f64 {
+    let d = 1e-6;
+    let (a, b) = ((u - d).max(0.0), (u + d).min(1.0));
+    (rotation_at(turn, size, b) - rotation_at(turn, size, a)) / (b - a)
+}
+
+/// A rotation about the book's axle (the page frame's y axis), in output coordinates.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Spin {
+    /// The axis a positive page-frame angle turns about, in output coordinates: the page
+    /// frame's −y (an angle takes +x towards +z), mapped.
+    axis: DVec3,
+    /// +1 for a left-to-right book, −1 for its mirror image.
+    sign: f64,
+}
+
+impl Spin {
+    pub(crate) fn new(orientation: Orientation, sign: f64) -> Spin {
+        let axis = orientation.map(glam::Vec3::NEG_Y).as_dvec3();
+        Spin { axis, sign }
+    }
+
+    /// The quaternion (x, y, z, w) of page-frame angle `angle` (mirrored for a
+    /// right-to-left book).
+    pub(crate) fn quaternion(&self, angle: f64) -> DVec4 {
+        let (s, c) = (0.5 * self.sign * angle).sin_cos();
+        (self.axis * s).extend(c)
+    }
+
+    /// d/dt of [`Spin::quaternion`] when the angle changes at `rate` a second.
+    pub(crate) fn quaternion_rate(&self, angle: f64, rate: f64) -> DVec4 {
+        let (s, c) = (0.5 * self.sign * angle).sin_cos();
+        (0.5 * rate) * (self.axis * (self.sign * c)).extend(-self.sign * s)
+    }
+
+    /// The page-frame angle of a unit quaternion about this axis.
+    pub(crate) fn angle(&self, q: DVec4) -> f64 {
+        2.0 * (self.sign * q.truncate().dot(self.axis)).atan2(q.w)
+    }
+}
+
+/// glTF's `CUBICSPLINE` between two keys `dt` apart: values `v0`, `v1`, out-tangent `b0`
+/// of the first and in-tangent `a1` of the second, at fraction `s` of the way.
+pub(crate) fn hermite(v0: DVec4, b0: DVec4, v1: DVec4, a1: DVec4, dt: f64, s: f64) -> DVec4 {
+    let (s2, s3) = (s * s, s * s * s);
+    (2.0 * s3 - 3.0 * s2 + 1.0) * v0
+        + dt * (s3 - 2.0 * s2 + s) * b0
+        + (-2.0 * s3 + 3.0 * s2) * v1
+        + dt * (s3 - s2) * a1
+}
+
+/// Rotation keys: a quaternion and its rate at every key time, both in seconds.
+pub(crate) struct SpinKeys {
+    /// Key times, seconds.
+    pub(crate) times: Vec<f64>,
+    /// The quaternion at each key.
+    pub(crate) values: Vec<DVec4>,
+    /// Its rate at each key (the in- and out-tangent alike), per second.
+    pub(crate) rates: Vec<DVec4>,
+}
+
+impl SpinKeys {
+    /// The keys of `angle(u)` (page frame, turn time u) at turn times `keys` over
+    /// `duration` seconds; `rate(u)` is dangle/du.
+    pub(crate) fn new(
+        spin: &Spin,
+        keys: &[f64],
+        duration: f64,
+        angle: impl Fn(f64) -> f64,
+        rate: impl Fn(f64) -> f64,
+    ) -> SpinKeys {
+        SpinKeys {
+            times: keys.iter().map(|u| u * duration).collect(),
+            values: keys.iter().map(|&u| spin.quaternion(angle(u))).collect(),
+            rates: keys
+                .iter()
+                .map(|&u| spin.quaternion_rate(angle(u), rate(u) / duration))
+                .collect(),
+        }
+    }
+
+    /// What glTF's sampler shows at `time` seconds: the blend of the keys as stored (`f32`),
+    /// normalised.
+    pub(crate) fn shown(&self, time: f64) -> DVec4 {
+        let f = |v: DVec4| v.as_vec4().as_dvec4();
+        let n = self.times.len();
+        let k = self.times.partition_point(|&t| t <= time).clamp(1, n - 1) - 1;
+        let dt = self.times[k + 1] - self.times[k];
+        let s = ((time - self.times[k]) / dt).clamp(0.0, 1.0);
+        let q = hermite(
+            f(self.values[k]),
+            f(self.rates[k]),
+            f(self.values[k + 1]),
+            f(self.rates[k + 1]),
+            dt,
+            s,
+        );
+        q.normalize()
+    }
+
+    /// The largest error of the angle shown against `angle(u)`, at [`RATE_HZ`] instants a
+    /// second and halfway between keys.
+    pub(crate) fn angle_error(&self, spin: &Spin, duration: f64, angle: impl Fn(f64) -> f64) -> f64 {
+        instants(&self.times, duration)
+            .into_iter()
+            .map(|time| (spin.angle(self.shown(time)) - angle(time / duration)).abs())
+            .fold(0.0, f64::max)
+    }
+}
+
+/// The instants playback is measured at: [`RATE_HZ`] a second, ends included, and halfway
+/// between every two keys.
+pub(crate) fn instants(times: &[f64], duration: f64) -> Vec<f64> {
+    let n = ((RATE_HZ * duration).ceil() as usize).max(1);
+    let mut out: Vec<f64> = (0..=n).map(|i| duration * i as f64 / n as f64).collect();
+    out.extend(times.windows(2).map(|w| 0.5 * (w[0] + w[1])));
+    out
+}
+
+/// The share of the playback bound the rotation's keys may take, at the farthest point of a
+/// leaf from the axle: the rest is the curl's.
+pub(crate) const ROTATION_SHARE: f64 = 0.02;
+
+/// Evenly spaced keys of `angle(u)` (page frame, turn time u; `rate` its derivative in u),
+/// 9, 17, 33, … of them: the first whose angle error in playback `good` takes (at most 1025).
+pub(crate) fn even_keys(
+    spin: &Spin,
+    duration: f64,
+    angle: impl Fn(f64) -> f64 + Copy,
+    rate: impl Fn(f64) -> f64 + Copy,
+    good: impl Fn(f64) -> bool,
+) -> SpinKeys {
+    let mut count = 9;
+    loop {
+        // Key times as stored (`f32` seconds), so the angles are those of the stored times.
+        let keys: Vec<f64> = (0..count)
+            .map(|k| f64::from((duration * k as f64 / (count - 1) as f64) as f32) / duration)
+            .collect();
+        let keys = SpinKeys::new(spin, &keys, duration, angle, rate);
+        if count >= 1025 || good(keys.angle_error(spin, duration, angle)) {
+            return keys;
+        }
+        count = 2 * count - 1;
+    }
+}
+
+/// [`even_keys`] for the turn's rotation.
+pub(crate) fn spin_keys(
+    spin: &Spin,
+    turn: &Turn,
+    size: PageSize,
+    duration: f64,
+    good: impl Fn(f64) -> bool,
+) -> SpinKeys {
+    even_keys(
+        spin,
+        duration,
+        |u| rotation_at(turn, size, u),
+        |u| rotation_rate(turn, size, u),
+        good,
+    )
+}
+
+/// Adds keys to the curl's `keys` (turn times) until the leaf shown in playback (the curl's
+/// morph blend turned by the rotation's blend) never dips more than `tol` metres below the
+/// plane through its binding edge (`shown_angle(time)` is the rotation's blend), as the exact
+/// turn never does (rule 4 of [`crate::turn`]).
+/// The exact turn's margin vanishes as it lands (the leaf settles onto the stack), and so
+/// does the blend's error, but not as fast: keys go where the blend would cut into the
+/// stack. At most `max_keys`; `Err` with the depth reached if they do not do.
+pub(crate) fn keep_above(
+    page: &Page,
+    turn: &Turn,
+    duration: f64,
+    keys: &[f64],
+    shown_angle: impl Fn(f64) -> f64 + Sync,
+    tol: f64,
+    max_keys: usize,
+) -> Result<Vec<f64>, f64> {
+    use rayon::prelude::*;
+    let size = page.size();
+    let curl = |u: f64| curl_at(turn, size, u);
+    let mut keyed = Keyed::new(page, curl, duration, keys);
+    loop {
+        let times = keyed.times().to_vec();
+        let worst = (0..times.len() - 1)
+            .into_par_iter()
+            .map(|k| {
+                let (a, b) = (times[k], times[k + 1]);
+                let n = ((4.0 * RATE_HZ * (b - a)).ceil() as usize).max(24);
+                (1..n)
+                    .map(|i| {
+                        let time = a + (b - a) * i as f64 / n as f64;
+                        let angle = shown_angle(time);
+                        let (s, c) = angle.sin_cos();
+                        let depth = keyed
+                            .shown(Blend::Cubic, time)
+                            .iter()
+                            .map(|p| -(p.x * s + p.z * c))
+                            .fold(f64::NEG_INFINITY, f64::max);
+                        (depth, k, time)
+                    })
+                    .fold((f64::NEG_INFINITY, 0, 0.0), |x, y| if y.0 > x.0 { y } else { x })
+            })
+            .reduce(
+                || (f64::NEG_INFINITY, 0, 0.0),
+                |x, y| if y.0 > x.0 { y } else { x },
+            );
+        let (depth, k, time) = worst;
+        if depth <= tol {
+            return Ok(keyed.keys().to_vec());
+        }
+        if keyed.keys().len() >= max_keys {
+            return Err(depth);
+        }
+        let (a, b) = (keyed.keys()[k], keyed.keys()[k + 1]);
+        keyed.insert(
+            k + 1,
+            (time / duration).clamp(a + 0.1 * (b - a), b - 0.1 * (b - a)),
+        );
+    }
+}
+
+/// What playback of the leaves shows against the exact motion: the curl's morph blend
+/// (stretch, and position in page heights) and, on top of its position error, the rotation's
+/// angle error times the farthest any point of a leaf is from the axle.
+pub(crate) fn leaf_playback(
+    page: &Page,
+    turn: &Turn,
+    keys: &[f64],
+    duration: f64,
+    spin: &Spin,
+    spin_keys: &SpinKeys,
+    reach: f64,
+) -> (PlaybackError, f64) {
+    let size = page.size();
+    let curl = |u: f64| curl_at(turn, size, u);
+    let morph = Keyed::new(page, curl, duration, keys).playback_error(Blend::Cubic);
+    let angle = spin_keys.angle_error(spin, duration, |u| rotation_at(turn, size, u));
+    let position = morph.position + angle * reach / size.height;
+    (PlaybackError { position, ..morph }, angle)
+}
+
+/// The covers' hinge angles at closing time `u` (0: open, 1: closed), page frame, for a
+/// left-to-right book: the spine's turn about the back board's binding edge and the front
+/// board's turn about the spine's other edge, each a quarter turn (negative: from +z towards
+/// +x). The board lifts first and the spine follows; both move one way only, which keeps
+/// them clear of the text block (see [`super`]).
+pub(crate) fn hinges(u: f64) -> (f64, f64) {
+    let (spine, board) = hinge_phases(u);
+    (-FRAC_PI_2 * smootherstep(spine), -FRAC_PI_2 * smootherstep(board))
+}
+
+/// The rates of [`hinges`], per unit of `u` (the smootherstep's rate vanishes where either
+/// phase is clamped, so the chain rule needs no case for it).
+pub(crate) fn hinge_rates(u: f64) -> (f64, f64) {
+    let rate = |v: f64| 30.0 * v * v * (1.0 - v) * (1.0 - v);
+    let (spine, board) = hinge_phases(u);
+    (
+        -FRAC_PI_2 * rate(spine) / (1.0 - SPINE_FROM),
+        -FRAC_PI_2 * rate(board) / BOARD_UNTIL,
+    )
+}
+
+/// When, in closing time, the spine starts to rise.
+const SPINE_FROM: f64 = 0.3;
+/// When, in closing time, the board has turned its quarter.
+const BOARD_UNTIL: f64 = 0.6;
+
+fn hinge_phases(u: f64) -> (f64, f64) {
+    let u = u.clamp(0.0, 1.0);
+    (
+        ((u - SPINE_FROM) / (1.0 - SPINE_FROM)).clamp(0.0, 1.0),
+        (u / BOARD_UNTIL).clamp(0.0, 1.0),
+    )
+}
+
+/// The farthest a point of a leaf can be from the axle, in metres.
+pub(crate) fn leaf_reach(layout: &Layout) -> f64 {
+    let across = 0.5 * layout.gap + layout.page.width;
+    let up = 0.5 * layout.leaves as f64 * layout.paper + layout.paper;
+    across.hypot(up + layout.page.width)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_quaternion_turns_page_x_towards_page_z_in_every_orientation_and_direction() {
+        for orientation in [Orientation::Flat, Orientation::Upright] {
+            for sign in [1.0, -1.0] {
+                let spin = Spin::new(orientation, sign);
+                let q = spin.quaternion(0.3);
+                let rot = glam::DQuat::from_xyzw(q.x, q.y, q.z, q.w);
+                let x = orientation.map(glam::Vec3::X * sign as f32).as_dvec3();
+                let z = orientation.map(glam::Vec3::Z).as_dvec3();
+                let want = x * 0.3f64.cos() + z * 0.3f64.sin();
+                assert!((rot * x - want).length() < 1e-12, "{orientation:?} {sign}");
+                assert!((spin.angle(q) - 0.3).abs() < 1e-12);
+            }
+        }
+    }
+
+    #[test]
+    fn the_quaternion_rate_is_its_derivative() {
+        let spin = Spin::new(Orientation::Flat, -1.0);
+        let (a, rate, d) = (1.1, 2.5, 1e-6);
+        let numeric = (spin.quaternion(a + rate * d) - spin.quaternion(a - rate * d)) / (2.0 * d);
+        assert!((numeric - spin.quaternion_rate(a, rate)).length() < 1e-8);
+    }
+
+    #[test]
+    fn hinges_run_one_way_from_open_to_closed_with_their_rates() {
+        assert_eq!(hinges(0.0), (0.0, 0.0));
+        let (s, b) = hinges(1.0);
+        assert!((s + FRAC_PI_2).abs() < 1e-15 && (b + FRAC_PI_2).abs() < 1e-15);
+        let mut last = (0.0, 0.0);
+        for i in 1..=1000 {
+            let u = f64::from(i) / 1000.0;
+            let now = hinges(u);
+            assert!(now.0 <= last.0 && now.1 <= last.1);
+            let d = 1e-7;
+            let (a, b) = (hinges(u - d), hinges((u + d).min(1.0)));
+            let step = (u + d).min(1.0) - (u - d);
+            let rates = hinge_rates(u);
+            assert!(((b.0 - a.0) / step - rates.0).abs() < 1e-4, "{u}");
+            assert!(((b.1 - a.1) / step - rates.1).abs() < 1e-4, "{u}");
+            last = now;
+        }
+    }
+}
