@@ -171,7 +171,8 @@ struct ExportArgs {
 
 #[derive(Args)]
 struct BookArgs {
-    /// Output file: NAME.glb, or NAME.gltf (with NAME.bin and the images beside it).
+    /// Output file: NAME.glb, or NAME.gltf (with NAME.bin and the images beside it); or
+    /// NAME.png, a picture of the book at one instant of a clip (see --show).
     #[arg(short, long, value_name = "PATH")]
     output: PathBuf,
 
@@ -185,6 +186,7 @@ struct BookArgs {
         long = "pages",
         value_name = "N",
         conflicts_with = "page_images",
+        value_parser = parse_leaves,
         allow_hyphen_values = true
     )]
     leaves: Option<usize>,
@@ -279,6 +281,20 @@ struct BookArgs {
     /// The most morph targets the leaf's keys may take [default: 240; 1 to 9999].
     #[arg(long, value_name = "N", value_parser = parse_targets, allow_hyphen_values = true)]
     max_targets: Option<usize>,
+
+    /// A picture (-o NAME.png) shows this clip at this instant, seconds from its start
+    /// [default: the turn of the first leaf not yet turned, half way through].
+    #[arg(long, value_name = "CLIP[@SECONDS]")]
+    show: Option<String>,
+
+    /// A picture's camera: reader, above, below, spine or AZIMUTH,ELEVATION in degrees
+    /// [default: reader].
+    #[arg(long, value_name = "VIEW", default_value = "reader", hide_default_value = true, value_parser = pagecurl::preview::View::parse, allow_hyphen_values = true)]
+    view: pagecurl::preview::View,
+
+    /// A picture's size in pixels [default: 640x400; each 16 to 4096].
+    #[arg(long, value_name = "WxH", value_parser = parse_cell, default_value = "640x400", hide_default_value = true)]
+    cell: (u32, u32),
 
     /// Print nothing on success.
     #[arg(short, long)]
@@ -841,6 +857,17 @@ impl TurnArgs {
     }
 }
 
+fn parse_leaves(s: &str) -> Result<usize, String> {
+    let range = &limits::BOOK_LEAVES;
+    s.trim().parse().map_err(|_| {
+        format!(
+            "must be a whole number of leaves from {} to {} (got '{s}')",
+            range.start(),
+            range.end()
+        )
+    })
+}
+
 fn parse_board(s: &str) -> Result<f64, String> {
     pagecurl::page::parse_length(s, pagecurl::page::Unit::MILLIMETRE).ok_or_else(|| {
         format!(
@@ -916,6 +943,13 @@ fn book(args: BookArgs) -> ExitCode {
         progress: None,
         cancel: Some(interrupt_flag()),
     };
+    let is_png = args
+        .output
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    if is_png {
+        return picture(&args, &book);
+    }
     let name_the_file = |e: Error| match e {
         Error::Turn(violation) if Turn::built_in(&args.turn).is_none() => Error::InvalidInput {
             path: PathBuf::from(&args.turn),
@@ -953,6 +987,54 @@ fn book(args: BookArgs) -> ExitCode {
             );
             let context = format!("wrote {}, but cannot write the summary", printable(&output));
             match write_stdout(&line, &context) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(code) => code,
+            }
+        }
+        Err(e) => report(&e),
+    }
+}
+
+/// `pagecurl book -o NAME.png`: a picture of the book.
+fn picture(args: &BookArgs, book: &pagecurl::Book) -> ExitCode {
+    let (clip, time) = match args.show.as_deref().map(|s| s.split_once('@').unwrap_or((s, ""))) {
+        None => (None, None),
+        Some((clip, "")) => (Some(clip.to_owned()), None),
+        Some((clip, time)) => match time.trim_end_matches('s').parse::<f64>() {
+            Ok(t) => (Some(clip.to_owned()), Some(t)),
+            Err(_) => {
+                return report(&Error::InvalidOption {
+                    option: "show",
+                    message: format!(
+                        "expected CLIP or CLIP@SECONDS, like turn_0001@0.5 (got '{}')",
+                        printable(args.show.as_deref().unwrap_or(""))
+                    ),
+                });
+            }
+        },
+    };
+    let picture = pagecurl::book::BookPicture {
+        clip,
+        time,
+        view: args.view,
+        cell: args.cell,
+    };
+    match pagecurl::book::picture_book(&args.output, book, &picture) {
+        Ok(bytes) => {
+            if args.quiet {
+                return ExitCode::SUCCESS;
+            }
+            let output = args.output.display().to_string();
+            let line = format!(
+                "wrote {}: a picture of the book, {} × {} pixels, {bytes} bytes\n",
+                printable(&output),
+                args.cell.0,
+                args.cell.1
+            );
+            match write_stdout(
+                &line,
+                &format!("wrote {}, but cannot write the summary", printable(&output)),
+            ) {
                 Ok(()) => ExitCode::SUCCESS,
                 Err(code) => code,
             }

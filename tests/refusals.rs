@@ -7,6 +7,8 @@ use common::{listing, run, temp_dir};
 
 #[derive(Clone)]
 struct Row {
+    /// The subcommand the table is for: `export` or `book`.
+    command: &'static str,
     what: String,
     args: Vec<String>,
     exit: i32,
@@ -21,12 +23,18 @@ fn code(cell: &str) -> Option<&str> {
 }
 
 fn rows() -> Vec<Row> {
+    table_rows("refusals", "export")
+}
+
+/// The rows of the README's table between `<!-- NAME -->` and `<!-- /NAME -->`, for
+/// `pagecurl COMMAND`.
+fn table_rows(name: &str, command: &'static str) -> Vec<Row> {
     let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
     let table = readme
-        .split("<!-- refusals -->")
+        .split(&format!("<!-- {name} -->"))
         .nth(1)
-        .and_then(|rest| rest.split("<!-- /refusals -->").next())
-        .expect("README has the refusals table");
+        .and_then(|rest| rest.split(&format!("<!-- /{name} -->")).next())
+        .unwrap_or_else(|| panic!("README has the {name} table"));
     let rows: Vec<Row> = table
         .lines()
         .filter(|l| l.starts_with('|'))
@@ -35,6 +43,7 @@ fn rows() -> Vec<Row> {
             let cells: Vec<&str> = line.trim_matches('|').split(" | ").map(str::trim).collect();
             assert_eq!(cells.len(), 4, "row: {line}");
             Row {
+                command,
                 what: cells[0].to_owned(),
                 args: code(cells[1])
                     .map(|a| a.split_whitespace().map(String::from).collect())
@@ -48,7 +57,6 @@ fn rows() -> Vec<Row> {
             }
         })
         .collect();
-    assert!(rows.len() >= 30, "only {} rows", rows.len());
     rows
 }
 
@@ -68,7 +76,7 @@ fn problems(row: &Row) -> Vec<String> {
         std::fs::copy(entry.path(), dir.path().join(entry.file_name())).unwrap();
     }
     let before = listing(dir.path());
-    let mut args = vec!["export"];
+    let mut args = vec![row.command];
     args.extend(row.args.iter().map(String::as_str));
     let (status, stdout, stderr) = run(&args, dir.path());
     let problems = [
@@ -87,7 +95,17 @@ fn problems(row: &Row) -> Vec<String> {
 
 #[test]
 fn every_refusal_in_the_readme_holds() {
-    let failures: Vec<String> = rows().iter().flat_map(problems).collect();
+    let rows = rows();
+    assert!(rows.len() >= 30, "only {} rows", rows.len());
+    let failures: Vec<String> = rows.iter().flat_map(problems).collect();
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn every_book_refusal_in_the_readme_holds() {
+    let rows = table_rows("book refusals", "book");
+    assert!(rows.len() >= 10, "only {} rows", rows.len());
+    let failures: Vec<String> = rows.iter().flat_map(problems).collect();
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 

@@ -256,14 +256,14 @@ fn part_slot(part: Part) -> usize {
 /// negative), y from 0 to its height, z from 0 to its thickness; its top face reads as a
 /// page's front does, its bottom as a page's back. Vertices: top, bottom, then the four
 /// sides; positions and normals in output coordinates.
-struct BoardMesh {
-    positions: Vec<Vec3>,
-    normals: Vec<Vec3>,
-    uvs: Vec<[f32; 2]>,
-    parts: [(Part, Vec<[u32; 3]>); 3],
+pub(super) struct BoardMesh {
+    pub(super) positions: Vec<Vec3>,
+    pub(super) normals: Vec<Vec3>,
+    pub(super) uvs: Vec<[f32; 2]>,
+    pub(super) parts: [(Part, Vec<[u32; 3]>); 3],
 }
 
-fn board_mesh(width: f64, height: f64, thickness: f64, extends: f64, plan: &Plan) -> BoardMesh {
+pub(super) fn board_mesh(width: f64, height: f64, thickness: f64, extends: f64, plan: &Plan) -> BoardMesh {
     let map = |p: DVec3| plan.book.orientation.map(p.as_vec3());
     let (w, h, t) = (width * extends, height, thickness);
     let corner = |x: f64, y: f64, z: f64| DVec3::new(x, y, z);
@@ -401,6 +401,12 @@ fn material(
 /// The linear colour of hard boards' cloth, and of soft card.
 const CLOTH: [f32; 4] = [0.05, 0.09, 0.2, 1.0];
 const CARD: [f32; 4] = [0.85, 0.82, 0.74, 1.0];
+
+/// The covers' colour (linear RGB), as the asset's material has it.
+pub(super) fn cover_colour(cover: super::Cover) -> Vec3 {
+    let c = if cover == super::Cover::Hard { CLOTH } else { CARD };
+    Vec3::new(c[0], c[1], c[2])
+}
 
 /// The book block of the scene's extras.
 #[derive(Serialize)]

@@ -51,8 +51,10 @@ mod gltf;
 mod layout;
 mod motion;
 mod pages;
+mod picture;
 
 pub use pages::{images_in, natural_order};
+pub use picture::{BookPicture, draw_book, picture_book};
 
 use crate::export::images::{self, Image};
 use crate::export::{Control, Format};
@@ -154,7 +156,7 @@ pub struct CoverImages {
 }
 
 impl CoverImages {
-    fn named(&self) -> [(&'static str, Option<&Path>); 4] {
+    pub(crate) fn named(&self) -> [(&'static str, Option<&Path>); 4] {
         [
             ("front cover", self.front.as_deref()),
             ("inside front cover", self.inside_front.as_deref()),
@@ -393,6 +395,19 @@ impl Book {
                 });
             }
         }
+        let block = leaves as f64 * self.thickness;
+        if block > self.size.width {
+            return Err(Error::InvalidOption {
+                option: "pages",
+                message: format!(
+                    "a block of {leaves} leaves of {} mm ({} mm) is thicker than the page is wide ({} mm): a turning leaf swings its binding edge about the axle at up to 0.7 times the block's thickness, farther than the page reaches; give at most {} leaves, thinner paper or a wider page",
+                    limits::short_number(self.thickness * 1e3),
+                    limits::short_number((block * 1e3 * 1e6).round() / 1e6),
+                    limits::short_number((self.size.width * 1e3 * 1e6).round() / 1e6),
+                    (self.size.width / self.thickness * (1.0 + 1e-12)).floor()
+                ),
+            });
+        }
         let board = self.board_thickness.unwrap_or(self.cover.default_thickness());
         let margin = self.margin.unwrap_or(self.cover.default_margin());
         if self.cover != Cover::None {
@@ -431,13 +446,27 @@ impl Book {
                 }
             }
         };
-        keying::place(page, curl, duration, Blend::Cubic, bound, self.max_targets + 2)
-            .map_err(|e| crate::options::fit_error(&e, bound.stretch, self.max_targets))
+        keying::place(page, curl, duration, Blend::Cubic, bound, self.max_targets + 2).map_err(|e| match e {
+            keying::KeyingError::TooManyKeys { reached, .. } => Error::InvalidOption {
+                option: "max-targets",
+                message: format!(
+                    "{} morph targets do not keep a leaf's playback within {:e}: the keys placed reach a stretch of {:.2e} and a position error of {:.2e} page heights; give --max-error {:.1e} or more, or more --max-targets",
+                    self.max_targets,
+                    bound.stretch,
+                    reached.stretch,
+                    reached.position,
+                    keying::least_bound(reached.stretch.max(reached.position))
+                ),
+            },
+            e => crate::options::fit_error(&e, bound.stretch, self.max_targets),
+        })
     }
 
     /// Checks the book and computes everything the writer needs.
     pub(crate) fn plan(&self) -> Result<Plan<'_>> {
         let (page, layout) = self.check_options()?;
+        let page_images = self.load_page_images()?;
+        let cover_images = self.load_cover_images()?;
         let size = page.size();
         let sign = match self.direction {
             Direction::Ltr => 1.0,
@@ -507,8 +536,6 @@ impl Book {
         let (playback, angle_error) =
             motion::leaf_playback(&page, &self.turn, &keys, self.duration, &spin, &spin_keys, reach);
         let overlap = self.check_clearance(&page, &layout, &keys, &spin, &spin_keys)?;
-        let page_images = self.load_page_images()?;
-        let cover_images = self.load_cover_images()?;
         Ok(Plan {
             book: self,
             layout,
@@ -562,6 +589,8 @@ impl Book {
             })
             .reduce(|| (0.0, 0, 0.0), |a, b| if b.0 > a.0 { b } else { a });
         let (depth, leaf, time) = deepest;
+        // Below a nanometre is the rounding of a leaf lying on the stack it touches.
+        let depth = if depth < 1e-9 { 0.0 } else { depth };
         if depth > OVERLAP_TOLERANCE_M && self.flaw.is_none() {
             return Err(Error::InvalidOption {
                 option: "pages",

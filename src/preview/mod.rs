@@ -15,7 +15,7 @@
 //! stores the same book. See [`View`].
 
 mod font;
-mod raster;
+pub(crate) mod raster;
 
 use crate::mesh::{MeshLayout, Part};
 use crate::options::Options;
@@ -80,7 +80,7 @@ impl View {
     }
 
     /// (azimuth, elevation) in degrees.
-    fn angles(self) -> (f64, f64) {
+    pub(crate) fn angles(self) -> (f64, f64) {
         match self {
             View::Reader => (-20.0, 40.0),
             View::Above => (0.0, 90.0),
@@ -161,7 +161,7 @@ pub struct PreviewSummary {
 }
 
 /// Pictures rendered at this many times their size in each direction, then filtered down.
-const SUPERSAMPLE: u32 = 2;
+pub(crate) const SUPERSAMPLE: u32 = 2;
 
 /// Draws the turn `options` describe as `preview` says and writes it to `path` (a `.png`;
 /// with [`Preview::animate`] an animated PNG, `.png` or `.apng`). Written under a temporary
@@ -366,15 +366,38 @@ impl Prints {
 }
 
 /// A print, decoded to linear RGB.
-struct Texture {
+pub(crate) struct Texture {
     width: u32,
     height: u32,
     texels: Vec<Vec3>,
 }
 
 impl Texture {
+    /// A print decoded to linear RGB; `path` names it in an error.
+    pub(crate) fn decode(image: &crate::export::images::Image, path: &Path) -> Result<Texture> {
+        let (width, height, rgb) = image.rgb().map_err(|message| Error::InvalidInput {
+            path: path.to_owned(),
+            message,
+        })?;
+        let texels = rgb
+            .chunks_exact(3)
+            .map(|c| {
+                Vec3::new(
+                    srgb8_to_linear(c[0]),
+                    srgb8_to_linear(c[1]),
+                    srgb8_to_linear(c[2]),
+                )
+            })
+            .collect();
+        Ok(Texture {
+            width,
+            height,
+            texels,
+        })
+    }
+
     /// Bilinear sample at `uv` (origin top-left), clamped at the edges.
-    fn sample(&self, uv: Vec2) -> Vec3 {
+    pub(crate) fn sample(&self, uv: Vec2) -> Vec3 {
         let x = (uv.x * self.width as f32 - 0.5).clamp(0.0, (self.width - 1) as f32);
         let y = (uv.y * self.height as f32 - 0.5).clamp(0.0, (self.height - 1) as f32);
         let (x0, y0) = (x.floor() as u32, y.floor() as u32);
@@ -564,7 +587,11 @@ impl Camera {
 }
 
 /// Writes `pictures` as one PNG, or as an animated PNG at `fps` when `fps` is given.
-fn write_png(w: &mut dyn std::io::Write, pictures: &[Picture], fps: Option<f64>) -> std::io::Result<()> {
+pub(crate) fn write_png(
+    w: &mut dyn std::io::Write,
+    pictures: &[Picture],
+    fps: Option<f64>,
+) -> std::io::Result<()> {
     let first = &pictures[0];
     let mut encoder = png::Encoder::new(w, first.width, first.height);
     encoder.set_color(png::ColorType::Rgb);

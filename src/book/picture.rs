@@ -1,0 +1,412 @@
+//! A picture of a book at one instant of one of its clips (`pagecurl book -o book.png`),
+//! drawn by the preview's rasterizer from what the asset holds: the leaf's key shapes blended
+//! as its sampler blends them, turned by its rotation keys, every leaf at rest on its stack,
+//! the boards and the spine.
+
+use super::layout::Layout;
+use super::{Book, Pages, Plan, motion};
+use crate::mesh::Part;
+use crate::playback::Blend;
+use crate::preview::raster::{Canvas, Fragment, Projected};
+use crate::preview::{Picture, SUPERSAMPLE, Texture, View};
+use crate::{Error, Result};
+use glam::{DVec3, Vec2, Vec3};
+use std::path::Path;
+
+/// What a picture of a book shows.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BookPicture {
+    /// The clip (`turn_0001`, `back_0001`, `open`, `close`). Default: none, the turn of the
+    /// first leaf not yet turned at [`Book::open_at`] (or the last one's turn back).
+    pub clip: Option<String>,
+    /// The instant of the clip, seconds. Default: none, half way through it.
+    pub time: Option<f64>,
+    /// Where the camera looks from. Default: [`View::Reader`].
+    pub view: View,
+    /// The picture's size in pixels. Default: 640 × 400.
+    pub cell: (u32, u32),
+}
+
+impl Default for BookPicture {
+    fn default() -> Self {
+        BookPicture {
+            clip: None,
+            time: None,
+            view: View::Reader,
+            cell: (640, 400),
+        }
+    }
+}
+
+/// A part's triangles, with its colour or print.
+type Paint<'t> = (Vec<[u32; 3]>, Vec3, Option<&'t Texture>);
+
+/// Something to draw: vertices (book page frame), normals, UVs, and each part's triangles
+/// with its colour or print.
+struct Item<'t> {
+    positions: Vec<Vec3>,
+    normals: Vec<Vec3>,
+    uvs: Vec<Vec2>,
+    parts: Vec<Paint<'t>>,
+}
+
+/// Linear colours: paper, its rim, the boards' cloth and soft card, the table.
+const PAPER: Vec3 = Vec3::new(0.86, 0.83, 0.76);
+const RIM: Vec3 = Vec3::new(0.62, 0.58, 0.50);
+const TABLE: Vec3 = Vec3::new(0.30, 0.31, 0.33);
+
+/// The clip and instant a picture shows, checked against the book.
+fn pick(plan: &Plan, picture: &BookPicture) -> Result<(String, f64)> {
+    let names = plan.clip_names();
+    let clip = match &picture.clip {
+        Some(c) if names.contains(c) => c.clone(),
+        Some(c) => {
+            return Err(Error::InvalidOption {
+                option: "show",
+                message: format!(
+                    "the book has no clip {}: it has turn_{} … turn_{}, back_… {}",
+                    crate::input::printable(c),
+                    crate::export::frame_label(0, plan.layout.leaves),
+                    crate::export::frame_label(plan.layout.leaves - 1, plan.layout.leaves),
+                    if plan.layout.covers {
+                        "and open, close"
+                    } else {
+                        "(no covers)"
+                    }
+                ),
+            });
+        }
+        None if plan.turned < plan.layout.leaves => {
+            format!(
+                "turn_{}",
+                crate::export::frame_label(plan.turned, plan.layout.leaves)
+            )
+        }
+        None => format!(
+            "back_{}",
+            crate::export::frame_label(plan.layout.leaves - 1, plan.layout.leaves)
+        ),
+    };
+    let duration = plan.book.duration;
+    let time = picture.time.unwrap_or(0.5 * duration);
+    if !(time.is_finite() && (0.0..=duration).contains(&time)) {
+        return Err(Error::InvalidOption {
+            option: "show",
+            message: format!("{time} s is not within the clip: give 0 to {duration} s"),
+        });
+    }
+    Ok((clip, time))
+}
+
+/// The book at `picture`'s instant, drawn.
+pub fn draw_book(book: &Book, picture: &BookPicture) -> Result<Picture> {
+    let side = &crate::limits::PREVIEW_SIDE;
+    for value in [picture.cell.0, picture.cell.1] {
+        if !side.contains(&value) {
+            return Err(Error::invalid(
+                "cell",
+                format!("{value} px"),
+                format!("{} to {} px a side", side.start(), side.end()),
+            ));
+        }
+    }
+    let plan = book.plan()?;
+    let (clip, time) = pick(&plan, picture)?;
+    let layout = &plan.layout;
+    let (sign, duration) = (plan.sign, book.duration);
+    let unmap = |v: Vec3| book.orientation.unmap(v);
+    let mirror = |p: DVec3| Layout::mirror(p, sign);
+    let moving: Option<(usize, bool)> = clip
+        .split_once('_')
+        .map(|(kind, n)| (n.parse::<usize>().expect("a leaf's clip"), kind == "back"));
+    // The turn time whose shape the moving leaf shows (a turn back is a turn played back).
+    let forward = match moving {
+        Some((_, true)) => duration - time,
+        _ => time,
+    };
+
+    // Prints: on the moving leaf and on the top of each stack, and the covers.
+    let paths: Vec<&Path> = match &book.pages {
+        Pages::Images(p) => p.iter().map(|p| p.as_path()).collect(),
+        Pages::Plain(_) => Vec::new(),
+    };
+    let turned_before = |leaf: usize| match moving {
+        Some((i, back)) => leaf < i || (leaf == i && back && forward >= duration),
+        None => false,
+    };
+    let landed: Vec<bool> = (1..=layout.leaves).map(turned_before).collect();
+    let top_left = landed.iter().rposition(|&l| l).map(|k| k + 1);
+    let top_right = (1..=layout.leaves).find(|&l| !landed[l - 1] && moving.is_none_or(|m| m.0 != l));
+    let wanted = |page: usize| -> bool {
+        let leaf = page.div_ceil(2);
+        moving.is_some_and(|m| m.0 == leaf)
+            || (top_left == Some(leaf) && page.is_multiple_of(2))
+            || (top_right == Some(leaf) && page % 2 == 1)
+    };
+    let mut textures: Vec<Option<Texture>> = Vec::new();
+    for (k, image) in plan.page_images.iter().enumerate() {
+        textures.push(match image {
+            Some(image) if wanted(k + 1) => Some(Texture::decode(image, paths[k])?),
+            _ => None,
+        });
+    }
+    let cover_paths = book.cover_images.named();
+    let mut cover_textures: Vec<Option<Texture>> = Vec::new();
+    for (image, (_, path)) in plan.cover_images.iter().zip(cover_paths) {
+        cover_textures.push(match (image, path) {
+            (Some(image), Some(path)) => Some(Texture::decode(image, path)?),
+            _ => None,
+        });
+    }
+
+    let mut items: Vec<Item> = Vec::new();
+    // The leaves.
+    let keys: Vec<f64> = plan.keys.iter().map(|u| u * duration).collect();
+    let mesh = &plan.mesh;
+    let uvs: Vec<Vec2> = mesh.uvs().into_iter().map(Vec2::from).collect();
+    for leaf in 1..=layout.leaves {
+        let turning = moving.is_some_and(|m| m.0 == leaf);
+        let (shape, angle) = if turning {
+            let mut p = vec![Vec3::ZERO; mesh.vertex_count()];
+            let mut n = p.clone();
+            for (k, w) in crate::playback::weights(&keys, Blend::Cubic, forward) {
+                for (i, (a, b)) in plan.shapes[k].0.iter().zip(&plan.shapes[k].1).enumerate() {
+                    p[i] += w as f32 * *a;
+                    n[i] += w as f32 * *b;
+                }
+            }
+            (Some((p, n)), plan.spin.angle(plan.spin_keys.shown(forward)))
+        } else {
+            (
+                None,
+                if landed[leaf - 1] {
+                    std::f64::consts::PI
+                } else {
+                    0.0
+                },
+            )
+        };
+        let (p, n) = shape.as_ref().unwrap_or(&plan.shapes[0]);
+        let offset = mirror(layout.binding(leaf) - DVec3::new(0.0, 0.0, 0.5 * layout.paper));
+        let axle = mirror(layout.axle_point());
+        let place =
+            |v: Vec3| (axle + crate::curl::rotate(offset + unmap(v).as_dvec3(), sign * angle)).as_vec3();
+        let turn_normal = |v: Vec3| crate::curl::rotate(unmap(v).as_dvec3(), sign * angle).as_vec3();
+        let print = |page: usize| textures.get(page - 1).and_then(Option::as_ref);
+        let parts = mesh
+            .parts()
+            .into_iter()
+            .map(|part| {
+                let (colour, texture) = match part {
+                    Part::Front => (PAPER, print(2 * leaf - 1)),
+                    Part::Back => (PAPER, print(2 * leaf)),
+                    Part::Rim => (RIM, None),
+                };
+                (mesh.triangles(part).to_vec(), colour, texture)
+            })
+            .collect();
+        items.push(Item {
+            positions: p.iter().map(|&v| place(v)).collect(),
+            normals: n.iter().map(|&v| turn_normal(v).normalize_or_zero()).collect(),
+            uvs: uvs.clone(),
+            parts,
+        });
+    }
+
+    // The boards and the spine, hinged as the cover's clips move them.
+    if layout.covers {
+        let (w, h) = layout.board_size();
+        let (t, m) = (layout.board, layout.margin);
+        let closing = match clip.as_str() {
+            "close" => time / duration,
+            "open" => 1.0 - time / duration,
+            _ => 0.0,
+        };
+        let (spine_angle, board_angle) = motion::hinges(closing);
+        let cloth = super::gltf::cover_colour(book.cover);
+        let hinge = mirror(layout.spine_hinge());
+        let cover_hinge = mirror(layout.cover_hinge());
+        let lay = mirror(DVec3::new(0.0, -m, -t));
+        let back_at = mirror(DVec3::new(0.5 * layout.gap, -m, 0.0));
+        let cover = |k: usize| cover_textures[k].as_ref();
+        let (s, g) = (sign * spine_angle, sign * board_angle);
+        let board = |width: f64, extends: f64| super::gltf::board_mesh(width, h, t, extends * sign, &plan);
+        items.push(board_item(
+            board(w, 1.0),
+            cloth,
+            [cover(2), cover(3)],
+            unmap,
+            &|v| back_at + v,
+            0.0,
+        ));
+        items.push(board_item(
+            board(layout.gap, -1.0),
+            cloth,
+            [None, None],
+            unmap,
+            &|v| hinge + crate::curl::rotate(lay + v, s),
+            s,
+        ));
+        items.push(board_item(
+            board(w, -1.0),
+            cloth,
+            [cover(1), cover(0)],
+            unmap,
+            &|v| hinge + crate::curl::rotate(cover_hinge + crate::curl::rotate(lay + v, g), s),
+            s + g,
+        ));
+    }
+    Ok(render(&items, picture))
+}
+
+/// A board to draw: `mesh` placed by `place` (page frame) and turned by `turn` (its normals),
+/// its top and bottom printed with `faces` where they are.
+fn board_item<'t>(
+    mesh: super::gltf::BoardMesh,
+    colour: Vec3,
+    faces: [Option<&'t Texture>; 2],
+    unmap: impl Fn(Vec3) -> Vec3,
+    place: &dyn Fn(DVec3) -> DVec3,
+    turn: f64,
+) -> Item<'t> {
+    let [(_, top), (_, bottom), (_, edges)] = mesh.parts;
+    Item {
+        positions: mesh
+            .positions
+            .iter()
+            .map(|&v| place(unmap(v).as_dvec3()).as_vec3())
+            .collect(),
+        normals: mesh
+            .normals
+            .iter()
+            .map(|&v| crate::curl::rotate(unmap(v).as_dvec3(), turn).as_vec3())
+            .collect(),
+        uvs: mesh.uvs.iter().map(|&uv| Vec2::from(uv)).collect(),
+        parts: vec![
+            (top, colour, faces[0]),
+            (bottom, colour, faces[1]),
+            (edges, colour, None),
+        ],
+    }
+}
+
+/// Draws `items` through a perspective camera that keeps all of them in view.
+fn render(items: &[Item], picture: &BookPicture) -> Picture {
+    let points: Vec<Vec3> = items.iter().flat_map(|i| i.positions.iter().copied()).collect();
+    let lo = points.iter().fold(Vec3::splat(f32::INFINITY), |a, p| a.min(*p));
+    let hi = points
+        .iter()
+        .fold(Vec3::splat(f32::NEG_INFINITY), |a, p| a.max(*p));
+    let target = 0.5 * (lo + hi);
+    let corners: Vec<Vec3> = (0..8)
+        .map(|k| {
+            Vec3::new(
+                if k & 1 == 0 { lo.x } else { hi.x },
+                if k & 2 == 0 { lo.y } else { hi.y },
+                if k & 4 == 0 { lo.z } else { hi.z },
+            )
+        })
+        .collect();
+    let (az, el) = picture.view.angles();
+    let (az, el) = (az.to_radians() as f32, el.to_radians() as f32);
+    let back = Vec3::new(az.sin() * el.cos(), -az.cos() * el.cos(), el.sin());
+    let forward = -back;
+    let world_up = if el.abs() > 89f32.to_radians() {
+        Vec3::Y
+    } else {
+        Vec3::Z
+    };
+    let right = forward.cross(world_up).normalize();
+    let up = right.cross(forward);
+    let (sw, sh) = (picture.cell.0 * SUPERSAMPLE, picture.cell.1 * SUPERSAMPLE);
+    let focal = 0.5 * sh as f32 / (0.5 * 30f32.to_radians()).tan();
+    let project = |eye: Vec3, centre: Vec2, p: Vec3, normal: Vec3, uv: Vec2| {
+        let d = p - eye;
+        let depth = d.dot(forward);
+        Projected {
+            pixel: Vec2::new(
+                centre.x + focal * d.dot(right) / depth,
+                centre.y - focal * d.dot(up) / depth,
+            ),
+            depth,
+            normal,
+            uv,
+        }
+    };
+    let half = Vec2::new(0.5 * sw as f32, 0.5 * sh as f32);
+    let bounds = |eye: Vec3, centre: Vec2| {
+        corners.iter().fold(
+            (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY)),
+            |(a, b), &c| {
+                let p = project(eye, centre, c, Vec3::Z, Vec2::ZERO).pixel;
+                (a.min(p), b.max(p))
+            },
+        )
+    };
+    let extent = (hi - lo).length();
+    let (mut near, mut far) = (0.6 * extent, 100.0 * extent);
+    let margin = 0.04 * sw.min(sh) as f32;
+    for _ in 0..40 {
+        let mid = 0.5 * (near + far);
+        let (a, b) = bounds(target + back * mid, half);
+        if b.x - a.x <= sw as f32 - 2.0 * margin && b.y - a.y <= sh as f32 - 2.0 * margin {
+            far = mid;
+        } else {
+            near = mid;
+        }
+    }
+    let eye = target + back * far;
+    let (a, b) = bounds(eye, half);
+    let centre = half + half - 0.5 * (a + b);
+    let light = Vec3::new(-0.35, -0.45, 0.82).normalize();
+    let fill = Vec3::new(0.6, 0.2, 0.4).normalize();
+    let shade =
+        |base: Vec3, n: Vec3| base * (0.28 + 0.72 * n.dot(light).max(0.0) + 0.18 * n.dot(fill).max(0.0));
+    let mut canvas = Canvas::new(sw, sh, |y| {
+        Vec3::new(0.80, 0.82, 0.86).lerp(Vec3::new(0.55, 0.57, 0.62), y)
+    });
+    if el > 0.0 {
+        // The table, under everything.
+        let (c, r) = (target, 2.0 * (hi - lo).max_element());
+        let z = lo.z - 1e-4 * r;
+        let q = [
+            Vec3::new(c.x - r, c.y - r, z),
+            Vec3::new(c.x + r, c.y - r, z),
+            Vec3::new(c.x + r, c.y + r, z),
+            Vec3::new(c.x - r, c.y + r, z),
+        ]
+        .map(|p| project(eye, centre, p, Vec3::Z, Vec2::ZERO));
+        let table = |f: &Fragment| shade(TABLE, f.normal);
+        canvas.triangle([q[0], q[1], q[2]], &table);
+        canvas.triangle([q[0], q[2], q[3]], &table);
+    }
+    for item in items {
+        for (triangles, colour, texture) in &item.parts {
+            let paint = |f: &Fragment| shade(texture.map_or(*colour, |t| t.sample(f.uv)), f.normal);
+            for tri in triangles {
+                let v = tri.map(|i| {
+                    let i = i as usize;
+                    project(eye, centre, item.positions[i], item.normals[i], item.uvs[i])
+                });
+                canvas.triangle(v, &paint);
+            }
+        }
+    }
+    Picture {
+        width: picture.cell.0,
+        height: picture.cell.1,
+        rgb: canvas.downsample_srgb(SUPERSAMPLE),
+    }
+}
+
+/// Draws `book` as `picture` says and writes it to `path` (a `.png`), put in place as
+/// exports are.
+pub fn picture_book(path: impl AsRef<Path>, book: &Book, picture: &BookPicture) -> Result<u64> {
+    let path = path.as_ref();
+    crate::export::check_destination_dir(path)?;
+    let drawn = draw_book(book, picture)?;
+    let mut staging = crate::export::Staging::default();
+    let bytes = staging.write(path, |w| crate::preview::write_png(w, &[drawn], None))?;
+    staging.commit()?;
+    Ok(bytes)
+}
