@@ -31,6 +31,8 @@ struct Plan {
     /// Grids of the scaling table, and its frame count.
     scaling: &'static [(u32, u32)],
     scaling_frames: usize,
+    /// Leaves of the books exported (hard covers, default page).
+    books: &'static [usize],
 }
 
 impl Plan {
@@ -52,6 +54,7 @@ impl Plan {
                 (512, 720),
             ],
             scaling_frames: 31,
+            books: &[20, 300, 1000],
         }
     }
 
@@ -66,6 +69,7 @@ impl Plan {
             rss_frames: &[3, 30],
             scaling: &[(8, 12), (16, 24)],
             scaling_frames: 5,
+            books: &[3],
         }
     }
 }
@@ -78,7 +82,8 @@ Usage: cargo bench -- [--quick] [--dir DIR] [--only SECTIONS]
   --quick          small sizes and one round, to check that every benchmark runs (for CI)
   --dir DIR        folder for the benchmark's files [default: a new temporary folder in the
                    system's temporary directory]; disk speed matters: pick the disk you export to
-  --only SECTIONS  run only these sections, comma-separated: kernel, glb, obj, memory, scaling
+  --only SECTIONS  run only these sections, comma-separated: kernel, glb, obj, memory, scaling,
+                   book
                    [default: all]
 
 PAGECURL_KERNEL (portable, avx2, avx512) sets the kernel path of the multi-threaded rows.";
@@ -205,7 +210,7 @@ fn mb(x: f64) -> String {
 }
 
 /// The benchmark's sections, in the order they run.
-const SECTIONS: [&str; 5] = ["kernel", "glb", "obj", "memory", "scaling"];
+const SECTIONS: [&str; 6] = ["kernel", "glb", "obj", "memory", "scaling", "book"];
 
 /// Runs the sections named in `only` (all when empty).
 fn run(plan: &Plan, dir: &Path, only: &[String]) -> std::io::Result<()> {
@@ -228,6 +233,52 @@ fn run(plan: &Plan, dir: &Path, only: &[String]) -> std::io::Result<()> {
     if wanted("scaling") {
         scaling(out, plan, dir)?;
     }
+    if wanted("book") {
+        book(out, plan, dir)?;
+    }
+    Ok(())
+}
+
+/// Whole books in hard covers (`pagecurl book`): export time and size against one page's
+/// `.glb` of the same grid.
+fn book(out: &mut dyn Write, plan: &Plan, dir: &Path) -> std::io::Result<()> {
+    let page_path = dir.join("page.glb");
+    let page = export(&page_path, &Options::default()).bytes;
+    std::fs::remove_file(&page_path)?;
+    writeln!(
+        out,
+        "## Books
+"
+    )?;
+    writeln!(
+        out,
+        "`pagecurl::export_book` to `.glb`, hard covers, default page and grid; median of {} rounds. One page's `.glb` of the same grid: {page} bytes.\n",
+        plan.rounds
+    )?;
+    writeln!(out, "| leaves | clips | time | bytes | × one page |")?;
+    writeln!(out, "|---|---|---|---|---|")?;
+    for &leaves in plan.books {
+        let book = pagecurl::Book {
+            pages: pagecurl::Pages::Plain(leaves),
+            ..pagecurl::Book::default()
+        };
+        let path = dir.join("book.glb");
+        let summary = pagecurl::export_book(&path, &book).expect("benchmark book");
+        let mut e = || {
+            pagecurl::export_book(&path, &book).expect("benchmark book");
+        };
+        let t = race(plan.rounds, &mut [&mut e])[0];
+        std::fs::remove_file(&path)?;
+        writeln!(
+            out,
+            "| {leaves} | {} | {:.2} s | {} | {:.2} |",
+            summary.clips.len(),
+            t.as_secs_f64(),
+            summary.bytes,
+            summary.bytes as f64 / page as f64
+        )?;
+    }
+    writeln!(out)?;
     Ok(())
 }
 

@@ -396,6 +396,14 @@ fn triangle_overlaps(t: [DVec3; 3], b: Aabb) -> bool {
 /// leaves must lie flat, each on the one below, in two stacks; the moving objects must stay
 /// out of those stacks and the resting boards, and above the surface.
 fn problems(scene: &Scene, pose: &Pose, moving: &[usize], paper: f64, what: &str) -> Vec<String> {
+    let (blocks, mut out) = resting(scene, pose, moving, paper, what);
+    out.extend(crossings(scene, pose, moving, &blocks, what));
+    out
+}
+
+/// The leaves at rest (all but `moving`) as two stacks of boxes, and the boards, with what is
+/// wrong with them: a leaf not flat, or not lying on the leaf or board below it.
+fn resting(scene: &Scene, pose: &Pose, moving: &[usize], paper: f64, what: &str) -> (Vec<Aabb>, Vec<String>) {
     let mut out = Vec::new();
     let sheets = scene.sheets();
     let boards = scene.boards();
@@ -441,6 +449,12 @@ fn problems(scene: &Scene, pose: &Pose, moving: &[usize], paper: f64, what: &str
             });
         }
     }
+    (blocks, out)
+}
+
+/// What of `moving` in `pose` goes below the surface or into any of `blocks`.
+fn crossings(scene: &Scene, pose: &Pose, moving: &[usize], blocks: &[Aabb], what: &str) -> Vec<String> {
+    let mut out = Vec::new();
     for &m in moving {
         let v = scene.vertices(m, pose);
         let low = v.iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
@@ -497,15 +511,17 @@ fn play(path: &Path, book: &Book, rate: f64, which: impl Fn(&str) -> bool) -> (V
         let n = (rate * end).ceil() as usize;
         let mut instants: Vec<f64> = (0..=n).map(|k| end * k as f64 / n as f64).collect();
         instants.extend(channels[0].times.windows(2).map(|w| 0.5 * (w[0] + w[1])));
-        let mut found = Vec::new();
+        // What does not move in the clip is checked once; what moves at every instant.
+        let before = scene.before(name);
+        let (blocks, mut found) = resting(&scene, &before, &moving, book.thickness, name);
         for &time in &instants {
-            let mut pose = scene.before(name);
+            let mut pose = before.clone();
             pose.apply(channels, time);
-            found.extend(problems(
+            found.extend(crossings(
                 &scene,
                 &pose,
                 &moving,
-                book.thickness,
+                &blocks,
                 &format!("{name} at {time:.4}"),
             ));
             if name.starts_with("turn") || name.starts_with("back") {
