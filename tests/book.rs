@@ -872,3 +872,192 @@ fn the_json_names_every_clip_a_script_can_find() {
     );
     assert_eq!(scene.extras["pagecurl"]["leaves"], 3);
 }
+
+#[test]
+fn cover_prints_go_on_their_own_sides_and_a_gltf_copies_every_image_beside_it() {
+    let dir = temp_dir();
+    let folder = dir.path().join("pages");
+    std::fs::create_dir(&folder).unwrap();
+    let pages = pages_folder(&folder, 3);
+    let covers = dir.path().join("covers");
+    std::fs::create_dir(&covers).unwrap();
+    let cover_bytes = pages_folder(&covers, 4);
+    let cover = |k: usize| Some(covers.join(format!("p{k}.png")));
+    let book = Book {
+        pages: Pages::Images(pagecurl::book::images_in(&folder).unwrap()),
+        cover_images: pagecurl::CoverImages {
+            front: cover(1),
+            inside_front: cover(2),
+            inside_back: cover(3),
+            back: cover(4),
+        },
+        grid: Grid { cols: 4, rows: 6 },
+        max_error: Some(1e-2),
+        ..Book::default()
+    };
+    let path = dir.path().join("printed.gltf");
+    let summary = pagecurl::export_book(&path, &book).unwrap();
+    let mut names: Vec<String> = summary
+        .files
+        .iter()
+        .map(|f| f.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "printed.bin",
+            "printed.gltf",
+            "printed_back_cover.png",
+            "printed_front_cover.png",
+            "printed_inside_back_cover.png",
+            "printed_inside_front_cover.png",
+            "printed_page_0001.png",
+            "printed_page_0002.png",
+            "printed_page_0003.png",
+        ]
+    );
+    let scene = load(&path);
+    let board = |name: &str| {
+        let node = scene.nodes.iter().position(|n| n.name == name).unwrap();
+        &scene.meshes[scene.nodes[node].mesh.unwrap()]
+    };
+    // A board's first part faces up as the book lies open, its second down.
+    let (front, back) = (board("front cover"), board("back cover"));
+    assert_eq!(
+        front.parts[0].1.as_deref(),
+        Some(cover_bytes[1].as_slice()),
+        "inside front, up"
+    );
+    assert_eq!(
+        front.parts[1].1.as_deref(),
+        Some(cover_bytes[0].as_slice()),
+        "front, down"
+    );
+    assert_eq!(
+        back.parts[0].1.as_deref(),
+        Some(cover_bytes[2].as_slice()),
+        "inside back, up"
+    );
+    assert_eq!(
+        back.parts[1].1.as_deref(),
+        Some(cover_bytes[3].as_slice()),
+        "back, down"
+    );
+    let leaf = |i: usize| &scene.meshes[scene.nodes[scene.sheets()[i]].mesh.unwrap()];
+    assert_eq!(leaf(0).parts[0].1.as_deref(), Some(pages[0].as_slice()));
+    assert_eq!(leaf(1).parts[0].1.as_deref(), Some(pages[2].as_slice()));
+    assert_eq!(leaf(1).parts[1].1, None, "page 4 is blank");
+    // The closed book shows the front cover on top, reading the right way round: its
+    // image's top-left corner (UV 0, 0) at the top of the spine's side.
+    let mut pose = scene.before("close");
+    pose.apply(&scene.clips["close"], scene.clips["close"][0].end());
+    let node = scene.nodes.iter().position(|n| n.name == "front cover").unwrap();
+    let v = scene.vertices(node, &pose);
+    let down = &front.parts[1];
+    let corner = down
+        .2
+        .iter()
+        .flatten()
+        .find(|&&k| front.uvs[k] == [0.0, 0.0])
+        .unwrap();
+    let b = Aabb::of(&v);
+    assert!((v[*corner].x - b.lo.x).abs() < 1e-6 && (v[*corner].y - b.hi.y).abs() < 1e-6);
+    assert!(b.lo.z > 0.0, "closed, the front cover lies on the block");
+}
+
+#[test]
+fn a_picture_shows_the_turning_leaf_and_refuses_a_clip_the_book_lacks() {
+    use pagecurl::book::{BookPicture, draw_book};
+    let book = small(4);
+    let turning = draw_book(
+        &book,
+        &BookPicture {
+            clip: Some("turn_0002".into()),
+            time: Some(0.5),
+            cell: (160, 100),
+            ..BookPicture::default()
+        },
+    )
+    .unwrap();
+    let rest = draw_book(
+        &book,
+        &BookPicture {
+            clip: Some("turn_0002".into()),
+            time: Some(0.0),
+            cell: (160, 100),
+            ..BookPicture::default()
+        },
+    )
+    .unwrap();
+    assert_eq!((turning.width, turning.height), (160, 100));
+    let differ = turning
+        .rgb
+        .chunks(3)
+        .zip(rest.rgb.chunks(3))
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(differ > 500, "the leaf in mid-turn changes {differ} pixels");
+    let wrong = draw_book(
+        &book,
+        &BookPicture {
+            clip: Some("turn_0009".into()),
+            ..BookPicture::default()
+        },
+    );
+    assert!(matches!(
+        wrong,
+        Err(pagecurl::Error::InvalidOption { option: "show", .. })
+    ));
+}
+
+#[test]
+fn write_book_glb_writes_what_export_book_writes() {
+    let book = small(2);
+    let (_dir, path) = write(&book, "same.glb");
+    let mut bytes = Vec::new();
+    let summary = pagecurl::write_book_glb(&mut bytes, &book).unwrap();
+    assert!(bytes == std::fs::read(&path).unwrap());
+    assert_eq!(summary.bytes, bytes.len() as u64);
+}
+
+#[test]
+fn the_inside_covers_read_the_right_way_round_as_the_book_lies_open() {
+    let dir = temp_dir();
+    let covers = dir.path().join("covers");
+    std::fs::create_dir(&covers).unwrap();
+    pages_folder(&covers, 2);
+    for direction in [Direction::Ltr, Direction::Rtl] {
+        let book = Book {
+            cover_images: pagecurl::CoverImages {
+                inside_front: Some(covers.join("p1.png")),
+                inside_back: Some(covers.join("p2.png")),
+                ..Default::default()
+            },
+            direction,
+            ..small(2)
+        };
+        let path = dir.path().join("covers.glb");
+        pagecurl::export_book(&path, &book).unwrap();
+        let scene = load(&path);
+        for name in ["front cover", "back cover"] {
+            let node = scene.nodes.iter().position(|n| n.name == name).unwrap();
+            let mesh = &scene.meshes[scene.nodes[node].mesh.unwrap()];
+            let v = scene.vertices(node, &Pose::default());
+            let up = &mesh.parts[0];
+            let corner =
+                up.2.iter()
+                    .flatten()
+                    .find(|&&k| mesh.uvs[k] == [0.0, 0.0])
+                    .unwrap();
+            // Seen from above as it lies open, an upright print's top-left is the board's
+            // leftmost top corner.
+            let b = Aabb::of(&v);
+            let p = v[*corner];
+            assert!(
+                (p.x - b.lo.x).abs() < 1e-6 && (p.y - b.hi.y).abs() < 1e-6 && (p.z - b.hi.z).abs() < 1e-6,
+                "{direction:?} {name}: {p} in {b:?}"
+            );
+        }
+    }
+}

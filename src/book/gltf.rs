@@ -342,9 +342,12 @@ pub(super) fn board_mesh(width: f64, height: f64, thickness: f64, extends: f64, 
             mesh.normals.push(map(*normal));
             // Distance from the binding edge as a fraction of the width, and up the board.
             let (across, up) = ((c.x / w) as f32, (c.y / h) as f32);
+            // The top reads as a page's front, the bottom as its back once turned over; a
+            // board reaching the other way (a mirror image) reads from its other edge.
+            let from_binding = (f == 0) == (extends > 0.0);
             let u = match f {
-                0 => across,
-                1 => 1.0 - across,
+                0 | 1 if from_binding => across,
+                0 | 1 => 1.0 - across,
                 _ => 0.0,
             };
             mesh.uvs.push([u, 1.0 - up]);
