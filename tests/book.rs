@@ -1061,3 +1061,20 @@ fn the_inside_covers_read_the_right_way_round_as_the_book_lies_open() {
         }
     }
 }
+
+#[test]
+fn inspect_lists_a_books_clips() {
+    let book = small(12);
+    let (dir, path) = write(&book, "listed.glb");
+    let (status, stdout, stderr) = common::run(&["inspect", path.to_str().unwrap()], dir.path());
+    assert!(status.success(), "{stderr}");
+    assert!(
+        stdout.contains(
+            "clips      26 in the file: turn_0001, back_0001, turn_0002, back_0002, …, back_0012, open, close"
+        ),
+        "{stdout}"
+    );
+    let (_, json, _) = common::run(&["inspect", "--json", path.to_str().unwrap()], dir.path());
+    let report: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(report["animation"]["clips"].as_array().unwrap().len(), 26);
+}

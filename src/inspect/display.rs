@@ -124,6 +124,9 @@ impl Report {
         ];
         if let Some(a) = &self.animation {
             head.push(("animation", animation_line(a)));
+            if a.clips.len() > 1 {
+                head.push(("clips", clips_line(&a.clips)));
+            }
         }
         if let Some(c) = &self.curl {
             head.push(("curl", curl_line(c)));
@@ -239,6 +242,28 @@ impl Report {
         }
         tail
     }
+}
+
+/// The head's line of clips, when a file has more than one animation (a book): their
+/// count and names, the middle left out of a long list.
+fn clips_line(clips: &[String]) -> String {
+    let shown: Vec<&str> = if clips.len() <= 8 {
+        clips.iter().map(String::as_str).collect()
+    } else {
+        let mut v: Vec<&str> = clips[..4].iter().map(String::as_str).collect();
+        v.push("…");
+        v.extend(clips[clips.len() - 3..].iter().map(String::as_str));
+        v
+    };
+    let names: Vec<String> = shown
+        .iter()
+        .map(|n| crate::input::printable(n).into_owned())
+        .collect();
+    format!(
+        "{} in the file: {} (the rows below are the first's)",
+        clips.len(),
+        names.join(", ")
+    )
 }
 
 /// The head's animation line.

@@ -135,6 +135,9 @@ pub struct AnimationReport {
     pub not_one_hot: Vec<usize>,
     /// Whether there is one keyframe per target and keyframe k shows target k.
     pub in_order: bool,
+    /// Every animation's name in the file, in order (a book's clips: `turn_0001`, …), this
+    /// one's included; unnamed ones as their index.
+    pub clips: Vec<String>,
 }
 
 /// One measure's worst frame.

@@ -115,6 +115,9 @@ impl Asset<'_> {
                 one_hot,
                 not_one_hot,
                 in_order,
+                clips: (self.root.animations.iter().enumerate())
+                    .map(|(i, a)| a.name.clone().unwrap_or_else(|| i.to_string()))
+                    .collect(),
             }),
             times,
         ))
