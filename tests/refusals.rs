@@ -7,7 +7,7 @@ use common::{listing, run, temp_dir};
 
 #[derive(Clone)]
 struct Row {
-    /// The subcommand the table is about: `export`, `shader`.
+    /// The subcommand the table is about: `export`, `shader`, `book`.
     command: &'static str,
     what: String,
     args: Vec<String>,
@@ -100,7 +100,17 @@ fn problems(row: &Row) -> Vec<String> {
 
 #[test]
 fn every_refusal_in_the_readme_holds() {
-    let failures: Vec<String> = rows().iter().flat_map(problems).collect();
+    let rows = rows();
+    assert!(rows.len() >= 30, "only {} rows", rows.len());
+    let failures: Vec<String> = rows.iter().flat_map(problems).collect();
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn every_book_refusal_in_the_readme_holds() {
+    let rows = table("book refusals", "book");
+    assert!(rows.len() >= 10, "only {} rows", rows.len());
+    let failures: Vec<String> = rows.iter().flat_map(problems).collect();
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
