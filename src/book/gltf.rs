@@ -9,6 +9,7 @@
 use super::Plan;
 use super::motion::{self, SpinKeys};
 use crate::export::Staging;
+use crate::export::gltf::glb;
 use crate::export::images::Image;
 use crate::export::{Control, Format};
 use crate::mesh::Part;
@@ -960,20 +961,11 @@ fn build<'p>(plan: &'p Plan, companions: Option<&Companions>) -> (Asset, Vec<(St
 
 impl Asset {
     fn glb_len(&self) -> u64 {
-        12 + 8 + self.json.len().next_multiple_of(4) as u64 + 8 + self.bin.len() as u64
+        glb::len(self.json.len() as u64, self.bin.len() as u64)
     }
 
     fn write_glb(&self, w: &mut dyn Write) -> std::io::Result<()> {
-        let json_len = self.json.len().next_multiple_of(4);
-        w.write_all(b"glTF")?;
-        w.write_all(&2u32.to_le_bytes())?;
-        w.write_all(&(self.glb_len() as u32).to_le_bytes())?;
-        w.write_all(&(json_len as u32).to_le_bytes())?;
-        w.write_all(b"JSON")?;
-        w.write_all(&self.json)?;
-        w.write_all(&b"   "[..json_len - self.json.len()])?;
-        w.write_all(&(self.bin.len() as u32).to_le_bytes())?;
-        w.write_all(b"BIN\0")?;
+        glb::write_head(w, &self.json, self.bin.len() as u64)?;
         w.write_all(&self.bin)
     }
 }

@@ -13,8 +13,24 @@ pub(super) const HEADER: u64 = 12;
 pub(super) const CHUNK_HEADER: u64 = 8;
 
 /// The length of a GLB holding `json` bytes of JSON and a buffer of `bin` bytes.
-pub(super) fn len(json: u64, bin: u64) -> u64 {
+pub(crate) fn len(json: u64, bin: u64) -> u64 {
     HEADER + CHUNK_HEADER + pad4(json) + CHUNK_HEADER + bin
+}
+
+/// Writes everything of a GLB before its buffer's bytes: the header, the JSON chunk (padded
+/// with spaces) and the BIN chunk's header, for a buffer of `bin` bytes that the caller
+/// writes next.
+pub(crate) fn write_head(w: &mut dyn Write, json: &[u8], bin: u64) -> io::Result<()> {
+    let json_len = pad4(json.len() as u64);
+    w.write_all(b"glTF")?;
+    w.write_all(&2u32.to_le_bytes())?;
+    w.write_all(&(len(json.len() as u64, bin) as u32).to_le_bytes())?;
+    w.write_all(&(json_len as u32).to_le_bytes())?;
+    w.write_all(b"JSON")?;
+    w.write_all(json)?;
+    w.write_all(&b"   "[..(json_len as usize - json.len())])?;
+    w.write_all(&(bin as u32).to_le_bytes())?;
+    w.write_all(b"BIN\0")
 }
 
 impl Prepared<'_> {
@@ -25,16 +41,7 @@ impl Prepared<'_> {
 
     /// Writes a whole `.glb`: header, JSON chunk, then the BIN chunk streamed frame by frame.
     pub(super) fn write_glb(&self, w: &mut dyn Write, control: &Control) -> io::Result<()> {
-        let json_len = pad4(self.json.len() as u64);
-        w.write_all(b"glTF")?;
-        w.write_all(&2u32.to_le_bytes())?;
-        w.write_all(&(self.glb_len() as u32).to_le_bytes())?;
-        w.write_all(&(json_len as u32).to_le_bytes())?;
-        w.write_all(b"JSON")?;
-        w.write_all(&self.json)?;
-        w.write_all(&b"   "[..(json_len as usize - self.json.len())])?;
-        w.write_all(&(self.plan.len() as u32).to_le_bytes())?;
-        w.write_all(b"BIN\0")?;
+        write_head(w, &self.json, self.plan.len())?;
         self.write_bin(w, control)
     }
 }

@@ -25,7 +25,7 @@
 //! files in place.
 
 mod bin;
-mod glb;
+pub(crate) mod glb;
 mod json;
 mod meshopt;
 mod pack;
