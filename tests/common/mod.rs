@@ -658,7 +658,9 @@ pub fn stated_position_bounds(path: &Path) -> Vec<([f64; 3], [f64; 3])> {
                 .as_array()
                 .unwrap()
                 .iter()
-                .map(|x| x.as_f64().unwrap())
+                // As the specification tells readers to take a FLOAT accessor's bounds: as
+                // single-precision floats (the file writes the shortest decimal of each).
+                .map(|x| f64::from(x.as_f64().unwrap() as f32))
                 .collect();
             assert_eq!(n.len(), 3, "accessor {} {what}", a.index());
             [n[0], n[1], n[2]]

@@ -53,12 +53,6 @@ impl Prepared<'_> {
                 w.write_all(&[0; 3][..view.padding()])?;
                 continue;
             }
-            if matches!(view.content, Content::TargetNormals(_))
-                || matches!(view.content, Content::TargetPositions(k) if k > 0)
-            {
-                // Written with the first target's view, all targets in one stream.
-                continue;
-            }
             debug_assert_eq!(w.written, view.offset, "{view:?}");
             self.write_view(view, &mut w, control)?;
         }
@@ -107,7 +101,12 @@ impl Prepared<'_> {
             }
             Content::WeightIndices => w.write_all(&self.weights.index_data())?,
             Content::WeightValues => w.write_all(&self.weights.value_data())?,
-            Content::TargetPositions(_) | Content::TargetNormals(_) => return self.write_targets(w, control),
+            // Stored as they are, every target is in this one view (see
+            // [`super::plan::targets_per_view`]).
+            Content::Targets { first, count } => {
+                debug_assert_eq!((first, count), (0, self.plan.frames - 1));
+                return self.write_targets(w, control);
+            }
         }
         w.write_all(&[0; 3][..view.padding()])
     }

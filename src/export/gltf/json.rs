@@ -159,7 +159,8 @@ fn root(plan: &BufferPlan, d: Described) -> json::Root {
     for planned in plan.views() {
         // Views that several accessors read (one a vertex set) state their elements' size.
         let stride = match planned.content {
-            Content::Normals | Content::TargetNormals(_) if sets.len() > 1 => Some(12),
+            Content::Normals if sets.len() > 1 => Some(12),
+            Content::Targets { .. } => Some(12),
             Content::Uvs if sets.len() > 1 => Some(uv_size as usize),
             _ => None,
         };
@@ -267,18 +268,23 @@ fn root(plan: &BufferPlan, d: Described) -> json::Root {
             }
             Content::WeightIndices => weight_indices = Some(view),
             Content::WeightValues => weight_values = Some(view),
-            Content::TargetPositions(_) => {
-                for (set, a) in targets.iter_mut().zip(positions(&mut root, target_bounds.next())) {
-                    set.push(json::mesh::MorphTarget {
-                        positions: Some(a),
-                        normals: None,
-                        tangents: None,
-                    });
-                }
-            }
-            Content::TargetNormals(k) => {
-                for (set, a) in targets.iter_mut().zip(per_set(&mut root, 12, T::Vec3, None)) {
-                    set[k].normals = Some(a);
+            Content::Targets { count, .. } => {
+                // Each target's POSITION deltas (the front face's alone for a bare sheet),
+                // then its NORMAL deltas, a vertex set's from its first vertex on.
+                let points = plan.shared_face.unwrap_or(verts) as u64;
+                for k in 0..count as u64 {
+                    let at = 12 * k * (points + verts as u64);
+                    let bounds = target_bounds.next();
+                    let position = accessor(&mut root, view, at, points as usize, C::F32, T::Vec3, bounds);
+                    for (set, &(first, n)) in targets.iter_mut().zip(&sets) {
+                        let at = at + 12 * (points + first);
+                        let normal = accessor(&mut root, view, at, n, C::F32, T::Vec3, None);
+                        set.push(json::mesh::MorphTarget {
+                            positions: Some(position),
+                            normals: Some(normal),
+                            tangents: None,
+                        });
+                    }
                 }
             }
         }
@@ -336,6 +342,20 @@ fn root(plan: &BufferPlan, d: Described) -> json::Root {
     root
 }
 
+/// `values` as JSON numbers, each written as the shortest decimal that reads back as the
+/// same `f32` (`0.108`, not the `0.10800000280141830` of its exact `f64` value): a glTF
+/// reader takes accessor bounds as `f32`. Where reading the short form as `f64` and rounding
+/// that to `f32` would not give the value back, the exact value is written.
+pub(super) fn numbers(values: &[f32]) -> json::Value {
+    values
+        .iter()
+        .map(|&v| {
+            let short: f64 = v.to_string().parse().expect("a float's own digits parse");
+            json::Value::from(if short as f32 == v { short } else { f64::from(v) })
+        })
+        .collect()
+}
+
 /// An extension object named `EXT_meshopt_compression`, holding `value`.
 fn extension(value: serde_json::Value) -> serde_json::Map<String, serde_json::Value> {
     serde_json::Map::from_iter([(meshopt::EXTENSION.to_owned(), value)])
@@ -346,11 +366,9 @@ fn extension(value: serde_json::Value) -> serde_json::Map<String, serde_json::Va
 fn target(content: Content) -> Option<Target> {
     match content {
         Content::Indices { .. } => Some(Target::ElementArrayBuffer),
-        Content::Positions
-        | Content::Normals
-        | Content::Uvs
-        | Content::TargetPositions(_)
-        | Content::TargetNormals(_) => Some(Target::ArrayBuffer),
+        Content::Positions | Content::Normals | Content::Uvs | Content::Targets { .. } => {
+            Some(Target::ArrayBuffer)
+        }
         Content::Image(_) | Content::Times | Content::WeightIndices | Content::WeightValues => None,
     }
 }
@@ -365,7 +383,7 @@ fn accessor(
     bounds: Option<Bounds>,
 ) -> json::Index<json::Accessor> {
     let (min, max) = match bounds {
-        Some((lo, hi)) => (Some(json::Value::from(lo)), Some(json::Value::from(hi))),
+        Some((lo, hi)) => (Some(numbers(&lo)), Some(numbers(&hi))),
         None => (None, None),
     };
     root.push(json::Accessor {
@@ -506,6 +524,32 @@ fn uri_escape(name: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn bounds_are_the_shortest_decimals_that_read_back_as_the_same_f32() {
+        let values = [
+            0.108f32,
+            -0.175,
+            1e-7,
+            3.4028235e38,
+            f32::MIN_POSITIVE,
+            0.0,
+            -0.0,
+            1.0 / 3.0,
+        ];
+        let json = numbers(&values);
+        let text = serde_json::to_string(&json).unwrap();
+        assert!(text.starts_with("[0.108,-0.175,"), "{text}");
+        let back: Vec<f32> = serde_json::from_str::<Vec<f64>>(&text)
+            .unwrap()
+            .into_iter()
+            .map(|v| v as f32)
+            .collect();
+        assert_eq!(back.len(), values.len());
+        for (b, v) in back.iter().zip(values) {
+            assert_eq!(b.to_bits(), v.to_bits(), "{text}");
+        }
+    }
 
     #[test]
     fn uri_escape_keeps_plain_names_and_escapes_the_rest() {

@@ -63,8 +63,8 @@ fn key_time(seconds: f64) -> f32 {
     }
 }
 
-/// Each frame adds two accessors, two buffer views (compressed: with their extension
-/// objects), a name and a row of extras to the JSON.
+/// Each frame adds two or three accessors, a target entry per primitive, a name and a row of
+/// extras to the JSON (compressed, at most a buffer view with its extension object too).
 const JSON_PER_FRAME: u64 = 2048;
 
 /// An upper bound on the size of the whole asset (JSON and binary, images aside), cheap
@@ -91,8 +91,8 @@ pub(crate) fn estimated_bytes(size: &MeshSize, frames: usize, compress: bool) ->
 /// triangles while they are sorted (12 bytes each) and every view's bitstream, held until it
 /// is written (each at the most its codec makes of it); and per frame in flight its positions
 /// and normals (24 bytes a vertex), their deltas and the words stored (48), the positions as
-/// decoded, in the output and in the page frame (36), the target's bitstreams (at most what
-/// their codec makes of them), and the paper and its error (24 bytes a grid vertex).
+/// decoded, in the output and in the page frame (36), and the paper and its error (24 bytes a
+/// grid vertex); and the targets of one view, gathered before they are packed.
 pub(crate) fn needs(size: &MeshSize, frames: usize, compress: bool) -> Needs {
     let verts = size.vertices as u64;
     let json = 2 * JSON_PER_FRAME * frames as u64;
@@ -106,19 +106,12 @@ pub(crate) fn needs(size: &MeshSize, frames: usize, compress: bool) -> Needs {
     let weights = WeightEntries { entries, wide: true };
     let bound = |_, layout: meshopt::Layout| layout.bound();
     let held = BufferPlan::new(size, frames, weights, &[], Some(&bound)).len();
+    // The targets of one view, gathered before they are packed.
     let points = plan::shared_face(size).unwrap_or(size.vertices);
-    let target = |count: usize| {
-        meshopt::Layout {
-            mode: meshopt::Mode::Attributes,
-            filter: meshopt::Filter::Exponential,
-            count,
-            stride: 12,
-        }
-        .bound()
-    };
+    let gathered = plan::target_bytes(points, size.vertices).max(plan::TARGET_VIEW_BYTES);
     Needs {
-        fixed: 36 * verts + json + 32 * verts + 12 * size.triangles as u64 + held,
-        per_frame: 48 * size.grid_vertices as u64 + 108 * verts + target(points) + target(size.vertices),
+        fixed: 36 * verts + json + 32 * verts + 12 * size.triangles as u64 + held + gathered,
+        per_frame: 48 * size.grid_vertices as u64 + 108 * verts,
     }
 }
 
@@ -150,16 +143,16 @@ struct FirstPass {
     /// The exact bounds of every target's POSITION deltas (compressed: as decoded); the
     /// first key, the base, has none.
     target_bounds: Vec<Bounds>,
-    /// Compressed, every target's bitstreams.
-    targets: Vec<pack::Target>,
+    /// Compressed, each view of targets' first target and bitstream.
+    targets: Vec<(usize, meshopt::Compressed)>,
 }
 
 /// What the first pass finds of one frame.
 struct Pass1Frame {
     metrics: FrameMetrics,
     bounds: Bounds,
-    /// Compressed: the target's bitstreams (none for the base).
-    target: Option<pack::Target>,
+    /// Compressed: the target's words as stored (none for the base).
+    target: Option<Vec<u8>>,
     /// Compressed: how far the paper as decoded lies from the exact key, at every grid vertex.
     paper_error: Option<Vec<Vec3>>,
 }
@@ -182,6 +175,9 @@ fn first_pass<F: Fn(f64) -> crate::curl::CurlParams>(
         target_bounds: Vec::with_capacity(frames),
         targets: Vec::new(),
     };
+    // Compressed, the targets of one view are gathered, then packed together.
+    let per_view = packer.map(|p| plan::targets_per_view(frames - 1, p.target_bytes(), true));
+    let mut gathered: Vec<u8> = Vec::new();
     stream::ordered(
         frames,
         batches,
@@ -224,7 +220,15 @@ fn first_pass<F: Fn(f64) -> crate::curl::CurlParams>(
             if let Some(paper_error) = frame.paper_error {
                 keyed.shift(k, &paper_error);
             }
-            pass.targets.extend(frame.target);
+            if let (Some(packer), Some(per_view), Some(words)) = (packer, per_view, frame.target) {
+                gathered.extend_from_slice(&words);
+                // Target k - 1 of the view from `first`.
+                let first = (k - 1) / per_view * per_view;
+                if k - first == per_view || k == frames - 1 {
+                    pass.targets.push((first, packer.targets(&gathered)));
+                    gathered.clear();
+                }
+            }
             Ok(())
         },
     )
@@ -341,7 +345,7 @@ fn pack_views(
     packer: &Packer,
     base: pack::PackedBase,
     weights: &SparseWeights,
-    targets: Vec<pack::Target>,
+    targets: Vec<(usize, meshopt::Compressed)>,
 ) -> Packed {
     let layout = &source.layout;
     let wide = plan::wide_indices(layout.vertex_count());

@@ -46,10 +46,10 @@ pub(super) struct PackedBase {
     pub(super) bounds: Bounds,
 }
 
-/// One key packed: its target's views, POSITION then NORMAL deltas (none for the first key,
-/// the base), the bounds of its POSITION deltas as decoded, and the key as decoded.
+/// One key packed: its target's words as stored, POSITION then NORMAL deltas (none for the
+/// first key, the base), the bounds of its POSITION deltas as decoded, and the key as decoded.
 pub(super) struct PackedKey {
-    pub(super) target: Option<Target>,
+    pub(super) target: Option<Vec<u8>>,
     pub(super) bounds: Bounds,
     /// The key's metrics, measured on the positions as decoded.
     pub(super) metrics: FrameMetrics,
@@ -57,9 +57,6 @@ pub(super) struct PackedKey {
     /// vertex, page frame.
     pub(super) paper_error: Vec<Vec3>,
 }
-
-/// A morph target's bitstreams: its POSITION deltas, then its NORMAL deltas.
-pub(super) type Target = (Compressed, Compressed);
 
 /// Every view's bitstream under `--compress`.
 pub(super) struct Packed {
@@ -71,8 +68,9 @@ pub(super) struct Packed {
     pub(super) times: Compressed,
     pub(super) weight_indices: Compressed,
     pub(super) weight_values: Compressed,
-    /// Every target's POSITION and NORMAL deltas.
-    pub(super) targets: Vec<Target>,
+    /// Each view of targets (see [`super::plan::targets_per_view`]): its first target, and
+    /// its targets' POSITION and NORMAL deltas.
+    pub(super) targets: Vec<(usize, Compressed)>,
 }
 
 impl Packed {
@@ -91,8 +89,11 @@ impl Packed {
             Content::Times => &self.times,
             Content::WeightIndices => &self.weight_indices,
             Content::WeightValues => &self.weight_values,
-            Content::TargetPositions(k) => &self.targets[k].0,
-            Content::TargetNormals(k) => &self.targets[k].1,
+            Content::Targets { first, .. } => {
+                &(self.targets.iter().find(|(f, _)| *f == first))
+                    .expect("every view of targets packed")
+                    .1
+            }
         })
     }
 }
@@ -212,6 +213,19 @@ impl Packer {
         (packer, packed)
     }
 
+    /// One target's bytes as stored, decoded: POSITION and NORMAL deltas.
+    pub(super) fn target_bytes(&self) -> u64 {
+        super::plan::target_bytes(self.points, self.order.len())
+    }
+
+    /// The bitstream of consecutive targets' `words` (as [`Packer::key`] gives them, one
+    /// target after the other).
+    pub(super) fn targets(&self, words: &[u8]) -> Compressed {
+        let per_target = self.target_bytes() as usize;
+        debug_assert_eq!(words.len() % per_target, 0);
+        compressed(words, vec3s(words.len() / 12))
+    }
+
     /// Where mesh vertex `v`'s position is stored.
     fn point(&self, v: usize) -> usize {
         let n = self.rank[v] as usize;
@@ -240,10 +254,9 @@ impl Packer {
                 .map(|(&v, b)| normals[v as usize] - *b)
                 .collect();
             let (normal_words, _) = round(&normal_deltas, meshopt::NORMAL_EXPONENT);
-            packed = Some((
-                compressed(&words, vec3s(self.points)),
-                compressed(&normal_words, vec3s(vertices)),
-            ));
+            let mut target = words;
+            target.extend_from_slice(&normal_words);
+            packed = Some(target);
             bounds = bounds_of(decoded.iter().copied());
             (0..vertices)
                 .map(|v| {

@@ -53,11 +53,36 @@ pub(super) enum Content {
     WeightIndices,
     /// Their values, `f32`.
     WeightValues,
-    /// Morph target k (key k + 1: the first key's shape is the base), POSITION deltas from
-    /// the base.
-    TargetPositions(usize),
-    /// Morph target k, NORMAL deltas from the base.
-    TargetNormals(usize),
+    /// Morph targets `first` to `first + count - 1` (target k is key k + 1: the first key's
+    /// shape is the base), one after the other: each target's POSITION deltas from the base,
+    /// then its NORMAL deltas, `f32` x, y, z each (12 bytes an element, the view's stride).
+    Targets {
+        /// The first target in the view.
+        first: usize,
+        /// How many.
+        count: usize,
+    },
+}
+
+/// The most bytes of morph-target deltas one compressed view holds (decoded), so that the
+/// targets of a small mesh share a few views (each view costs a buffer view and its extension
+/// object in the JSON) while the codec's work on a large one stays a target at a time.
+pub(super) const TARGET_VIEW_BYTES: u64 = 1 << 20;
+
+/// How many targets each view of targets holds: all of them in one view when stored as they
+/// are (a view may be any length); compressed, as many as fit in [`TARGET_VIEW_BYTES`] (at
+/// least one). `per_target` is one target's bytes.
+pub(super) fn targets_per_view(targets: usize, per_target: u64, compressed: bool) -> usize {
+    if compressed {
+        ((TARGET_VIEW_BYTES / per_target.max(1)) as usize).clamp(1, targets.max(1))
+    } else {
+        targets.max(1)
+    }
+}
+
+/// One morph target's bytes: POSITION deltas for `points`, NORMAL deltas for `vertices`.
+pub(super) fn target_bytes(points: usize, vertices: usize) -> u64 {
+    12 * (points + vertices) as u64
 }
 
 /// One buffer view: where it starts in the buffer, how many bytes it holds there (before
@@ -142,12 +167,14 @@ impl Counts {
                 3 * triangles,
                 index_stride(self.wide_indices),
             ),
-            Content::Positions | Content::TargetPositions(_) => {
-                (Mode::Attributes, Filter::Exponential, self.points, 12)
-            }
-            Content::Normals | Content::TargetNormals(_) => {
-                (Mode::Attributes, Filter::Exponential, self.vertices, 12)
-            }
+            Content::Positions => (Mode::Attributes, Filter::Exponential, self.points, 12),
+            Content::Normals => (Mode::Attributes, Filter::Exponential, self.vertices, 12),
+            Content::Targets { count, .. } => (
+                Mode::Attributes,
+                Filter::Exponential,
+                count * (self.points + self.vertices),
+                12,
+            ),
             Content::Uvs => (Mode::Attributes, Filter::None, self.vertices, 4),
             Content::Image(_) => return None,
             Content::Times => (Mode::Attributes, Filter::None, self.frames, 4),
@@ -174,8 +201,9 @@ impl Counts {
         let entries = self.weights.entries as u64;
         match content {
             Content::Indices { triangles, .. } => 3 * triangles as u64 * index(self.wide_indices),
-            Content::Positions | Content::TargetPositions(_) => 12 * points,
-            Content::Normals | Content::TargetNormals(_) => 12 * verts,
+            Content::Positions => 12 * points,
+            Content::Normals => 12 * verts,
+            Content::Targets { count, .. } => count as u64 * target_bytes(self.points, self.vertices),
             Content::Uvs => 8 * verts,
             Content::Image(_) => unreachable!("an image's size is its file's"),
             Content::Times => 4 * self.frames as u64,
@@ -214,9 +242,16 @@ impl BufferPlan {
         contents.extend([Content::Positions, Content::Normals, Content::Uvs]);
         contents.extend((0..images.len()).map(Content::Image));
         contents.extend([Content::Times, Content::WeightIndices, Content::WeightValues]);
-        for k in 0..frames - 1 {
-            contents.extend([Content::TargetPositions(k), Content::TargetNormals(k)]);
-        }
+        let targets = frames - 1;
+        let per_view = targets_per_view(
+            targets,
+            target_bytes(counts.points, counts.vertices),
+            compressed.is_some(),
+        );
+        contents.extend((0..targets).step_by(per_view).map(|first| Content::Targets {
+            first,
+            count: per_view.min(targets - first),
+        }));
         let (mut offset, mut fallback) = (0, 0);
         let views = contents
             .into_iter()
@@ -309,7 +344,12 @@ mod tests {
                 .filter(|v| matches!(v.content, Content::Indices { .. }))
                 .count();
             assert_eq!(parts, size.present_parts().count());
-            assert_eq!(plan.views().len(), parts + 3 + images.len() + 3 + 2 * 3);
+            // The three targets share one view.
+            assert_eq!(plan.views().len(), parts + 3 + images.len() + 3 + 1);
+            let targets = plan.views().last().unwrap();
+            assert_eq!(targets.content, Content::Targets { first: 0, count: 3 });
+            let points = plan.shared_face.unwrap_or(size.vertices);
+            assert_eq!(targets.bytes, 3 * 12 * (points + size.vertices) as u64);
         }
     }
 
@@ -354,6 +394,44 @@ mod tests {
                 .unwrap();
             let points = plan.shared_face.unwrap_or(size.vertices);
             assert_eq!(positions.compressed.unwrap().layout.count, points);
+        }
+    }
+
+    #[test]
+    fn compressed_targets_share_views_of_at_most_a_mebibyte_decoded() {
+        for (size, frames) in [
+            (size(2, 2, 1e-4), 3001),
+            (size(24, 36, 1e-4), 18),
+            (size(512, 720, 0.0), 5),
+        ] {
+            let plan = BufferPlan::new(&size, frames, WEIGHTS, &[], Some(&|_, _| 5));
+            let points = plan.shared_face.unwrap_or(size.vertices);
+            let per_target = target_bytes(points, size.vertices);
+            let mut next = 0;
+            for view in plan.views() {
+                if let Content::Targets { first, count } = view.content {
+                    assert_eq!(first, next, "{view:?}");
+                    let decoded = view.compressed.unwrap().layout.bytes();
+                    assert_eq!(decoded, count as u64 * per_target);
+                    assert!(count == 1 || decoded <= TARGET_VIEW_BYTES, "{view:?}");
+                    next += count;
+                }
+            }
+            assert_eq!(next, frames - 1);
+            let views = plan
+                .views()
+                .iter()
+                .filter(|v| matches!(v.content, Content::Targets { .. }))
+                .count();
+            // As few views as the limit allows.
+            assert_eq!(
+                views,
+                (frames - 1).div_ceil(targets_per_view(frames - 1, per_target, true))
+            );
+            assert!(
+                views < frames - 1 || per_target > TARGET_VIEW_BYTES / 2,
+                "{views} views"
+            );
         }
     }
 }
