@@ -1,6 +1,7 @@
 //! Argument parsing and error reporting for the `pagecurl` binary.
 
-use clap::{Args, Parser, Subcommand, ValueEnum};
+use clap::parser::ValueSource;
+use clap::{ArgMatches, Args, CommandFactory, FromArgMatches, Parser, Subcommand, ValueEnum};
 use pagecurl::input::printable;
 use pagecurl::{
     Control, Error, Format, Grid, Interpolation, Keys, Options, Orientation, PageSize, Turn, limits,
@@ -398,6 +399,11 @@ struct BookArgs {
     /// Print nothing on success.
     #[arg(short, long)]
     quiet: bool,
+
+    /// The book file these arguments came from, if any, and the options it set (long
+    /// names) that the command line did not.
+    #[arg(skip)]
+    from_file: Option<(PathBuf, Vec<String>)>,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -654,7 +660,8 @@ fn parse_thickness(s: &str) -> Result<f64, String> {
 }
 
 pub(crate) fn run() -> ExitCode {
-    let cli = Cli::parse();
+    let matches = Cli::command().get_matches();
+    let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
     // The library would take another path than the one asked for; a command refuses instead,
     // as it refuses a bad option.
     if let Err(e) = pagecurl::kernel::requested() {
@@ -664,7 +671,10 @@ pub(crate) fn run() -> ExitCode {
     match cli.command {
         Command::Export(args) => export(args),
         Command::Preview(args) => preview(args),
-        Command::Book(args) => book(args),
+        Command::Book(args) => match with_book_file(args, matches.subcommand_matches("book")) {
+            Ok(args) => book(args),
+            Err(code) => code,
+        },
         Command::Inspect {
             file,
             json,
@@ -1142,10 +1152,121 @@ impl BookArgs {
     }
 }
 
+/// A book file among the pages (`pagecurl book -o book.glb mybook.toml`) stands for the
+/// options and pages it lists (see [`pagecurl::book::book_file_arguments`]): they are parsed
+/// as if given on the command line, and what the command line itself gives (`matches`) takes
+/// their place.
+fn with_book_file(args: BookArgs, matches: Option<&ArgMatches>) -> Result<BookArgs, ExitCode> {
+    let Some(file) = args
+        .page_images
+        .iter()
+        .find(|p| pagecurl::book::is_book_file(p))
+        .cloned()
+    else {
+        return Ok(args);
+    };
+    let shown = file.display().to_string();
+    if args.page_images.len() > 1 {
+        say(format_args!(
+            "error: PAGES: a book file ({}) lists the pages itself: give it alone, without other pages or folders",
+            printable(&shown)
+        ));
+        return Err(ExitCode::from(EXIT_USAGE));
+    }
+    let listed = pagecurl::book::book_file_arguments(&file).map_err(|e| report(&e))?;
+    let mut argv: Vec<std::ffi::OsString> = vec!["pagecurl".into(), "book".into(), "-o".into()];
+    argv.push(args.output.clone().into_os_string());
+    argv.extend(listed);
+    let mut book = match Cli::try_parse_from(&argv) {
+        Ok(Cli {
+            command: Command::Book(book),
+        }) => book,
+        Ok(_) => unreachable!("parsed as pagecurl book"),
+        Err(e) => {
+            // clap's message for the option, without its usage lines: the option is the
+            // file's key of the same name.
+            let rendered = e.render().to_string();
+            let first = rendered.lines().next().unwrap_or_default();
+            let message = first.strip_prefix("error: ").unwrap_or(first);
+            say(format_args!("error: {}: {message}", printable(&shown)));
+            return Err(ExitCode::from(EXIT_INPUT));
+        }
+    };
+    let given = |id: &str| matches.and_then(|m| m.value_source(id)) == Some(ValueSource::CommandLine);
+    // The options the file set (their long names), for messages about their values.
+    let file_only: Vec<String> = pagecurl::book::book_file_arguments(&file)
+        .unwrap_or_default()
+        .iter()
+        .filter_map(|a| a.to_str()?.strip_prefix("--").map(str::to_owned))
+        .filter(|long| !long.is_empty())
+        .filter(|long| {
+            let id = if long == "pages" {
+                "leaves".to_owned()
+            } else {
+                long.replace('-', "_")
+            };
+            !given(&id)
+        })
+        .collect();
+    macro_rules! given {
+        ($($field:ident),*) => {
+            $(if given(stringify!($field)) {
+                book.$field = args.$field.clone();
+            })*
+        };
+    }
+    given!(
+        cover,
+        board,
+        margin,
+        front_cover,
+        inside_front_cover,
+        inside_back_cover,
+        back_cover,
+        open_at,
+        duration,
+        grid,
+        direction,
+        thickness,
+        orientation,
+        turn,
+        max_error,
+        max_targets
+    );
+    // Options that go together are taken together.
+    if given("leaves") {
+        (book.leaves, book.page_images) = (args.leaves, Vec::new());
+    }
+    if given("size") || given("paper") {
+        (book.size, book.paper) = (args.size, args.paper.clone());
+    }
+    // What is not book content comes from the command line alone.
+    (book.show, book.view, book.cell, book.quiet) = (args.show, args.view, args.cell, args.quiet);
+    book.from_file = Some((file, file_only));
+    Ok(book)
+}
+
+/// Reports `e` as [`report`] does, but for a value a book file gave: then the file is named
+/// before the option, and the file is the invalid input.
+fn report_book(e: &Error, args: &BookArgs) -> ExitCode {
+    if let (Error::InvalidOption { option, message }, Some((file, set))) = (e, &args.from_file)
+        && set.iter().any(|s| s == option)
+    {
+        let file = file.display().to_string();
+        say(format_args!(
+            "error: {}: --{option}: {}",
+            printable(&file),
+            printable(message)
+        ));
+        return ExitCode::from(EXIT_INPUT);
+    }
+    report(e)
+}
+
 fn book(args: BookArgs) -> ExitCode {
     let book = match args.book() {
         Ok(book) => book,
-        Err(e) => return report(&e),
+        Err(e) => return report_book(&e, &args),
     };
     let control = Control {
         progress: None,
@@ -1199,7 +1320,7 @@ fn book(args: BookArgs) -> ExitCode {
                 Err(code) => code,
             }
         }
-        Err(e) => report(&e),
+        Err(e) => report_book(&e, &args),
     }
 }
 

@@ -33,6 +33,8 @@ pub(crate) enum Kind {
     Image,
     /// A TOML or JSON keyframe file ([`limits::KEYFRAMES_MAX_BYTES`]).
     Keyframes,
+    /// A book file, TOML ([`limits::KEYFRAMES_MAX_BYTES`], as a keyframe file).
+    BookFile,
     /// A `.glb`, or a file `inspect` has yet to tell the kind of
     /// ([`limits::INSPECT_GLB_MAX_BYTES`]).
     Glb,
@@ -54,7 +56,7 @@ impl Kind {
     pub(crate) fn limit(self) -> u64 {
         match self {
             Kind::Image => limits::IMAGE_MAX_BYTES,
-            Kind::Keyframes => limits::KEYFRAMES_MAX_BYTES,
+            Kind::Keyframes | Kind::BookFile => limits::KEYFRAMES_MAX_BYTES,
             Kind::Glb => limits::INSPECT_GLB_MAX_BYTES,
             Kind::GltfJson => limits::INSPECT_JSON_MAX_BYTES,
             Kind::Buffer => limits::INSPECT_BUFFERS_MAX_BYTES,
@@ -69,6 +71,7 @@ impl Kind {
         match self {
             Kind::Image => "an image",
             Kind::Keyframes => "a keyframe file",
+            Kind::BookFile => "a book file",
             Kind::Glb => "a GLB",
             Kind::GltfJson => "glTF JSON",
             Kind::Buffer => "a glTF buffer",

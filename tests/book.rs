@@ -1078,3 +1078,74 @@ fn inspect_lists_a_books_clips() {
     let report: serde_json::Value = serde_json::from_str(&json).unwrap();
     assert_eq!(report["animation"]["clips"].as_array().unwrap().len(), 26);
 }
+
+#[test]
+fn a_book_file_gives_the_pages_and_options_and_the_command_line_overrides_them() {
+    let dir = temp_dir();
+    let art = dir.path().join("art");
+    std::fs::create_dir(&art).unwrap();
+    for name in ["front.png", "back.jpg"] {
+        std::fs::copy(common::fixture(name), art.join(name)).unwrap();
+    }
+    std::fs::write(
+        dir.path().join("mine.toml"),
+        "pages = [\"art/front.png\", \"art/back.jpg\", \"art/front.png\"]\ncover = \"soft\"\n\
+         open-at = 3\ngrid = \"6x9\"\nthickness = 0.2\nturn = \"flick\"\n",
+    )
+    .unwrap();
+    // Run from another folder: the file's paths are its own folder's.
+    let elsewhere = temp_dir();
+    let book = |extra: &[&str]| {
+        let out = dir.path().join("out.glb");
+        let (mine, out_arg) = (dir.path().join("mine.toml"), out.to_str().unwrap().to_owned());
+        let mut args = vec!["book", "-q", "-o", &out_arg, mine.to_str().unwrap()];
+        args.extend(extra);
+        let (status, _, stderr) = common::run(&args, elsewhere.path());
+        assert!(status.success(), "{stderr}");
+        load(&out)
+    };
+    let scene = book(&[]);
+    let figures = &scene.extras["pagecurl"];
+    assert_eq!(
+        (
+            &figures["leaves"],
+            &figures["cover"],
+            &figures["open_at"],
+            &figures["turn"]
+        ),
+        (&2.into(), &"soft".into(), &3.into(), &"flick".into()),
+        "{figures}"
+    );
+    assert!(
+        (figures["paper"].as_f64().unwrap() - 2e-4).abs() < 1e-12,
+        "{figures}"
+    );
+    let vertices = scene.meshes[scene.nodes[scene.sheets()[0]].mesh.unwrap()]
+        .positions
+        .len();
+    assert_eq!(
+        vertices,
+        2 * 7 * 10 + 4 * (6 + 9) * 2,
+        "a 6×9 grid's faces and rim"
+    );
+    // The page images came from the file's folder, onto leaf 1's front and leaf 2's front.
+    let printed = scene
+        .meshes
+        .iter()
+        .filter(|m| m.parts.iter().any(|p| p.1.is_some()))
+        .count();
+    assert_eq!(printed, 2);
+    // What the command line gives takes the file's place; the rest stays the file's.
+    let scene = book(&["--cover", "none", "--open-at", "1"]);
+    let figures = &scene.extras["pagecurl"];
+    assert_eq!(
+        (&figures["cover"], &figures["open_at"]),
+        (&"none".into(), &1.into())
+    );
+    assert_eq!(figures["turn"], "flick");
+    assert!(
+        !scene.clip_order.iter().any(|c| c == "open"),
+        "{:?}",
+        scene.clip_order
+    );
+}

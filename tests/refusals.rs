@@ -71,6 +71,7 @@ fn problems(row: &Row) -> Vec<String> {
     let dir = temp_dir();
     std::fs::create_dir(dir.path().join("folder.glb")).unwrap();
     std::fs::create_dir(dir.path().join("clash.bin")).unwrap();
+    std::fs::write(dir.path().join("page.txt"), "not an image\n").unwrap();
     std::fs::copy(
         concat!(env!("CARGO_MANIFEST_DIR"), "/Cargo.toml"),
         dir.path().join("Cargo.toml"),

@@ -47,12 +47,14 @@
 //!   belongs to: `turn_0005` from the spread where leaves 1 to 4 lie turned; played in order
 //!   and held at their ends (three.js `clampWhenFinished`), the clips read the book through.
 
+mod file;
 mod gltf;
 mod layout;
 mod motion;
 mod pages;
 mod picture;
 
+pub use file::{book_file_arguments, is_book_file};
 pub use pages::{images_in, natural_order};
 pub use picture::{BookPicture, draw_book, picture_book};
 
