@@ -110,7 +110,7 @@ fn load(path: &Path) -> Scene {
             parent[c.index()] = Some(n.index());
         }
     }
-    let nodes = doc
+    let nodes: Vec<Node> = doc
         .nodes()
         .map(|n| {
             let (t, r, s) = n.transform().decomposed();
@@ -135,7 +135,7 @@ fn load(path: &Path) -> Scene {
             }
         }
     };
-    let meshes = doc
+    let meshes: Vec<Mesh> = doc
         .meshes()
         .map(|m| {
             let prims: Vec<_> = m.primitives().collect();
@@ -225,6 +225,8 @@ fn load(path: &Path) -> Scene {
         clip_order.push(name.clone());
         clips.insert(name, channels);
     }
+    let (mut nodes, mut meshes) = (nodes, meshes);
+    leaves_as_one_mesh(&mut nodes, &mut meshes, &mut clips);
     let scene = doc.default_scene().unwrap();
     let extras: serde_json::Value = serde_json::from_str(scene.extras().as_ref().unwrap().get()).unwrap();
     let upright = extras["pagecurl"]["orientation"] == "upright";
@@ -236,6 +238,87 @@ fn load(path: &Path) -> Scene {
         extras,
         upright,
     }
+}
+
+/// A leaf's sheet node shows its parts (front, back, rim) through child nodes, a mesh of one
+/// primitive each: they must read the same vertices and targets and be driven by the same
+/// weights. Here each sheet gets one mesh of those parts, and the weights drive the sheet, so
+/// that the checks see a leaf as one mesh.
+fn leaves_as_one_mesh(
+    nodes: &mut [Node],
+    meshes: &mut Vec<Mesh>,
+    clips: &mut BTreeMap<String, Vec<Channel>>,
+) {
+    let mut part_of = BTreeMap::new();
+    for sheet in 0..nodes.len() {
+        if !is_sheet(&nodes[sheet].name) {
+            continue;
+        }
+        let parts: Vec<usize> = (0..nodes.len())
+            .filter(|&c| nodes[c].parent == Some(sheet))
+            .collect();
+        let names: Vec<&str> = parts
+            .iter()
+            .map(|&c| nodes[c].name.rsplit(' ').next().unwrap())
+            .collect();
+        assert_eq!(names, ["front", "back", "rim"], "{}'s parts", nodes[sheet].name);
+        assert!(
+            nodes[sheet].mesh.is_none(),
+            "{} shows its parts, not a mesh",
+            nodes[sheet].name
+        );
+        let first = &meshes[nodes[parts[0]].mesh.unwrap()];
+        let mut one = Mesh {
+            positions: first.positions.clone(),
+            uvs: first.uvs.clone(),
+            targets: first.targets.clone(),
+            parts: Vec::new(),
+            accessors: first.accessors.clone(),
+        };
+        for &c in &parts {
+            assert_eq!(nodes[c].translation, DVec3::ZERO);
+            assert_eq!(nodes[c].rotation, DQuat::IDENTITY);
+            let m = &meshes[nodes[c].mesh.unwrap()];
+            assert_eq!(
+                m.accessors, one.accessors,
+                "the parts of a leaf share its vertices"
+            );
+            assert_eq!(m.parts.len(), 1, "one primitive a part");
+            one.parts.push(m.parts[0].clone());
+            part_of.insert(c, sheet);
+        }
+        meshes.push(one);
+        nodes[sheet].mesh = Some(meshes.len() - 1);
+    }
+    for (name, channels) in clips.iter_mut() {
+        let mut weights: BTreeMap<usize, Vec<&Channel>> = BTreeMap::new();
+        for c in channels.iter().filter(|c| !c.rotation) {
+            let sheet = *part_of
+                .get(&c.node)
+                .unwrap_or_else(|| panic!("{name}: weights on a leaf's part"));
+            weights.entry(sheet).or_default().push(c);
+        }
+        let mut merged: Vec<Channel> = channels.iter().filter(|c| c.rotation).cloned().collect();
+        for (sheet, parts) in weights {
+            assert_eq!(parts.len(), 3, "{name}: every part of the leaf curls");
+            assert!(
+                parts
+                    .iter()
+                    .all(|c| c.times == parts[0].times && c.values == parts[0].values),
+                "{name}: the parts of a leaf curl alike"
+            );
+            merged.push(Channel {
+                node: sheet,
+                ..parts[0].clone()
+            });
+        }
+        *channels = merged;
+    }
+}
+
+/// Whether a node is a leaf's sheet (`sheet_0001`), not one of its parts (`sheet_0001 rim`).
+fn is_sheet(name: &str) -> bool {
+    name.starts_with("sheet_") && !name.contains(' ')
 }
 
 /// Overrides of node rotations and weights: what the clips played so far hold.
@@ -298,7 +381,7 @@ impl Scene {
             .nodes
             .iter()
             .enumerate()
-            .filter(|(_, n)| n.name.starts_with("sheet_"))
+            .filter(|(_, n)| is_sheet(&n.name))
             .map(|(i, n)| (n.name.clone(), i))
             .collect();
         sheets.sort();
@@ -724,10 +807,10 @@ fn a_thousand_leaf_book_stays_within_the_size_limit() {
     let page = dir.path().join("page.glb");
     pagecurl::export(&page, &pagecurl::Options::default()).unwrap();
     let p = std::fs::metadata(&page).unwrap().len();
-    // The JSON names two nodes and two clips a leaf (about 0.6 KB): 1000 leaves take about
-    // 1.4 times the page, far inside the 4 GiB a .glb can hold.
+    // The JSON names five nodes and two clips a leaf (about 1 KB): 1000 leaves take about
+    // 1.8 times the page, far inside the 4 GiB a .glb can hold.
     assert!(
-        summary.bytes as f64 <= 1.5 * p as f64,
+        summary.bytes as f64 <= 2.0 * p as f64,
         "book {}, page {p}",
         summary.bytes
     );
@@ -1129,10 +1212,13 @@ fn a_book_file_gives_the_pages_and_options_and_the_command_line_overrides_them()
         "a 6×9 grid's faces and rim"
     );
     // The page images came from the file's folder, onto leaf 1's front and leaf 2's front.
-    let printed = scene
-        .meshes
-        .iter()
-        .filter(|m| m.parts.iter().any(|p| p.1.is_some()))
+    let printed = (scene.sheets().iter())
+        .filter(|&&s| {
+            scene.meshes[scene.nodes[s].mesh.unwrap()]
+                .parts
+                .iter()
+                .any(|p| p.1.is_some())
+        })
         .count();
     assert_eq!(printed, 2);
     // What the command line gives takes the file's place; the rest stays the file's.

@@ -216,28 +216,35 @@ struct Shape {
 }
 
 impl Shape {
-    fn mesh(
+    /// A mesh of one primitive: the leaf's `part`, in `material`.
+    ///
+    /// One primitive a mesh, so that the node showing it is itself the mesh in engines that
+    /// make a group of a mesh's primitives: three.js names a shared mesh's primitives after
+    /// the mesh, the same in every leaf, and binds a clip's weights by those names, so every
+    /// clip would curl the first leaf that shows the mesh.
+    fn part_mesh(
         &self,
+        part: Part,
         name: String,
-        materials: &[json::Index<json::Material>; 3],
+        material: json::Index<json::Material>,
         extras: Option<&serde_json::value::RawValue>,
     ) -> json::Mesh {
-        let primitives = self
+        let &(_, indices) = self
             .parts
             .iter()
-            .map(|&(part, indices)| json::mesh::Primitive {
+            .find(|(p, _)| *p == part)
+            .expect("a part of the leaf");
+        json::Mesh {
+            name: Some(name),
+            primitives: vec![json::mesh::Primitive {
                 attributes: self.attributes.clone(),
                 indices: Some(indices),
-                material: Some(materials[part_slot(part)]),
+                material: Some(material),
                 mode: Valid(json::mesh::Mode::Triangles),
                 targets: (!self.targets.is_empty()).then(|| self.targets.clone()),
                 extensions: None,
                 extras: None,
-            })
-            .collect();
-        json::Mesh {
-            name: Some(name),
-            primitives,
+            }],
             weights: (!self.targets.is_empty()).then(|| vec![0.0; self.targets.len()]),
             extensions: None,
             extras: extras.map(|e| e.to_owned()),
@@ -515,16 +522,26 @@ type Channel = (
 );
 
 fn animation(name: String, channels: Vec<Channel>) -> json::Animation {
-    let mut samplers = Vec::new();
+    let mut samplers: Vec<json::animation::Sampler> = Vec::new();
     let mut out = Vec::new();
-    for (i, (node, path, input, output)) in channels.into_iter().enumerate() {
-        samplers.push(json::animation::Sampler {
-            input,
-            output,
-            interpolation: Valid(json::animation::Interpolation::CubicSpline),
-            extensions: None,
-            extras: None,
-        });
+    for (node, path, input, output) in channels {
+        // Channels that play the same keys share a sampler.
+        let i = match samplers
+            .iter()
+            .position(|s| s.input == input && s.output == output)
+        {
+            Some(i) => i,
+            None => {
+                samplers.push(json::animation::Sampler {
+                    input,
+                    output,
+                    interpolation: Valid(json::animation::Interpolation::CubicSpline),
+                    extensions: None,
+                    extras: None,
+                });
+                samplers.len() - 1
+            }
+        };
         out.push(json::animation::Channel {
             sampler: json::Index::new(i as u32),
             target: json::animation::Target {
@@ -662,20 +679,37 @@ fn build<'p>(plan: &'p Plan, companions: Option<&Companions>) -> (Asset, Vec<(St
         );
         Some(b.root.push(material(name, [1.0; 4], Some(t), 0.85)))
     };
-    let mut plain_mesh = None;
-    let mut leaf_meshes = Vec::with_capacity(leaves);
+    // Each leaf shows its parts (front, back, rim) as meshes of one primitive each: a plain
+    // part's mesh is shared by every leaf, a printed side has one of its own.
+    let mut plain_parts: [Option<json::Index<json::Mesh>>; 3] = [None; 3];
+    let mut leaf_meshes: Vec<Vec<(Part, json::Index<json::Mesh>)>> = Vec::with_capacity(leaves);
     for i in 1..=leaves {
-        let front = printed_material(&mut b, 2 * i - 1);
-        let back = printed_material(&mut b, 2 * i);
-        let mesh = if front.is_none() && back.is_none() {
-            *plain_mesh
-                .get_or_insert_with(|| b.root.push(shape.mesh("leaf".into(), &paper, Some(&mesh_extras))))
-        } else {
-            let materials = [front.unwrap_or(paper[0]), back.unwrap_or(paper[1]), paper[2]];
-            b.root
-                .push(shape.mesh(format!("leaf_{}", label(i)), &materials, Some(&mesh_extras)))
-        };
-        leaf_meshes.push(mesh);
+        let prints = [
+            printed_material(&mut b, 2 * i - 1),
+            printed_material(&mut b, 2 * i),
+            None,
+        ];
+        let parts = mesh
+            .parts()
+            .into_iter()
+            .map(|part| {
+                let slot = part_slot(part);
+                let mesh = match prints[slot] {
+                    Some(material) => {
+                        let name = format!("leaf_{} {}", label(i), part.name());
+                        b.root
+                            .push(shape.part_mesh(part, name, material, Some(&mesh_extras)))
+                    }
+                    None => *plain_parts[slot].get_or_insert_with(|| {
+                        let name = format!("leaf {}", part.name());
+                        b.root
+                            .push(shape.part_mesh(part, name, paper[slot], Some(&mesh_extras)))
+                    }),
+                };
+                (part, mesh)
+            })
+            .collect();
+        leaf_meshes.push(parts);
     }
 
     // The clips' keys: a forward turn, and the same played backwards.
@@ -727,9 +761,18 @@ fn build<'p>(plan: &'p Plan, companions: Option<&Companions>) -> (Asset, Vec<(St
     let mut scene_nodes = Vec::new();
     let mut clips = Vec::new();
     for i in 1..=leaves {
+        let parts: Vec<json::Index<json::Node>> = (leaf_meshes[i - 1].iter())
+            .map(|&(part, mesh)| {
+                b.root.push(json::Node {
+                    name: Some(format!("sheet_{} {}", label(i), part.name())),
+                    mesh: Some(mesh),
+                    ..Default::default()
+                })
+            })
+            .collect();
         let sheet = b.root.push(json::Node {
             name: Some(format!("sheet_{}", label(i))),
-            mesh: Some(leaf_meshes[i - 1]),
+            children: Some(parts.clone()),
             translation: translation(plan, layout.binding(i) - DVec3::new(0.0, 0.0, 0.5 * layout.paper)),
             ..Default::default()
         });
@@ -748,7 +791,7 @@ fn build<'p>(plan: &'p Plan, companions: Option<&Companions>) -> (Asset, Vec<(St
         ] {
             let mut channels = vec![(pivot, Rotation, spin_input, rotation)];
             if let Some(w) = weights {
-                channels.push((sheet, Weights, input, w));
+                channels.extend(parts.iter().map(|&part| (part, Weights, input, w)));
             }
             clips.push(animation(format!("{clip}_{}", label(i)), channels));
         }

@@ -35,14 +35,17 @@
 //! # The asset
 //!
 //! - Scene `book`; node `leaf_0001` … (the pivot on the axle, rotated by the turn) each with
-//!   a child `sheet_0001` … holding its mesh, offset to the leaf's place; `back cover`,
-//!   `spine hinge` with `spine` and `front cover hinge` with `front cover`.
+//!   a child `sheet_0001` … offset to the leaf's place, whose children `sheet_0001 front`,
+//!   `sheet_0001 back` and `sheet_0001 rim` show the leaf's parts, a mesh of one primitive
+//!   each (three.js binds a clip's weights by the names of a mesh's primitives, which a mesh
+//!   shared by several nodes repeats); `back cover`, `spine hinge` with `spine` and `front
+//!   cover hinge` with `front cover`.
 //! - One set of accessors for every leaf: base shape, UVs, triangles and morph targets (the
-//!   curl at each key). Leaves without prints share one mesh; a printed leaf has a mesh of
-//!   its own that only names its materials.
+//!   curl at each key). Plain parts share one mesh for every leaf; a printed side has a mesh
+//!   of its own that only names its material.
 //! - Clips: `turn_0001` turns leaf 1 from its start to the other stack, `back_0001` turns it
 //!   back; `open` and `close` for the cover. Each leaf's clips drive its pivot's rotation and
-//!   its sheet's morph weights, all from one pair of samplers' accessors.
+//!   its parts' morph weights, all from one pair of samplers' accessors.
 //! - The book rests at the spread [`Book::open_at`] names. A clip plays from the spread it
 //!   belongs to: `turn_0005` from the spread where leaves 1 to 4 lie turned; played in order
 //!   and held at their ends (three.js `clampWhenFinished`), the clips read the book through.
