@@ -1160,6 +1160,63 @@ fn inspect_lists_a_books_clips() {
     let (_, json, _) = common::run(&["inspect", "--json", path.to_str().unwrap()], dir.path());
     let report: serde_json::Value = serde_json::from_str(&json).unwrap();
     assert_eq!(report["animation"]["clips"].as_array().unwrap().len(), 26);
+    // Every turn is played on the leaf's targets; the covers only turn.
+    assert!(
+        stdout.contains("clip play  24 of 26 clips curl this mesh's targets; worst edge stretch"),
+        "{stdout}"
+    );
+    let curling = |report: &serde_json::Value| -> Vec<String> {
+        (report["clips"].as_array().unwrap().iter())
+            .filter(|c| !c["playback"].is_null())
+            .map(|c| c["name"].as_str().unwrap().to_owned())
+            .collect()
+    };
+    for c in report["clips"].as_array().unwrap() {
+        let name = c["name"].as_str().unwrap();
+        if name.starts_with("turn_") || name.starts_with("back_") {
+            let stretch = c["playback"]["stretch"]
+                .as_f64()
+                .unwrap_or_else(|| panic!("{name}: {c}"));
+            // Every turn shares the first's sampler, so its figure is the playback line's;
+            // a turn back plays the same keys backwards.
+            let first = report["playback"]["stretch"].as_f64().unwrap();
+            if name.starts_with("turn_") {
+                assert_eq!(stretch, first, "{name}");
+            } else {
+                assert!(
+                    (stretch - first).abs() <= 0.05 * first,
+                    "{name}: {stretch} against {first}"
+                );
+            }
+            assert_eq!(c["rigid_channels"], 1, "{name}: its pivot");
+        } else {
+            assert!(c["playback"].is_null(), "{name}: {c}");
+            assert_eq!(c["rigid_channels"], 2, "{name}: the board and the spine");
+        }
+    }
+    assert_eq!(curling(&report).len(), 24);
+    // A clip whose weights drive a board instead of its leaf's parts curls nothing here.
+    let gltf = dir.path().join("listed.gltf");
+    pagecurl::export_book(&gltf, &book).unwrap();
+    let mut root: serde_json::Value = serde_json::from_slice(&std::fs::read(&gltf).unwrap()).unwrap();
+    let board = (root["nodes"].as_array().unwrap().iter())
+        .position(|n| n["name"] == "back cover")
+        .unwrap();
+    let clip = (root["animations"].as_array_mut().unwrap().iter_mut())
+        .find(|a| a["name"] == "back_0005")
+        .unwrap();
+    for c in clip["channels"].as_array_mut().unwrap() {
+        if c["target"]["path"] == "weights" {
+            c["target"]["node"] = board.into();
+        }
+    }
+    std::fs::write(&gltf, serde_json::to_vec(&root).unwrap()).unwrap();
+    let (status, json, stderr) = common::run(&["inspect", "--json", gltf.to_str().unwrap()], dir.path());
+    assert!(status.success(), "{stderr}");
+    let report: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let left = curling(&report);
+    assert_eq!(left.len(), 23);
+    assert!(!left.iter().any(|n| n == "back_0005"), "{left:?}");
 }
 
 #[test]

@@ -181,6 +181,7 @@ pub(super) fn inspect(path: &Path, kind: FileKind) -> Result<Report> {
         time_unit: Some(if mdd { "seconds" } else { "frames" }),
         animation: None,
         playback: None,
+        clips: Vec::new(),
         curl: None,
         notes,
     };

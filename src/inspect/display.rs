@@ -131,6 +131,9 @@ impl Report {
         if let Some(p) = &self.playback {
             head.push(("playback", playback_line(p)));
         }
+        if !self.clips.is_empty() {
+            head.push(("clip play", clip_play_line(&self.clips)));
+        }
         if let Some(c) = &self.curl {
             head.push(("curl", curl_line(c)));
         }
@@ -267,6 +270,46 @@ fn clips_line(clips: &[String]) -> String {
         clips.len(),
         names.join(", ")
     )
+}
+
+/// The head's line on a book's clips: how many curl the inspected mesh's targets, the worst
+/// stretch any of them shows (each played as the playback line says), and how many only
+/// move nodes.
+fn clip_play_line(clips: &[crate::inspect::report::ClipPlayback]) -> String {
+    let curling: Vec<_> = clips.iter().filter(|c| c.playback.is_some()).collect();
+    let rigid_only = clips
+        .iter()
+        .filter(|c| c.playback.is_none() && c.rigid_channels > 0)
+        .count();
+    // The first clip with the largest stretch.
+    let worst = curling
+        .iter()
+        .filter_map(|c| Some((c, c.playback.as_ref()?.stretch?)))
+        .fold(None, |best: Option<(&&_, f64)>, (c, s)| match best {
+            Some((_, b)) if b >= s => best,
+            _ => Some((c, s)),
+        });
+    let mut line = format!(
+        "{} of {} clips curl this mesh's targets",
+        curling.len(),
+        clips.len()
+    );
+    if let Some((c, stretch)) = worst {
+        let p = c.playback.as_ref().expect("a played clip");
+        line.push_str(&format!(
+            "; worst {} stretch {} in {}{} (played as above, measured here)",
+            if p.paper { "paper" } else { "edge" },
+            sci(stretch),
+            crate::input::printable(&c.name),
+            p.stretch_at.map(|t| format!(" at {t:.4} s")).unwrap_or_default(),
+        ));
+    }
+    if rigid_only > 0 {
+        line.push_str(&format!(
+            "; {rigid_only} only move nodes rigidly (nothing to stretch)"
+        ));
+    }
+    line
 }
 
 /// The head's animation line.

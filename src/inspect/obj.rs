@@ -334,6 +334,7 @@ pub(super) fn inspect(path: &Path) -> Result<Report> {
         time_unit: times.as_ref().map(|_| "seconds"),
         animation: None,
         playback: None,
+        clips: Vec::new(),
         curl: sidecar.as_ref().map(|s| s.report.clone()),
         notes,
     };

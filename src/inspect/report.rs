@@ -40,6 +40,9 @@ pub struct Report {
     pub animation: Option<AnimationReport>,
     /// What the animation shows between its keys, if it has any.
     pub playback: Option<PlaybackReport>,
+    /// For a file with several animations (a book's clips), each one's playback on the
+    /// inspected mesh's morph targets; empty otherwise.
+    pub clips: Vec<ClipPlayback>,
     /// pagecurl's curl parameters, if the file carries them.
     pub curl: Option<CurlReport>,
     /// Every frame, in order.
@@ -166,6 +169,24 @@ pub struct PlaybackReport {
     pub claimed: Option<ClaimedPlayback>,
 }
 
+/// One clip of a file with several animations: what playing it shows of the inspected mesh's
+/// morph targets.
+#[derive(Clone, Debug, Serialize)]
+#[non_exhaustive]
+pub struct ClipPlayback {
+    /// The animation's name (its index if it has none).
+    pub name: String,
+    /// The node whose weights it drives, when it drives a mesh that reads the inspected
+    /// mesh's morph targets (a book's turning leaf).
+    pub node: Option<String>,
+    /// Its channels that move nodes rigidly (rotation, translation, scale): they stretch
+    /// nothing.
+    pub rigid_channels: usize,
+    /// Its weights sampler played as [`Report::playback`] is (clips that share a sampler
+    /// share the figures); `None` without such a channel.
+    pub playback: Option<PlaybackReport>,
+}
+
 /// The playback figures a pagecurl file states.
 #[derive(Clone, Copy, Debug, Serialize)]
 #[non_exhaustive]
@@ -215,6 +236,7 @@ pub(super) struct Parts {
     pub(super) time_unit: Option<&'static str>,
     pub(super) animation: Option<AnimationReport>,
     pub(super) playback: Option<PlaybackReport>,
+    pub(super) clips: Vec<ClipPlayback>,
     pub(super) curl: Option<CurlReport>,
     pub(super) notes: Vec<String>,
 }
@@ -260,6 +282,7 @@ impl Parts {
             time_unit: self.time_unit,
             animation: self.animation,
             playback: self.playback,
+            clips: self.clips,
             curl: self.curl,
             per_frame,
             worst,

@@ -266,6 +266,27 @@ impl Asset<'_> {
             _ => None,
         };
 
+        // A book's clips: each one's weights sampler on this mesh's targets, played once for
+        // every distinct sampler.
+        let clips = if keep {
+            let (clips, samplers) = self.clip_samplers(mi, targets)?;
+            let played: Vec<Option<crate::inspect::report::PlaybackReport>> = samplers
+                .iter()
+                .map(|s| super::playback::play(s, &g.base, &deltas, new_frames()))
+                .collect();
+            clips
+                .into_iter()
+                .map(|c| crate::inspect::report::ClipPlayback {
+                    name: c.name,
+                    node: c.node,
+                    rigid_channels: c.rigid,
+                    playback: c.sampler.and_then(|i| played[i].clone()),
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+
         let source = source_line(
             &mesh_name(mi, mesh),
             mesh.primitives.len(),
@@ -297,6 +318,7 @@ impl Asset<'_> {
             time_unit: animation.as_ref().map(|_| "seconds"),
             animation,
             playback,
+            clips,
             curl: curl.as_ref().map(|c| c.report.clone()),
             notes,
         };
