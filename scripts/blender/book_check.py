@@ -1,0 +1,547 @@
+"""Check that Blender 3.4 imports a whole book (`pagecurl book`) with every clip an action,
+and shows each clip's leaf as the exact turn at the clip's keys.
+
+Run it with Blender, from the project root, after writing a book and the exact turn of
+one of its leaves (the same page, a key every 1/240 s, held):
+
+    pagecurl book -o out/book.glb --pages 12 --open-at 5
+    pagecurl export -o out/exact.glb --frames 241 --fps 240 --interpolation step
+    blender --background --factory-startup --python-exit-code 1 \
+        --python scripts/blender/book_check.py -- --glb out/book.glb --reference out/exact.glb
+
+The export takes the book's --turn, --grid, --size/--paper, --thickness, --direction and
+--orientation, and --frames/--fps that cover the book's --duration (241 at 240 fps for one
+second). Everything after the lone `--` belongs to this script. It exits 0 when every
+check passes and 1 when any fails (scripts/blender/pagecurl_check.py main()).
+
+The book is opened as a user would: Blender's factory scene is emptied and the file goes
+through Blender's own glTF importer (File > Import > glTF 2.0) with its default settings,
+at the factory scene's 24 fps. That importer makes one object per glTF node, named after
+it, and for every animation and every node the animation moves, one action named
+`<animation>_<object>`: `turn_0001_leaf_0001` (the pivot's rotation, an object action)
+and `turn_0001_sheet_0001` (the leaf's morph weights, an action on the sheet mesh's shape
+keys); every node the file animates gets its own copy of the shared mesh, so each sheet's
+shape keys are its own. Each action sits on a muted NLA track named after its animation
+on its object (or shape keys); the first animation's actions are left active. Key time t
+is Blender frame t x 24.
+
+What it checks:
+  1. The import: one object per node, named after it; every sheet a mesh with one vertex
+     per position each primitive uses (Blender merges a mesh's primitives into one), one
+     shape key per morph target (the Basis aside).
+  2. The clips: the file's animations are exactly turn_0001 ... turn_N, back_0001 ...
+     back_N and, with covers, open and close, in that order (N from
+     scene.extras.pagecurl.leaves).
+  3. Every clip is an action: for each animation and each node it moves, the node's object
+     (its shape keys, for weights) has an NLA track named after the animation holding the
+     action `<animation>_<object>`, whose F-curves are that channel's (rotation_quaternion
+     0-3, or one key_blocks[...].value a shape key) with a key at every key of the
+     channel's sampler on frame t x 24; no other action exists; the first animation's
+     actions are the active ones.
+  4. For the clips of --clips (default: turn_0001, a middle turn, back_0001, open,
+     close), each played as the importer itself restores
+     one (every object takes the action of the clip's track, or none): at every key of the
+     curl (the weights' sampler), and at every key of open and close, the evaluated mesh
+     of every object the clip moves (the depsgraph's copy, in world space, turned back to
+     glTF axes) is
+       a. what the file says there: each morph target's weight from the glTF
+          CUBICSPLINE sampler times its target plus the base, through the node
+          hierarchy's transforms with the clip's rotations, computed here from the JSON
+          and the binary chunk with numpy (glTF 2.0's rules, not Blender's); and
+       b. for a leaf, the exact turn: the --reference export at that instant (its 240 Hz
+          keys, and the cubic through the four nearest between them), placed where the
+          README's book model puts leaf i, with the binding edge (g/2, a_i) from the axle,
+          a_i = ((N + 1)/2 - i) h, turned by the exact rotation rho(t) about the axle
+          (back_NNNN: the turn at duration - t);
+     both within --tolerance metres. At the rotation's keys (evenly spaced, most between
+     the curl's; one in four of them), each turning pivot's world rotation is the
+     file's key, within 1e-6 rad. Between the
+     curl's keys Blender's importer drops the CUBICSPLINE tangents (README: In Blender),
+     so there the mesh is not the file's; the largest difference at the rotation's keys
+     is printed, not checked.
+
+Options:
+  --glb PATH          the book (.glb or .gltf)
+  --reference PATH    the exact turn of the book's page (see above)
+  --clips LIST        comma-separated clip names to play (default: see 4)
+  --tolerance METRES  4's bound (default 1e-5)
+"""
+
+import argparse
+import math
+import os
+import sys
+
+sys.dont_write_bytecode = True  # no __pycache__ left in the checkout
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path[:0] = [HERE, os.path.dirname(HERE)]
+import pagecurl_check as pc  # noqa: E402  (what the Blender checks share; the numpy.bool shim)
+import pagecurl_blender  # noqa: E402  (its glTF reader, which needs no Blender)
+
+import bpy  # noqa: E402  (only exists inside Blender)
+import numpy  # noqa: E402
+
+say = pc.say
+REFERENCE_RATE = 240.0  # the reference's keys a second
+# Every Blender frame change re-evaluates the whole book (about 0.1 s for 12 leaves), so the
+# rotation's keys are checked one in this many (the first among them).
+ROTATION_STRIDE = 4
+
+
+# --------------------------------------------------------------------------
+# What the file says, read without Blender (glTF 2.0's rules)
+# --------------------------------------------------------------------------
+
+
+def quaternion_matrix(q):
+    """The rotation matrix of the (x, y, z, w) quaternion q, normalised first (glTF
+    normalises a CUBICSPLINE rotation after the blend)."""
+    x, y, z, w = numpy.asarray(q, dtype=numpy.float64) / numpy.linalg.norm(q)
+    return numpy.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+def cubic_spline(times, output, t):
+    """glTF's CUBICSPLINE sampler at time t: output is (keys, 3, width) in-tangents, values,
+    out-tangents; before the first key and after the last the end values hold."""
+    if t <= times[0]:
+        return output[0, 1]
+    if t >= times[-1]:
+        return output[-1, 1]
+    k = int(numpy.searchsorted(times, t, side="right")) - 1
+    dt = times[k + 1] - times[k]
+    s = (t - times[k]) / dt
+    s2, s3 = s * s, s * s * s
+    return ((2 * s3 - 3 * s2 + 1) * output[k, 1] + dt * (s3 - 2 * s2 + s) * output[k, 2]
+            + (-2 * s3 + 3 * s2) * output[k + 1, 1] + dt * (s3 - s2) * output[k + 1, 0])
+
+
+class Channel:
+    def __init__(self, gltf, animation, channel):
+        sampler = animation["samplers"][channel["sampler"]]
+        self.node = channel["target"]["node"]
+        self.path = channel["target"]["path"]
+        self.interpolation = sampler.get("interpolation", "LINEAR")
+        self.times = gltf.accessor(sampler["input"])[:, 0]
+        flat = gltf.accessor(sampler["output"])
+        if self.interpolation != "CUBICSPLINE":
+            raise pagecurl_blender.TurnError(f"{animation.get('name')}: a {self.interpolation} sampler; "
+                                             "pagecurl writes CUBICSPLINE")
+        self.output = flat.reshape(len(self.times), 3, -1)
+
+    def at(self, t):
+        return cubic_spline(self.times, self.output, t)
+
+
+class Book:
+    """The book's nodes, meshes and clips as glTF defines them."""
+
+    def __init__(self, path):
+        self.gltf = gltf = pagecurl_blender.GltfFile(path)
+        doc = self.doc = gltf.doc
+        self.nodes = doc["nodes"]
+        self.name_of = [n.get("name") for n in self.nodes]
+        self.index_of = {name: i for i, name in enumerate(self.name_of)}
+        self.parent = {}
+        for i, node in enumerate(self.nodes):
+            for child in node.get("children", []):
+                self.parent[child] = i
+        self.extras = ((doc.get("scenes") or [{}])[doc.get("scene", 0)].get("extras") or {}).get("pagecurl") or {}
+        self.clips = {}
+        self.clip_names = []
+        for animation in doc.get("animations") or []:
+            name = animation.get("name")
+            self.clip_names.append(name)
+            self.clips[name] = [Channel(gltf, animation, c) for c in animation["channels"]]
+        self._meshes = {}
+
+    def mesh(self, index):
+        """Mesh `index` per Blender vertex (primitives in order, each with the positions its
+        indices use, ascending): (base (n, 3), deltas (targets, n, 3), order: the glTF vertex
+        index of each Blender vertex, when every primitive reads one POSITION accessor, else
+        None)."""
+        if index not in self._meshes:
+            base, deltas, order = [], [], []
+            primitives = self.doc["meshes"][index]["primitives"]
+            for prim in primitives:
+                used = numpy.unique(self.gltf.accessor(prim["indices"])[:, 0].astype(numpy.int64))
+                base.append(self.gltf.accessor(prim["attributes"]["POSITION"])[used])
+                targets = prim.get("targets") or []
+                deltas.append(numpy.stack([self.gltf.accessor(t["POSITION"])[used] for t in targets])
+                              if targets else numpy.zeros((0, len(used), 3)))
+                order.append(used)
+            one_set = len({p["attributes"]["POSITION"] for p in primitives}) == 1
+            self._meshes[index] = (numpy.concatenate(base), numpy.concatenate(deltas, axis=1),
+                                   numpy.concatenate(order) if one_set else None)
+        return self._meshes[index]
+
+    def local(self, node, pose):
+        """Node's local matrix, its rotation from pose (node -> quaternion) when the clip
+        moves it."""
+        n = self.nodes[node]
+        m = numpy.eye(4)
+        if "matrix" in n:
+            return numpy.array(n["matrix"], dtype=numpy.float64).reshape(4, 4).T
+        m[:3, :3] = quaternion_matrix(pose.get(node, n.get("rotation", [0.0, 0.0, 0.0, 1.0])))
+        m[:3, :3] = m[:3, :3] * numpy.asarray(n.get("scale", [1.0, 1.0, 1.0]))
+        m[:3, 3] = n.get("translation", [0.0, 0.0, 0.0])
+        return m
+
+    def world(self, node, pose):
+        m = numpy.eye(4)
+        while node is not None:
+            m = self.local(node, pose) @ m
+            node = self.parent.get(node)
+        return m
+
+    def pose(self, clip, t):
+        """The clip at time t: (node -> rotation, node -> weights)."""
+        rotations, weights = {}, {}
+        for c in self.clips[clip]:
+            (rotations if c.path == "rotation" else weights)[c.node] = c.at(t)
+        return rotations, weights
+
+    def shown(self, clip, t, node):
+        """World positions (glTF axes, Blender vertex order) of mesh node `node` at time t of
+        `clip`, as glTF defines them."""
+        rotations, weights = self.pose(clip, t)
+        base, deltas, _ = self.mesh(self.nodes[node]["mesh"])
+        w = weights.get(node, numpy.asarray(self.nodes[node].get("weights", numpy.zeros(len(deltas)))))
+        local = base + numpy.tensordot(w, deltas, axes=1) if len(deltas) else base
+        m = self.world(node, rotations)
+        return local @ m[:3, :3].T + m[:3, 3]
+
+
+def expected_clips(leaves, covers):
+    names = [f"{kind}_{i:04d}" for i in range(1, leaves + 1) for kind in ("turn", "back")]
+    return names + (["open", "close"] if covers else [])
+
+
+# --------------------------------------------------------------------------
+# The exact turn, from pagecurl export's 240 Hz keys
+# --------------------------------------------------------------------------
+
+
+def lagrange(x, keys):
+    """The reference keys and weights that give instant x (in keys): the key itself when x is
+    one, else the cubic through the four nearest."""
+    k = round(x)
+    if abs(x - k) <= 1e-9:
+        return [int(k)], [1.0]
+    first = min(max(int(math.floor(x)) - 1, 0), keys - 4)
+    nodes = list(range(first, first + 4))
+    return nodes, [math.prod((x - m) / (i - m) for m in nodes if m != i) for i in nodes]
+
+
+class Exact:
+    """The exact turn of one page (a pagecurl export with a key every 1/240 s, held): its
+    shapes (glTF vertex order) and its rotation rho at any instant, and leaf i of a book
+    placed about the book's axle."""
+
+    def __init__(self, path):
+        gltf = pagecurl_blender.GltfFile(path)
+        doc = gltf.doc
+        mesh = doc["meshes"][0]
+        self.meta = (mesh.get("extras") or {}).get("pagecurl") or {}
+        prim = mesh["primitives"][0]
+        self.base = gltf.accessor(prim["attributes"]["POSITION"])
+        self.targets = [gltf.accessor(t["POSITION"]) for t in prim.get("targets") or []]
+        self.keys = len(self.targets) + 1
+        self.rho = numpy.array(self.meta.get("frames", {}).get("rotation", []), dtype=numpy.float64)
+        sampler = gltf.weights_sampler() or {}
+        self.interpolation = sampler.get("interpolation")
+        self.fps = self.meta.get("fps")
+        self.same_layout = all(p["attributes"]["POSITION"] == prim["attributes"]["POSITION"]
+                               for p in mesh["primitives"])
+
+    def shape(self, k):
+        return self.base if k == 0 else self.base + self.targets[k - 1]
+
+    def at(self, t):
+        """(positions, rho) of the turn at t seconds."""
+        nodes, weights = lagrange(t * REFERENCE_RATE, self.keys)
+        shape = sum(w * self.shape(k) for k, w in zip(nodes, weights))
+        return shape, float(sum(w * self.rho[k] for k, w in zip(nodes, weights)))
+
+    def cubic_error(self):
+        """How well the cubic through four keys stands in for the turn: the odd keys predicted
+        from the even ones (keys at half the rate), the largest distance in metres, over 16
+        (the cubic's error falls with the fourth power of the spacing)."""
+        evens = (self.keys - 1) // 2 + 1
+        worst = 0.0
+        for k in range(0, self.keys - 1, 2):
+            nodes, weights = lagrange(k / 2 + 0.5, evens)
+            guess = sum(w * self.shape(2 * n) for n, w in zip(nodes, weights))
+            worst = max(worst, float(numpy.linalg.norm(guess - self.shape(k + 1), axis=1).max()))
+        return worst / 16
+
+    def leaf(self, t, i, book):
+        """Leaf i (1-based) of `book` (scene.extras.pagecurl) at turn time t: this page at t,
+        moved from turning about its own binding (at half the paper's height) to turning about
+        the axle: + (0, c - h/2) + R(rho) (g/2, a_i) in the page frame (x across, z up),
+        a_i = ((N + 1)/2 - i) h; mirrored for rtl, in glTF axes for the orientation."""
+        shape, rho = self.at(t)
+        n, h, c, g = book["leaves"], book["paper"], book["axle"], book["spine"]
+        a = ((n + 1) / 2 - i) * h
+        x = 0.5 * g * math.cos(rho) - a * math.sin(rho)
+        z = c - 0.5 * h + 0.5 * g * math.sin(rho) + a * math.cos(rho)
+        if book.get("direction") == "rtl":
+            x = -x
+        offset = (x, z, 0.0) if book.get("orientation", "flat") == "flat" else (x, 0.0, z)
+        return shape + numpy.asarray(offset)
+
+
+# --------------------------------------------------------------------------
+# Blender
+# --------------------------------------------------------------------------
+
+
+def animated_ids(obj):
+    """The object and, for a mesh with shape keys, its shape keys: what actions go on."""
+    ids = [obj]
+    if obj.type == "MESH" and obj.data.shape_keys is not None:
+        ids.append(obj.data.shape_keys)
+    return ids
+
+
+def use_clip(clip):
+    """Every object (and shape keys) takes the action of its NLA track named `clip`, or none:
+    what Blender's glTF importer does to show its first animation."""
+    for obj in bpy.data.objects:
+        for owner in animated_ids(obj):
+            data = owner.animation_data
+            if data is None:
+                continue
+            data.action = None
+            for track in data.nla_tracks:
+                if track.name == clip and track.strips:
+                    data.action = track.strips[0].action
+
+
+def show(scene, seconds):
+    frame = seconds * scene.render.fps / scene.render.fps_base
+    whole = math.floor(frame)
+    scene.frame_set(int(whole), subframe=frame - whole)
+
+
+def worst(a, b):
+    return float(numpy.linalg.norm(a - b, axis=1).max()) if len(a) else 0.0
+
+
+def parse_args(argv):
+    parser = argparse.ArgumentParser(
+        prog="blender --background --factory-startup --python-exit-code 1 "
+        "--python scripts/blender/book_check.py --",
+        description="Check that Blender imports a pagecurl book with every clip an action, "
+        "and shows the exact turn at each clip's keys.")
+    parser.add_argument("--glb", required=True, help="the book (.glb or .gltf)")
+    parser.add_argument("--reference", required=True,
+                        help="the exact turn: pagecurl export -o REF.glb --frames 241 --fps 240 "
+                        "--interpolation step with the book's page options")
+    parser.add_argument("--clips", default=None, help="comma-separated clips to play (default: a few)")
+    parser.add_argument("--tolerance", type=float, default=1e-5, help="metres (default: 1e-5)")
+    return parser.parse_args(argv)
+
+
+def run(args, checks):
+    book = Book(args.glb)
+    extras = book.extras
+    leaves = int(extras.get("leaves", 0))
+    covers = extras.get("cover", "none") != "none"
+    fps = bpy.context.scene.render.fps / bpy.context.scene.render.fps_base
+    say(f"book: {args.glb}: {leaves} leaves, cover {extras.get('cover')}, {extras.get('direction')}, "
+        f"{extras.get('orientation')}, turn {extras.get('turn')!r}, {len(book.clip_names)} clips, "
+        f"{len(book.nodes)} nodes")
+
+    # ---- 2. the clips' names ----------------------------------------------
+    want = expected_clips(leaves, covers)
+    checks.record(f"the file's animations are turn_0001 ... turn_{leaves:04d}, back_0001 ... back_{leaves:04d}"
+                  + (", open, close" if covers else "") + " in that order", book.clip_names == want,
+                  f"{len(book.clip_names)} animations: {', '.join(book.clip_names[:4])} ... "
+                  f"{', '.join(book.clip_names[-3:])}")
+
+    # ---- 1. the import ----------------------------------------------------
+    scene = bpy.context.scene
+    for obj in list(bpy.data.objects):
+        bpy.data.objects.remove(obj)
+    for action in list(bpy.data.actions):
+        bpy.data.actions.remove(action)
+    objects = pc.import_new_objects(lambda: bpy.ops.import_scene.gltf(filepath=os.path.abspath(args.glb)))
+    by_name = {o.name: o for o in objects}
+    missing = [n for n in book.name_of if n not in by_name]
+    checks.record("Blender's glTF importer (its defaults) makes one object per node, named after it",
+                  len(objects) == len(book.nodes) and not missing,
+                  f"{len(objects)} objects for {len(book.nodes)} nodes" + (f"; none named {missing[:4]}" if missing else ""))
+    if missing:
+        return
+    obj_of = [by_name[n] for n in book.name_of]
+    sheets = [i for i, n in enumerate(book.nodes) if "mesh" in n and (book.name_of[i] or "").startswith("sheet_")]
+    bad = []
+    for i in sheets:
+        obj = obj_of[i]
+        base, deltas, _ = book.mesh(book.nodes[i]["mesh"])
+        keys = obj.data.shape_keys.key_blocks if obj.type == "MESH" and obj.data.shape_keys else []
+        if obj.type != "MESH" or len(obj.data.vertices) != len(base) or len(keys) != len(deltas) + 1:
+            bad.append(f"{obj.name}: {obj.type}, {len(obj.data.vertices) if obj.type == 'MESH' else 0} vertices "
+                       f"(file {len(base)}), {len(keys)} shape keys (file {len(deltas)} targets + Basis)")
+    checks.record(f"every sheet ({len(sheets)}) is a mesh with the file's vertices and a shape key per target",
+                  len(sheets) == leaves and not bad, "; ".join(bad[:3]) or f"{len(sheets)} sheets")
+    meshes = {o.data.name for o in obj_of if o.type == "MESH" and o.data.shape_keys}
+    checks.record("every sheet has shape keys of its own (the importer copies a mesh whose weights are animated)",
+                  len(meshes) == len(sheets), f"{len(meshes)} meshes with shape keys for {len(sheets)} sheets")
+
+    # ---- 3. every clip an action -------------------------------------------
+    problems, wanted = [], set()
+    for clip in book.clip_names:
+        for c in book.clips[clip]:
+            obj = obj_of[c.node]
+            owner = obj.data.shape_keys if c.path == "weights" else obj
+            if c.path == "weights" and owner is None:
+                problems.append(f"{clip}: {obj.name} has no shape keys")
+                continue
+            name = f"{clip}_{obj.name}"
+            wanted.add(name)
+            tracks = [t for t in (owner.animation_data.nla_tracks if owner.animation_data else []) if t.name == clip]
+            strips = [s for t in tracks for s in t.strips]
+            if len(tracks) != 1 or len(strips) != 1 or strips[0].action is None or strips[0].action.name != name:
+                problems.append(f"{clip} on {obj.name}{' shape keys' if c.path == 'weights' else ''}: tracks "
+                                f"{[t.name for t in tracks]}, actions {[s.action.name if s.action else None for s in strips]}"
+                                f" (want one track {clip!r} with action {name!r})")
+                continue
+            action = strips[0].action
+            if c.path == "rotation":
+                paths = {("rotation_quaternion", i) for i in range(4)}
+            else:
+                blocks = list(obj.data.shape_keys.key_blocks)[1:]
+                paths = {(f'key_blocks["{bpy.utils.escape_identifier(b.name)}"].value', 0) for b in blocks}
+            curves = [f for f in action.fcurves if (f.data_path, f.array_index) in paths]
+            frames = c.times * fps
+            off = [f.data_path for f in curves if len(f.keyframe_points) != len(frames) or max(
+                abs(p.co[0] - x) for p, x in zip(f.keyframe_points, frames)) > 1e-3]
+            if len(curves) != len(paths) or off:
+                problems.append(f"{name}: {len(curves)} of {len(paths)} F-curves for {c.path}"
+                                + (f", keys not on the sampler's frames: {off[:2]}" if off else ""))
+    extra = sorted(a.name for a in bpy.data.actions if a.name not in wanted)
+    checks.record(f"every clip is an action per node it moves, named <clip>_<object> on an NLA track named after "
+                  f"the clip, keyed on frame t x {fps:g} ({len(wanted)} actions)",
+                  not problems and not extra and len(bpy.data.actions) == len(wanted),
+                  "; ".join(problems[:3] + ([f"actions of no clip: {extra[:4]}"] if extra else []))
+                  or f"{len(bpy.data.actions)} actions in Blender, e.g. {', '.join(sorted(wanted)[:2])}")
+    first = book.clip_names[0] if book.clip_names else None
+    active = sorted({owner.animation_data.action.name for o in objects for owner in animated_ids(o)
+                     if owner.animation_data and owner.animation_data.action})
+    want_active = sorted(f"{first}_{obj_of[c.node].name}" for c in book.clips.get(first, []))
+    checks.record(f"after the import the first clip's actions ({first}) are the active ones", active == want_active,
+                  f"active: {active}")
+
+    # ---- 4. clips played against the file and the exact turn ---------------
+    exact = Exact(args.reference)
+    meta = exact.meta
+    duration = float(extras.get("duration", 0.0))
+    leaf_base, _, leaf_order = book.mesh(book.nodes[sheets[0]]["mesh"]) if sheets else (None, None, None)
+    same_page = (exact.same_layout and leaf_order is not None and len(exact.base) > int(leaf_order.max())
+                 and worst(exact.base[leaf_order], leaf_base) <= 1e-7)
+    ref_ok = (meta.get("turn") == extras.get("turn") and meta.get("direction") == extras.get("direction")
+              and meta.get("orientation") == extras.get("orientation") and not meta.get("reverse")
+              and exact.interpolation == "STEP" and meta.get("fps") == REFERENCE_RATE
+              and abs((exact.keys - 1) / REFERENCE_RATE - duration) <= 1e-9 and len(exact.rho) == exact.keys)
+    checks.record(f"the reference is the book's turn and page, a key every 1/{REFERENCE_RATE:g} s over the clips' "
+                  f"{duration:g} s", ref_ok and same_page,
+                  f"reference: turn {meta.get('turn')!r}, {meta.get('direction')}, {meta.get('orientation')}, "
+                  f"{exact.keys} {exact.interpolation} keys at {meta.get('fps')} fps; its base shape is the leaf's: {same_page}")
+    if not (ref_ok and same_page):
+        return
+    cubic = exact.cubic_error()
+    checks.record("the exact turn between the reference's keys is known to a tenth of the tolerance",
+                  cubic <= 0.1 * args.tolerance, f"to {cubic:.1e} m")
+
+    middle = max(1, (leaves + 1) // 2)
+    chosen = (args.clips.split(",") if args.clips else
+              ["turn_0001", f"turn_{middle:04d}", "back_0001"]
+              + (["open", "close"] if covers else []))
+    chosen = list(dict.fromkeys(c for c in chosen if c))
+    for clip in chosen:
+        if not checks.record(f"{clip}: the file has it", clip in book.clips):
+            continue
+        channels = book.clips[clip]
+        moved = {c.node for c in channels}
+        kind, _, number = clip.partition("_")
+        leaf = int(number) if kind in ("turn", "back") and number.isdigit() else None
+        # Every mesh the clip moves (a leaf's sheet; the covers under open's and close's
+        # hinges) and, for a leaf's clip, that leaf's sheet whatever the clip moves.
+        mesh_nodes = sorted(i for i, n in enumerate(book.nodes) if "mesh" in n and (
+            any(m in moved for m in ancestors(book, i)) or (leaf is not None and book.name_of[i] == f"sheet_{leaf:04d}")))
+        if leaf is not None:
+            drives = sorted((book.name_of[c.node], c.path) for c in channels)
+            want = sorted([(f"leaf_{leaf:04d}", "rotation"), (f"sheet_{leaf:04d}", "weights")])
+            checks.record(f"{clip}: the clip drives leaf_{leaf:04d}'s rotation and sheet_{leaf:04d}'s weights, "
+                          "nothing else", drives == want, f"it drives {drives}")
+        weights = [c for c in channels if c.path == "weights"]
+        rotations = [c for c in channels if c.path == "rotation"]
+        key_times = sorted({float(x) for c in (weights or rotations) for x in c.times})
+        use_clip(clip)
+        file_worst = exact_worst = 0.0
+        file_at = exact_at = None
+        for t in key_times:
+            show(scene, t)
+            for n in mesh_nodes:
+                _, shown = pc.evaluated_positions(obj_of[n])
+                shown = pc.blender_to_gltf(shown)
+                want = book.shown(clip, t, n)
+                d = worst(shown, want) if len(shown) == len(want) else math.inf
+                if d > file_worst:
+                    file_worst, file_at = d, f"{obj_of[n].name} at {t:.4f} s"
+                if leaf is not None and book.name_of[n] == f"sheet_{leaf:04d}":
+                    turn_time = t if kind == "turn" else duration - t
+                    e = worst(shown, exact.leaf(turn_time, leaf, extras)[leaf_order]) if len(shown) == len(leaf_order) else math.inf
+                    if e > exact_worst:
+                        exact_worst, exact_at = e, f"{t:.4f} s"
+        what = "the curl's keys (the weights' sampler)" if weights else "its keys"
+        names = ", ".join(obj_of[n].name for n in mesh_nodes)
+        checks.record(f"{clip}: at {what}, Blender's evaluated {names} is what the file says (glTF's sampler "
+                      f"and node transforms) within {args.tolerance:g} m", file_worst <= args.tolerance
+                      and mesh_nodes, f"{len(key_times)} keys, worst {file_worst:.2e} m" + (f" ({file_at})" if file_at else ""))
+        if leaf is not None:
+            checks.record(f"{clip}: at the curl's keys, Blender's leaf {leaf} is the exact turn placed about the axle "
+                          f"within {args.tolerance:g} m", exact_worst <= args.tolerance and bool(weights),
+                          f"{len(key_times)} keys, worst {exact_worst:.2e} m" + (f" at {exact_at}" if exact_at else ""))
+        if weights and rotations:
+            # At the rotation's keys: the pivots' rotation is the file's key; the mesh is between
+            # the curl's keys, where Blender has dropped the tangents (printed only).
+            angle, between = 0.0, 0.0
+            spin_times = sorted({float(x) for c in rotations for x in c.times})[::ROTATION_STRIDE]
+            for t in spin_times:
+                show(scene, t)
+                for c in rotations:
+                    m = book.world(c.node, book.pose(clip, t)[0])[:3, :3]
+                    shown = numpy.array(obj_of[c.node].evaluated_get(bpy.context.evaluated_depsgraph_get()).matrix_world)
+                    # Blender's world is glTF's turned to Z up: undo that (x, y, z) -> (x, z, -y).
+                    axes = numpy.array([[1.0, 0, 0], [0, 0, 1.0], [0, -1.0, 0]])
+                    r = axes @ shown[:3, :3] @ axes.T
+                    # The angle of r m^T, from its distance to the identity (||R - I|| = 2 sqrt 2
+                    # sin(angle / 2)), which float32 matrices keep to about 1e-7 rad where the
+                    # trace would not.
+                    d = float(numpy.linalg.norm(r @ m.T - numpy.eye(3)))
+                    angle = max(angle, 2 * math.asin(min(1.0, d / (2 * math.sqrt(2)))))
+                for n in mesh_nodes:
+                    _, shown = pc.evaluated_positions(obj_of[n])
+                    between = max(between, worst(pc.blender_to_gltf(shown), book.shown(clip, t, n)))
+            checks.record(f"{clip}: at the rotation's keys every turning pivot is the file's key (within 1e-6 rad)",
+                          angle <= 1e-6, f"{len(spin_times)} of {len(rotations[0].times)} keys, worst {angle:.1e} rad")
+            say(f"note {clip}: at the rotation's keys, between the curl's, Blender shows the leaf {between:.2e} m from "
+                "glTF's sampler (its importer drops CUBICSPLINE tangents; not checked)")
+
+
+def ancestors(book, node):
+    out = []
+    while node is not None:
+        out.append(node)
+        node = book.parent.get(node)
+    return out
+
+
+if __name__ == "__main__":
+    sys.exit(pc.main("[book_check]", parse_args, run))
