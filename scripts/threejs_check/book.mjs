@@ -6,7 +6,7 @@
 //   pagecurl book -o out/book.glb --pages 12 --open-at 5
 //   pagecurl export -o out/exact.glb --frames 241 --fps 240 --interpolation step
 //   node scripts/threejs_check/book.mjs out/book.glb --reference out/exact.glb [--clips a,b,...]
-//        [--rate HZ] [--timeout S]
+//        [--rate HZ] [--halfway curl|all] [--timeout S]
 //
 // The reference is the exact turn of the book's page: `pagecurl export` with the book's
 // --turn, --grid, --size/--paper, --thickness, --direction and --orientation, a key every
@@ -22,7 +22,9 @@
 //   2. each clip of --clips (default turn_0001, a middle turn, back_0001, the last back,
 //      open, close) is played alone in a freshly loaded scene with an AnimationMixer
 //      (LoopOnce, clampWhenFinished), advanced 1/HZ s a step (--rate, default 240) through
-//      its end and three steps past it, and seeked halfway between every two of its keys;
+//      its end and three steps past it, and seeked halfway between every two of the curl's
+//      keys (the weights' sampler; open and close: their keys; --halfway all: between every
+//      two keys of any of the clip's samplers);
 //      at each instant every mesh's vertices are read as three.js shows them (its CPU morph,
 //      Mesh.getVertexPosition, through matrixWorld):
 //        - every mesh the clip does not move (every other leaf, the covers, the spine) is
@@ -33,7 +35,9 @@
 //          through its four nearest keys between them, placed where the README's book model
 //          puts leaf i about the axle; back_NNNN: the turn at duration - t): its paper's
 //          stretch within the book's stated playback stretch and every vertex within its
-//          stated position error (scene.extras.pagecurl.playback), in page heights.
+//          stated position error (scene.extras.pagecurl.playback, in page heights), plus
+//          5%: those are pagecurl's largest at its own instants, and at others three.js may
+//          find a little more (the same allowance as check.mjs's for one page).
 // CHROMIUM=/path overrides /usr/bin/chromium. Exit status: 0 every check passed, 1 a check
 // failed, 2 usage error.
 
@@ -45,19 +49,21 @@ import { usageFor, parseArgs, requireInstalled, fileUnder, startServer, runPage,
 
 const HERE = path.dirname(fileURLToPath(import.meta.url));
 const THREE_DIR = path.join(HERE, 'node_modules', 'three');
-const usage = usageFor('usage: node book.mjs BOOK.glb [--reference EXACT.glb] [--clips NAME,NAME,...] [--rate HZ] [--timeout SECONDS]');
+const usage = usageFor('usage: node book.mjs BOOK.glb [--reference EXACT.glb] [--clips NAME,NAME,...] [--rate HZ] [--halfway curl|all] [--timeout SECONDS]');
 
 async function main() {
   const opts = parseArgs(process.argv.slice(2), {
-    usage, missing: 'BOOK.glb', defaults: { timeout: 300, reference: null, clips: '', rate: 240, render: false, frames: null, fps: null, interpolation: null, direction: null, thickness: null },
+    usage, missing: 'BOOK.glb', defaults: { timeout: 300, reference: null, clips: '', rate: 240, halfway: 'curl', render: false, frames: null, fps: null, interpolation: null, direction: null, thickness: null },
     options: {
       '--reference': (o, value) => { o.reference = value(); },
       '--clips': (o, value) => { o.clips = value(); },
       '--rate': (o, value) => { o.rate = Number(value()); },
+      '--halfway': (o, value) => { o.halfway = value(); },
     },
     validate: (o) => {
       if (!(o.rate > 0 && o.rate <= 10000)) usage('--rate must be a number of instants a second in (0, 10000]');
       if (!/^[A-Za-z0-9_,]*$/.test(o.clips)) usage('--clips must be clip names separated by commas');
+      if (!['curl', 'all'].includes(o.halfway)) usage('--halfway must be curl or all');
       if (o.reference !== null) {
         o.referencePath = path.resolve(o.reference);
         if (!fs.existsSync(o.referencePath) || !fs.statSync(o.referencePath).isFile()) usage(`no such file: ${o.reference}`);
@@ -73,7 +79,7 @@ async function main() {
     if (p.startsWith('/node_modules/three/')) return fileUnder(THREE_DIR, '/node_modules/three', p);
     return null;
   });
-  const q = new URLSearchParams({ glb: '/book.glb', rate: String(opts.rate), clips: opts.clips, ...(opts.reference ? { reference: '/reference.glb' } : {}) });
+  const q = new URLSearchParams({ glb: '/book.glb', rate: String(opts.rate), clips: opts.clips, halfway: opts.halfway, ...(opts.reference ? { reference: '/reference.glb' } : {}) });
   const result = await runPage(chromium, server, `/book.html?${q}`, { timeout: opts.timeout, polling: 200, onConsole: (m, problems) => {
     if (m.type() === 'error') problems.push(`console error: ${m.text()}`);
     else if (m.type() === 'warning' && /THREE/.test(m.text())) problems.push(`three.js warning: ${m.text()}`);
