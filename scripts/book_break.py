@@ -1,13 +1,18 @@
 """Deliberately wrong books, for showing that the client checks of `pagecurl book` can fail.
 
-    python3 scripts/book_break.py IN.glb OUT.glb --retarget turn_0001:weights:sheet_0002
+    python3 scripts/book_break.py IN.glb OUT.glb --retarget "turn_0006:sheet_0006 front:sheet_0001 front"
     python3 scripts/book_break.py IN.glb OUT.glb --add-channel turn_0003:rotation:leaf_0005
+    python3 scripts/book_break.py IN.glb OUT.glb --add-channel "turn_0003:weights:sheet_0005 rim"
     python3 scripts/book_break.py IN.glb OUT.glb --output-of turn_0001:weights:back_0001
 
---retarget CLIP:PATH:NODE  the channel of animation CLIP that drives PATH (rotation or
-                           weights) drives node NODE instead
---add-channel CLIP:PATH:NODE  animation CLIP also drives NODE's PATH, with the sampler that
-                           drives PATH of the clip's own node
+A leaf's clip drives its pivot's rotation (one channel) and the morph weights of its three
+parts, `sheet_NNNN front`, `back` and `rim` (three channels sharing one sampler).
+
+--retarget CLIP:NODE:OTHER  the channels of animation CLIP that drive node NODE drive node
+                           OTHER instead (turn_0006's front curling leaf 1's front, as
+                           three.js did when the plain leaves shared one mesh)
+--add-channel CLIP:PATH:NODE  animation CLIP also drives NODE's PATH (rotation or weights),
+                           with the sampler that drives PATH of the clip's own nodes
 --output-of CLIP:PATH:OTHER  the sampler that drives PATH in animation CLIP reads its values
                            from the output accessor of OTHER's sampler for PATH (turn_0001's
                            weights from back_0001's: the leaf curls as if turning back)
@@ -51,41 +56,44 @@ def write_glb(path, doc, rest):
         f.write(rest)
 
 
-def parse_edit(text):
+PATHS = ("rotation", "weights", "translation", "scale")
+
+
+def parse_edit(text, paths=True):
+    """CLIP:PATH:NODE (paths) or CLIP:NODE:OTHER; node names may hold spaces, not colons."""
     parts = text.split(":")
-    if len(parts) != 3 or parts[1] not in ("rotation", "weights", "translation", "scale"):
-        fail(f"{text!r}: give CLIP:PATH:NODE, PATH one of rotation, weights, translation, scale")
+    if len(parts) != 3 or (paths and parts[1] not in PATHS):
+        fail(f"{text!r}: give " + (f"CLIP:PATH:NODE, PATH one of {', '.join(PATHS)}" if paths else "CLIP:NODE:OTHER"))
     return parts
 
 
-def find_clip(doc, clip, path):
+def animation_named(doc, clip):
     animations = [a for a in doc.get("animations", []) if a.get("name") == clip]
     if len(animations) != 1:
         fail(f"the file has {len(animations)} animations named {clip!r}")
-    channels = [c for c in animations[0]["channels"] if c["target"].get("path") == path]
-    if len(channels) != 1:
-        fail(f"{clip} has {len(channels)} channels driving {path}")
-    return animations[0]["samplers"][channels[0]["sampler"]]
+    return animations[0]
 
 
-def find(doc, clip, path, node):
-    animations = [a for a in doc.get("animations", []) if a.get("name") == clip]
-    if len(animations) != 1:
-        fail(f"the file has {len(animations)} animations named {clip!r}")
-    nodes = [i for i, n in enumerate(doc.get("nodes", [])) if n.get("name") == node]
+def node_named(doc, name):
+    nodes = [i for i, n in enumerate(doc.get("nodes", [])) if n.get("name") == name]
     if len(nodes) != 1:
-        fail(f"the file has {len(nodes)} nodes named {node!r}")
-    channels = [c for c in animations[0]["channels"] if c["target"].get("path") == path]
-    if len(channels) != 1:
-        fail(f"{clip} has {len(channels)} channels driving {path}")
-    return animations[0], channels[0], nodes[0]
+        fail(f"the file has {len(nodes)} nodes named {name!r}")
+    return nodes[0]
+
+
+def sampler_of(animation, path):
+    """The one sampler that drives PATH in the animation (a leaf's three parts share theirs)."""
+    samplers = {c["sampler"] for c in animation["channels"] if c["target"].get("path") == path}
+    if len(samplers) != 1:
+        fail(f"{animation.get('name')} drives {path} with {len(samplers)} samplers")
+    return samplers.pop()
 
 
 def main(argv):
     parser = argparse.ArgumentParser(description="Write a deliberately wrong copy of a pagecurl book (.glb).")
     parser.add_argument("input")
     parser.add_argument("output")
-    parser.add_argument("--retarget", action="append", default=[], metavar="CLIP:PATH:NODE")
+    parser.add_argument("--retarget", action="append", default=[], metavar="CLIP:NODE:OTHER")
     parser.add_argument("--add-channel", action="append", default=[], metavar="CLIP:PATH:NODE")
     parser.add_argument("--output-of", action="append", default=[], metavar="CLIP:PATH:OTHER")
     args = parser.parse_args(argv)
@@ -93,14 +101,22 @@ def main(argv):
         fail("nothing to change: give --retarget, --add-channel or --output-of")
     doc, rest = read_glb(args.input)
     for edit in args.retarget:
-        _, channel, node = find(doc, *parse_edit(edit))
-        channel["target"]["node"] = node
+        clip, name, other = parse_edit(edit, paths=False)
+        animation, node, to = animation_named(doc, clip), node_named(doc, name), node_named(doc, other)
+        channels = [c for c in animation["channels"] if c["target"].get("node") == node]
+        if not channels:
+            fail(f"{clip} drives nothing of {name!r}")
+        for channel in channels:
+            channel["target"]["node"] = to
     for edit in args.add_channel:
-        animation, channel, node = find(doc, *parse_edit(edit))
-        animation["channels"].append({"sampler": channel["sampler"], "target": {"node": node, "path": channel["target"]["path"]}})
+        clip, path, name = parse_edit(edit)
+        animation, node = animation_named(doc, clip), node_named(doc, name)
+        animation["channels"].append({"sampler": sampler_of(animation, path), "target": {"node": node, "path": path}})
     for edit in args.output_of:
         clip, path, other = parse_edit(edit)
-        sampler, source = find_clip(doc, clip, path), find_clip(doc, other, path)
+        mine, theirs = animation_named(doc, clip), animation_named(doc, other)
+        sampler = mine["samplers"][sampler_of(mine, path)]
+        source = theirs["samplers"][sampler_of(theirs, path)]
         if doc["accessors"][sampler["output"]]["count"] != doc["accessors"][source["output"]]["count"]:
             fail(f"{clip}'s and {other}'s {path} samplers have outputs of different lengths")
         sampler["output"] = source["output"]
