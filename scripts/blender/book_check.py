@@ -19,16 +19,20 @@ through Blender's own glTF importer (File > Import > glTF 2.0) with its default 
 at the factory scene's 24 fps. That importer makes one object per glTF node, named after
 it, and for every animation and every node the animation moves, one action named
 `<animation>_<object>`: `turn_0001_leaf_0001` (the pivot's rotation, an object action)
-and `turn_0001_sheet_0001` (the leaf's morph weights, an action on the sheet mesh's shape
-keys); every node the file animates gets its own copy of the shared mesh, so each sheet's
-shape keys are its own. Each action sits on a muted NLA track named after its animation
+and `turn_0001_sheet_0001 front`, `... back`, `... rim` (the morph weights of the leaf's
+three parts, each an action on its part mesh's shape keys). A leaf is the three part
+objects under its sheet (an empty): `sheet_0001 front`, `sheet_0001 back` and
+`sheet_0001 rim`, each a mesh of one primitive (the plain leaves' parts share three meshes
+in the file, a printed side has its own); every node the file animates gets its own copy
+of its mesh, so each part's shape keys are its own. Each action sits on a muted NLA track named after its animation
 on its object (or shape keys); the first animation's actions are left active. Key time t
 is Blender frame t x 24.
 
 What it checks:
-  1. The import: one object per node, named after it; every sheet a mesh with one vertex
-     per position each primitive uses (Blender merges a mesh's primitives into one), one
-     shape key per morph target (the Basis aside).
+  1. The import: one object per node, named after it; every sheet an empty holding its
+     leaf's three parts, sheet_NNNN front, back and rim, each a mesh with one vertex per
+     position its primitive uses and one shape key per morph target (the Basis aside),
+     together every position of the leaf's vertex set, each with shape keys of its own.
   2. The clips: the file's animations are exactly turn_0001 ... turn_N, back_0001 ...
      back_N and, with covers, open and close, in that order (N from
      scene.extras.pagecurl.leaves).
@@ -37,18 +41,20 @@ What it checks:
      action `<animation>_<object>`, whose F-curves are that channel's (rotation_quaternion
      0-3, or one key_blocks[...].value a shape key) with a key at every key of the
      channel's sampler on frame t x 24; no other action exists; the first animation's
-     actions are the active ones.
+     actions are the active ones. A leaf's clip drives its pivot's rotation and its three
+     parts' weights, from one sampler, and nothing else.
   4. For the clips of --clips (default: turn_0001, a middle turn, back_0001, open,
      close), each played as the importer itself restores
      one (every object takes the action of the clip's track, or none): at every key of the
      curl (the weights' sampler), and at every key of open and close, the evaluated mesh
-     of every object the clip moves (the depsgraph's copy, in world space, turned back to
-     glTF axes) is
+     of every object the clip moves (each of the leaf's parts; the depsgraph's copy, in
+     world space, turned back to glTF axes) is
        a. what the file says there: each morph target's weight from the glTF
           CUBICSPLINE sampler times its target plus the base, through the node
           hierarchy's transforms with the clip's rotations, computed here from the JSON
           and the binary chunk with numpy (glTF 2.0's rules, not Blender's); and
-       b. for a leaf, the exact turn: the --reference export at that instant (its 240 Hz
+       b. for a leaf (its three parts together), the exact turn: the --reference export at
+          that instant (its 240 Hz
           keys, and the cubic through the four nearest between them), placed where the
           README's book model puts leaf i, with the binding edge (g/2, a_i) from the axle,
           a_i = ((N + 1)/2 - i) h, turned by the exact rotation rho(t) about the axle
@@ -69,6 +75,7 @@ Options:
 
 import argparse
 import math
+import re
 import os
 import sys
 
@@ -86,6 +93,8 @@ REFERENCE_RATE = 240.0  # the reference's keys a second
 # Every Blender frame change re-evaluates the whole book (about 0.1 s for 12 leaves), so the
 # rotation's keys are checked one in this many (the first among them).
 ROTATION_STRIDE = 4
+# A leaf's parts, the child nodes of its sheet: `sheet_NNNN front` ...
+PARTS = ("front", "back", "rim")
 
 
 # --------------------------------------------------------------------------
@@ -121,7 +130,8 @@ def cubic_spline(times, output, t):
 
 class Channel:
     def __init__(self, gltf, animation, channel):
-        sampler = animation["samplers"][channel["sampler"]]
+        self.sampler = channel["sampler"]
+        sampler = animation["samplers"][self.sampler]
         self.node = channel["target"]["node"]
         self.path = channel["target"]["path"]
         self.interpolation = sampler.get("interpolation", "LINEAR")
@@ -177,6 +187,24 @@ class Book:
             self._meshes[index] = (numpy.concatenate(base), numpy.concatenate(deltas, axis=1),
                                    numpy.concatenate(order) if one_set else None)
         return self._meshes[index]
+
+    def sheet_of(self, leaf):
+        """The node index of sheet_NNNN of leaf `leaf` (1-based), or None."""
+        return self.index_of.get(f"sheet_{leaf:04d}")
+
+    def parts(self, sheet):
+        """The part nodes (front, back, rim: a mesh each) the sheet holds, in the file's order."""
+        return [c for c in self.nodes[sheet].get("children", []) if "mesh" in self.nodes[c]]
+
+    def leaf_mesh(self, sheet):
+        """The leaf's parts as Blender shows them one after the other: (base, order: the glTF
+        vertex index of each of their vertices, or None when a part reads another vertex set)."""
+        meshes = [self.mesh(self.nodes[p]["mesh"]) for p in self.parts(sheet)]
+        sets = {prim["attributes"]["POSITION"] for p in self.parts(sheet)
+                for prim in self.doc["meshes"][self.nodes[p]["mesh"]]["primitives"]}
+        if not meshes or len(sets) != 1 or any(m[2] is None for m in meshes):
+            return None, None
+        return numpy.concatenate([m[0] for m in meshes]), numpy.concatenate([m[2] for m in meshes])
 
     def local(self, node, pose):
         """Node's local matrix, its rotation from pose (node -> quaternion) when the clip
@@ -378,20 +406,36 @@ def run(args, checks):
     if missing:
         return
     obj_of = [by_name[n] for n in book.name_of]
-    sheets = [i for i, n in enumerate(book.nodes) if "mesh" in n and (book.name_of[i] or "").startswith("sheet_")]
-    bad = []
+    sheets = [i for i, n in enumerate(book.name_of) if re.fullmatch(r"sheet_\d{4,}", n or "")]
+    bad, part_objects = [], []
     for i in sheets:
-        obj = obj_of[i]
-        base, deltas, _ = book.mesh(book.nodes[i]["mesh"])
-        keys = obj.data.shape_keys.key_blocks if obj.type == "MESH" and obj.data.shape_keys else []
-        if obj.type != "MESH" or len(obj.data.vertices) != len(base) or len(keys) != len(deltas) + 1:
-            bad.append(f"{obj.name}: {obj.type}, {len(obj.data.vertices) if obj.type == 'MESH' else 0} vertices "
-                       f"(file {len(base)}), {len(keys)} shape keys (file {len(deltas)} targets + Basis)")
-    checks.record(f"every sheet ({len(sheets)}) is a mesh with the file's vertices and a shape key per target",
-                  len(sheets) == leaves and not bad, "; ".join(bad[:3]) or f"{len(sheets)} sheets")
-    meshes = {o.data.name for o in obj_of if o.type == "MESH" and o.data.shape_keys}
-    checks.record("every sheet has shape keys of its own (the importer copies a mesh whose weights are animated)",
-                  len(meshes) == len(sheets), f"{len(meshes)} meshes with shape keys for {len(sheets)} sheets")
+        sheet = obj_of[i]
+        parts = book.parts(i)
+        names = [book.name_of[p] for p in parts]
+        want = [f"{book.name_of[i]} {part}" for part in PARTS]
+        if sheet.type != "EMPTY" or "mesh" in book.nodes[i] or names != want:
+            bad.append(f"{sheet.name}: {sheet.type}, {'a mesh, ' if 'mesh' in book.nodes[i] else ''}parts {names} (want {want})")
+            continue
+        for p in parts:
+            obj = obj_of[p]
+            part_objects.append(obj)
+            base, deltas, _ = book.mesh(book.nodes[p]["mesh"])
+            keys = obj.data.shape_keys.key_blocks if obj.type == "MESH" and obj.data.shape_keys else []
+            if obj.type != "MESH" or obj.parent != sheet or len(obj.data.vertices) != len(base) or len(keys) != len(deltas) + 1:
+                bad.append(f"{obj.name}: {obj.type} under {obj.parent.name if obj.parent else None}, "
+                           f"{len(obj.data.vertices) if obj.type == 'MESH' else 0} vertices (file {len(base)}), "
+                           f"{len(keys)} shape keys (file {len(deltas)} targets + Basis)")
+        _, order = book.leaf_mesh(i)
+        count = book.gltf.doc["accessors"][book.doc["meshes"][book.nodes[parts[0]]["mesh"]]["primitives"][0]
+                                           ["attributes"]["POSITION"]]["count"]
+        if order is None or set(order.tolist()) != set(range(count)):
+            bad.append(f"{sheet.name}: its parts do not show every position of one vertex set ({count})")
+    checks.record(f"every sheet ({len(sheets)}) is an empty holding its leaf's parts {', '.join(PARTS)}, each a mesh "
+                  "with the file's vertices and a shape key per target, together the leaf's whole vertex set",
+                  len(sheets) == leaves and not bad, "; ".join(bad[:3]) or f"{len(sheets)} sheets, {len(part_objects)} parts")
+    meshes = {o.data.name for o in part_objects if o.type == "MESH" and o.data.shape_keys}
+    checks.record("every part has shape keys of its own (the importer copies a mesh whose weights are animated)",
+                  len(meshes) == len(part_objects), f"{len(meshes)} meshes with shape keys for {len(part_objects)} parts")
 
     # ---- 3. every clip an action -------------------------------------------
     problems, wanted = [], set()
@@ -441,7 +485,7 @@ def run(args, checks):
     exact = Exact(args.reference)
     meta = exact.meta
     duration = float(extras.get("duration", 0.0))
-    leaf_base, _, leaf_order = book.mesh(book.nodes[sheets[0]]["mesh"]) if sheets else (None, None, None)
+    leaf_base, leaf_order = book.leaf_mesh(sheets[0]) if sheets else (None, None)
     same_page = (exact.same_layout and leaf_order is not None and len(exact.base) > int(leaf_order.max())
                  and worst(exact.base[leaf_order], leaf_base) <= 1e-7)
     ref_ok = (meta.get("turn") == extras.get("turn") and meta.get("direction") == extras.get("direction")
@@ -470,15 +514,20 @@ def run(args, checks):
         moved = {c.node for c in channels}
         kind, _, number = clip.partition("_")
         leaf = int(number) if kind in ("turn", "back") and number.isdigit() else None
-        # Every mesh the clip moves (a leaf's sheet; the covers under open's and close's
-        # hinges) and, for a leaf's clip, that leaf's sheet whatever the clip moves.
+        # The leaf's parts (front, back, rim), whatever the clip moves.
+        sheet = book.sheet_of(leaf) if leaf is not None else None
+        leaf_parts = book.parts(sheet) if sheet is not None else []
+        # Every mesh the clip moves (a leaf's parts; the covers under open's and close's
+        # hinges) and, for a leaf's clip, that leaf's parts.
         mesh_nodes = sorted(i for i, n in enumerate(book.nodes) if "mesh" in n and (
-            any(m in moved for m in ancestors(book, i)) or (leaf is not None and book.name_of[i] == f"sheet_{leaf:04d}")))
+            any(m in moved for m in ancestors(book, i)) or i in leaf_parts))
         if leaf is not None:
             drives = sorted((book.name_of[c.node], c.path) for c in channels)
-            want = sorted([(f"leaf_{leaf:04d}", "rotation"), (f"sheet_{leaf:04d}", "weights")])
-            checks.record(f"{clip}: the clip drives leaf_{leaf:04d}'s rotation and sheet_{leaf:04d}'s weights, "
-                          "nothing else", drives == want, f"it drives {drives}")
+            want = sorted([(f"leaf_{leaf:04d}", "rotation")] + [(f"sheet_{leaf:04d} {p}", "weights") for p in PARTS])
+            curls = {c.sampler for c in channels if c.path == "weights"}
+            checks.record(f"{clip}: the clip drives leaf_{leaf:04d}'s rotation and the weights of sheet_{leaf:04d}'s "
+                          f"{', '.join(PARTS)} from one sampler, nothing else", drives == want and len(curls) == 1,
+                          f"it drives {drives} from {len(curls)} weights samplers")
         weights = [c for c in channels if c.path == "weights"]
         rotations = [c for c in channels if c.path == "rotation"]
         key_times = sorted({float(x) for c in (weights or rotations) for x in c.times})
@@ -487,26 +536,33 @@ def run(args, checks):
         file_at = exact_at = None
         for t in key_times:
             show(scene, t)
+            seen = {}
             for n in mesh_nodes:
                 _, shown = pc.evaluated_positions(obj_of[n])
-                shown = pc.blender_to_gltf(shown)
+                shown = seen[n] = pc.blender_to_gltf(shown)
                 want = book.shown(clip, t, n)
                 d = worst(shown, want) if len(shown) == len(want) else math.inf
                 if d > file_worst:
                     file_worst, file_at = d, f"{obj_of[n].name} at {t:.4f} s"
-                if leaf is not None and book.name_of[n] == f"sheet_{leaf:04d}":
-                    turn_time = t if kind == "turn" else duration - t
-                    e = worst(shown, exact.leaf(turn_time, leaf, extras)[leaf_order]) if len(shown) == len(leaf_order) else math.inf
-                    if e > exact_worst:
-                        exact_worst, exact_at = e, f"{t:.4f} s"
+            if leaf_parts:
+                # The leaf: its three parts one after the other, against the exact turn at
+                # the vertices each part shows.
+                shown = numpy.concatenate([seen[p] for p in leaf_parts])
+                _, order = book.leaf_mesh(sheet)
+                turn_time = t if kind == "turn" else duration - t
+                e = (worst(shown, exact.leaf(turn_time, leaf, extras)[order])
+                     if order is not None and len(shown) == len(order) else math.inf)
+                if e > exact_worst:
+                    exact_worst, exact_at = e, f"{t:.4f} s"
         what = "the curl's keys (the weights' sampler)" if weights else "its keys"
         names = ", ".join(obj_of[n].name for n in mesh_nodes)
-        checks.record(f"{clip}: at {what}, Blender's evaluated {names} is what the file says (glTF's sampler "
+        checks.record(f"{clip}: at {what}, Blender's evaluated {names} {'are' if len(mesh_nodes) > 1 else 'is'} what the file says (glTF's sampler "
                       f"and node transforms) within {args.tolerance:g} m", file_worst <= args.tolerance
                       and mesh_nodes, f"{len(key_times)} keys, worst {file_worst:.2e} m" + (f" ({file_at})" if file_at else ""))
         if leaf is not None:
             checks.record(f"{clip}: at the curl's keys, Blender's leaf {leaf} is the exact turn placed about the axle "
-                          f"within {args.tolerance:g} m", exact_worst <= args.tolerance and bool(weights),
+                          f"(its {', '.join(PARTS)}) within {args.tolerance:g} m",
+                          exact_worst <= args.tolerance and bool(weights) and len(leaf_parts) == len(PARTS),
                           f"{len(key_times)} keys, worst {exact_worst:.2e} m" + (f" at {exact_at}" if exact_at else ""))
         if weights and rotations:
             # At the rotation's keys: the pivots' rotation is the file's key; the mesh is between
