@@ -18,7 +18,8 @@
 // three.js's GLTFLoader loads the book and:
 //   1. its clips are turn_0001 … turn_N, back_0001 … back_N and, with covers, open and
 //      close, in the file's order; THREE.AnimationClip.findByName finds every one, and each
-//      clip's tracks bind to its leaf's pivot and sheet only (open and close: the hinges);
+//      clip's tracks bind to its leaf's pivot and three parts only (the nodes sheet_NNNN
+//      front, back and rim, a Mesh each; open and close: the hinges);
 //   2. each clip of --clips (default turn_0001, a middle turn, back_0001, the last back,
 //      open, close) is played alone in a freshly loaded scene with an AnimationMixer
 //      (LoopOnce, clampWhenFinished), advanced 1/HZ s a step (--rate, default 240) through
@@ -31,7 +32,8 @@
 //          exactly where it was in the scene as loaded, with no clip playing;
 //        - what it moves is what the file says at that instant, within 1e-6 m, and holds
 //          its last pose after the end;
-//        - the turning leaf against the exact turn (the reference at that instant, the cubic
+//        - the turning leaf (its three parts together: they show every vertex of the leaf's
+//          one vertex set) against the exact turn (the reference at that instant, the cubic
 //          through its four nearest keys between them, placed where the README's book model
 //          puts leaf i about the axle; back_NNNN: the turn at duration - t): its paper's
 //          stretch within the book's stated playback stretch and every vertex within its
