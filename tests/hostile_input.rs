@@ -227,6 +227,10 @@ fn special_files_broken_images_and_bombs_are_refused_without_hanging() {
     mkfifo(&d.join("cache.obj"));
     std::fs::create_dir(d.join("folder.png")).unwrap();
     std::fs::create_dir(d.join("folder.toml")).unwrap();
+    // A folder of pages whose second page is a FIFO.
+    std::fs::create_dir(d.join("pages")).unwrap();
+    std::fs::copy(fixture("front.png"), d.join("pages/1.png")).unwrap();
+    mkfifo(&d.join("pages/2.png"));
     std::fs::write(d.join("bomb.gltf"), sparse_bomb(1 << 24)).unwrap();
     assert!(std::fs::metadata(d.join("bomb.gltf")).unwrap().len() < 600);
     // Many primitives, each with its own zero-filled POSITION: a few KB of them aborted on
@@ -246,6 +250,12 @@ fn special_files_broken_images_and_bombs_are_refused_without_hanging() {
     let device = "it is a character device, not a regular file";
     let folder = "it is a folder, not a regular file";
     let mut cases = vec![
+        case(
+            &["book", "-o", "out.glb", "pages"],
+            3,
+            "2.png: cannot read the image of page 2: it is a FIFO",
+        ),
+        case(&["book", "-o", "out.glb", "fifo.toml"], 3, fifo),
         case(&["export", "-o", "out.glb", "--front", "fifo.png"], 3, fifo),
         case(&["export", "-o", "out.glb", "--back", "fifo.jpg"], 3, fifo),
         case(

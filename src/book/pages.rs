@@ -48,7 +48,8 @@ fn is_image_name(path: &Path) -> bool {
 }
 
 /// The PNG and JPEG files of `folder` (by their extension; hidden files and sub-folders left
-/// out), in [`natural_order`] of their names: a book's pages, page 1 first.
+/// out, and anything else with such a name kept, to be refused when read if it is not a
+/// regular file), in [`natural_order`] of their names: a book's pages, page 1 first.
 ///
 /// Errors: [`Error::InvalidInput`] when `folder` is missing or holds no image,
 /// [`Error::Io`] when it cannot be read.
@@ -68,9 +69,12 @@ pub fn images_in(folder: &Path) -> Result<Vec<PathBuf>> {
         let entry = entry.map_err(|e| Error::io(folder, e))?;
         let path = entry.path();
         let name = entry.file_name().to_string_lossy().into_owned();
-        let is_file = entry.file_type().map_err(|e| Error::io(&path, e))?.is_file()
-            || std::fs::metadata(&path).is_ok_and(|m| m.is_file());
-        if !name.starts_with('.') && is_file && is_image_name(&path) {
+        // Sub-folders are left out; anything else with an image's name is a page, so that a
+        // FIFO or a device named 3.png is refused when it is read (it is a FIFO, not a
+        // regular file) rather than quietly moving every later page up by one.
+        let is_dir = entry.file_type().map_err(|e| Error::io(&path, e))?.is_dir()
+            || std::fs::metadata(&path).is_ok_and(|m| m.is_dir());
+        if !name.starts_with('.') && !is_dir && is_image_name(&path) {
             names.push((name, path));
         }
     }
