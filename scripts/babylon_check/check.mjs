@@ -46,7 +46,7 @@ import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import crypto from 'node:crypto';
 import { chromium } from 'playwright-core';
-import { usageFor, parseArgs, requireInstalled, startServer, runPage, checksOf, writeScreenshots, report } from '../browser/runner.mjs';
+import { usageFor, parseArgs, requireInstalled, existingFile, startServer, runPage, checksOf, writeScreenshots, report } from '../browser/runner.mjs';
 
 const HERE = path.dirname(fileURLToPath(import.meta.url));
 const MODULES = ['@babylonjs/core', '@babylonjs/loaders', 'esbuild', 'playwright-core'];
@@ -80,8 +80,7 @@ function validate(opts) {
   if (opts.maxError !== null && !(opts.maxError > 0)) usage('--max-error must be a positive number');
   if (opts.reference !== null) {
     if (!/\.glb$/i.test(opts.reference)) usage('--reference must be a .glb');
-    opts.referencePath = path.resolve(opts.reference);
-    if (!fs.existsSync(opts.referencePath) || !fs.statSync(opts.referencePath).isFile()) usage(`no such file: ${opts.reference}`);
+    opts.referencePath = existingFile(opts.reference, usage);
   }
 }
 

@@ -79,6 +79,14 @@ export function parseArgs(argv, { usage, defaults, missing, options = {}, valida
   return opts;
 }
 
+// The absolute path of `file`, an option's value that must name a regular file (or a usage
+// error saying it does not).
+export function existingFile(file, usage) {
+  const resolved = path.resolve(file);
+  if (!fs.existsSync(resolved) || !fs.statSync(resolved).isFile()) usage(`no such file: ${file}`);
+  return resolved;
+}
+
 // Exits 2, naming the command that installs them, unless every package is in dir/node_modules.
 export function requireInstalled(dir, packages) {
   for (const m of packages) {

@@ -47,7 +47,7 @@ import path from 'node:path';
 import fs from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
-import { usageFor, parseArgs, requireInstalled, fileUnder, startServer, runPage, checksOf, report } from '../browser/runner.mjs';
+import { usageFor, parseArgs, requireInstalled, existingFile, fileUnder, startServer, runPage, checksOf, report } from '../browser/runner.mjs';
 
 const HERE = path.dirname(fileURLToPath(import.meta.url));
 const THREE_DIR = path.join(HERE, 'node_modules', 'three');
@@ -67,8 +67,7 @@ async function main() {
       if (!/^[A-Za-z0-9_,]*$/.test(o.clips)) usage('--clips must be clip names separated by commas');
       if (!['curl', 'all'].includes(o.halfway)) usage('--halfway must be curl or all');
       if (o.reference !== null) {
-        o.referencePath = path.resolve(o.reference);
-        if (!fs.existsSync(o.referencePath) || !fs.statSync(o.referencePath).isFile()) usage(`no such file: ${o.reference}`);
+        o.referencePath = existingFile(o.reference, usage);
       }
     },
   });

@@ -42,7 +42,7 @@ import path from 'node:path';
 import fs from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
-import { usageFor, parseArgs, requireInstalled, fileUnder, startServer, runPage, checksOf, writeScreenshots, report } from '../browser/runner.mjs';
+import { usageFor, parseArgs, requireInstalled, existingFile, fileUnder, startServer, runPage, checksOf, writeScreenshots, report } from '../browser/runner.mjs';
 
 const HERE = path.dirname(fileURLToPath(import.meta.url));
 const THREE_DIR = path.join(HERE, 'node_modules', 'three');
@@ -66,8 +66,7 @@ async function main() {
     if (!(o.rate > 0 && o.rate <= 10000)) usage('--rate must be a number of instants a second in (0, 10000]');
     if (o.maxError !== null && !(o.maxError > 0)) usage('--max-error must be a positive number');
     if (o.reference !== null) {
-      o.referencePath = path.resolve(o.reference);
-      if (!fs.existsSync(o.referencePath) || !fs.statSync(o.referencePath).isFile()) usage(`no such file: ${o.reference}`);
+      o.referencePath = existingFile(o.reference, usage);
     }
   } });
   requireInstalled(HERE, ['three']);
