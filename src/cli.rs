@@ -80,6 +80,7 @@ const BOOK_HELP: &str = "Examples:
   pagecurl book -o book.glb scans/                           a page a PNG/JPEG, in natural order
   pagecurl book -o manga.glb p1.png p2.png p3.png --direction rtl --paper b6-jis --cover soft
   pagecurl book -o book.gltf pages/ --front-cover front.jpg  .gltf + .bin, images beside
+  pagecurl book -o book.glb mybook.toml                      pages, covers and options from a book file
 
 Clips: turn_0001 turns leaf 1 (pages 1 and 2) over, back_0001 turns it back, and so on;
 open and close move the front cover. Each plays from the spread it belongs to.
@@ -277,7 +278,9 @@ struct BookArgs {
     output: PathBuf,
 
     /// The pages: PNG or JPEG images, page 1 first (the front of leaf 1, page 2 its back,
-    /// …), or folders of them, whose images are taken in natural order (2.png before 10.png).
+    /// …), or folders of them, whose images are taken in natural order (2.png before 10.png);
+    /// or one book file (.toml) that lists the pages, covers and options (see
+    /// fixtures/book-example.toml); options on the command line take the place of the file's.
     #[arg(value_name = "PAGES")]
     page_images: Vec<PathBuf>,
 
