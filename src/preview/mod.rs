@@ -329,25 +329,7 @@ impl Prints {
                 Part::Back => &options.back_image,
                 _ => &options.front_image,
             };
-            let (width, height, rgb) = image.rgb().map_err(|message| Error::InvalidInput {
-                path: path.clone().unwrap_or_default(),
-                message,
-            })?;
-            let texels = rgb
-                .chunks_exact(3)
-                .map(|c| {
-                    Vec3::new(
-                        srgb8_to_linear(c[0]),
-                        srgb8_to_linear(c[1]),
-                        srgb8_to_linear(c[2]),
-                    )
-                })
-                .collect();
-            let texture = Some(Texture {
-                width,
-                height,
-                texels,
-            });
+            let texture = Some(Texture::decode(&image, path.as_deref().unwrap_or(Path::new("")))?);
             match image.part {
                 Part::Back => prints.back = texture,
                 _ => prints.front = texture,
