@@ -1179,7 +1179,7 @@ fn with_book_file(args: BookArgs, matches: Option<&ArgMatches>) -> Result<BookAr
     let listed = pagecurl::book::book_file_arguments(&file).map_err(|e| report(&e))?;
     let mut argv: Vec<std::ffi::OsString> = vec!["pagecurl".into(), "book".into(), "-o".into()];
     argv.push(args.output.clone().into_os_string());
-    argv.extend(listed);
+    argv.extend(listed.iter().cloned());
     let mut book = match Cli::try_parse_from(&argv) {
         Ok(Cli {
             command: Command::Book(book),
@@ -1197,8 +1197,7 @@ fn with_book_file(args: BookArgs, matches: Option<&ArgMatches>) -> Result<BookAr
     };
     let given = |id: &str| matches.and_then(|m| m.value_source(id)) == Some(ValueSource::CommandLine);
     // The options the file set (their long names), for messages about their values.
-    let file_only: Vec<String> = pagecurl::book::book_file_arguments(&file)
-        .unwrap_or_default()
+    let file_only: Vec<String> = listed
         .iter()
         .filter_map(|a| a.to_str()?.strip_prefix("--").map(str::to_owned))
         .filter(|long| !long.is_empty())
