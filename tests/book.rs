@@ -695,6 +695,58 @@ fn a_wrong_stack_height_or_gutter_is_caught_crossing() {
     }
 }
 
+#[test]
+fn inspect_measures_how_close_the_leaves_come_and_sees_one_pass_through_another() {
+    let gap = |book: &Book, name: &str| {
+        let (_dir, path) = write(book, name);
+        pagecurl::inspect::inspect(&path)
+            .unwrap()
+            .leaf_gap
+            .unwrap_or_else(|| panic!("{name}: no leaf gap"))
+    };
+    for book in [
+        small(6),
+        Book {
+            direction: Direction::Rtl,
+            orientation: Orientation::Upright,
+            open_at: 5,
+            ..small(5)
+        },
+    ] {
+        let g = gap(&book, "right.glb");
+        let h = book.thickness;
+        // Every clip that moves a leaf, each closest where the leaves lie on each other.
+        assert_eq!(g.moving_clips, 2 * book.pages.leaves());
+        assert_eq!(g.measured_clips, g.moving_clips);
+        assert_eq!(g.paper, Some(h));
+        for c in &g.clips {
+            assert!(
+                (c.closest - h).abs() < 1e-3 * h,
+                "{}: {} against {h}",
+                c.name,
+                c.closest
+            );
+        }
+        assert!((g.closest - h).abs() < 1e-3 * h, "{}", g.closest);
+    }
+    // The stacks overlapping at the gutter: a landing leaf lies under the top of the stack it
+    // left, through it.
+    let g = gap(
+        &Book {
+            flaw: Some(Flaw::Gutter(-1.0)),
+            open_at: 3,
+            ..small(4)
+        },
+        "wrong.glb",
+    );
+    assert!(g.closest < -1e-4, "{g:?}");
+    // A book of more clips than are measured: the first and the last among them.
+    let g = gap(&small(14), "many.glb");
+    assert_eq!((g.moving_clips, g.measured_clips), (28, 24));
+    assert_eq!(g.clips.first().map(|c| c.name.as_str()), Some("turn_0001"));
+    assert_eq!(g.clips.last().map(|c| c.name.as_str()), Some("back_0014"));
+}
+
 /// The exact turn of leaf `leaf` at playback time `time`: its mid-surface in the book's page
 /// frame, placed as the README's model says.
 fn exact_mid(book: &Book, leaf: usize, time: f64, back: bool) -> Vec<DVec3> {

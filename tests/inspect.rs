@@ -1060,6 +1060,14 @@ fn mutated_files_never_panic() {
     std::fs::write(d.join("c.pc2"), pc2_bytes(3, 2, &CACHE_FRAMES)).unwrap();
     std::fs::write(d.join("c.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
     std::fs::write(d.join("m.mdd"), mdd_bytes(2, 3, &CACHE_FRAMES)).unwrap();
+    // A book of two leaves: its nodes, clips and leaves' gap.
+    let book = pagecurl::Book {
+        pages: pagecurl::Pages::Plain(2),
+        grid: pagecurl::Grid { cols: 2, rows: 2 },
+        ..Default::default()
+    };
+    pagecurl::export_book(d.join("b.gltf"), &book).unwrap();
+    assert!(inspect(&d.join("b.gltf")).unwrap().leaf_gap.is_some());
 
     let seed = |inspect: &str, mutated: &str, text: bool| Seed {
         inspect: d.join(inspect),
@@ -1082,6 +1090,7 @@ fn mutated_files_never_panic() {
         seed("c.pc2", "c.pc2", false),
         seed("c.pc2", "c.obj", true),
         seed("m.mdd", "m.mdd", false),
+        seed("b.gltf", "b.gltf", true),
     ];
     for s in &seeds {
         ok(&s.inspect);

@@ -182,6 +182,7 @@ pub(super) fn inspect(path: &Path, kind: FileKind) -> Result<Report> {
         animation: None,
         playback: None,
         clips: Vec::new(),
+        leaf_gap: None,
         curl: None,
         notes,
     };

@@ -134,6 +134,9 @@ impl Report {
         if !self.clips.is_empty() {
             head.push(("clip play", clip_play_line(&self.clips)));
         }
+        if let Some(g) = &self.leaf_gap {
+            head.push(("leaf gap", leaf_gap_line(g)));
+        }
         if let Some(c) = &self.curl {
             head.push(("curl", curl_line(c)));
         }
@@ -310,6 +313,37 @@ fn clip_play_line(clips: &[crate::inspect::report::ClipPlayback]) -> String {
         ));
     }
     line
+}
+
+/// The head's line on how close a book's consecutive leaves come in its clips.
+fn leaf_gap_line(g: &crate::inspect::LeafGap) -> String {
+    let paper = g
+        .paper
+        .filter(|p| *p > 0.0)
+        .map(|p| format!(" = {:.3} × the paper's {} mm", g.closest / p, p * 1e3))
+        .unwrap_or_default();
+    let measured = if g.measured_clips == g.moving_clips {
+        format!("{} clips that move leaves", g.moving_clips)
+    } else {
+        format!(
+            "{} of the {} clips that move leaves, evenly spread",
+            g.measured_clips, g.moving_clips
+        )
+    };
+    format!(
+        "closest approach of two consecutive leaves' mid-surfaces {} m{paper}, {} and {} in {} at {:.4} s{}; {measured}, at every key and halfway between ({} instants in all)",
+        sci(g.closest),
+        crate::input::printable(&g.leaves[0]),
+        crate::input::printable(&g.leaves[1]),
+        crate::input::printable(&g.clip),
+        g.time,
+        if g.closest < 0.0 {
+            " (a leaf passes through the other)"
+        } else {
+            ""
+        },
+        g.instants,
+    )
 }
 
 /// The head's animation line.

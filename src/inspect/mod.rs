@@ -77,8 +77,8 @@ mod sidecar;
 
 pub use error::InspectError;
 pub use report::{
-    AnimationReport, ClaimedPlayback, CurlReport, Extreme, FrameCurl, FrameReport, PlaybackReport, Report,
-    Worst,
+    AnimationReport, ClaimedPlayback, ClipGap, ClipPlayback, CurlReport, Extreme, FrameCurl, FrameReport,
+    LeafGap, PlaybackReport, Report, Worst,
 };
 
 /// The kinds of file [`inspect`] reads: the formats export writes.

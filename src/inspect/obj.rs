@@ -335,6 +335,7 @@ pub(super) fn inspect(path: &Path) -> Result<Report> {
         animation: None,
         playback: None,
         clips: Vec::new(),
+        leaf_gap: None,
         curl: sidecar.as_ref().map(|s| s.report.clone()),
         notes,
     };

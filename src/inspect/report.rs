@@ -43,6 +43,8 @@ pub struct Report {
     /// For a file with several animations (a book's clips), each one's playback on the
     /// inspected mesh's morph targets; empty otherwise.
     pub clips: Vec<ClipPlayback>,
+    /// For a book in pagecurl's layout, how close its consecutive leaves come in its clips.
+    pub leaf_gap: Option<LeafGap>,
     /// pagecurl's curl parameters, if the file carries them.
     pub curl: Option<CurlReport>,
     /// Every frame, in order.
@@ -187,6 +189,46 @@ pub struct ClipPlayback {
     pub playback: Option<PlaybackReport>,
 }
 
+/// How close a book's consecutive leaves come as its clips play: the distance from each
+/// leaf's mid-surface (halfway between its faces) to the next one's, negative where a leaf
+/// has passed through the other. Leaves lying on each other are a paper's thickness apart.
+#[derive(Clone, Debug, Serialize)]
+#[non_exhaustive]
+pub struct LeafGap {
+    /// The closest approach, metres, in any clip measured.
+    pub closest: f64,
+    /// The clip it occurs in.
+    pub clip: String,
+    /// When, seconds into the clip.
+    pub time: f64,
+    /// The two leaves' nodes.
+    pub leaves: [String; 2],
+    /// The paper's thickness the book states, metres.
+    pub paper: Option<f64>,
+    /// Clips that move leaves.
+    pub moving_clips: usize,
+    /// Of those, the clips measured (all of them, or that many evenly spread).
+    pub measured_clips: usize,
+    /// Instants measured in all: every key of each clip and halfway between each two.
+    pub instants: usize,
+    /// Each measured clip's closest approach.
+    pub clips: Vec<ClipGap>,
+}
+
+/// One clip's closest approach of two consecutive leaves.
+#[derive(Clone, Debug, Serialize)]
+#[non_exhaustive]
+pub struct ClipGap {
+    /// The clip's name.
+    pub name: String,
+    /// Metres, as [`LeafGap::closest`].
+    pub closest: f64,
+    /// Seconds into the clip.
+    pub time: f64,
+    /// The two leaves' nodes.
+    pub leaves: [String; 2],
+}
+
 /// The playback figures a pagecurl file states.
 #[derive(Clone, Copy, Debug, Serialize)]
 #[non_exhaustive]
@@ -237,6 +279,7 @@ pub(super) struct Parts {
     pub(super) animation: Option<AnimationReport>,
     pub(super) playback: Option<PlaybackReport>,
     pub(super) clips: Vec<ClipPlayback>,
+    pub(super) leaf_gap: Option<LeafGap>,
     pub(super) curl: Option<CurlReport>,
     pub(super) notes: Vec<String>,
 }
@@ -283,6 +326,7 @@ impl Parts {
             animation: self.animation,
             playback: self.playback,
             clips: self.clips,
+            leaf_gap: self.leaf_gap,
             curl: self.curl,
             per_frame,
             worst,

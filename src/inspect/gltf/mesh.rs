@@ -287,6 +287,8 @@ impl Asset<'_> {
             Vec::new()
         };
 
+        let leaf_gap = self.leaf_gap(&mut notes)?;
+
         let source = source_line(
             &mesh_name(mi, mesh),
             mesh.primitives.len(),
@@ -319,6 +321,7 @@ impl Asset<'_> {
             animation,
             playback,
             clips,
+            leaf_gap,
             curl: curl.as_ref().map(|c| c.report.clone()),
             notes,
         };

@@ -27,6 +27,7 @@ mod accessors;
 mod animation;
 mod buffers;
 mod container;
+mod leaves;
 mod mesh;
 mod playback;
 

@@ -22,49 +22,84 @@ impl Sampler {
     /// The non-zero weights `(target, weight)` the sampler gives at `time`, for `targets`
     /// targets.
     fn weights(&self, targets: usize, time: f64) -> Vec<(usize, f64)> {
-        let n = self.times.len();
-        let block = |k: usize, b: usize| {
-            let start = k * self.per_key * targets + b * targets;
-            &self.outputs[start..start + targets]
-        };
-        let value = self.per_key / 2;
-        let one = |k: usize| -> Vec<(usize, f64)> {
-            block(k, value)
-                .iter()
-                .copied()
-                .enumerate()
-                .filter(|p| p.1 != 0.0)
-                .collect()
-        };
-        if n == 1 || time <= self.times[0] {
-            return one(0);
-        }
-        if time >= self.times[n - 1] {
-            return one(n - 1);
-        }
-        let k = self.times.partition_point(|&t| t <= time) - 1;
-        let dt = self.times[k + 1] - self.times[k];
-        let s = (time - self.times[k]) / dt;
-        let terms: Vec<(&[f64], f64)> = match self.interpolation {
-            "STEP" => vec![(block(k, 0), 1.0)],
-            "LINEAR" => vec![(block(k, 0), 1.0 - s), (block(k + 1, 0), s)],
-            _ => {
-                let (s2, s3) = (s * s, s * s * s);
-                vec![
-                    (block(k, 1), 2.0 * s3 - 3.0 * s2 + 1.0),
-                    (block(k, 2), dt * (s3 - 2.0 * s2 + s)),
-                    (block(k + 1, 1), -2.0 * s3 + 3.0 * s2),
-                    (block(k + 1, 0), dt * (s3 - s2)),
-                ]
-            }
-        };
-        (0..targets)
-            .filter_map(|j| {
-                let w: f64 = terms.iter().map(|(b, h)| h * b[j]).sum();
-                (w != 0.0).then_some((j, w))
-            })
-            .collect()
+        blend(
+            &self.times,
+            &self.outputs,
+            self.per_key,
+            targets,
+            self.interpolation,
+            time,
+        )
+        .into_iter()
+        .enumerate()
+        .filter(|p| p.1 != 0.0)
+        .collect()
     }
+}
+
+/// Where `time` falls among key `times` (sorted, at least one).
+pub(super) enum Bracket {
+    /// At or outside the keys: key k's value holds.
+    Key(usize),
+    /// Between keys k and k + 1, a fraction `s` of the way, `dt` apart.
+    Between { k: usize, s: f64, dt: f64 },
+}
+
+/// [`Bracket`] of `time` among `times`.
+pub(super) fn bracket(times: &[f64], time: f64) -> Bracket {
+    let n = times.len();
+    if n == 1 || time <= times[0] {
+        return Bracket::Key(0);
+    }
+    if time >= times[n - 1] {
+        return Bracket::Key(n - 1);
+    }
+    // Clamped: keys out of order (which the validator refuses) must not index past the ends.
+    let k = times.partition_point(|&t| t <= time).clamp(1, n - 1) - 1;
+    let dt = times[k + 1] - times[k];
+    Bracket::Between {
+        k,
+        s: (time - times[k]) / dt,
+        dt,
+    }
+}
+
+/// A sampler's output at `time`, as the glTF specification defines STEP, LINEAR and
+/// CUBICSPLINE, component by component: `width` values a key (`per_key` × `width` floats
+/// a key in `outputs`: 3 × for CUBICSPLINE's in-tangent, value and out-tangent). LINEAR
+/// here is the componentwise blend (a rotation's is a spherical one, which the caller does).
+pub(super) fn blend(
+    times: &[f64],
+    outputs: &[f64],
+    per_key: usize,
+    width: usize,
+    interpolation: &str,
+    time: f64,
+) -> Vec<f64> {
+    let block = |k: usize, b: usize| {
+        let start = k * per_key * width + b * width;
+        &outputs[start..start + width]
+    };
+    let (k, s, dt) = match bracket(times, time) {
+        Bracket::Key(k) => return block(k, per_key / 2).to_vec(),
+        Bracket::Between { k, s, dt } => (k, s, dt),
+    };
+    let terms: Vec<(&[f64], f64)> = match interpolation {
+        "STEP" => vec![(block(k, 0), 1.0)],
+        "LINEAR" => vec![(block(k, 0), 1.0 - s), (block(k + 1, 0), s)],
+        _ => {
+            let (s2, s3) = (s * s, s * s * s);
+            vec![
+                (block(k, 1), 2.0 * s3 - 3.0 * s2 + 1.0),
+                (block(k, 2), dt * (s3 - 2.0 * s2 + s)),
+                (block(k + 1, 1), -2.0 * s3 + 3.0 * s2),
+                (block(k + 1, 0), dt * (s3 - s2)),
+            ]
+        }
+    };
+    (0..width)
+        .map(|j| terms.iter().map(|(b, h)| h * b[j]).sum())
+        .collect()
 }
 
 /// Plays `sampler` on the mesh whose base is `base` and whose targets' POSITION deltas are
