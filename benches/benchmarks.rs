@@ -258,8 +258,11 @@ fn book(out: &mut dyn Write, plan: &Plan, dir: &Path) -> std::io::Result<()> {
         "`pagecurl::export_book` to `.glb`, hard covers, default page and grid; median of {} rounds. One page's `.glb` of the same grid: {page} bytes.\n",
         plan.rounds
     )?;
-    writeln!(out, "| leaves | clips | time | bytes | × one page |")?;
-    writeln!(out, "|---|---|---|---|---|")?;
+    writeln!(
+        out,
+        "| leaves | clips | time | bytes | × one page | `inspect` (clips measured for the leaf gap) |"
+    )?;
+    writeln!(out, "|---|---|---|---|---|---|")?;
     for &leaves in plan.books {
         let book = pagecurl::Book {
             pages: pagecurl::Pages::Plain(leaves),
@@ -271,14 +274,21 @@ fn book(out: &mut dyn Write, plan: &Plan, dir: &Path) -> std::io::Result<()> {
             pagecurl::export_book(&path, &book).expect("benchmark book");
         };
         let t = race(plan.rounds, &mut [&mut e])[0];
+        let mut measured = 0;
+        let mut i = || {
+            let report = pagecurl::inspect::inspect(&path).expect("benchmark book inspected");
+            measured = report.leaf_gap.map_or(0, |g| g.measured_clips);
+        };
+        let ti = race(plan.rounds, &mut [&mut i])[0];
         std::fs::remove_file(&path)?;
         writeln!(
             out,
-            "| {leaves} | {} | {:.2} s | {} | {:.2} |",
+            "| {leaves} | {} | {:.2} s | {} | {:.2} | {:.2} s ({measured}) |",
             summary.clips.len(),
             t.as_secs_f64(),
             summary.bytes,
-            summary.bytes as f64 / page as f64
+            summary.bytes as f64 / page as f64,
+            ti.as_secs_f64(),
         )?;
     }
     writeln!(out)?;

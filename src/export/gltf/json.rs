@@ -60,7 +60,7 @@ fn sparse_weights(
 }
 
 /// Per-component minimum and maximum of an accessor.
-pub(super) type Bounds = (Vec<f32>, Vec<f32>);
+pub(crate) type Bounds = (Vec<f32>, Vec<f32>);
 
 /// Where a `.gltf`'s companion files go (a `.glb` has none: everything is in its buffer).
 pub(super) struct Companions {
@@ -373,7 +373,9 @@ fn target(content: Content) -> Option<Target> {
     }
 }
 
-fn accessor(
+/// An accessor of `count` elements at `offset` in `view`, its bounds written as the
+/// shortest decimals that read back as the same `f32`.
+pub(crate) fn accessor(
     root: &mut json::Root,
     view: json::Index<json::buffer::View>,
     offset: u64,
@@ -509,7 +511,7 @@ fn animation(
 }
 
 /// Percent-encodes a file name for use as a relative URI.
-fn uri_escape(name: &str) -> String {
+pub(crate) fn uri_escape(name: &str) -> String {
     let mut out = String::with_capacity(name.len());
     for b in name.bytes() {
         if b.is_ascii_alphanumeric() || b"-._~".contains(&b) {

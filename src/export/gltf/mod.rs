@@ -26,7 +26,7 @@
 
 mod bin;
 pub(crate) mod glb;
-mod json;
+pub(crate) mod json;
 mod meshopt;
 mod pack;
 mod plan;
