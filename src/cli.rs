@@ -81,9 +81,11 @@ const BOOK_HELP: &str = "Examples:
   pagecurl book -o manga.glb p1.png p2.png p3.png --direction rtl --paper b6-jis --cover soft
   pagecurl book -o book.gltf pages/ --front-cover front.jpg  .gltf + .bin, images beside
   pagecurl book -o book.glb mybook.toml                      pages, covers and options from a book file
+  pagecurl book -o book.glb --pages 60 --riffle 8            and a clip riffle that flips through 8 leaves
 
 Clips: turn_0001 turns leaf 1 (pages 1 and 2) over, back_0001 turns it back, and so on;
-open and close move the front cover. Each plays from the spread it belongs to.
+open and close move the front cover; riffle (with --riffle) flips through leaves from the
+spread the book lies open at. Each plays from the spread it belongs to.
 
 Exit status: 0 success, 2 usage error (bad option or combination), 3 invalid input \
 (a file that is missing, not a regular file, too large or not valid), 4 I/O error, 130 \
@@ -156,7 +158,8 @@ enum Command {
     Book(BookArgs),
     /// Inspect an animated mesh: a .glb/.gltf with morph targets, an OBJ sequence (give any
     /// of its frames) or a point cache (.pc2, .mdd); frames, vertices, triangles and, per
-    /// frame, edge-length error against the first frame, lowest point and normal length error.
+    /// frame, edge-length error against the first frame, lowest point and normal length error;
+    /// for a book, its clips played and how close its leaves come.
     #[command(after_help = INSPECT_HELP)]
     Inspect {
         /// The file to inspect.
@@ -335,6 +338,18 @@ struct BookArgs {
         allow_hyphen_values = true
     )]
     open_at: usize,
+
+    /// Add a clip `riffle` that flips through N leaves from the spread the book lies open
+    /// at, each starting its turn an eighth of --duration after the one before [default: 0,
+    /// none; 2 to 16].
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = 0,
+        hide_default_value = true,
+        allow_hyphen_values = true
+    )]
+    riffle: usize,
 
     /// Every clip's length in seconds [default: 1; 0.001 to 100000].
     #[arg(long, value_name = "SECONDS", value_parser = parse_duration, allow_hyphen_values = true)]
@@ -1135,6 +1150,7 @@ impl BookArgs {
                 back: self.back_cover.clone(),
             },
             open_at: self.open_at,
+            riffle: self.riffle,
             size,
             grid: self.grid,
             thickness: self.thickness,
@@ -1226,6 +1242,7 @@ fn with_book_file(args: BookArgs, matches: Option<&ArgMatches>) -> Result<BookAr
         inside_back_cover,
         back_cover,
         open_at,
+        riffle,
         duration,
         grid,
         direction,
@@ -1298,8 +1315,16 @@ fn book(args: BookArgs) -> ExitCode {
                 pagecurl::Cover::None => String::new(),
                 c => format!(" in {} covers", c.name()),
             };
+            let riffle = s.riffle_gap.map_or(String::new(), |g| {
+                format!(
+                    "; riffle of {} leaves, their mid-surfaces at least {} m apart ({:.3} × the paper)",
+                    book.riffle,
+                    short_sci(g),
+                    g / book.thickness
+                )
+            });
             let line = format!(
-                "wrote {} ({}): {} leaves ({} pages){cover}, {} clips, {} keys ({} morph targets, shared by every leaf), {} vertices a leaf, {} bytes; at keyframes: paper edge error {}, face edge error {}; in playback (cubic, at {} Hz and between keys): paper stretch {}, position error {} page heights; leaves overlap by {} m\n",
+                "wrote {} ({}): {} leaves ({} pages){cover}, {} clips, {} keys ({} morph targets, shared by every leaf), {} vertices a leaf, {} bytes; at keyframes: paper edge error {}, face edge error {}; in playback (cubic, at {} Hz and between keys): paper stretch {}, position error {} page heights; leaves overlap by {} m{riffle}\n",
                 printable(&output),
                 s.format.name(),
                 s.leaves,

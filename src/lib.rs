@@ -44,6 +44,7 @@ pub mod preview;
 mod sample;
 #[cfg(feature = "shader")]
 pub mod shader;
+mod surface;
 pub mod turn;
 
 pub use crate::book::{

@@ -34,6 +34,9 @@ pub const OBJ_MAX_BYTES: u64 = 64 << 30;
 
 /// Leaves in a book (`pagecurl book --pages`, or images / 2).
 pub const BOOK_LEAVES: RangeInclusive<usize> = 1..=10_000;
+
+/// Leaves a book's `riffle` clip flips through (0: no riffle clip).
+pub const RIFFLE_LEAVES: RangeInclusive<usize> = 2..=16;
 /// A book's boards' (and spine's) thickness, in metres (`--board`).
 pub const BOARD_M: RangeInclusive<f64> = 1e-5..=0.02;
 /// How far a book's boards reach past its pages, in metres (`--margin`).

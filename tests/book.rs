@@ -388,6 +388,14 @@ impl Scene {
         sheets.into_iter().map(|s| s.1).collect()
     }
 
+    /// The sheets the riffle clip turns (their pivots are its channels' nodes), in order.
+    fn riffled(&self) -> Vec<usize> {
+        let driven: Vec<usize> = self.clips["riffle"].iter().map(|c| c.node).collect();
+        (self.sheets().into_iter())
+            .filter(|&s| self.nodes[s].parent.is_some_and(|p| driven.contains(&p)))
+            .collect()
+    }
+
     fn boards(&self) -> Vec<usize> {
         ["back cover", "spine", "front cover"]
             .iter()
@@ -399,7 +407,14 @@ impl Scene {
     /// ends), every leaf after it where its `turn_` clip starts, the covers open.
     fn before(&self, clip: &str) -> Pose {
         let leaves = self.sheets().len();
-        let own = clip.split('_').nth(1).map(|n| n.parse::<usize>().unwrap());
+        // A riffle starts where its first leaf's turn does.
+        let own = match clip {
+            "riffle" => self
+                .riffled()
+                .first()
+                .map(|&s| self.sheets().iter().position(|&x| x == s).unwrap() + 1),
+            _ => clip.split('_').nth(1).map(|n| n.parse::<usize>().unwrap()),
+        };
         let mut pose = Pose::default();
         for i in 1..=leaves {
             let channels = &self.clips[&format!("turn_{}", label(i, leaves))];
@@ -583,6 +598,8 @@ fn play(path: &Path, book: &Book, rate: f64, which: impl Fn(&str) -> bool) -> (V
         let moving: Vec<usize> = if name.starts_with("turn") || name.starts_with("back") {
             let i: usize = name[5..].parse().unwrap();
             vec![sheets[i - 1]]
+        } else if name == "riffle" {
+            scene.riffled()
         } else {
             scene
                 .boards()
@@ -590,7 +607,7 @@ fn play(path: &Path, book: &Book, rate: f64, which: impl Fn(&str) -> bool) -> (V
                 .filter(|&b| scene.nodes[b].name != "back cover")
                 .collect()
         };
-        let end = channels[0].end();
+        let end = channels.iter().map(Channel::end).fold(0.0, f64::max);
         let n = (rate * end).ceil() as usize;
         let mut instants: Vec<f64> = (0..=n).map(|k| end * k as f64 / n as f64).collect();
         instants.extend(channels[0].times.windows(2).map(|w| 0.5 * (w[0] + w[1])));
@@ -607,8 +624,10 @@ fn play(path: &Path, book: &Book, rate: f64, which: impl Fn(&str) -> bool) -> (V
                 &blocks,
                 &format!("{name} at {time:.4}"),
             ));
-            if name.starts_with("turn") || name.starts_with("back") {
-                stretch = stretch.max(paper_stretch(&scene, moving[0], &pose, g));
+            if name.starts_with("turn") || name.starts_with("back") || name == "riffle" {
+                for &m in &moving {
+                    stretch = stretch.max(paper_stretch(&scene, m, &pose, g));
+                }
             }
         }
         found.truncate(3);
@@ -745,6 +764,106 @@ fn inspect_measures_how_close_the_leaves_come_and_sees_one_pass_through_another(
     assert_eq!((g.moving_clips, g.measured_clips), (28, 24));
     assert_eq!(g.clips.first().map(|c| c.name.as_str()), Some("turn_0001"));
     assert_eq!(g.clips.last().map(|c| c.name.as_str()), Some("back_0014"));
+}
+
+#[test]
+fn a_riffle_flips_its_leaves_a_spacing_apart_from_the_open_spread_and_none_crosses() {
+    let book = Book {
+        riffle: 4,
+        open_at: 5,
+        ..small(9)
+    };
+    let (dir, path) = write(&book, "riffle.glb");
+    let scene = load(&path);
+    assert_eq!(scene.clip_order.last().map(String::as_str), Some("riffle"));
+    // Leaves 3 to 6: the spread at page 5 has leaves 1 and 2 turned.
+    let sheets = scene.sheets();
+    assert_eq!(scene.riffled(), sheets[2..6].to_vec());
+    // Each leaf's rotation is its turn's, a spacing later than the one before.
+    let spacing = pagecurl::book::RIFFLE_SPACING * book.duration;
+    let riffle = &scene.clips["riffle"];
+    for (j, &s) in scene.riffled().iter().enumerate() {
+        let pivot = scene.nodes[s].parent.unwrap();
+        let turn = &scene.clips[&format!("turn_{}", label(j + 3, 9))];
+        let (ours, theirs) = (
+            riffle.iter().find(|c| c.node == pivot && c.rotation).unwrap(),
+            turn.iter().find(|c| c.node == pivot && c.rotation).unwrap(),
+        );
+        for t in [0.1, 0.37, 0.5, 0.81] {
+            let (a, b) = (ours.at(t + j as f64 * spacing), theirs.at(t));
+            assert!(
+                a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-6),
+                "leaf {}: {a:?} {b:?}",
+                j + 3
+            );
+        }
+    }
+    // Against the leaves at rest, the boards and the surface, at 240 Hz; and the paper.
+    let (problems, stretch) = play(&path, &book, 240.0, |n| n == "riffle");
+    assert!(problems.is_empty(), "{problems:?}");
+    assert!(stretch > 1e-5 && stretch < 1e-2, "{stretch}");
+    // Against each other: the leaves' mid-surfaces as inspect measures them.
+    let gap = pagecurl::inspect::inspect(&path).unwrap().leaf_gap.unwrap();
+    let ours = gap.clips.iter().find(|c| c.name == "riffle").unwrap();
+    assert!(
+        (ours.closest - book.thickness).abs() < 1e-3 * book.thickness,
+        "{ours:?}"
+    );
+    // The summary says so, and a picture shows the riffle.
+    let (status, stdout, stderr) = common::run(
+        &[
+            "book",
+            "-o",
+            "r.glb",
+            "--pages",
+            "9",
+            "--grid",
+            "8x12",
+            "--open-at",
+            "5",
+            "--riffle",
+            "4",
+        ],
+        dir.path(),
+    );
+    assert!(status.success(), "{stderr}");
+    // In flight (before, the leaves lie on each other, a paper apart).
+    let apart: f64 = (stdout
+        .split("; riffle of 4 leaves, their mid-surfaces at least ")
+        .nth(1))
+    .and_then(|rest| rest.split(' ').next())
+    .and_then(|n| n.parse().ok())
+    .unwrap_or_else(|| panic!("{stdout}"));
+    assert!(
+        apart >= book.thickness && apart < 3.0 * book.thickness,
+        "{stdout}"
+    );
+    let picture = pagecurl::book::picture_book(
+        dir.path().join("r.png"),
+        &book,
+        &pagecurl::book::BookPicture {
+            clip: Some("riffle".into()),
+            time: Some(1.2),
+            ..Default::default()
+        },
+    );
+    assert!(picture.is_ok(), "{picture:?}");
+}
+
+#[test]
+fn a_riffle_whose_leaves_turn_together_is_refused() {
+    let book = Book {
+        riffle: 3,
+        flaw: Some(Flaw::RiffleTogether),
+        ..small(5)
+    };
+    let e = pagecurl::export_book(temp_dir().path().join("together.glb"), &book).unwrap_err();
+    let message = e.to_string();
+    assert!(
+        message.starts_with("riffle: leaf 2 would come within")
+            && message.contains("closer than the paper's 0.1 mm"),
+        "{message}"
+    );
 }
 
 /// The exact turn of leaf `leaf` at playback time `time`: its mid-surface in the book's page

@@ -36,6 +36,7 @@ const KEYS: &[(&str, Value)] = &[
     ("inside-back-cover", Value::Path),
     ("back-cover", Value::Path),
     ("open-at", Value::Word),
+    ("riffle", Value::Word),
     ("duration", Value::Word),
     ("grid", Value::Word),
     ("size", Value::Word),

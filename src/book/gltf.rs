@@ -10,6 +10,7 @@ use super::Plan;
 use super::motion::{self, SpinKeys};
 use crate::export::Staging;
 use crate::export::gltf::glb;
+use crate::export::gltf::json::{Bounds, accessor, uri_escape};
 use crate::export::images::Image;
 use crate::export::{Control, Format};
 use crate::mesh::Part;
@@ -115,27 +116,10 @@ impl Builder {
         count: usize,
         component: C,
         type_: T,
-        minmax: Option<(Vec<f32>, Vec<f32>)>,
+        minmax: Option<Bounds>,
     ) -> json::Index<json::Accessor> {
         let view = self.view(bytes, target);
-        let (min, max) = match minmax {
-            Some((lo, hi)) => (Some(json::Value::from(lo)), Some(json::Value::from(hi))),
-            None => (None, None),
-        };
-        self.root.push(json::Accessor {
-            buffer_view: Some(view),
-            byte_offset: None,
-            count: USize64::from(count),
-            component_type: Valid(json::accessor::GenericComponentType(component)),
-            type_: Valid(type_),
-            min,
-            max,
-            name: None,
-            normalized: false,
-            sparse: None,
-            extensions: None,
-            extras: None,
-        })
+        accessor(&mut self.root, view, 0, count, component, type_, minmax)
     }
 
     /// A VEC3 vertex attribute, with bounds when `bounded` (POSITION must have them).
@@ -758,6 +742,7 @@ fn build<'p>(plan: &'p Plan, companions: Option<&Companions>) -> (Asset, Vec<(St
 
     // The leaves' nodes: pivots on the axle, in a node placed there.
     let mut pivots = Vec::with_capacity(leaves);
+    let mut leaf_parts = Vec::with_capacity(leaves);
     let mut scene_nodes = Vec::new();
     let mut clips = Vec::new();
     for i in 1..=leaves {
@@ -795,12 +780,13 @@ fn build<'p>(plan: &'p Plan, companions: Option<&Companions>) -> (Asset, Vec<(St
             }
             clips.push(animation(format!("{clip}_{}", label(i)), channels));
         }
+        leaf_parts.push(parts);
     }
 
     let block = b.root.push(json::Node {
         name: Some("text block".into()),
         translation: translation(plan, layout.axle_point()),
-        children: Some(pivots),
+        children: Some(pivots.clone()),
         ..Default::default()
     });
     scene_nodes.push(block);
@@ -953,6 +939,31 @@ fn build<'p>(plan: &'p Plan, companions: Option<&Companions>) -> (Asset, Vec<(St
         }
     }
 
+    // The riffle: its leaves turn as their turn_ clips do, each a spacing later than the
+    // one before, on the turn's own outputs with its times shifted.
+    if book.riffle > 0 {
+        use json::animation::Property::{MorphTargetWeights as Weights, Rotation};
+        let spacing = book.riffle_spacing();
+        let mut channels = Vec::new();
+        for (j, leaf) in book.riffle_leaves().enumerate() {
+            let shift = j as f64 * spacing;
+            let shifted = |times: &mut dyn Iterator<Item = f64>| -> Vec<f32> {
+                times.map(|t| (t + shift) as f32).collect()
+            };
+            let spin = b.floats(
+                &shifted(&mut plan.spin_keys.times.iter().copied()),
+                T::Scalar,
+                true,
+            );
+            channels.push((pivots[leaf - 1], Rotation, spin, turn_rotation));
+            if let Some(w) = turn_weights {
+                let curl = b.floats(&shifted(&mut times.iter().copied()), T::Scalar, true);
+                channels.extend(leaf_parts[leaf - 1].iter().map(|&part| (part, Weights, curl, w)));
+            }
+        }
+        clips.push(animation("riffle".into(), channels));
+    }
+
     let extras = SceneExtras {
         pagecurl: BookExtras {
             version: 1,
@@ -1072,17 +1083,4 @@ pub(super) fn export(
     control.check().map_err(|e| crate::export::io_error(path, e))?;
     let files = staging.commit()?;
     Ok((bytes, files))
-}
-
-/// Percent-encodes a file name for use as a relative URI.
-fn uri_escape(name: &str) -> String {
-    name.bytes()
-        .map(|b| {
-            if b.is_ascii_alphanumeric() || b"-._~".contains(&b) {
-                (b as char).to_string()
-            } else {
-                format!("%{b:02X}")
-            }
-        })
-        .collect()
 }

@@ -44,8 +44,10 @@
 //!   curl at each key). Plain parts share one mesh for every leaf; a printed side has a mesh
 //!   of its own that only names its material.
 //! - Clips: `turn_0001` turns leaf 1 from its start to the other stack, `back_0001` turns it
-//!   back; `open` and `close` for the cover. Each leaf's clips drive its pivot's rotation and
-//!   its parts' morph weights, all from one pair of samplers' accessors.
+//!   back; `open` and `close` for the cover; with [`Book::riffle`], `riffle`, in which that
+//!   many leaves from the spread the book rests at turn one after another. Each leaf's clips
+//!   drive its pivot's rotation and its parts' morph weights, all from one pair of samplers'
+//!   outputs (the riffle's own times aside).
 //! - The book rests at the spread [`Book::open_at`] names. A clip plays from the spread it
 //!   belongs to: `turn_0005` from the spread where leaves 1 to 4 lie turned; played in order
 //!   and held at their ends (three.js `clampWhenFinished`), the clips read the book through.
@@ -181,6 +183,10 @@ pub enum Flaw {
     /// The spine's width (the gap between the stacks' binding edges) times this factor:
     /// below 0 the stacks overlap at the gutter.
     Gutter(f64),
+    /// The riffle's leaves all start at once (no spacing): each leaf and the one under it
+    /// turn together a paper apart along the pivot's axis, closer than that where they
+    /// slope.
+    RiffleTogether,
 }
 
 /// Everything that shapes a book. Override single fields with
@@ -222,6 +228,12 @@ pub struct Book {
     pub max_error: Option<f64>,
     /// The most morph targets the leaf's keys may take. Default: 240.
     pub max_targets: usize,
+    /// Leaves a `riffle` clip flips through, as a reader does: from the spread the book lies
+    /// open at, this many leaves of the stack they start on each turn as `turn_` clips do,
+    /// each [`RIFFLE_SPACING`] of [`Book::duration`] after the one before. Default: 0, no
+    /// riffle clip; else 2 to [`limits::RIFFLE_LEAVES`]' end, and no more than the leaves
+    /// left on that stack.
+    pub riffle: usize,
     #[doc(hidden)]
     pub flaw: Option<Flaw>,
 }
@@ -244,6 +256,7 @@ impl Default for Book {
             duration: 1.0,
             max_error: None,
             max_targets: 240,
+            riffle: 0,
             flaw: None,
         }
     }
@@ -259,7 +272,8 @@ pub struct BookSummary {
     pub leaves: usize,
     /// Pages (twice the leaves).
     pub pages: usize,
-    /// Every clip's name, in the file's order: `turn_0001`, `back_0001`, …, `open`, `close`.
+    /// Every clip's name, in the file's order: `turn_0001`, `back_0001`, …, `open`, `close`
+    /// (with covers), `riffle` (with one).
     pub clips: Vec<String>,
     /// Keys of the leaf's curl (its first and last are the flat page).
     pub keys: usize,
@@ -280,6 +294,9 @@ pub struct BookSummary {
     /// How deep any leaf goes into another leaf, a stack, a board or the spine over the
     /// turns checked, metres: 0 (they may touch, as a leaf lying on the stack does).
     pub overlap: f64,
+    /// With a riffle clip, the closest approach of two of its leaves' mid-surfaces, metres:
+    /// the paper's thickness at least (as they lie on each other).
+    pub riffle_gap: Option<f64>,
 }
 
 /// A book, checked and computed: what the writer writes.
@@ -308,6 +325,8 @@ pub(crate) struct Plan<'a> {
     pub(crate) playback: PlaybackError,
     pub(crate) angle_error: f64,
     pub(crate) overlap: f64,
+    /// The riffle's closest approach of two of its leaves' mid-surfaces, metres.
+    pub(crate) riffle_gap: Option<f64>,
 }
 
 /// Checks a value against a range of metres, naming the option.
@@ -360,6 +379,34 @@ impl Book {
                 option: "open-at",
                 message,
             });
+        }
+        if self.riffle > 0 {
+            let left = leaves - self.turned();
+            let most = left.min(*limits::RIFFLE_LEAVES.end());
+            if !limits::RIFFLE_LEAVES.contains(&self.riffle) || self.riffle > left {
+                return Err(Error::InvalidOption {
+                    option: "riffle",
+                    message: if left < 2 {
+                        format!(
+                            "a riffle flips 2 leaves at least, and the stack it starts on at page {} holds {left}: open the book at an earlier page",
+                            self.open_at
+                        )
+                    } else {
+                        format!(
+                            "must be 0 (no riffle) or 2 to {most} leaves{} (got {})",
+                            if left < *limits::RIFFLE_LEAVES.end() {
+                                format!(
+                                    ", the leaves left on the stack it starts on at page {}",
+                                    self.open_at
+                                )
+                            } else {
+                                String::new()
+                            },
+                            self.riffle
+                        )
+                    },
+                });
+            }
         }
         if self.thickness == 0.0 {
             return Err(Error::InvalidOption {
@@ -426,7 +473,7 @@ impl Book {
                 layout.lift = d;
             }
             Some(Flaw::Gutter(f)) => layout.gap *= f,
-            None => {}
+            Some(Flaw::RiffleTogether) | None => {}
         }
         Ok((page, layout))
     }
@@ -541,6 +588,7 @@ impl Book {
         let (playback, angle_error) =
             motion::leaf_playback(&page, &self.turn, &keys, self.duration, &spin, &spin_keys, reach);
         let overlap = self.check_clearance(&page, &layout, &keys, &spin, &spin_keys)?;
+        let riffle_gap = self.check_riffle(&page, &layout, &keys, &spin, &spin_keys)?;
         Ok(Plan {
             book: self,
             layout,
@@ -557,7 +605,114 @@ impl Book {
             playback,
             angle_error,
             overlap,
+            riffle_gap,
         })
+    }
+
+    /// The time between two leaves of the riffle starting their turns, seconds.
+    pub(crate) fn riffle_spacing(&self) -> f64 {
+        if self.flaw == Some(Flaw::RiffleTogether) {
+            0.0
+        } else {
+            RIFFLE_SPACING * self.duration
+        }
+    }
+
+    /// The leaves the riffle clip turns, first to last (none without one).
+    pub(crate) fn riffle_leaves(&self) -> std::ops::RangeInclusive<usize> {
+        let first = self.turned() + 1;
+        first..=first + self.riffle - 1
+    }
+
+    /// The riffle's leaves in playback: the first, middle and last two consecutive ones'
+    /// mid-surfaces, the one ahead at every key of either and halfway between, are at least the paper's thickness
+    /// apart (the later leaf under the earlier, as they lay), less [`OVERLAP_TOLERANCE_M`];
+    /// a riffle for which they are not is refused. The closest approach, metres (`None`
+    /// without a riffle).
+    fn check_riffle(
+        &self,
+        page: &Page,
+        layout: &Layout,
+        keys: &[f64],
+        spin: &Spin,
+        spin_keys: &SpinKeys,
+    ) -> Result<Option<f64>> {
+        use rayon::prelude::*;
+        if self.riffle == 0 {
+            return Ok(None);
+        }
+        let mid = KeyFaces::new(self, page, keys, 0.0);
+        let g = page.grid_vertex_count();
+        // The front's triangles: on the grid's vertices, which the mid-surface shares.
+        let mut triangles = page.triangles();
+        triangles.truncate(triangles.len() / 2);
+        let surface = crate::surface::Surface::new(triangles, g);
+        let spacing = self.riffle_spacing();
+        // The times of the leaf ahead: its keys, the one behind's, and halfway between.
+        let mut times: Vec<f64> = mid
+            .times
+            .iter()
+            .chain(&spin_keys.times)
+            .flat_map(|&t| [t, t + spacing])
+            // Before, the leaf behind lies on its stack; after, the one ahead on the other:
+            // check_clearance's leaves against the stacks.
+            .filter(|&t| (spacing..=self.duration).contains(&t))
+            .collect();
+        times.sort_by(f64::total_cmp);
+        times.dedup();
+        let mut instants = times.clone();
+        instants.extend(times.windows(2).map(|w| 0.5 * (w[0] + w[1])));
+        let placed = |leaf: usize, time: f64| -> Vec<DVec3> {
+            let angle = spin.angle(spin_keys.shown(time));
+            let (offset, axle) = (layout.binding(leaf), layout.axle_point());
+            mid.shown(time)[..g]
+                .iter()
+                .map(|&p| axle + crate::curl::rotate(offset + p, angle))
+                .collect()
+        };
+        // The first, middle and last pairs: the others lie between them, as in
+        // check_clearance's leaves.
+        let leaves: Vec<usize> = self.riffle_leaves().collect();
+        let mut pairs: Vec<&[usize]> = leaves.windows(2).collect();
+        let last = pairs.len() - 1;
+        pairs = [0, last / 2, last].iter().map(|&k| pairs[k]).collect();
+        pairs.dedup();
+        let closest = pairs
+            .par_iter()
+            .map(|pair| {
+                let mut sides = [None, None];
+                let mut closest = f64::INFINITY;
+                for &t in &instants {
+                    let ahead = crate::surface::Placed::new(placed(pair[0], t), &surface, 2.0 * layout.paper);
+                    let behind = crate::surface::Placed::new(
+                        placed(pair[1], (t - spacing).max(0.0)),
+                        &surface,
+                        2.0 * layout.paper,
+                    );
+                    if !ahead.near(&behind) {
+                        continue;
+                    }
+                    let a = crate::surface::gap(&ahead.points, &behind, &mut sides[0]);
+                    let b = crate::surface::gap(&behind.points, &ahead, &mut sides[1]);
+                    for g in [a, b].into_iter().flatten() {
+                        closest = closest.min(g);
+                    }
+                }
+                (closest, pair[0], pair[1])
+            })
+            .reduce(|| (f64::INFINITY, 0, 0), |a, b| if b.0 < a.0 { b } else { a });
+        let (gap, ahead, behind) = closest;
+        if gap < layout.paper - OVERLAP_TOLERANCE_M {
+            return Err(Error::InvalidOption {
+                option: "riffle",
+                message: format!(
+                    "leaf {behind} would come within {:.3} mm of leaf {ahead} ahead of it, closer than the paper's {} mm, following it an eighth of the turn later: this turn cannot riffle; give another --turn, or no --riffle",
+                    gap * 1e3,
+                    limits::short_number(layout.paper * 1e3)
+                ),
+            });
+        }
+        Ok(Some(gap))
     }
 
     /// How deep the leaves that turn farthest from the axle (the first and the last) and the
@@ -636,6 +791,10 @@ impl Book {
         Ok(out)
     }
 }
+
+/// The time between two leaves of a riffle starting their turns, as a share of
+/// [`Book::duration`].
+pub const RIFFLE_SPACING: f64 = 0.125;
 
 /// Penetration deeper than this (metres) is a crossing: well above `f32` rounding of
 /// positions a metre from the origin, far below the thinnest paper.
@@ -769,6 +928,7 @@ impl Plan<'_> {
             playback: self.playback,
             angle_error: self.angle_error,
             overlap: self.overlap,
+            riffle_gap: self.riffle_gap,
         }
     }
 
@@ -783,6 +943,9 @@ impl Plan<'_> {
             .collect();
         if self.layout.covers {
             names.extend(["open".to_string(), "close".to_string()]);
+        }
+        if self.book.riffle > 0 {
+            names.push("riffle".to_string());
         }
         names
     }

@@ -16,7 +16,7 @@ use std::path::Path;
 /// What a picture of a book shows.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BookPicture {
-    /// The clip (`turn_0001`, `back_0001`, `open`, `close`). Default: none, the turn of the
+    /// The clip (`turn_0001`, `back_0001`, `open`, `close`, `riffle`). Default: none, the turn of the
     /// first leaf not yet turned at [`Book::open_at`] (or the last one's turn back).
     pub clip: Option<String>,
     /// The instant of the clip, seconds. Default: none, half way through it.
@@ -87,7 +87,7 @@ fn pick(plan: &Plan, picture: &BookPicture) -> Result<(String, f64)> {
             crate::export::frame_label(plan.layout.leaves - 1, plan.layout.leaves)
         ),
     };
-    let duration = plan.book.duration;
+    let duration = clip_duration(plan, &clip);
     let time = picture.time.unwrap_or(0.5 * duration);
     if !(time.is_finite() && (0.0..=duration).contains(&time)) {
         return Err(Error::InvalidOption {
@@ -96,6 +96,17 @@ fn pick(plan: &Plan, picture: &BookPicture) -> Result<(String, f64)> {
         });
     }
     Ok((clip, time))
+}
+
+/// How long clip `clip` plays: a book's duration, and the riffle's spacing for each leaf
+/// after its first.
+fn clip_duration(plan: &Plan, clip: &str) -> f64 {
+    let duration = plan.book.duration;
+    if clip == "riffle" {
+        duration + plan.book.riffle_spacing() * plan.book.riffle.saturating_sub(1) as f64
+    } else {
+        duration
+    }
 }
 
 /// The book at `picture`'s instant, drawn.
@@ -116,30 +127,41 @@ pub fn draw_book(book: &Book, picture: &BookPicture) -> Result<Picture> {
     let (sign, duration) = (plan.sign, book.duration);
     let unmap = |v: Vec3| book.orientation.unmap(v);
     let mirror = |p: DVec3| Layout::mirror(p, sign);
-    let moving: Option<(usize, bool)> = clip
-        .split_once('_')
-        .map(|(kind, n)| (n.parse::<usize>().expect("a leaf's clip"), kind == "back"));
-    // The turn time whose shape the moving leaf shows (a turn back is a turn played back).
-    let forward = match moving {
-        Some((_, true)) => duration - time,
-        _ => time,
+    // The leaves the clip moves, each with the turn time whose shape it shows (a turn back
+    // is a turn played back; a riffle's leaves each start a spacing after the one before).
+    let back = clip.starts_with("back_");
+    let moving: Vec<(usize, f64)> = match clip.split_once('_') {
+        Some((_, n)) => vec![(
+            n.parse::<usize>().expect("a leaf's clip"),
+            if back { duration - time } else { time },
+        )],
+        None if clip == "riffle" => book
+            .riffle_leaves()
+            .enumerate()
+            .map(|(j, leaf)| {
+                let start = j as f64 * book.riffle_spacing();
+                (leaf, (time - start).clamp(0.0, duration))
+            })
+            .collect(),
+        None => Vec::new(),
     };
+    let shown_at = |leaf: usize| moving.iter().find(|m| m.0 == leaf).map(|m| m.1);
 
     // Prints: on the moving leaf and on the top of each stack, and the covers.
     let paths: Vec<&Path> = match &book.pages {
         Pages::Images(p) => p.iter().map(|p| p.as_path()).collect(),
         Pages::Plain(_) => Vec::new(),
     };
-    let turned_before = |leaf: usize| match moving {
-        Some((i, back)) => leaf < i || (leaf == i && back && forward >= duration),
+    let turned_before = |leaf: usize| match moving.first() {
+        Some(&(i, forward)) => leaf < i || (leaf == i && back && forward >= duration),
         None => false,
     };
     let landed: Vec<bool> = (1..=layout.leaves).map(turned_before).collect();
     let top_left = landed.iter().rposition(|&l| l).map(|k| k + 1);
-    let top_right = (1..=layout.leaves).find(|&l| !landed[l - 1] && moving.is_none_or(|m| m.0 != l));
+    let top_right = (1..=layout.leaves).find(|&l| !landed[l - 1] && shown_at(l).is_none());
     let wanted = |page: usize| -> bool {
         let leaf = page.div_ceil(2);
-        moving.is_some_and(|m| m.0 == leaf)
+        shown_at(leaf).is_some()
             || (top_left == Some(leaf) && page.is_multiple_of(2))
             || (top_right == Some(leaf) && page % 2 == 1)
     };
@@ -165,8 +187,7 @@ pub fn draw_book(book: &Book, picture: &BookPicture) -> Result<Picture> {
     let mesh = &plan.mesh;
     let uvs: Vec<Vec2> = mesh.uvs().into_iter().map(Vec2::from).collect();
     for leaf in 1..=layout.leaves {
-        let turning = moving.is_some_and(|m| m.0 == leaf);
-        let (shape, angle) = if turning {
+        let (shape, angle) = if let Some(forward) = shown_at(leaf) {
             let mut p = vec![Vec3::ZERO; mesh.vertex_count()];
             let mut n = p.clone();
             for (k, w) in crate::playback::weights(&keys, Blend::Cubic, forward) {
