@@ -423,6 +423,18 @@ struct BookExtras {
     duration: f64,
     keys: usize,
     playback: PlaybackExtras,
+    /// With a riffle clip: its first leaf, how many it turns, the seconds between their
+    /// starts and the closest approach of two of them (metres).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    riffle: Option<RiffleExtras>,
+}
+
+#[derive(Serialize)]
+struct RiffleExtras {
+    first: usize,
+    leaves: usize,
+    spacing: f64,
+    closest: f64,
 }
 
 #[derive(Serialize)]
@@ -988,6 +1000,12 @@ fn build<'p>(plan: &'p Plan, companions: Option<&Companions>) -> (Asset, Vec<(St
                 position: plan.playback.position,
                 angle: plan.angle_error,
             },
+            riffle: (book.riffle > 0).then(|| RiffleExtras {
+                first: *book.riffle_leaves().start(),
+                leaves: book.riffle,
+                spacing: book.riffle_spacing(),
+                closest: plan.riffle_gap.unwrap_or(f64::NAN),
+            }),
         },
     };
     let root_node = b.root.push(json::Node {
