@@ -351,7 +351,8 @@ struct BookArgs {
     )]
     riffle: usize,
 
-    /// Every clip's length in seconds [default: 1; 0.001 to 100000].
+    /// Every clip's length in seconds (a riffle of N leaves lasts 1 + (N - 1)/8 times as long)
+    /// [default: 1; 0.001 to 100000].
     #[arg(long, value_name = "SECONDS", value_parser = parse_duration, allow_hyphen_values = true)]
     duration: Option<f64>,
 

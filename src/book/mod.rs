@@ -221,7 +221,8 @@ pub struct Book {
     pub direction: Direction,
     /// Where the book lies. Default: [`Orientation::Flat`].
     pub orientation: Orientation,
-    /// Every clip's length in seconds. Default: 1. See [`limits::DURATION_S`].
+    /// Every clip's length in seconds (a riffle of N leaves lasts 1 + (N − 1)/8 times as
+    /// long). Default: 1. See [`limits::DURATION_S`].
     pub duration: f64,
     /// The playback bound the leaf's keys are placed for (as [`crate::Keys::Fit`]).
     /// Default: `None`, 1e-3 (or just above a coarse grid's chord error).
@@ -625,10 +626,10 @@ impl Book {
     }
 
     /// The riffle's leaves in playback: the first, middle and last two consecutive ones'
-    /// mid-surfaces, the one ahead at every key of either and halfway between, are at least the paper's thickness
-    /// apart (the later leaf under the earlier, as they lay), less [`OVERLAP_TOLERANCE_M`];
-    /// a riffle for which they are not is refused. The closest approach, metres (`None`
-    /// without a riffle).
+    /// mid-surfaces, while both are in flight, at every key of either and halfway between,
+    /// are at least the paper's thickness apart (the later leaf under the earlier, as they
+    /// lay), less [`OVERLAP_TOLERANCE_M`]; a riffle for which they are not is refused. The
+    /// closest approach, metres (`None` without a riffle).
     fn check_riffle(
         &self,
         page: &Page,
