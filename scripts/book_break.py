@@ -4,6 +4,7 @@
     python3 scripts/book_break.py IN.glb OUT.glb --add-channel turn_0003:rotation:leaf_0005
     python3 scripts/book_break.py IN.glb OUT.glb --add-channel "turn_0003:weights:sheet_0005 rim"
     python3 scripts/book_break.py IN.glb OUT.glb --output-of turn_0001:weights:back_0001
+    python3 scripts/book_break.py IN.glb OUT.glb --input-of "riffle:sheet_0004 front:sheet_0003 front"
 
 A leaf's clip drives its pivot's rotation (one channel) and the morph weights of its three
 parts, `sheet_NNNN front`, `back` and `rim` (three channels sharing one sampler).
@@ -16,6 +17,10 @@ parts, `sheet_NNNN front`, `back` and `rim` (three channels sharing one sampler)
 --output-of CLIP:PATH:OTHER  the sampler that drives PATH in animation CLIP reads its values
                            from the output accessor of OTHER's sampler for PATH (turn_0001's
                            weights from back_0001's: the leaf curls as if turning back)
+--input-of CLIP:NODE:OTHER  in animation CLIP, the samplers that drive node NODE read their
+                           times from the input accessor of the sampler that drives OTHER's
+                           same property (riffle leaf 4's curl keyed at leaf 3's times: it
+                           curls a spacing early, while its pivot turns on time)
 
 Only the GLB's JSON chunk changes (its binary chunk is copied as it is); the edit is
 repeatable. Exit status 0 on success, 2 when the file or the edit does not fit.
@@ -96,9 +101,10 @@ def main(argv):
     parser.add_argument("--retarget", action="append", default=[], metavar="CLIP:NODE:OTHER")
     parser.add_argument("--add-channel", action="append", default=[], metavar="CLIP:PATH:NODE")
     parser.add_argument("--output-of", action="append", default=[], metavar="CLIP:PATH:OTHER")
+    parser.add_argument("--input-of", action="append", default=[], metavar="CLIP:NODE:OTHER")
     args = parser.parse_args(argv)
-    if not (args.retarget or args.add_channel or args.output_of):
-        fail("nothing to change: give --retarget, --add-channel or --output-of")
+    if not (args.retarget or args.add_channel or args.output_of or args.input_of):
+        fail("nothing to change: give --retarget, --add-channel, --output-of or --input-of")
     doc, rest = read_glb(args.input)
     for edit in args.retarget:
         clip, name, other = parse_edit(edit, paths=False)
@@ -120,6 +126,23 @@ def main(argv):
         if doc["accessors"][sampler["output"]]["count"] != doc["accessors"][source["output"]]["count"]:
             fail(f"{clip}'s and {other}'s {path} samplers have outputs of different lengths")
         sampler["output"] = source["output"]
+    for edit in args.input_of:
+        clip, name, other = parse_edit(edit, paths=False)
+        animation, node, source = animation_named(doc, clip), node_named(doc, name), node_named(doc, other)
+        channels = [c for c in animation["channels"] if c["target"].get("node") == node]
+        if not channels:
+            fail(f"{clip} drives nothing of {name!r}")
+        for channel in channels:
+            path = channel["target"].get("path")
+            theirs = {c["sampler"] for c in animation["channels"]
+                      if c["target"].get("node") == source and c["target"].get("path") == path}
+            if len(theirs) != 1:
+                fail(f"{clip} drives {path} of {other!r} with {len(theirs)} samplers")
+            given = animation["samplers"][theirs.pop()]["input"]
+            sampler = animation["samplers"][channel["sampler"]]
+            if doc["accessors"][sampler["input"]]["count"] != doc["accessors"][given]["count"]:
+                fail(f"{clip}'s samplers for {name!r} and {other!r} have inputs of different lengths")
+            sampler["input"] = given
     write_glb(args.output, doc, rest)
 
 
