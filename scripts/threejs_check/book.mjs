@@ -17,11 +17,13 @@
 // its clips, and glTF's rules (CUBICSPLINE samplers, node transforms, morph targets). Then
 // three.js's GLTFLoader loads the book and:
 //   1. its clips are turn_0001 … turn_N, back_0001 … back_N and, with covers, open and
-//      close, in the file's order; THREE.AnimationClip.findByName finds every one, and each
-//      clip's tracks bind to its leaf's pivot and three parts only (the nodes sheet_NNNN
-//      front, back and rim, a Mesh each; open and close: the hinges);
+//      close, and with a riffle (scene.extras.pagecurl.riffle) riffle last, in the file's
+//      order; THREE.AnimationClip.findByName finds every one, and each clip's tracks bind to
+//      its leaf's pivot and three parts only (the nodes sheet_NNNN front, back and rim, a
+//      Mesh each; open and close: the hinges; riffle: the pivots and parts of its leaves,
+//      riffle.first … riffle.first + riffle.leaves − 1);
 //   2. each clip of --clips (default turn_0001, a middle turn, back_0001, the last back,
-//      open, close) is played alone in a freshly loaded scene with an AnimationMixer
+//      open, close, riffle) is played alone in a freshly loaded scene with an AnimationMixer
 //      (LoopOnce, clampWhenFinished), advanced 1/HZ s a step (--rate, default 240) through
 //      its end and three steps past it, and seeked halfway between every two of the curl's
 //      keys (the weights' sampler; open and close: their keys; --halfway all: between every
@@ -35,7 +37,9 @@
 //        - the turning leaf (its three parts together: they show every vertex of the leaf's
 //          one vertex set) against the exact turn (the reference at that instant, the cubic
 //          through its four nearest keys between them, placed where the README's book model
-//          puts leaf i about the axle; back_NNNN: the turn at duration - t): its paper's
+//          puts leaf i about the axle; back_NNNN: the turn at duration - t; riffle: each of
+//          its leaves, leaf j of them (0-based) the turn at t - j × riffle.spacing held
+//          within 0 … duration, the clip lasting (leaves - 1) spacings longer): its paper's
 //          stretch within the book's stated playback stretch and every vertex within its
 //          stated position error (scene.extras.pagecurl.playback, in page heights), plus
 //          5%: those are pagecurl's largest at its own instants, and at others three.js may
