@@ -34,8 +34,9 @@ What it checks:
      position its primitive uses and one shape key per morph target (the Basis aside),
      together every position of the leaf's vertex set, each with shape keys of its own.
   2. The clips: the file's animations are exactly turn_0001 ... turn_N, back_0001 ...
-     back_N and, with covers, open and close, in that order (N from
-     scene.extras.pagecurl.leaves).
+     back_N and, with covers, open and close, and with a riffle riffle, in that order (N
+     from scene.extras.pagecurl.leaves; the riffle from scene.extras.pagecurl.riffle, its
+     first leaf, its leaves and the spacing between their starts).
   3. Every clip is an action: for each animation and each node it moves, the node's object
      (its shape keys, for weights) has an NLA track named after the animation holding the
      action `<animation>_<object>`, whose F-curves are that channel's (rotation_quaternion
@@ -44,7 +45,7 @@ What it checks:
      actions are the active ones. A leaf's clip drives its pivot's rotation and its three
      parts' weights, from one sampler, and nothing else.
   4. For the clips of --clips (default: turn_0001, a middle turn, back_0001, open,
-     close), each played as the importer itself restores
+     close, riffle), each played as the importer itself restores
      one (every object takes the action of the clip's track, or none): at every key of the
      curl (the weights' sampler), and at every key of open and close, the evaluated mesh
      of every object the clip moves (each of the leaf's parts; the depsgraph's copy, in
@@ -59,7 +60,12 @@ What it checks:
           README's book model puts leaf i, with the binding edge (g/2, a_i) from the axle,
           a_i = ((N + 1)/2 - i) h, turned by the exact rotation rho(t) about the axle
           (back_NNNN: the turn at duration - t);
-     both within --tolerance metres. At the rotation's keys (evenly spaced, most between
+     both within --tolerance metres. A riffle turns several leaves, leaf j of them
+     (0-based) on the turn's outputs with its times j x spacing later, and is checked as
+     the turns are, each leaf at its own keys (and before and after its turn), against the
+     exact turn at t - j x spacing held within 0 ... duration: at another leaf's key a
+     leaf is between its own, where Blender is not glTF's sampler (below). The pivots'
+     rotation likewise, each at its own keys. At the rotation's keys (evenly spaced, most between
      the curl's; one in four of them), each turning pivot's world rotation is the
      file's key, within 1e-6 rad. Between the
      curl's keys Blender's importer drops the CUBICSPLINE tangents (README: In Blender),
@@ -243,9 +249,19 @@ class Book:
         return local @ m[:3, :3].T + m[:3, 3]
 
 
-def expected_clips(leaves, covers):
+def expected_clips(leaves, covers, riffle=False):
     names = [f"{kind}_{i:04d}" for i in range(1, leaves + 1) for kind in ("turn", "back")]
-    return names + (["open", "close"] if covers else [])
+    return names + (["open", "close"] if covers else []) + (["riffle"] if riffle else [])
+
+
+def riffle_of(extras):
+    """The riffle of scene.extras.pagecurl as [(leaf, shift in seconds)], leaf j (0-based)
+    of them starting j x spacing after the first; [] without one."""
+    riffle = extras.get("riffle") or {}
+    first, count, spacing = riffle.get("first"), riffle.get("leaves"), riffle.get("spacing")
+    if not (isinstance(first, int) and isinstance(count, int) and isinstance(spacing, (int, float))):
+        return []
+    return [(first + j, j * float(spacing)) for j in range(count)]
 
 
 # --------------------------------------------------------------------------
@@ -385,9 +401,16 @@ def run(args, checks):
         f"{len(book.nodes)} nodes")
 
     # ---- 2. the clips' names ----------------------------------------------
-    want = expected_clips(leaves, covers)
+    riffle = riffle_of(extras)
+    if "riffle" in extras:
+        checks.record("scene.extras.pagecurl.riffle names its first leaf, its leaves (2 or more) and the spacing "
+                      "between their starts, within the book",
+                      len(riffle) >= 2 and riffle[0][0] >= 1 and riffle[-1][0] <= leaves and riffle[1][1] > 0,
+                      f"{extras.get('riffle')}")
+    want = expected_clips(leaves, covers, bool(riffle))
     checks.record(f"the file's animations are turn_0001 ... turn_{leaves:04d}, back_0001 ... back_{leaves:04d}"
-                  + (", open, close" if covers else "") + " in that order", book.clip_names == want,
+                  + (", open, close" if covers else "") + (", riffle" if riffle else "") + " in that order",
+                  book.clip_names == want,
                   f"{len(book.clip_names)} animations: {', '.join(book.clip_names[:4])} ... "
                   f"{', '.join(book.clip_names[-3:])}")
 
@@ -505,7 +528,7 @@ def run(args, checks):
     middle = max(1, (leaves + 1) // 2)
     chosen = (args.clips.split(",") if args.clips else
               ["turn_0001", f"turn_{middle:04d}", "back_0001"]
-              + (["open", "close"] if covers else []))
+              + (["open", "close"] if covers else []) + (["riffle"] if riffle else []))
     chosen = list(dict.fromkeys(c for c in chosen if c))
     for clip in chosen:
         if not checks.record(f"{clip}: the file has it", clip in book.clips):
@@ -513,65 +536,123 @@ def run(args, checks):
         channels = book.clips[clip]
         moved = {c.node for c in channels}
         kind, _, number = clip.partition("_")
-        leaf = int(number) if kind in ("turn", "back") and number.isdigit() else None
-        # The leaf's parts (front, back, rim), whatever the clip moves.
-        sheet = book.sheet_of(leaf) if leaf is not None else None
-        leaf_parts = book.parts(sheet) if sheet is not None else []
+        # The leaves the clip turns, each with the turn's time at clip time t: a turn_ clip's
+        # leaf at t, a back_ clip's at duration - t, riffle leaf j at t - j x spacing (held at
+        # the turn's ends before it starts and after it lands).
+        if kind in ("turn", "back") and number.isdigit():
+            turning = [(int(number), (lambda t: t) if kind == "turn" else (lambda t: duration - t))]
+        elif clip == "riffle":
+            turning = [(leaf, lambda t, s=shift: min(max(t - s, 0.0), duration)) for leaf, shift in riffle]
+        else:
+            turning = []
+        entries = []
+        for leaf, turn_time in turning:
+            sheet = book.sheet_of(leaf)
+            parts = book.parts(sheet) if sheet is not None else []
+            pivot = book.index_of.get(f"leaf_{leaf:04d}")
+            own = [c for c in channels if c.node == pivot or c.node in parts]
+            entries.append({"leaf": leaf, "at": turn_time, "sheet": sheet, "parts": parts, "channels": own,
+                            "curl": sorted({float(x) for c in own if c.path == "weights" for x in c.times}),
+                            "spin": sorted({float(x) for c in own if c.path == "rotation" for x in c.times})})
+        leaf_parts = [p for e in entries for p in e["parts"]]
         # Every mesh the clip moves (a leaf's parts; the covers under open's and close's
         # hinges) and, for a leaf's clip, that leaf's parts.
         mesh_nodes = sorted(i for i, n in enumerate(book.nodes) if "mesh" in n and (
             any(m in moved for m in ancestors(book, i)) or i in leaf_parts))
-        if leaf is not None:
+        part_of = {p: e for e in entries for p in e["parts"]}
+
+        def owns(entry, t, times):
+            """Whether t is one of the leaf's own keys (of `times`) or outside them, where
+            Blender holds its end keys: with several leaves (a riffle), one leaf's key falls
+            between another's, where Blender drops the CUBICSPLINE tangents."""
+            if len(entries) <= 1 or not times:
+                return True
+            return t <= times[0] or t >= times[-1] or any(abs(t - x) <= 1e-7 for x in times)
+
+        if len(entries) == 1:
+            leaf = entries[0]["leaf"]
             drives = sorted((book.name_of[c.node], c.path) for c in channels)
             want = sorted([(f"leaf_{leaf:04d}", "rotation")] + [(f"sheet_{leaf:04d} {p}", "weights") for p in PARTS])
             curls = {c.sampler for c in channels if c.path == "weights"}
             checks.record(f"{clip}: the clip drives leaf_{leaf:04d}'s rotation and the weights of sheet_{leaf:04d}'s "
                           f"{', '.join(PARTS)} from one sampler, nothing else", drives == want and len(curls) == 1,
                           f"it drives {drives} from {len(curls)} weights samplers")
+        elif entries:
+            drives = sorted((book.name_of[c.node], c.path) for c in channels)
+            want = sorted((f"leaf_{e['leaf']:04d}", "rotation") for e in entries) + sorted(
+                (f"sheet_{e['leaf']:04d} {p}", "weights") for e in entries for p in PARTS)
+            shared = [len({c.sampler for c in e["channels"] if c.path == "weights"}) for e in entries]
+            checks.record(f"{clip}: the clip drives leaves {entries[0]['leaf']} ... {entries[-1]['leaf']}: each one's "
+                          f"rotation and the weights of its {', '.join(PARTS)} from one sampler, nothing else",
+                          drives == sorted(want) and shared == [1] * len(entries),
+                          f"it drives {len(drives)} channels ({len(want)} wanted), weights samplers per leaf {shared}")
         weights = [c for c in channels if c.path == "weights"]
         rotations = [c for c in channels if c.path == "rotation"]
         key_times = sorted({float(x) for c in (weights or rotations) for x in c.times})
         use_clip(clip)
         file_worst = exact_worst = 0.0
         file_at = exact_at = None
+        checked = 0
         for t in key_times:
             show(scene, t)
             seen = {}
             for n in mesh_nodes:
+                if n in part_of and not owns(part_of[n], t, part_of[n]["curl"]):
+                    continue
                 _, shown = pc.evaluated_positions(obj_of[n])
                 shown = seen[n] = pc.blender_to_gltf(shown)
                 want = book.shown(clip, t, n)
                 d = worst(shown, want) if len(shown) == len(want) else math.inf
                 if d > file_worst:
                     file_worst, file_at = d, f"{obj_of[n].name} at {t:.4f} s"
-            if leaf_parts:
+            for e in entries:
+                if not owns(e, t, e["curl"]):
+                    continue
                 # The leaf: its three parts one after the other, against the exact turn at
                 # the vertices each part shows.
-                shown = numpy.concatenate([seen[p] for p in leaf_parts])
-                _, order = book.leaf_mesh(sheet)
-                turn_time = t if kind == "turn" else duration - t
-                e = (worst(shown, exact.leaf(turn_time, leaf, extras)[order])
-                     if order is not None and len(shown) == len(order) else math.inf)
-                if e > exact_worst:
-                    exact_worst, exact_at = e, f"{t:.4f} s"
+                checked += 1
+                shown = numpy.concatenate([seen[p] for p in e["parts"]]) if e["parts"] else numpy.zeros((0, 3))
+                _, order = book.leaf_mesh(e["sheet"]) if e["sheet"] is not None else (None, None)
+                got = (worst(shown, exact.leaf(e["at"](t), e["leaf"], extras)[order])
+                       if order is not None and len(shown) == len(order) else math.inf)
+                if got > exact_worst:
+                    exact_worst = got
+                    exact_at = f"{t:.4f} s" + (f" (leaf {e['leaf']})" if len(entries) > 1 else "")
         what = "the curl's keys (the weights' sampler)" if weights else "its keys"
         names = ", ".join(obj_of[n].name for n in mesh_nodes)
+        if len(entries) > 1:
+            what = "each leaf's own curl keys (its weights' sampler; before and after its turn, every key)"
+            names = f"sheet_{entries[0]['leaf']:04d} ... sheet_{entries[-1]['leaf']:04d} {', '.join(PARTS)}"
         checks.record(f"{clip}: at {what}, Blender's evaluated {names} {'are' if len(mesh_nodes) > 1 else 'is'} what the file says (glTF's sampler "
                       f"and node transforms) within {args.tolerance:g} m", file_worst <= args.tolerance
                       and mesh_nodes, f"{len(key_times)} keys, worst {file_worst:.2e} m" + (f" ({file_at})" if file_at else ""))
-        if leaf is not None:
+        if len(entries) == 1:
+            leaf = entries[0]["leaf"]
             checks.record(f"{clip}: at the curl's keys, Blender's leaf {leaf} is the exact turn placed about the axle "
                           f"(its {', '.join(PARTS)}) within {args.tolerance:g} m",
                           exact_worst <= args.tolerance and bool(weights) and len(leaf_parts) == len(PARTS),
                           f"{len(key_times)} keys, worst {exact_worst:.2e} m" + (f" at {exact_at}" if exact_at else ""))
+        elif entries:
+            spacing = riffle[1][1] if len(riffle) > 1 else 0.0
+            checks.record(f"{clip}: at each leaf's curl keys, Blender's leaves {entries[0]['leaf']} ... {entries[-1]['leaf']} "
+                          f"are the exact turn placed about the axle, leaf j of them at t - j x {spacing:g} s "
+                          f"(their {', '.join(PARTS)}) within {args.tolerance:g} m",
+                          exact_worst <= args.tolerance and bool(weights) and len(leaf_parts) == len(PARTS) * len(entries)
+                          and checked >= len(entries),
+                          f"{len(key_times)} keys, {checked} leaf poses, worst {exact_worst:.2e} m"
+                          + (f" at {exact_at}" if exact_at else ""))
         if weights and rotations:
             # At the rotation's keys: the pivots' rotation is the file's key; the mesh is between
             # the curl's keys, where Blender has dropped the tangents (printed only).
-            angle, between = 0.0, 0.0
+            angle, between, pivots = 0.0, 0.0, 0
             spin_times = sorted({float(x) for c in rotations for x in c.times})[::ROTATION_STRIDE]
             for t in spin_times:
                 show(scene, t)
                 for c in rotations:
+                    mine = [e for e in entries if c in e["channels"]]
+                    if mine and not owns(mine[0], t, mine[0]["spin"]):
+                        continue
+                    pivots += 1
                     m = book.world(c.node, book.pose(clip, t)[0])[:3, :3]
                     shown = numpy.array(obj_of[c.node].evaluated_get(bpy.context.evaluated_depsgraph_get()).matrix_world)
                     # Blender's world is glTF's turned to Z up: undo that (x, y, z) -> (x, z, -y).
@@ -583,10 +664,18 @@ def run(args, checks):
                     d = float(numpy.linalg.norm(r @ m.T - numpy.eye(3)))
                     angle = max(angle, 2 * math.asin(min(1.0, d / (2 * math.sqrt(2)))))
                 for n in mesh_nodes:
+                    if n in part_of and not owns(part_of[n], t, part_of[n]["spin"]):
+                        continue
                     _, shown = pc.evaluated_positions(obj_of[n])
                     between = max(between, worst(pc.blender_to_gltf(shown), book.shown(clip, t, n)))
-            checks.record(f"{clip}: at the rotation's keys every turning pivot is the file's key (within 1e-6 rad)",
-                          angle <= 1e-6, f"{len(spin_times)} of {len(rotations[0].times)} keys, worst {angle:.1e} rad")
+            if len(entries) > 1:
+                checks.record(f"{clip}: at each leaf's own rotation keys every turning pivot is the file's key "
+                              "(within 1e-6 rad)", angle <= 1e-6 and pivots > 0,
+                              f"{len(spin_times)} of {len(rotations[0].times) * len(rotations)} keys "
+                              f"({pivots} pivot poses), worst {angle:.1e} rad")
+            else:
+                checks.record(f"{clip}: at the rotation's keys every turning pivot is the file's key (within 1e-6 rad)",
+                              angle <= 1e-6, f"{len(spin_times)} of {len(rotations[0].times)} keys, worst {angle:.1e} rad")
             say(f"note {clip}: at the rotation's keys, between the curl's, Blender shows the leaf {between:.2e} m from "
                 "glTF's sampler (its importer drops CUBICSPLINE tangents; not checked)")
 
