@@ -585,7 +585,9 @@ def run(args, checks):
             checks.record(f"{clip}: the clip drives leaves {entries[0]['leaf']} ... {entries[-1]['leaf']}: each one's "
                           f"rotation and the weights of its {', '.join(PARTS)} from one sampler, nothing else",
                           drives == sorted(want) and shared == [1] * len(entries),
-                          f"it drives {len(drives)} channels ({len(want)} wanted), weights samplers per leaf {shared}")
+                          f"it drives {len(drives)} channels ({len(want)} wanted), weights samplers per leaf {shared}"
+                          + (f"; not wanted {sorted(set(drives) - set(want))[:3]}, missing {sorted(set(want) - set(drives))[:3]}"
+                             if set(drives) != set(want) else ""))
         weights = [c for c in channels if c.path == "weights"]
         rotations = [c for c in channels if c.path == "rotation"]
         key_times = sorted({float(x) for c in (weights or rotations) for x in c.times})
