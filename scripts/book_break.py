@@ -94,6 +94,14 @@ def sampler_of(animation, path):
     return samplers.pop()
 
 
+def channels_on(animation, clip, node, name):
+    """The channels of `animation` (clip `clip`) on node `node` (named `name`); fails if none."""
+    channels = [c for c in animation["channels"] if c["target"].get("node") == node]
+    if not channels:
+        fail(f"{clip} drives nothing of {name!r}")
+    return channels
+
+
 def main(argv):
     parser = argparse.ArgumentParser(description="Write a deliberately wrong copy of a pagecurl book (.glb).")
     parser.add_argument("input")
@@ -109,10 +117,7 @@ def main(argv):
     for edit in args.retarget:
         clip, name, other = parse_edit(edit, paths=False)
         animation, node, to = animation_named(doc, clip), node_named(doc, name), node_named(doc, other)
-        channels = [c for c in animation["channels"] if c["target"].get("node") == node]
-        if not channels:
-            fail(f"{clip} drives nothing of {name!r}")
-        for channel in channels:
+        for channel in channels_on(animation, clip, node, name):
             channel["target"]["node"] = to
     for edit in args.add_channel:
         clip, path, name = parse_edit(edit)
@@ -129,10 +134,7 @@ def main(argv):
     for edit in args.input_of:
         clip, name, other = parse_edit(edit, paths=False)
         animation, node, source = animation_named(doc, clip), node_named(doc, name), node_named(doc, other)
-        channels = [c for c in animation["channels"] if c["target"].get("node") == node]
-        if not channels:
-            fail(f"{clip} drives nothing of {name!r}")
-        for channel in channels:
+        for channel in channels_on(animation, clip, node, name):
             path = channel["target"].get("path")
             theirs = {c["sampler"] for c in animation["channels"]
                       if c["target"].get("node") == source and c["target"].get("path") == path}
