@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # Writes every export of the validator matrix in .ci/run (read from that file, so the two stay
-# one list), plus OBJ sequences, .pc2 and .mdd caches and previews with and without prints and
-# thickness, into DIR; then what the binary printed for each, and `pagecurl inspect` (text and
-# JSON) of each; and DIR/SHA256SUMS over all of it. With a reference SHA256SUMS, it compares and
-# exits 1 naming every file that differs, is new or is gone: a refactoring that claims to leave
-# the output unchanged runs it before (to record) and after (to compare).
+# one list), plus OBJ sequences, .pc2 and .mdd caches, previews with and without prints and
+# thickness, and books (and a book's picture), into DIR; then what the binary printed for each,
+# and `pagecurl inspect` (text and JSON) of each (its refusal, for a compressed file); and
+# DIR/SHA256SUMS over all of it. With a reference SHA256SUMS, it compares and exits 1 naming
+# every file that differs, is new or is gone: a refactoring that claims to leave the output
+# unchanged runs it before (to record) and after (to compare).
 #
 #   scripts/same_bytes.sh BIN DIR              record
 #   scripts/same_bytes.sh BIN DIR OLD_SUMS     record, then compare with OLD_SUMS
@@ -38,6 +39,17 @@ cases=("${matrix[@]}"
   "mdd/sheet.mdd|--thickness 0 --grid 1x1 --frames 2"
   "gltf-printed/page.gltf|$prints --thickness 1.5 --frames 7"
 )
+# Books (pagecurl book), as .ci/run writes them, and a picture of one.
+books=(
+  "book/hard.glb|--pages 12 --open-at 5"
+  "book/printed.gltf|fixtures/front.png fixtures/back.jpg fixtures/front.png --front-cover fixtures/front.png --back-cover fixtures/back.jpg --direction rtl"
+  "book/soft-upright.glb|--pages 7 --cover soft --orientation upright --turn flick"
+  "book/one-leaf.glb|--pages 1 --cover none"
+  "book/riffle.glb|--pages 12 --open-at 3 --riffle 6"
+  "book/default.glb|"
+  "book/file.glb|fixtures/book-example.toml"
+  "book/picture.png|--pages 6 --open-at 5 --cell 96x64"
+)
 previews=(
   "preview/sheet.png|--shots 4 --cell 64x48"
   "preview/printed-thick.png|$prints --thickness 1 --direction rtl --shots 3 --cell 80x60 --view above"
@@ -52,6 +64,16 @@ run() { # name, command words: keeps what it prints, with DIR spelt as <out>
   "$@" >"$log" 2>&1 || { cat "$log"; echo "failed: $*" >&2; exit 1; }
   sed -i "s|$out|<out>|g" "$log"
 }
+refused() { # name, command words: a command that must fail; keeps what it prints and its status
+  local name=$1 log status=0
+  shift
+  log="$out/log/$name.txt"
+  mkdir -p "$(dirname "$log")"
+  "$@" >"$log" 2>&1 || status=$?
+  [ "$status" -ne 0 ] || { cat "$log"; echo "expected to fail: $*" >&2; exit 1; }
+  echo "exit $status" >>"$log"
+  sed -i "s|$out|<out>|g" "$log"
+}
 for entry in "${cases[@]}"; do
   name=${entry%%|*}
   opts=${entry#*|}
@@ -60,6 +82,12 @@ for entry in "${cases[@]}"; do
   run "export/$name" "$bin" export -o "$out/$name" $opts
   target="$out/$name"
   [[ $name == *.obj && $name != pc2/* && $name != mdd/* ]] && target="${target%.obj}_0001.obj"
+  # inspect refuses a compressed file (it cannot decode EXT_meshopt_compression): its
+  # refusal is kept, and must stay the same.
+  if [[ $opts == *--compress* ]]; then
+    refused "inspect/$name" "$bin" inspect "$target"
+    continue
+  fi
   run "inspect/$name" "$bin" inspect "$target"
   run "inspect-json/$name" "$bin" inspect --json "$target"
 done
@@ -69,6 +97,17 @@ for entry in "${previews[@]}"; do
   mkdir -p "$(dirname "$out/$name")"
   # shellcheck disable=SC2086
   run "preview/$name" "$bin" preview -o "$out/$name" $opts
+done
+
+for entry in "${books[@]}"; do
+  name=${entry%%|*}
+  opts=${entry#*|}
+  mkdir -p "$(dirname "$out/$name")"
+  # shellcheck disable=SC2086
+  run "book/$name" "$bin" book -o "$out/$name" $opts
+  [[ $name == *.png ]] && continue
+  run "inspect/$name" "$bin" inspect "$out/$name"
+  run "inspect-json/$name" "$bin" inspect --json "$out/$name"
 done
 
 (cd "$out" && find . -type f ! -name SHA256SUMS | LC_ALL=C sort | xargs sha256sum >SHA256SUMS)
