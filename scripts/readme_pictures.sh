@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Redraws every picture the README shows, from the `<!-- preview: ARGS -->` line above each
-# (tests/preview.rs checks that the committed pictures are what these commands draw).
+# (tests/it/preview.rs checks that the committed pictures are what these commands draw).
 #   bash scripts/readme_pictures.sh
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."

@@ -1,4 +1,5 @@
-//! The library's one error type.
+//! The library's one error type, and the inspector's own ([`InspectError`]), which it
+//! wraps.
 
 use crate::turn::{KeyframeError, TurnViolation};
 use std::path::PathBuf;
@@ -83,7 +84,7 @@ pub enum Error {
         /// The file: the one given, or the frame, cache or buffer of it that is wrong.
         path: PathBuf,
         /// What is wrong.
-        source: crate::inspect::InspectError,
+        source: InspectError,
     },
     /// The output's folder does not exist, is not a folder, or cannot be written to.
     #[error("output folder {} {reason}", path.display())]
@@ -93,7 +94,7 @@ pub enum Error {
         /// What is wrong with it.
         reason: String,
     },
-    /// The export was cancelled through [`crate::export::Control::cancel`]; its temporary
+    /// The export was cancelled through [`crate::files::Control::cancel`]; its temporary
     /// files have been removed.
     #[error("export cancelled; nothing was written")]
     Cancelled,
@@ -132,3 +133,53 @@ impl Error {
 
 /// The library's result type.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// What is wrong with a file that stops [`crate::inspect`] from rebuilding it exactly, wrapped
+/// by [`Error::Inspect`] with the file it is about.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum InspectError {
+    /// The file is not a valid animated mesh of its kind: truncated, malformed, inconsistent,
+    /// or using what this reader does not decode. The message names the chunk, accessor,
+    /// line or count.
+    #[error("{0}")]
+    Invalid(String),
+    /// Rebuilding and measuring it would need more working memory than
+    /// [`crate::limits::INSPECT_MEMORY_BYTES`]; refused before the memory is allocated.
+    #[error("{what} would need about {} of memory, over inspect's budget of {}", crate::limits::human_bytes(*needed), crate::limits::human_bytes(*budget))]
+    OverBudget {
+        /// What would need it: the counts or the accessor.
+        what: String,
+        /// The memory it would need, in bytes.
+        needed: u64,
+        /// The budget, in bytes.
+        budget: u64,
+    },
+}
+
+impl InspectError {
+    /// This error with `context` said first (`context: message`).
+    #[must_use]
+    pub(crate) fn within(self, context: impl std::fmt::Display) -> InspectError {
+        match self {
+            InspectError::OverBudget { what, needed, budget } => InspectError::OverBudget {
+                what: format!("{context}: {what}"),
+                needed,
+                budget,
+            },
+            InspectError::Invalid(message) => InspectError::Invalid(format!("{context}: {message}")),
+        }
+    }
+}
+
+impl From<String> for InspectError {
+    fn from(message: String) -> Self {
+        InspectError::Invalid(message)
+    }
+}
+
+impl From<&str> for InspectError {
+    fn from(message: &str) -> Self {
+        InspectError::Invalid(message.to_owned())
+    }
+}

@@ -25,27 +25,27 @@
 //! The maths lives in [`curl`] (exact, `f64`) and [`kernel`] (per frame, `f32`).
 #![deny(missing_docs)]
 
+// The layers, from the bottom: the model (the curl and the page), the motion (the turn
+// sampled, keyed and played), the files (reading, staging, names, images), the formats both
+// writers and inspector agree on; then the assets written from them (export, book, preview,
+// shader) and the inspector, which reads files independently of the writers.
 pub mod book;
-pub mod curl;
-pub mod drag;
 mod error;
 mod export;
+mod files;
 mod format;
-pub mod input;
 pub mod inspect;
-pub mod kernel;
-pub mod keying;
 pub mod limits;
-mod mesh;
+mod model;
+mod motion;
 mod options;
-pub mod page;
-pub mod playback;
 pub mod preview;
-mod sample;
 #[cfg(feature = "shader")]
 pub mod shader;
-mod surface;
-pub mod turn;
+
+pub use crate::files::input;
+pub use crate::model::{curl, kernel, page, turn};
+pub use crate::motion::{drag, keying, playback};
 
 pub use crate::book::{
     Book, BookSummary, Cover, CoverImages, Pages, export_book, export_book_with, write_book_glb,
@@ -53,11 +53,14 @@ pub use crate::book::{
 pub use crate::curl::CurlParams;
 pub use crate::error::{Error, Result};
 #[doc(hidden)]
-pub use crate::export::{CommitStep, Durable, inject_commit_fault, trace_durability};
-pub use crate::export::{Control, Summary, export, export_with, write_glb};
+pub use crate::export::{Summary, export, export_with, write_glb};
+pub use crate::files::Control;
+#[doc(hidden)]
+pub use crate::files::staging::{CommitStep, Durable, inject_commit_fault, trace_durability};
 pub use crate::format::Format;
-pub use crate::mesh::{Direction, MeshLayout, MeshSize, Orientation, Part, Placement};
+pub use crate::model::frame::{FrameBuf, FrameMetrics};
+pub use crate::model::mesh::{Direction, MeshLayout, MeshSize, Orientation, Part, Placement};
+pub use crate::motion::sample::{Animation, FrameInfo};
 pub use crate::options::{DEFAULT_THICKNESS_M, Interpolation, Keys, Options};
 pub use crate::page::{Grid, PAPERS, Page, PageSize, Paper};
-pub use crate::sample::{Animation, FrameBuf, FrameInfo, FrameMetrics};
 pub use crate::turn::Turn;

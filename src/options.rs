@@ -4,9 +4,9 @@
 //! only the entry points ([`crate::export()`], [`crate::preview`]) take [`Options`] whole.
 
 use crate::Result;
-use crate::mesh::{self, Direction, MeshLayout, Orientation, Placement};
+use crate::model::mesh::{self, Direction, MeshLayout, Orientation, Placement};
+use crate::motion::sample::Animation;
 use crate::page::{Grid, Page, PageSize};
-use crate::sample::Animation;
 use crate::turn::Turn;
 
 /// How playback blends between keyframes.
@@ -201,7 +201,7 @@ impl Options {
         }
         check_fit(max_error, max_targets)?;
         let page = Page::new(self.size, self.grid)?;
-        crate::sample::check_sampling(self.frames, self.fps)?;
+        crate::motion::sample::check_sampling(self.frames, self.fps)?;
         // The rules first, on the whole curves: keys are placed only on a valid turn.
         crate::turn::check(&self.turn, &page)?;
         let (size, reverse) = (page.size(), self.reverse);

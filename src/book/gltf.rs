@@ -8,12 +8,13 @@
 
 use super::Plan;
 use super::motion::{self, SpinKeys};
-use crate::export::Staging;
 use crate::export::gltf::glb;
 use crate::export::gltf::json::{Bounds, accessor, uri_escape};
-use crate::export::images::Image;
-use crate::export::{Control, Format};
-use crate::mesh::Part;
+use crate::files::Control;
+use crate::files::images::Image;
+use crate::files::staging::Staging;
+use crate::format::Format;
+use crate::model::mesh::Part;
 use crate::{Error, Result, limits};
 use glam::{DVec3, DVec4, Vec3};
 use gltf_json as json;
@@ -646,7 +647,7 @@ fn build<'p>(plan: &'p Plan, companions: Option<&Companions>) -> (Asset, Vec<(St
     let targets = shape.targets.len();
     let target_names = MeshExtras {
         target_names: (1..=targets)
-            .map(|k| format!("key_{}", crate::export::frame_label(k, plan.keys.len())))
+            .map(|k| format!("key_{}", crate::files::names::frame_label(k, plan.keys.len())))
             .collect(),
     };
     let mesh_extras = serde_json::value::to_raw_value(&target_names).expect("extras serialise");
@@ -661,8 +662,8 @@ fn build<'p>(plan: &'p Plan, companions: Option<&Companions>) -> (Asset, Vec<(St
         ))
     });
     let leaves = layout.leaves;
-    let label = |i: usize| crate::export::frame_label(i - 1, leaves);
-    let page_label = |p: usize| crate::export::frame_label(p - 1, 2 * leaves);
+    let label = |i: usize| crate::files::names::frame_label(i - 1, leaves);
+    let page_label = |p: usize| crate::files::names::frame_label(p - 1, 2 * leaves);
     let mut printed_material = |b: &mut Builder, p: usize| -> Option<json::Index<json::Material>> {
         let image = plan.page_images.get(p - 1)?.as_ref()?;
         let name = format!("page_{}", page_label(p));
@@ -1060,7 +1061,7 @@ pub(super) fn write_glb(w: &mut impl Write, plan: &Plan) -> Result<u64> {
     check_size(Format::Glb, len)?;
     asset
         .write_glb(w)
-        .map_err(|e| crate::export::io_error_at(None, e))?;
+        .map_err(|e| crate::files::io_error_at(None, e))?;
     Ok(len)
 }
 
@@ -1077,7 +1078,7 @@ pub(super) fn export(
     match format {
         Format::Gltf => {
             let companions = Companions {
-                stem: crate::export::file_stem(path),
+                stem: crate::files::names::file_stem(path),
             };
             let (asset, copies) = build(plan, Some(&companions));
             let total = asset.json.len() as u64
@@ -1098,7 +1099,7 @@ pub(super) fn export(
             bytes += staging.write(path, |w| asset.write_glb(w))?;
         }
     }
-    control.check().map_err(|e| crate::export::io_error(path, e))?;
+    control.check().map_err(|e| crate::files::io_error(path, e))?;
     let files = staging.commit()?;
     Ok((bytes, files))
 }

@@ -63,13 +63,15 @@ pub use file::{book_file_arguments, is_book_file};
 pub use pages::{images_in, natural_order};
 pub use picture::{BookPicture, draw_book, picture_book};
 
-use crate::export::images::{self, Image};
-use crate::export::{Control, Format};
+use crate::files::Control;
+use crate::files::images::{self, Image};
+use crate::format::Format;
 use crate::keying::{self, Bound};
-use crate::mesh::{self, Direction, MeshLayout, Orientation, Part, Placement};
+use crate::model::frame::{FrameBuf, FrameMetrics};
+use crate::model::mesh::{self, Direction, MeshLayout, Orientation, Part, Placement};
+use crate::motion::sample::Animation;
 use crate::page::{Grid, Page, PageSize};
 use crate::playback::{Blend, PlaybackError};
-use crate::sample::{Animation, FrameBuf, FrameMetrics};
 use crate::turn::Turn;
 use crate::{Error, Result, limits};
 use glam::{DVec3, Vec2, Vec3};
@@ -577,7 +579,7 @@ impl Book {
                     &mut frame.positions,
                     &mut frame.normals,
                 );
-                let mut m = crate::sample::measure(&page, &frame.positions, params);
+                let mut m = crate::model::frame::measure(&page, &frame.positions, params);
                 m.max_face_edge_error = mesh.face_edge_error(&frame).unwrap_or(m.max_edge_error);
                 metrics = Some(metrics.map_or(m, |w| w.worst(m)));
                 let n = mesh.vertex_count();
@@ -647,7 +649,7 @@ impl Book {
         // The front's triangles: on the grid's vertices, which the mid-surface shares.
         let mut triangles = page.triangles();
         triangles.truncate(triangles.len() / 2);
-        let surface = crate::surface::Surface::new(triangles, g);
+        let surface = crate::model::surface::Surface::new(triangles, g);
         let spacing = self.riffle_spacing();
         // The times of the leaf ahead: its keys, the one behind's, and halfway between.
         let mut times: Vec<f64> = mid
@@ -684,8 +686,9 @@ impl Book {
                 let mut sides = [None, None];
                 let mut closest = f64::INFINITY;
                 for &t in &instants {
-                    let ahead = crate::surface::Placed::new(placed(pair[0], t), &surface, 2.0 * layout.paper);
-                    let behind = crate::surface::Placed::new(
+                    let ahead =
+                        crate::model::surface::Placed::new(placed(pair[0], t), &surface, 2.0 * layout.paper);
+                    let behind = crate::model::surface::Placed::new(
                         placed(pair[1], (t - spacing).max(0.0)),
                         &surface,
                         2.0 * layout.paper,
@@ -693,8 +696,8 @@ impl Book {
                     if !ahead.near(&behind) {
                         continue;
                     }
-                    let a = crate::surface::gap(&ahead.points, &behind, &mut sides[0]);
-                    let b = crate::surface::gap(&behind.points, &ahead, &mut sides[1]);
+                    let a = crate::model::surface::gap(&ahead.points, &behind, &mut sides[0]);
+                    let b = crate::model::surface::gap(&behind.points, &ahead, &mut sides[1]);
                     for g in [a, b].into_iter().flatten() {
                         closest = closest.min(g);
                     }
@@ -938,7 +941,7 @@ impl Plan<'_> {
         let n = self.layout.leaves;
         let mut names: Vec<String> = (0..n)
             .flat_map(|i| {
-                let label = crate::export::frame_label(i, n);
+                let label = crate::files::names::frame_label(i, n);
                 [format!("turn_{label}"), format!("back_{label}")]
             })
             .collect();
@@ -989,10 +992,10 @@ pub fn export_book_with(path: impl AsRef<Path>, book: &Book, control: &Control) 
             ),
         });
     }
-    crate::export::check_output_name(path, format)?;
-    crate::export::check_destination_dir(path)?;
+    crate::files::names::check_output_name(path, format)?;
+    crate::files::names::check_destination_dir(path)?;
     let plan = book.plan()?;
-    control.check().map_err(|e| crate::export::io_error(path, e))?;
+    control.check().map_err(|e| crate::files::io_error(path, e))?;
     let (bytes, files) = gltf::export(path, format, &plan, control)?;
     Ok(plan.summary(format, bytes, files))
 }

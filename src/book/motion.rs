@@ -14,7 +14,7 @@
 
 use super::layout::Layout;
 use crate::curl::CurlParams;
-use crate::mesh::Orientation;
+use crate::model::mesh::Orientation;
 use crate::page::{Page, PageSize};
 use crate::playback::{Blend, Keyed, PlaybackError, RATE_HZ};
 use crate::turn::{Turn, smootherstep};

@@ -5,7 +5,7 @@
 
 use super::layout::Layout;
 use super::{Book, Pages, Plan, motion};
-use crate::mesh::Part;
+use crate::model::mesh::Part;
 use crate::playback::Blend;
 use crate::preview::raster::{Canvas, Fragment, Projected};
 use crate::preview::{Picture, SUPERSAMPLE, Texture, View};
@@ -66,8 +66,8 @@ fn pick(plan: &Plan, picture: &BookPicture) -> Result<(String, f64)> {
                 message: format!(
                     "the book has no clip {}: it has turn_{} … turn_{}, back_… {}",
                     crate::input::printable(c),
-                    crate::export::frame_label(0, plan.layout.leaves),
-                    crate::export::frame_label(plan.layout.leaves - 1, plan.layout.leaves),
+                    crate::files::names::frame_label(0, plan.layout.leaves),
+                    crate::files::names::frame_label(plan.layout.leaves - 1, plan.layout.leaves),
                     if plan.layout.covers {
                         "and open, close"
                     } else {
@@ -79,12 +79,12 @@ fn pick(plan: &Plan, picture: &BookPicture) -> Result<(String, f64)> {
         None if plan.turned < plan.layout.leaves => {
             format!(
                 "turn_{}",
-                crate::export::frame_label(plan.turned, plan.layout.leaves)
+                crate::files::names::frame_label(plan.turned, plan.layout.leaves)
             )
         }
         None => format!(
             "back_{}",
-            crate::export::frame_label(plan.layout.leaves - 1, plan.layout.leaves)
+            crate::files::names::frame_label(plan.layout.leaves - 1, plan.layout.leaves)
         ),
     };
     let duration = clip_duration(plan, &clip);
@@ -424,9 +424,9 @@ fn render(items: &[Item], picture: &BookPicture) -> Picture {
 /// exports are.
 pub fn picture_book(path: impl AsRef<Path>, book: &Book, picture: &BookPicture) -> Result<u64> {
     let path = path.as_ref();
-    crate::export::check_destination_dir(path)?;
+    crate::files::names::check_destination_dir(path)?;
     let drawn = draw_book(book, picture)?;
-    let mut staging = crate::export::Staging::default();
+    let mut staging = crate::files::staging::Staging::default();
     let bytes = staging.write(path, |w| crate::preview::write_png(w, &[drawn], None))?;
     staging.commit()?;
     Ok(bytes)

@@ -4,14 +4,14 @@
 //!
 //! Positions are in the same output coordinates as the OBJ and glTF exports (Y up, metres).
 
-use super::atomic::Staging;
 use super::frames::Source;
 use super::memory::Needs;
 use super::obj::{ObjText, TextPlan, companion_paths, stage_companions};
 use super::{Control, Format, Scene, Summary, file_stem, io_error, stream};
 use crate::Result;
+use crate::files::staging::Staging;
 use crate::format;
-use crate::mesh::MeshSize;
+use crate::model::mesh::MeshSize;
 use std::io;
 use std::path::Path;
 use std::sync::atomic::AtomicU64;

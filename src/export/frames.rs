@@ -2,10 +2,11 @@
 //! beside it.
 
 use crate::format::sidecar::{self, Columns, Lenient, PageBlock, PlaybackBlock, Sidecar, column};
-use crate::mesh::MeshLayout;
+use crate::model::frame::{FrameBuf, FrameMetrics};
+use crate::model::mesh::MeshLayout;
+use crate::motion::sample::Animation;
 use crate::options::Options;
 use crate::playback::PlaybackError;
-use crate::sample::{Animation, FrameBuf, FrameMetrics};
 use glam::Vec3;
 
 /// The frames of one export: the animation, sampled and laid out as the exported mesh.

@@ -15,7 +15,7 @@
 //! The figures are upper bounds, computed from the counts of vertices and triangles alone.
 
 use crate::limits;
-use crate::mesh::MeshSize;
+use crate::model::mesh::MeshSize;
 
 /// Memory one batch of frames should take, when the budget leaves room: batches much larger
 /// than this gain nothing.

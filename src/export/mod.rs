@@ -9,28 +9,26 @@
 //! Output names are checked first: UTF-8, nothing OBJ syntax cannot hold, no file name too
 //! long for the file system.
 
-mod atomic;
-pub(crate) use atomic::Staging;
 mod cache;
 mod frames;
 pub(crate) mod gltf;
-pub(crate) mod images;
 mod memory;
 pub(crate) mod obj;
 mod stream;
 
-#[doc(hidden)]
-pub use atomic::{CommitStep, Durable, inject_commit_fault, trace_durability};
-
+pub use crate::files::Control;
+pub(crate) use crate::files::names::{
+    check_destination_dir, check_destinations, check_output_name, file_stem, frame_label,
+};
+pub(crate) use crate::files::{images, io_error, io_error_at};
 pub use crate::format::Format;
-use crate::mesh::MeshSize;
+use crate::model::frame::FrameMetrics;
+use crate::model::mesh::MeshSize;
 use crate::options::Options;
-use crate::sample::FrameMetrics;
 use crate::{Error, Result};
 use glam::Vec3;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 /// What an export wrote.
 #[derive(Clone, Debug, PartialEq)]
@@ -53,74 +51,6 @@ pub struct Summary {
     /// What glTF playback shows between keys, with the file's interpolation, against the
     /// exact turn (see [`Options::playback_error`]); none for formats without playback.
     pub playback: Option<crate::playback::PlaybackError>,
-}
-
-/// Hooks into a running export: progress reports and cancellation.
-#[derive(Clone, Copy, Default)]
-pub struct Control<'a> {
-    /// Called as the export goes, with (work done, total work), in frames. Default: none.
-    pub progress: Option<&'a (dyn Fn(u64, u64) + Sync)>,
-    /// Once this is true, the export stops before its next frame or piece of work (every
-    /// long loop checks it, well within a second), removes its temporary files and returns
-    /// [`Error::Cancelled`]; raised before the files are put in place, nothing changes.
-    /// Default: none.
-    pub cancel: Option<&'a AtomicBool>,
-}
-
-/// The payload of the `io::Error` that carries a cancellation out of a writer.
-#[derive(Debug)]
-struct CancelledMarker;
-
-impl std::fmt::Display for CancelledMarker {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("export cancelled")
-    }
-}
-
-impl std::error::Error for CancelledMarker {}
-
-impl Control<'_> {
-    /// Fails if the export has been cancelled.
-    pub(crate) fn check(&self) -> io::Result<()> {
-        if self.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
-            return Err(io::Error::new(io::ErrorKind::Interrupted, CancelledMarker));
-        }
-        Ok(())
-    }
-
-    /// Reports progress, or fails if the export has been cancelled.
-    pub(crate) fn step(&self, done: u64, total: u64) -> io::Result<()> {
-        self.check()?;
-        if let Some(report) = self.progress {
-            report(done, total);
-        }
-        Ok(())
-    }
-
-    /// [`Control::step`] for work done on several threads: counts one more unit in `done`.
-    pub(crate) fn tick(&self, done: &AtomicU64, total: u64) -> io::Result<()> {
-        let now = done.fetch_add(1, Ordering::Relaxed) + 1;
-        self.step(now, total)
-    }
-}
-
-/// Maps an I/O error from writing `path` to [`Error::Io`], or to [`Error::Cancelled`] if it is
-/// a cancellation raised by [`Control::step`].
-pub(crate) fn io_error(path: &Path, e: io::Error) -> Error {
-    io_error_at(Some(path), e)
-}
-
-/// [`io_error`] where there may be no path: a writer the caller handed in, or work that
-/// touches no file (which fails only when cancelled).
-pub(crate) fn io_error_at(path: Option<&Path>, e: io::Error) -> Error {
-    if e.get_ref().is_some_and(|inner| inner.is::<CancelledMarker>()) {
-        Error::Cancelled
-    } else {
-        Error::Io {
-            path: path.map(Path::to_owned),
-            source: e,
-        }
-    }
 }
 
 impl Summary {
@@ -212,7 +142,7 @@ fn start<'a>(
         });
     }
     let page = crate::Page::new(options.size, options.grid)?;
-    crate::sample::check_sampling(options.frames, options.fps)?;
+    crate::motion::sample::check_sampling(options.frames, options.fps)?;
     let size = MeshSize::of(&page, options.thickness);
     // Keys placed where the turn needs them are counted once placed; evenly spaced frames
     // before any work.
@@ -306,133 +236,6 @@ pub fn write_glb(writer: &mut impl Write, options: &Options) -> Result<Summary> 
     gltf::write_glb(writer, &scene)
 }
 
-/// Checks the folder an output goes to: that it exists and that a file can be created in it,
-/// and that `path` is not itself a folder; before any work is done.
-pub(crate) fn check_destination_dir(path: &Path) -> Result<()> {
-    refuse_folder(path)?;
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_owned(),
-        _ => PathBuf::from("."),
-    };
-    match std::fs::metadata(&dir) {
-        Ok(m) if m.is_dir() => {}
-        Ok(_) => {
-            return Err(Error::OutputFolder {
-                path: dir,
-                reason: "is not a folder".into(),
-            });
-        }
-        Err(e) if e.kind() == io::ErrorKind::NotFound => {
-            return Err(Error::OutputFolder {
-                path: dir,
-                reason: "does not exist".into(),
-            });
-        }
-        Err(e) => return Err(Error::io(&dir, e)),
-    }
-    // An unnamed file that vanishes on close: proves the folder is writable.
-    if let Err(e) = tempfile::tempfile_in(&dir) {
-        return Err(Error::OutputFolder {
-            path: dir,
-            reason: format!("is not writable: {e}"),
-        });
-    }
-    Ok(())
-}
-
-/// Refuses an output file name that is an existing folder.
-fn refuse_folder(path: &Path) -> Result<()> {
-    if path.is_dir() {
-        return Err(Error::InvalidOption {
-            option: "output",
-            message: format!("{} is a folder, not a file", path.display()),
-        });
-    }
-    Ok(())
-}
-
-/// Checks that a file can be written at `path`: it is not a folder, and the file system
-/// takes its name (not too long, for one).
-pub(crate) fn check_destination(path: &Path) -> Result<()> {
-    match std::fs::metadata(path) {
-        Ok(m) if m.is_dir() => Err(Error::InvalidOption {
-            option: "output",
-            message: format!("{} is a folder, not a file", path.display()),
-        }),
-        Ok(_) => Ok(()),
-        Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(()),
-        Err(e) => Err(Error::InvalidOption {
-            option: "output",
-            message: format!(
-                "cannot write {}: {e} (its name is {} bytes)",
-                path.display(),
-                path.file_name().map_or(0, |n| n.len())
-            ),
-        }),
-    }
-}
-
-/// [`check_destination`] for every file an export is about to write, before it does any work.
-fn check_destinations<'a>(paths: impl IntoIterator<Item = &'a Path>) -> Result<()> {
-    paths.into_iter().try_for_each(check_destination)
-}
-
-/// Checks the output's file name: it is written into the files themselves (URIs, `mtllib`,
-/// `map_Kd`, the sidecar's file list), so it must be UTF-8 (two names that differ only in
-/// bytes that are not would otherwise name the same companion files), and for the OBJ-based
-/// formats it must not hold what OBJ and MTL syntax cannot (see [`obj_name_problem`]).
-pub(crate) fn check_output_name(path: &Path, format: Format) -> Result<()> {
-    let Some(name) = path.file_name() else {
-        return Ok(());
-    };
-    let Some(name) = name.to_str() else {
-        return Err(Error::InvalidOption {
-            option: "output",
-            message: format!(
-                "the file name {name:?} is not valid UTF-8; pagecurl writes the name into the files it names, so it must be UTF-8 text"
-            ),
-        });
-    };
-    if matches!(format, Format::Obj | Format::Pc2 | Format::Mdd)
-        && let Some(problem) = obj_name_problem(name)
-    {
-        return Err(Error::InvalidOption {
-            option: "output",
-            message: format!(
-                "the file name {name:?} holds {problem}, which OBJ and MTL files cannot refer to ('#' starts a comment in them, and white space or a control character ends a file name); rename the output"
-            ),
-        });
-    }
-    Ok(())
-}
-
-/// What in `name` OBJ and MTL syntax cannot hold, described: '#' (a comment), white space
-/// (a separator) and control characters (line breaks among them).
-fn obj_name_problem(name: &str) -> Option<String> {
-    let c = name
-        .chars()
-        .find(|c| *c == '#' || c.is_whitespace() || c.is_control())?;
-    Some(match c {
-        '#' => "'#'".to_string(),
-        ' ' => "a space".to_string(),
-        c if c.is_control() => format!("U+{:04X} (a control character)", u32::from(c)),
-        c => format!("U+{:04X} (white space)", u32::from(c)),
-    })
-}
-
-/// `stem` of an output path, as a UTF-8 string where possible.
-pub(crate) fn file_stem(path: &Path) -> String {
-    path.file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "page".into())
-}
-
-/// Zero-padded 1-based frame labels: at least four digits, more when there are more frames.
-pub(crate) fn frame_label(index: usize, frames: usize) -> String {
-    let width = frames.to_string().len().max(4);
-    format!("{:0width$}", index + 1)
-}
-
 /// Little-endian bytes of `f32` triples, appended to `out`.
 fn put_vec3s(out: &mut Vec<u8>, values: impl Iterator<Item = Vec3>) {
     for v in values {
@@ -488,12 +291,5 @@ mod tests {
         let file = std::fs::read(&path).unwrap();
         assert!(*bytes.borrow() == file, "write_glb and export differ");
         assert_eq!(summary.bytes, file.len() as u64);
-    }
-
-    #[test]
-    fn frame_labels_pad_to_four_digits_or_more() {
-        assert_eq!(frame_label(0, 31), "0001");
-        assert_eq!(frame_label(9999, 10_000), "10000");
-        assert_eq!(frame_label(41, 10_000), "00042");
     }
 }

@@ -1,7 +1,7 @@
 //! OBJ sequence writer: `STEM_0001.obj` … `STEM_NNNN.obj`, one shared `STEM.mtl`, and a
 //! `STEM.json` sidecar with the per-frame curl parameters.
 //!
-//! Every frame lists the same vertices in the same order (that of [`crate::mesh`], the same as
+//! Every frame lists the same vertices in the same order (that of [`crate::model::mesh`], the same as
 //! the glTF export), so mesh-sequence importers see identical topology. Only the `v` and `vn`
 //! lines change from frame to frame; the `vt` and `f` lines are built once and copied when
 //! they fit in a share of the memory budget, and formatted again for each frame otherwise.
@@ -16,14 +16,14 @@
 //! export are removed with the commit, but only those the earlier sidecar lists as its own
 //! (see [`stale_frames`]).
 
-use super::atomic::Staging;
 use super::frames::{Scratch, Source, sidecar};
 use super::images::Image;
 use super::memory::{self, CHUNK_LINES, CHUNK_MEMORY, Needs, Plan, obj_text};
 use super::{Control, Scene, Summary, file_stem, frame_label, io_error, stream};
+use crate::files::staging::Staging;
 use crate::format::sidecar::Sidecar;
-use crate::mesh::{MeshLayout, MeshSize, Part};
-use crate::sample::FrameMetrics;
+use crate::model::frame::FrameMetrics;
+use crate::model::mesh::{MeshLayout, MeshSize, Part};
 use crate::{Error, Format, Result};
 use glam::Vec3;
 use std::io::{self, Write};

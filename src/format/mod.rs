@@ -11,7 +11,7 @@
 
 pub(crate) mod sidecar;
 
-use crate::mesh::Part;
+use crate::model::mesh::Part;
 use crate::{Error, Result};
 use serde::Serialize;
 use std::path::Path;

@@ -68,14 +68,13 @@
 
 mod cache;
 mod display;
-mod error;
 mod gltf;
 mod measure;
 mod obj;
 mod report;
 mod sidecar;
 
-pub use error::InspectError;
+pub use crate::error::InspectError;
 pub use report::{
     AnimationReport, ClaimedPlayback, ClipGap, ClipPlayback, CurlReport, Extreme, FrameCurl, FrameReport,
     LeafGap, PlaybackReport, Report, Worst,

@@ -17,9 +17,9 @@
 mod font;
 pub(crate) mod raster;
 
-use crate::mesh::{MeshLayout, Part};
+use crate::model::frame::FrameBuf;
+use crate::model::mesh::{MeshLayout, Part};
 use crate::options::Options;
-use crate::sample::FrameBuf;
 use crate::{Error, Result};
 use glam::{Vec2, Vec3};
 use raster::{Canvas, Fragment, Projected, srgb8_to_linear};
@@ -183,7 +183,7 @@ pub fn preview(path: impl AsRef<Path>, options: &Options, preview: &Preview) -> 
             ),
         });
     }
-    crate::export::check_destination_dir(path)?;
+    crate::files::names::check_destination_dir(path)?;
     let (pictures, delay) = if animate {
         (render_frames(options, preview)?, Some(options.fps))
     } else {
@@ -191,7 +191,7 @@ pub fn preview(path: impl AsRef<Path>, options: &Options, preview: &Preview) -> 
     };
     let size = (pictures[0].width, pictures[0].height);
     let count = if animate { pictures.len() } else { preview.shots };
-    let mut staging = crate::export::Staging::default();
+    let mut staging = crate::files::staging::Staging::default();
     let bytes = staging.write(path, |w| write_png(w, &pictures, delay))?;
     staging.commit()?;
     Ok(PreviewSummary {
@@ -324,7 +324,7 @@ impl Prints {
             back: None,
         };
         let (front, back) = (options.front_image.as_deref(), options.back_image.as_deref());
-        for image in crate::export::images::load(front, back)? {
+        for image in crate::files::images::load(front, back)? {
             let path = match image.part {
                 Part::Back => &options.back_image,
                 _ => &options.front_image,
@@ -356,7 +356,7 @@ pub(crate) struct Texture {
 
 impl Texture {
     /// A print decoded to linear RGB; `path` names it in an error.
-    pub(crate) fn decode(image: &crate::export::images::Image, path: &Path) -> Result<Texture> {
+    pub(crate) fn decode(image: &crate::files::images::Image, path: &Path) -> Result<Texture> {
         let (width, height, rgb) = image.rgb().map_err(|message| Error::InvalidInput {
             path: path.to_owned(),
             message,
@@ -415,7 +415,7 @@ struct Camera {
 }
 
 impl Camera {
-    fn new(animation: &crate::sample::Animation, preview: &Preview) -> Camera {
+    fn new(animation: &crate::motion::sample::Animation, preview: &Preview) -> Camera {
         let size = animation.page().size();
         let (w, h) = (size.width as f32, size.height as f32);
         // The turn sweeps a half cylinder over the binding: x in [−W, W], y in [0, H],

@@ -26,7 +26,7 @@
 //! `#version` line or a `main`, to be pasted or included above a shader's own `main`. HLSL is
 //! Shader Model 5.0 functions without an entry point.
 
-use crate::mesh::{Direction, Orientation, Placement, check_thickness_range};
+use crate::model::mesh::{Direction, Orientation, Placement, check_thickness_range};
 use crate::{Error, Result};
 use std::fmt;
 use std::path::Path;
@@ -288,8 +288,8 @@ pub fn write(path: impl AsRef<Path>, language: Language, placement: Placement) -
         });
     }
     let text = source(language, placement)?;
-    crate::export::check_destination_dir(path)?;
-    let mut staging = crate::export::Staging::default();
+    crate::files::names::check_destination_dir(path)?;
+    let mut staging = crate::files::staging::Staging::default();
     let bytes = staging.write(path, |w| w.write_all(text.as_bytes()))?;
     staging.commit()?;
     Ok(bytes)

@@ -7,7 +7,7 @@ use super::Prepared;
 use super::key_time;
 use super::plan::{Content, View};
 use crate::export::{Control, stream, write_vec3s};
-use crate::sample::FrameBuf;
+use crate::model::frame::FrameBuf;
 use glam::Vec3;
 use std::io::{self, Write};
 use std::sync::Mutex;
@@ -66,7 +66,7 @@ impl Prepared<'_> {
             Content::Indices { part, .. } => {
                 // A bare sheet's back face indexes its own vertex set, from 0.
                 let first = match (self.plan.shared_face, part) {
-                    (Some(g), crate::mesh::Part::Back) => g as u32,
+                    (Some(g), crate::model::mesh::Part::Back) => g as u32,
                     _ => 0,
                 };
                 self.write_indices(layout.triangles(part), first, w, control)?;

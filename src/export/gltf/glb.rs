@@ -4,7 +4,7 @@
 
 use super::Prepared;
 use super::plan::pad4;
-use crate::export::Control;
+use crate::files::Control;
 use std::io::{self, Write};
 
 /// GLB header: magic, version, length.

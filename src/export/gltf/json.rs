@@ -5,9 +5,9 @@
 use super::meshopt;
 use super::plan::{BufferPlan, Content};
 use super::weights::SparseWeights;
-use crate::export::images::Image;
+use crate::files::images::Image;
 use crate::format::sidecar::Sidecar;
-use crate::mesh::Part;
+use crate::model::mesh::Part;
 use crate::options::Interpolation;
 use gltf_json as json;
 use json::accessor::{ComponentType as C, Type as T};

@@ -32,13 +32,13 @@ mod pack;
 mod plan;
 mod weights;
 
-use super::atomic::Staging;
 use super::frames::{Scratch, Source, sidecar};
 use super::images::Image;
 use super::memory::{Needs, Plan};
 use super::{Control, Scene, Summary, file_stem, frame_label, io_error, io_error_at, stream};
-use crate::mesh::{self, MeshSize};
-use crate::sample::FrameMetrics;
+use crate::files::staging::Staging;
+use crate::model::frame::FrameMetrics;
+use crate::model::mesh::{self, MeshSize};
 use crate::{Error, Format, Result, limits};
 use glam::Vec3;
 use json::{Bounds, Companions, Described, MeshExtras};

@@ -18,9 +18,9 @@
 use super::json::Bounds;
 use super::meshopt::{self, Compressed, Filter, Layout, Mode};
 use super::plan::Content;
-use crate::mesh::{MeshLayout, Part};
+use crate::model::frame::FrameMetrics;
+use crate::model::mesh::{MeshLayout, Part};
 use crate::page::Page;
-use crate::sample::FrameMetrics;
 use glam::Vec3;
 
 /// The vertex order, the steps and the base shape as decoded: what every frame is packed
@@ -371,12 +371,13 @@ fn decoded_metrics(layout: &MeshLayout, shown: &[Vec3], params: crate::curl::Cur
             }
         })
         .collect();
-    let mut metrics = crate::sample::measure(page, &paper, params);
+    let mut metrics = crate::model::frame::measure(page, &paper, params);
     metrics.min_height = f64::from(placed.iter().map(|p| p.z).fold(f32::INFINITY, f32::min));
     if thick {
         let flat = crate::curl::CurlParams::REST;
-        let face =
-            |range: std::ops::Range<usize>| crate::sample::measure(page, &placed[range], flat).max_edge_error;
+        let face = |range: std::ops::Range<usize>| {
+            crate::model::frame::measure(page, &placed[range], flat).max_edge_error
+        };
         metrics.max_face_edge_error = face(0..g).max(face(g..2 * g));
     }
     metrics

@@ -9,7 +9,7 @@
 //! [`Content::form`] of each view says how it is stored.
 
 use super::meshopt::{Filter, Layout, Mode};
-use crate::mesh::{MeshSize, Part};
+use crate::model::mesh::{MeshSize, Part};
 
 /// `n` rounded up to a multiple of 4: every buffer view starts 4-byte aligned.
 pub(super) fn pad4(n: u64) -> u64 {

@@ -23,7 +23,7 @@
 use super::playback::{Bracket, blend, bracket};
 use super::*;
 use crate::inspect::report::{ClipGap, LeafGap};
-use crate::surface::{Placed, Surface, gap};
+use crate::model::surface::{Placed, Surface, gap};
 use glam::{DMat4, DQuat};
 use std::collections::{BTreeMap, HashMap};
 use std::sync::Arc;

@@ -1,0 +1,114 @@
+//! What an engine shows between keys: the `.glb` is read back with the `gltf` crate, its
+//! sampler evaluated as the glTF specification defines STEP, LINEAR and CUBICSPLINE at many
+//! instants between keys, and the mesh shown compared with the exact turn at each instant.
+
+use crate::common;
+
+use common::playback::play;
+use common::{GltfAsset, load_gltf, temp_dir};
+use pagecurl::{Interpolation, Keys, Options, Turn};
+
+fn export(options: &Options) -> GltfAsset {
+    let dir = temp_dir();
+    let path = dir.path().join("page.glb");
+    pagecurl::export(&path, options).unwrap();
+    load_gltf(&path)
+}
+
+const BOUND: f64 = 1e-3;
+
+#[test]
+fn the_default_export_plays_within_the_bound_for_every_built_in_turn_and_the_example() {
+    let turns = [
+        Turn::Default,
+        Turn::Flick,
+        Turn::Lazy,
+        Turn::from_arg(common::fixture("turn-example.toml").to_str().unwrap()).unwrap(),
+    ];
+    for turn in turns {
+        let options = Options {
+            turn: turn.clone(),
+            ..Options::default()
+        };
+        let asset = export(&options);
+        assert_eq!(asset.interpolation, gltf::animation::Interpolation::CubicSpline);
+        assert!(
+            asset.targets.len() <= 30,
+            "{}: {} targets",
+            turn.label(),
+            asset.targets.len()
+        );
+        let shown = play(&asset, &options);
+        assert!(
+            shown.stretch <= BOUND && shown.position <= BOUND,
+            "{}: {shown:?}",
+            turn.label()
+        );
+    }
+}
+
+#[test]
+fn a_reversed_right_to_left_turn_with_a_bound_of_its_own_keeps_it() {
+    let options = Options {
+        turn: Turn::Flick,
+        reverse: true,
+        direction: pagecurl::Direction::Rtl,
+        keys: Keys::Fit {
+            max_error: Some(2e-3),
+            max_targets: 100,
+        },
+        ..Options::default()
+    };
+    let shown = play(&export(&options), &options);
+    assert!(shown.stretch <= 2e-3 && shown.position <= 2e-3, "{shown:?}");
+}
+
+#[test]
+fn linear_playback_of_evenly_spaced_keys_is_caught_stretching() {
+    // The former default: 31 evenly spaced keys, blended linearly.
+    let options = Options {
+        keys: Keys::Even,
+        interpolation: Interpolation::Linear,
+        ..Options::default()
+    };
+    let asset = export(&options);
+    assert_eq!(asset.keys(), 31);
+    let shown = play(&asset, &options);
+    assert!(shown.stretch > 5.0 * BOUND, "{shown:?}");
+    assert!(shown.position > 2.0 * BOUND, "{shown:?}");
+}
+
+#[test]
+fn a_cubic_file_without_its_tangents_is_caught() {
+    let options = Options::default();
+    let mut asset = export(&options);
+    let n = asset.targets.len();
+    // Zero every in- and out-tangent: the values stay, the curve between them flattens.
+    for (i, w) in asset.weights.iter_mut().enumerate() {
+        if (i / n) % 3 != 1 {
+            *w = 0.0;
+        }
+    }
+    let shown = play(&asset, &options);
+    assert!(shown.stretch > BOUND || shown.position > BOUND, "{shown:?}");
+}
+
+#[test]
+fn the_summary_reports_what_playback_shows() {
+    let options = Options::default();
+    let dir = temp_dir();
+    let path = dir.path().join("page.glb");
+    let summary = pagecurl::export(&path, &options).unwrap();
+    let reported = summary.playback.expect("glTF reports its playback");
+    let shown = play(&load_gltf(&path), &options);
+    // The summary measures at 240 Hz on the f64 turn, this test at 960 Hz on the file:
+    // they agree to a few per cent.
+    assert!(
+        (reported.stretch - shown.stretch).abs() <= 0.05 * shown.stretch,
+        "{reported:?} vs {shown:?}"
+    );
+    assert!(
+        (reported.position - shown.position).abs() <= 0.05 * shown.position,
+        "{reported:?} vs {shown:?}"
+    );
+}
