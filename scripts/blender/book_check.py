@@ -87,15 +87,17 @@ import sys
 
 sys.dont_write_bytecode = True  # no __pycache__ left in the checkout
 HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path[:0] = [HERE, os.path.dirname(HERE)]
+sys.path[:0] = [HERE, os.path.dirname(HERE), os.path.join(os.path.dirname(HERE), "clients")]
 import pagecurl_check as pc  # noqa: E402  (what the Blender checks share; the numpy.bool shim)
 import pagecurl_blender  # noqa: E402  (its glTF reader, which needs no Blender)
+# The glTF sampler and the exact turn, shared with the client judge (scripts/clients/).
+from gltf_spec import cubic_spline, quaternion_matrix  # noqa: E402
+from exact_turn import REFERENCE_RATE, Exact  # noqa: E402
 
 import bpy  # noqa: E402  (only exists inside Blender)
 import numpy  # noqa: E402
 
 say = pc.say
-REFERENCE_RATE = 240.0  # the reference's keys a second
 # Every Blender frame change re-evaluates the whole book (about 0.1 s for 12 leaves), so the
 # rotation's keys are checked one in this many (the first among them).
 ROTATION_STRIDE = 4
@@ -106,32 +108,6 @@ PARTS = ("front", "back", "rim")
 # --------------------------------------------------------------------------
 # What the file says, read without Blender (glTF 2.0's rules)
 # --------------------------------------------------------------------------
-
-
-def quaternion_matrix(q):
-    """The rotation matrix of the (x, y, z, w) quaternion q, normalised first (glTF
-    normalises a CUBICSPLINE rotation after the blend)."""
-    x, y, z, w = numpy.asarray(q, dtype=numpy.float64) / numpy.linalg.norm(q)
-    return numpy.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ])
-
-
-def cubic_spline(times, output, t):
-    """glTF's CUBICSPLINE sampler at time t: output is (keys, 3, width) in-tangents, values,
-    out-tangents; before the first key and after the last the end values hold."""
-    if t <= times[0]:
-        return output[0, 1]
-    if t >= times[-1]:
-        return output[-1, 1]
-    k = int(numpy.searchsorted(times, t, side="right")) - 1
-    dt = times[k + 1] - times[k]
-    s = (t - times[k]) / dt
-    s2, s3 = s * s, s * s * s
-    return ((2 * s3 - 3 * s2 + 1) * output[k, 1] + dt * (s3 - 2 * s2 + s) * output[k, 2]
-            + (-2 * s3 + 3 * s2) * output[k + 1, 1] + dt * (s3 - s2) * output[k + 1, 0])
 
 
 class Channel:
@@ -262,80 +238,6 @@ def riffle_of(extras):
     if not (isinstance(first, int) and isinstance(count, int) and isinstance(spacing, (int, float))):
         return []
     return [(first + j, j * float(spacing)) for j in range(count)]
-
-
-# --------------------------------------------------------------------------
-# The exact turn, from pagecurl export's 240 Hz keys
-# --------------------------------------------------------------------------
-
-
-def lagrange(x, keys):
-    """The reference keys and weights that give instant x (in keys): the key itself when x is
-    one, else the cubic through the four nearest."""
-    k = round(x)
-    if abs(x - k) <= 1e-9:
-        return [int(k)], [1.0]
-    first = min(max(int(math.floor(x)) - 1, 0), keys - 4)
-    nodes = list(range(first, first + 4))
-    return nodes, [math.prod((x - m) / (i - m) for m in nodes if m != i) for i in nodes]
-
-
-class Exact:
-    """The exact turn of one page (a pagecurl export with a key every 1/240 s, held): its
-    shapes (glTF vertex order) and its rotation rho at any instant, and leaf i of a book
-    placed about the book's axle."""
-
-    def __init__(self, path):
-        gltf = pagecurl_blender.GltfFile(path)
-        doc = gltf.doc
-        mesh = doc["meshes"][0]
-        self.meta = (mesh.get("extras") or {}).get("pagecurl") or {}
-        prim = mesh["primitives"][0]
-        self.base = gltf.accessor(prim["attributes"]["POSITION"])
-        self.targets = [gltf.accessor(t["POSITION"]) for t in prim.get("targets") or []]
-        self.keys = len(self.targets) + 1
-        self.rho = numpy.array(self.meta.get("frames", {}).get("rotation", []), dtype=numpy.float64)
-        sampler = gltf.weights_sampler() or {}
-        self.interpolation = sampler.get("interpolation")
-        self.fps = self.meta.get("fps")
-        self.same_layout = all(p["attributes"]["POSITION"] == prim["attributes"]["POSITION"]
-                               for p in mesh["primitives"])
-
-    def shape(self, k):
-        return self.base if k == 0 else self.base + self.targets[k - 1]
-
-    def at(self, t):
-        """(positions, rho) of the turn at t seconds."""
-        nodes, weights = lagrange(t * REFERENCE_RATE, self.keys)
-        shape = sum(w * self.shape(k) for k, w in zip(nodes, weights))
-        return shape, float(sum(w * self.rho[k] for k, w in zip(nodes, weights)))
-
-    def cubic_error(self):
-        """How well the cubic through four keys stands in for the turn: the odd keys predicted
-        from the even ones (keys at half the rate), the largest distance in metres, over 16
-        (the cubic's error falls with the fourth power of the spacing)."""
-        evens = (self.keys - 1) // 2 + 1
-        worst = 0.0
-        for k in range(0, self.keys - 1, 2):
-            nodes, weights = lagrange(k / 2 + 0.5, evens)
-            guess = sum(w * self.shape(2 * n) for n, w in zip(nodes, weights))
-            worst = max(worst, float(numpy.linalg.norm(guess - self.shape(k + 1), axis=1).max()))
-        return worst / 16
-
-    def leaf(self, t, i, book):
-        """Leaf i (1-based) of `book` (scene.extras.pagecurl) at turn time t: this page at t,
-        moved from turning about its own binding (at half the paper's height) to turning about
-        the axle: + (0, c - h/2) + R(rho) (g/2, a_i) in the page frame (x across, z up),
-        a_i = ((N + 1)/2 - i) h; mirrored for rtl, in glTF axes for the orientation."""
-        shape, rho = self.at(t)
-        n, h, c, g = book["leaves"], book["paper"], book["axle"], book["spine"]
-        a = ((n + 1) / 2 - i) * h
-        x = 0.5 * g * math.cos(rho) - a * math.sin(rho)
-        z = c - 0.5 * h + 0.5 * g * math.sin(rho) + a * math.cos(rho)
-        if book.get("direction") == "rtl":
-            x = -x
-        offset = (x, z, 0.0) if book.get("orientation", "flat") == "flat" else (x, 0.0, z)
-        return shape + numpy.asarray(offset)
 
 
 # --------------------------------------------------------------------------
