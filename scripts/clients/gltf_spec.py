@@ -63,6 +63,7 @@ def _import_pagecurl_blender():
 pagecurl_blender = _import_pagecurl_blender()
 GltfFile = pagecurl_blender.GltfFile
 TurnError = pagecurl_blender.TurnError
+COMPONENTS, WIDTHS = pagecurl_blender.COMPONENTS, pagecurl_blender.WIDTHS  # numpy types, widths of accessors
 
 
 # --------------------------------------------------------------------------
