@@ -323,7 +323,7 @@ def vertex_map(gltf_scene, mesh, prim, ai_node, ai_meshes):
 # --------------------------------------------------------------------------
 
 
-def describe(gltf_scene, ai, clips, flags):
+def describe(gltf_scene, ai, clips):
     """Lines saying what assimp made of the file's meshes and of the clips' channels."""
     lines = []
     meshes = ai["meshes"]
@@ -440,7 +440,7 @@ def main(argv):
             try:
                 ai, log = load(exe, flags, scene.path, args.build)
                 print(f"{path} through assimp {ai['version']}, flags {flags}:")
-                for line in describe(scene, ai, clips, flags) + [f"  assimp says: {line}" for line in log[:5]]:
+                for line in describe(scene, ai, clips) + [f"  assimp says: {line}" for line in log[:5]]:
                     print(line)
                 for clip in clips:
                     parts = scene.mesh_parts() if args.parts == "all" else gltf_spec.near_parts(scene, clip)

@@ -6,7 +6,7 @@ compare its own dump with these; scripts/clients/judge.py must find no gap betwe
 the file.
 
     /usr/bin/python3 scripts/clients/spec_shown.py FILE.glb... -o OUTDIR
-        [--clip NAME]... [--parts near|all] [--wrong weights|early]
+        [--clip NAME]... [--parts near|all] [--wrong weights|early|linear-rotations]
 
   -o OUTDIR      where OUTDIR/<file stem>.<clip>.spec.shown go (created if missing)
   --clip NAME    a clip to write (repeatable; `all` for every clip). Default: a page's every
@@ -16,7 +16,9 @@ the file.
                  every part of the scene (63 in a 20-leaf book: 0.5 GB a clip).
   --wrong KIND   a deliberately wrong client, to see the judge fail: `weights` shows every
                  morph weight times 1.01; `early` plays the clip's rotation keys (a page,
-                 which has none: its weights keys) one key spacing early. Written as
+                 which has none: its weights keys) one key spacing early;
+                 `linear-rotations` plays CUBICSPLINE rotations as the slerp between their
+                 key values, tangents dropped (what assimp gives an engine). Written as
                  <stem>.<clip>.spec-wrong-KIND.shown.
 """
 
@@ -44,8 +46,17 @@ def default_clips(scene):
 
 def pose_at(scene, clip, t, wrong=None):
     """The clip's pose at t; `early`: its rotation channels (else its weights channels) at
-    t + their first key spacing, as if every key came one spacing early."""
+    t + their first key spacing, as if every key came one spacing early; `linear-rotations`:
+    its CUBICSPLINE rotations slerped between their key values."""
     pose = scene.pose(clip, t)
+    if wrong == "linear-rotations":
+        at = scene.start(clip) + t
+        for c in scene.clips[clip]:
+            if c.path == "rotation" and c.interpolation == "CUBICSPLINE":
+                times, v = c.times, c.values[:, 1]
+                k = min(max(int(numpy.searchsorted(times, at, side="right")) - 1, 0), len(times) - 2)
+                s = min(max((at - times[k]) / (times[k + 1] - times[k]), 0.0), 1.0)
+                pose[c.node]["rotation"] = gltf_spec.slerp(v[k], v[k + 1], s)
     if wrong == "early":
         channels = scene.clips[clip]
         path = "rotation" if any(c.path == "rotation" for c in channels) else "weights"
@@ -86,7 +97,7 @@ def main(argv):
     parser.add_argument("-o", "--out", required=True, metavar="OUTDIR")
     parser.add_argument("--clip", action="append", default=[])
     parser.add_argument("--parts", choices=("near", "all"), default="near")
-    parser.add_argument("--wrong", choices=("weights", "early"))
+    parser.add_argument("--wrong", choices=("weights", "early", "linear-rotations"))
     args = parser.parse_args(argv)
     os.makedirs(args.out, exist_ok=True)
     for path in args.files:
