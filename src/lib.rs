@@ -27,13 +27,15 @@
 
 // The layers, from the bottom: the model (the curl and the page), the motion (the turn
 // sampled, keyed and played), the files (reading, staging, names, images), the formats both
-// writers and inspector agree on; then the assets written from them (export, book, preview,
-// shader) and the inspector, which reads files independently of the writers.
+// writers and inspector agree on, the glTF layer every glTF asset is written through; then
+// the assets written from them (export, book, preview, shader) and the inspector, which
+// reads files independently of the writers.
 pub mod book;
 mod error;
 mod export;
 mod files;
 mod format;
+mod gltf;
 pub mod inspect;
 pub mod limits;
 mod model;

@@ -8,8 +8,8 @@
 
 use super::Plan;
 use super::motion::{self, SpinKeys};
-use crate::export::gltf::glb;
-use crate::export::gltf::json::{Bounds, accessor, uri_escape};
+use crate::gltf::glb;
+use crate::gltf::json::{Bounds, accessor, uri_escape};
 use crate::files::Control;
 use crate::files::images::Image;
 use crate::files::staging::Staging;

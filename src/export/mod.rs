@@ -12,7 +12,7 @@
 mod cache;
 mod frames;
 pub(crate) mod gltf;
-mod memory;
+use crate::files::memory;
 pub(crate) mod obj;
 mod stream;
 
@@ -26,8 +26,7 @@ use crate::model::frame::FrameMetrics;
 use crate::model::mesh::MeshSize;
 use crate::options::Options;
 use crate::{Error, Result};
-use glam::Vec3;
-use std::io::{self, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// What an export wrote.
@@ -96,8 +95,7 @@ pub fn export_with(path: impl AsRef<Path>, options: &Options, control: &Control)
     check_output_name(path, format)?;
     let scene = start(format, options, Some(path), control)?;
     match format {
-        Format::Glb => gltf::export_glb(path, &scene, control),
-        Format::Gltf => gltf::export_gltf(path, &scene, control),
+        Format::Glb | Format::Gltf => gltf::export(path, format, &scene, control),
         Format::Obj => obj::export(path, &scene, control),
         Format::Pc2 | Format::Mdd => cache::export(format, path, &scene, control),
     }
@@ -236,30 +234,10 @@ pub fn write_glb(writer: &mut impl Write, options: &Options) -> Result<Summary> 
     gltf::write_glb(writer, &scene)
 }
 
-/// Little-endian bytes of `f32` triples, appended to `out`.
-fn put_vec3s(out: &mut Vec<u8>, values: impl Iterator<Item = Vec3>) {
-    for v in values {
-        for c in v.to_array() {
-            out.extend_from_slice(&c.to_le_bytes());
-        }
-    }
-}
-
-/// Writes `f32` triples as little-endian bytes, straight from memory where the machine is
-/// little-endian.
-fn write_vec3s(w: &mut dyn Write, values: &[Vec3]) -> io::Result<()> {
-    if cfg!(target_endian = "little") {
-        w.write_all(bytemuck::cast_slice(values))
-    } else {
-        let mut bytes = Vec::with_capacity(12 * values.len());
-        put_vec3s(&mut bytes, values.iter().copied());
-        w.write_all(&bytes)
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::io;
 
     /// A writer that cannot cross threads (it holds an `Rc`).
     struct Local(std::rc::Rc<std::cell::RefCell<Vec<u8>>>);

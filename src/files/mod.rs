@@ -1,11 +1,13 @@
 //! The files layer, under every writer (export, book, preview, shader) and the inspector:
 //! reading inputs safely ([`input`]), decoding the images printed on pages ([`images`]),
 //! writing outputs under temporary names and putting them in place as a set ([`staging`]),
-//! the names outputs take and the checks on their destinations ([`names`]), and the hooks a
-//! caller has into long work ([`Control`]): progress and cancellation.
+//! the names outputs take and the checks on their destinations ([`names`]), the memory an
+//! export needs within the budget ([`memory`]), and the hooks a caller has into long work
+//! ([`Control`]): progress and cancellation.
 
 pub(crate) mod images;
 pub mod input;
+pub(crate) mod memory;
 pub(crate) mod names;
 pub(crate) mod staging;
 

@@ -1,5 +1,5 @@
 //! What the writers and the inspector agree on: the formats, the point caches' headers, the
-//! sidecar's layout and the paper's colours.
+//! sidecar's layout, the names of a glTF asset's objects ([`names`]) and the paper's colours.
 //!
 //! - PC2 (3ds Max's Point Cache, Blender's Mesh Cache modifier), little-endian: the 12 bytes
 //!   [`PC2_MAGIC`], `i32` version (1), `i32` point count, `f32` start frame, `f32` sample
@@ -9,6 +9,7 @@
 //!   frame count, `i32` point count, one `f32` time in seconds per frame, then every frame's
 //!   points as `f32` x, y, z.
 
+pub(crate) mod names;
 pub(crate) mod sidecar;
 
 use crate::model::mesh::Part;
@@ -123,7 +124,7 @@ const PAPER_COLOR: [f32; 4] = [0.913, 0.879, 0.807, 1.0];
 /// The edge of a thick page, a shade darker than its faces.
 const RIM_COLOR: [f32; 4] = [0.80, 0.77, 0.70, 1.0];
 /// Under a printed image the paper is white, so that the image shows as it is.
-const PRINTED_COLOR: [f32; 4] = [1.0; 4];
+pub(crate) const PRINTED_COLOR: [f32; 4] = [1.0; 4];
 
 /// The linear RGBA colour of a part of the page (glTF `baseColorFactor`, OBJ `Kd`): white
 /// under a printed image, off-white paper otherwise, its rim a shade darker.

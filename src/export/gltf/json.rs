@@ -1,74 +1,23 @@
-//! The glTF JSON, built from the buffer plan with `gltf_json`'s typed objects: one buffer
-//! view per planned view, an accessor on each, the images, materials, the mesh with its
-//! morph targets, and the animation that plays them.
+//! The page's JSON, on the glTF layer: the buffer views its plan lays out, an accessor on
+//! each (one a vertex set), the images, materials, the mesh with its morph targets, and the
+//! animation that plays them.
 
-use super::meshopt;
-use super::plan::{BufferPlan, Content};
+use super::views::{Content, PagePlan};
 use super::weights::SparseWeights;
 use crate::files::images::Image;
+use crate::format::names;
 use crate::format::sidecar::Sidecar;
+use crate::gltf::animation::Clip;
+use crate::gltf::json::{Bounds, ZeroOffset, accessor, sparse_floats, uri_escape};
+use crate::gltf::material::{ImageAt, PAPER_ROUGHNESS, Textures, material};
+use crate::gltf::write::Companions;
 use crate::model::mesh::Part;
 use crate::options::Interpolation;
 use gltf_json as json;
 use json::accessor::{ComponentType as C, Type as T};
-use json::buffer::Target;
 use json::validation::Checked::Valid;
-use json::validation::USize64;
 use serde::Serialize;
 use std::collections::BTreeMap;
-
-/// The weights accessor: all zeros (no buffer view) but for its sparse entries.
-fn sparse_weights(
-    root: &mut json::Root,
-    weights: &SparseWeights,
-    indices: json::Index<json::buffer::View>,
-    values: json::Index<json::buffer::View>,
-) -> json::Index<json::Accessor> {
-    use json::accessor::sparse;
-    let index_type = if weights.wide() { C::U32 } else { C::U16 };
-    root.push(json::Accessor {
-        buffer_view: None,
-        byte_offset: None,
-        count: USize64::from(weights.count),
-        component_type: Valid(json::accessor::GenericComponentType(C::F32)),
-        type_: Valid(T::Scalar),
-        min: None,
-        max: None,
-        name: None,
-        normalized: false,
-        sparse: Some(sparse::Sparse {
-            count: USize64::from(weights.entries.len()),
-            indices: sparse::Indices {
-                buffer_view: indices,
-                byte_offset: USize64(0),
-                component_type: Valid(json::accessor::IndexComponentType(index_type)),
-                extensions: None,
-                extras: None,
-            },
-            values: sparse::Values {
-                buffer_view: values,
-                byte_offset: USize64(0),
-                extensions: None,
-                extras: None,
-            },
-            extensions: None,
-            extras: None,
-        }),
-        extensions: None,
-        extras: None,
-    })
-}
-
-/// Per-component minimum and maximum of an accessor.
-pub(crate) type Bounds = (Vec<f32>, Vec<f32>);
-
-/// Where a `.gltf`'s companion files go (a `.glb` has none: everything is in its buffer).
-pub(super) struct Companions {
-    /// The `.bin` file's name (relative URI and file name).
-    pub(super) bin: String,
-    /// The output's file stem, for image copies.
-    pub(super) stem: String,
-}
 
 /// `mesh.extras`: the targets' names and pagecurl's curl parameters.
 #[derive(Serialize)]
@@ -99,42 +48,15 @@ pub(super) struct Described<'a> {
 }
 
 /// The asset's JSON, as bytes.
-pub(super) fn to_bytes(plan: &BufferPlan, described: Described) -> Vec<u8> {
-    serde_json::to_vec(&root(plan, described)).expect("glTF JSON serialises")
+pub(super) fn to_bytes(plan: &PagePlan, described: Described) -> Vec<u8> {
+    crate::gltf::json::to_bytes(&root(plan, described))
 }
 
 /// The asset's JSON root.
-fn root(plan: &BufferPlan, d: Described) -> json::Root {
-    let mut root = json::Root {
-        asset: json::Asset {
-            version: "2.0".into(),
-            generator: Some(format!("pagecurl {}", env!("CARGO_PKG_VERSION"))),
-            ..Default::default()
-        },
-        ..Default::default()
-    };
-    let buffer = root.push(json::Buffer {
-        byte_length: USize64(plan.len()),
-        name: None,
-        uri: d.companions.map(|c| uri_escape(&c.bin)),
-        extensions: None,
-        extras: None,
-    });
-    // Compressed: the views decompressed lie in a buffer that holds no data (a GLB's must
-    // not be the first, which is its BIN chunk).
-    let fallback = plan.fallback_len().map(|len| {
-        root.extensions_used.push(meshopt::EXTENSION.into());
-        root.extensions_required.push(meshopt::EXTENSION.into());
-        root.push(json::Buffer {
-            byte_length: USize64(len),
-            name: None,
-            uri: None,
-            extensions: Some(json::extensions::buffer::Buffer {
-                others: extension(serde_json::json!({ "fallback": true })),
-            }),
-            extras: None,
-        })
-    });
+fn root(plan: &PagePlan, d: Described) -> json::Root {
+    let mut root = crate::gltf::json::root();
+    let uri = d.companions.map(|c| uri_escape(&c.bin()));
+    let views = crate::gltf::json::views(&mut root, &plan.buffer, uri, ZeroOffset::Stated);
     let (verts, frames) = (plan.vertices, plan.frames);
     let index_type = if plan.wide_indices { C::U32 } else { C::U16 };
     // The vertex sets: one for every part, or for a bare sheet one a face (the back's
@@ -151,57 +73,12 @@ fn root(plan: &BufferPlan, d: Described) -> json::Root {
     let mut embedded = BTreeMap::new();
     let mut target_bounds = d.target_bounds.into_iter();
     // Compressed, UVs are 16-bit normalized integers (which glTF allows for TEXCOORD_n).
-    let (uv_size, uv_component, uv_normalized) = match plan.fallback_len() {
+    let (uv_size, uv_component, uv_normalized) = match plan.buffer.fallback_len() {
         Some(_) => (4, C::U16, true),
         None => (8, C::F32, false),
     };
     let mut base_bounds = Some(d.base_bounds);
-    for planned in plan.views() {
-        // Views that several accessors read (one a vertex set) state their elements' size.
-        let stride = match planned.content {
-            Content::Normals if sets.len() > 1 => Some(12),
-            Content::Targets { .. } => Some(12),
-            Content::Uvs if sets.len() > 1 => Some(uv_size as usize),
-            _ => None,
-        };
-        let view = root.push(match (planned.compressed, fallback) {
-            (Some(unpacked), Some(fallback)) => {
-                let l = unpacked.layout;
-                let mut compressed = serde_json::json!({
-                    "buffer": buffer.value(),
-                    "byteOffset": planned.offset,
-                    "byteLength": planned.bytes,
-                    "byteStride": l.stride,
-                    "count": l.count,
-                    "mode": l.mode.name(),
-                });
-                if l.filter != meshopt::Filter::None {
-                    compressed["filter"] = l.filter.name().into();
-                }
-                json::buffer::View {
-                    buffer: fallback,
-                    byte_length: USize64(l.bytes()),
-                    byte_offset: Some(USize64(unpacked.offset)),
-                    byte_stride: stride.map(json::buffer::Stride),
-                    name: None,
-                    target: target(planned.content).map(Valid),
-                    extensions: Some(json::extensions::buffer::View {
-                        others: extension(compressed),
-                    }),
-                    extras: None,
-                }
-            }
-            _ => json::buffer::View {
-                buffer,
-                byte_length: USize64(planned.bytes),
-                byte_offset: Some(USize64(planned.offset)),
-                byte_stride: stride.map(json::buffer::Stride),
-                name: None,
-                target: target(planned.content).map(Valid),
-                extensions: None,
-                extras: None,
-            },
-        });
+    for (planned, &view) in plan.views().iter().zip(&views) {
         // One accessor per vertex set on a view of `size`-byte elements, each set's
         // elements from its first vertex on.
         let per_set_of =
@@ -289,12 +166,25 @@ fn root(plan: &BufferPlan, d: Described) -> json::Root {
             }
         }
     }
-    let textures = textures(&mut root, d.images, d.companions, &embedded);
+    // The images and their textures, by the name of the part they are printed on: in the
+    // buffer view the plan gives each, or a file beside the `.gltf`.
+    let mut textures = Textures::default();
+    let mut printed = BTreeMap::new();
+    for (i, image) in d.images.iter().enumerate() {
+        let at = match (embedded.get(&i), d.companions) {
+            (Some(&view), _) => ImageAt::View(view),
+            (None, Some(c)) => ImageAt::File(c.image(image.part.name(), image)),
+            (None, None) => unreachable!("a .glb embeds its images"),
+        };
+        let texture = textures.add(&mut root, names::page_print(image.part), image, at);
+        printed.insert(image.part.name(), texture);
+    }
     let primitives = parts
         .into_iter()
         .map(|(part, indices)| {
-            let texture = textures.get(part.name()).copied();
-            let material = root.push(material(part, texture));
+            let texture = printed.get(part.name()).copied();
+            let color = crate::format::part_color(part, false);
+            let material = root.push(material(names::paper(part), color, texture, PAPER_ROUGHNESS));
             // A bare sheet's back face is the second vertex set.
             let set = usize::from(plan.shared_face.is_some() && part == Part::Back);
             json::mesh::Primitive {
@@ -309,258 +199,39 @@ fn root(plan: &BufferPlan, d: Described) -> json::Root {
         })
         .collect();
     let mesh = root.push(json::Mesh {
-        name: Some("page".into()),
+        name: Some(names::PAGE.into()),
         primitives,
         weights: Some(vec![0.0; frames - 1]),
         extensions: None,
-        extras: Some(serde_json::value::to_raw_value(&d.extras).expect("extras serialise")),
+        extras: Some(crate::gltf::json::extras(&d.extras)),
     });
     let node = root.push(json::Node {
-        name: Some("page".into()),
+        name: Some(names::PAGE.into()),
         mesh: Some(mesh),
         ..Default::default()
     });
     let scene = root.push(json::Scene {
-        name: Some("book".into()),
+        name: Some(names::SCENE.into()),
         nodes: vec![node],
         extensions: None,
         extras: None,
     });
     root.scene = Some(scene);
-    let weights = sparse_weights(
+    let weights = sparse_floats(
         &mut root,
-        d.weights,
+        d.weights.count,
+        d.weights.entries.len(),
+        d.weights.wide(),
         weight_indices.expect("a weight indices view"),
         weight_values.expect("a weight values view"),
     );
-    root.push(animation(
+    let mut clip = Clip::new(names::PAGE_CLIP.into(), d.interpolation);
+    clip.channel(
         node,
+        json::animation::Property::MorphTargetWeights,
         times.expect("a times view"),
         weights,
-        d.interpolation,
-    ));
+    );
+    root.push(clip.into_json());
     root
-}
-
-/// `values` as JSON numbers, each written as the shortest decimal that reads back as the
-/// same `f32` (`0.108`, not the `0.10800000280141830` of its exact `f64` value): a glTF
-/// reader takes accessor bounds as `f32`. Where reading the short form as `f64` and rounding
-/// that to `f32` would not give the value back, the exact value is written.
-pub(super) fn numbers(values: &[f32]) -> json::Value {
-    values
-        .iter()
-        .map(|&v| {
-            let short: f64 = v.to_string().parse().expect("a float's own digits parse");
-            json::Value::from(if short as f32 == v { short } else { f64::from(v) })
-        })
-        .collect()
-}
-
-/// An extension object named `EXT_meshopt_compression`, holding `value`.
-fn extension(value: serde_json::Value) -> serde_json::Map<String, serde_json::Value> {
-    serde_json::Map::from_iter([(meshopt::EXTENSION.to_owned(), value)])
-}
-
-/// The buffer-view target of a view's content: vertex attributes and indices have one,
-/// images and animation data none.
-fn target(content: Content) -> Option<Target> {
-    match content {
-        Content::Indices { .. } => Some(Target::ElementArrayBuffer),
-        Content::Positions | Content::Normals | Content::Uvs | Content::Targets { .. } => {
-            Some(Target::ArrayBuffer)
-        }
-        Content::Image(_) | Content::Times | Content::WeightIndices | Content::WeightValues => None,
-    }
-}
-
-/// An accessor of `count` elements at `offset` in `view`, its bounds written as the
-/// shortest decimals that read back as the same `f32`.
-pub(crate) fn accessor(
-    root: &mut json::Root,
-    view: json::Index<json::buffer::View>,
-    offset: u64,
-    count: usize,
-    component: C,
-    type_: T,
-    bounds: Option<Bounds>,
-) -> json::Index<json::Accessor> {
-    let (min, max) = match bounds {
-        Some((lo, hi)) => (Some(numbers(&lo)), Some(numbers(&hi))),
-        None => (None, None),
-    };
-    root.push(json::Accessor {
-        buffer_view: Some(view),
-        byte_offset: (offset > 0).then_some(USize64(offset)),
-        count: USize64::from(count),
-        component_type: Valid(json::accessor::GenericComponentType(component)),
-        type_: Valid(type_),
-        min,
-        max,
-        name: None,
-        normalized: false,
-        sparse: None,
-        extensions: None,
-        extras: None,
-    })
-}
-
-/// The images and their textures (one sampler for all), by the name of the part they are
-/// printed on. An image is in the buffer view `embedded` names for it, or a file beside the
-/// `.gltf`.
-fn textures(
-    root: &mut json::Root,
-    images: &[Image],
-    companions: Option<&Companions>,
-    embedded: &BTreeMap<usize, json::Index<json::buffer::View>>,
-) -> BTreeMap<&'static str, json::Index<json::Texture>> {
-    let sampler = (!images.is_empty()).then(|| {
-        root.push(json::texture::Sampler {
-            mag_filter: Some(Valid(json::texture::MagFilter::Linear)),
-            min_filter: Some(Valid(json::texture::MinFilter::LinearMipmapLinear)),
-            wrap_s: Valid(json::texture::WrappingMode::ClampToEdge),
-            wrap_t: Valid(json::texture::WrappingMode::ClampToEdge),
-            name: None,
-            extensions: None,
-            extras: None,
-        })
-    });
-    let mut textures = BTreeMap::new();
-    for (i, image) in images.iter().enumerate() {
-        let buffer_view = embedded.get(&i).copied();
-        let uri = match (buffer_view, companions) {
-            (None, Some(c)) => Some(uri_escape(&image.file_name(&c.stem))),
-            _ => None,
-        };
-        let source = root.push(json::Image {
-            buffer_view,
-            mime_type: buffer_view.map(|_| json::image::MimeType(image.mime.into())),
-            name: Some(format!("page {}", image.part.name())),
-            uri,
-            extensions: None,
-            extras: None,
-        });
-        let texture = root.push(json::Texture {
-            name: Some(format!("page {}", image.part.name())),
-            sampler,
-            source,
-            extensions: None,
-            extras: None,
-        });
-        textures.insert(image.part.name(), texture);
-    }
-    textures
-}
-
-/// A part's material: plain paper, or white paper under a printed image.
-fn material(part: Part, texture: Option<json::Index<json::Texture>>) -> json::Material {
-    let color = crate::format::part_color(part, texture.is_some());
-    json::Material {
-        name: Some(format!("paper {}", part.name())),
-        pbr_metallic_roughness: json::material::PbrMetallicRoughness {
-            base_color_factor: json::material::PbrBaseColorFactor(color),
-            base_color_texture: texture.map(|index| json::texture::Info {
-                index,
-                tex_coord: 0,
-                extensions: None,
-                extras: None,
-            }),
-            metallic_factor: json::material::StrengthFactor(0.0),
-            roughness_factor: json::material::StrengthFactor(0.85),
-            ..Default::default()
-        },
-        double_sided: false,
-        ..Default::default()
-    }
-}
-
-/// The animation "turn": one sampler on the node's morph weights.
-fn animation(
-    node: json::Index<json::Node>,
-    times: json::Index<json::Accessor>,
-    weights: json::Index<json::Accessor>,
-    interpolation: Interpolation,
-) -> json::Animation {
-    let interpolation = match interpolation {
-        Interpolation::Cubic => json::animation::Interpolation::CubicSpline,
-        Interpolation::Linear => json::animation::Interpolation::Linear,
-        Interpolation::Step => json::animation::Interpolation::Step,
-    };
-    json::Animation {
-        name: Some("turn".into()),
-        samplers: vec![json::animation::Sampler {
-            input: times,
-            output: weights,
-            interpolation: Valid(interpolation),
-            extensions: None,
-            extras: None,
-        }],
-        channels: vec![json::animation::Channel {
-            sampler: json::Index::new(0),
-            target: json::animation::Target {
-                node,
-                path: Valid(json::animation::Property::MorphTargetWeights),
-                extensions: None,
-                extras: None,
-            },
-            extensions: None,
-            extras: None,
-        }],
-        extensions: None,
-        extras: None,
-    }
-}
-
-/// Percent-encodes a file name for use as a relative URI.
-pub(crate) fn uri_escape(name: &str) -> String {
-    let mut out = String::with_capacity(name.len());
-    for b in name.bytes() {
-        if b.is_ascii_alphanumeric() || b"-._~".contains(&b) {
-            out.push(b as char);
-        } else {
-            out.push_str(&format!("%{b:02X}"));
-        }
-    }
-    out
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn bounds_are_the_shortest_decimals_that_read_back_as_the_same_f32() {
-        let values = [
-            0.108f32,
-            -0.175,
-            1e-7,
-            3.4028235e38,
-            f32::MIN_POSITIVE,
-            0.0,
-            -0.0,
-            1.0 / 3.0,
-        ];
-        let json = numbers(&values);
-        let text = serde_json::to_string(&json).unwrap();
-        assert!(text.starts_with("[0.108,-0.175,"), "{text}");
-        let back: Vec<f32> = serde_json::from_str::<Vec<f64>>(&text)
-            .unwrap()
-            .into_iter()
-            .map(|v| v as f32)
-            .collect();
-        assert_eq!(back.len(), values.len());
-        for (b, v) in back.iter().zip(values) {
-            assert_eq!(b.to_bits(), v.to_bits(), "{text}");
-        }
-    }
-
-    #[test]
-    fn uri_escape_keeps_plain_names_and_escapes_the_rest() {
-        for (name, uri) in [
-            ("page.bin", "page.bin"),
-            ("my page#1.bin", "my%20page%231.bin"),
-            ("é.bin", "%C3%A9.bin"),
-        ] {
-            assert_eq!(uri_escape(name), uri);
-        }
-    }
 }

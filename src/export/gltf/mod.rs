@@ -19,34 +19,34 @@
 //! are written, so there is no second pass; the bounds, the metrics and the playback error
 //! are then measured on the positions as decoded.
 //!
-//! The rooms: [`plan`] lays out the binary buffer once; [`json`] builds the JSON from that
-//! plan, [`bin`] writes the buffer by it, [`glb`] wraps both in a GLB container; [`pack`]
-//! and [`meshopt`] make the compressed views; this file runs the first pass and puts the
-//! files in place.
+//! The page is a scene on the glTF layer ([`crate::gltf`]): [`views`] describes its buffer
+//! views to the layer's plan; [`json`] builds the JSON on that plan, [`bin`] gives the
+//! layer's writer each view's bytes; [`weights`] is the animation's sparse output; this file
+//! runs the first pass, packs the views under `--compress` and puts the files in place
+//! through the layer.
 
 mod bin;
-pub(crate) mod glb;
-pub(crate) mod json;
-mod meshopt;
-mod pack;
-mod plan;
+mod json;
+mod views;
 mod weights;
 
 use super::frames::{Scratch, Source, sidecar};
-use super::images::Image;
 use super::memory::{Needs, Plan};
-use super::{Control, Scene, Summary, file_stem, frame_label, io_error, io_error_at, stream};
-use crate::files::staging::Staging;
+use super::{Control, Scene, Summary, io_error_at, stream};
+use crate::format::names;
+use crate::gltf::json::{Bounds, bounds_of};
+use crate::gltf::meshopt;
+use crate::gltf::pack::{self, Packer};
+use crate::gltf::write::{self as files, Companions};
 use crate::model::frame::FrameMetrics;
-use crate::model::mesh::{self, MeshSize};
-use crate::{Error, Format, Result, limits};
+use crate::model::mesh::{MeshSize, Part};
+use crate::{Format, Result};
 use glam::Vec3;
-use json::{Bounds, Companions, Described, MeshExtras};
-use pack::{Packed, Packer};
-use plan::{BufferPlan, WeightEntries};
+use json::{Described, MeshExtras};
 use std::io::{self, Write};
 use std::path::Path;
 use std::sync::atomic::AtomicU64;
+use views::{Content, Packed, PagePlan, WeightEntries};
 use weights::SparseWeights;
 
 /// The largest `f32` that is not later than `seconds` (≥ 0).
@@ -77,9 +77,9 @@ pub(crate) fn estimated_bytes(size: &MeshSize, frames: usize, compress: bool) ->
         wide: true,
     };
     let bound = |_, layout: meshopt::Layout| layout.bound();
-    let compressed = compress.then_some(&bound as plan::CompressedLen);
-    let bin = BufferPlan::new(size, frames, weights, &[], compressed).len();
-    glb::len((64 << 10) + JSON_PER_FRAME * frames as u64, bin)
+    let compressed = compress.then_some(&bound as views::CompressedLen);
+    let bin = PagePlan::new(size, frames, weights, &[], compressed).len();
+    crate::gltf::glb::len((64 << 10) + JSON_PER_FRAME * frames as u64, bin)
 }
 
 /// The memory a glTF export of `size` needs, beyond [`Needs::common`]: the base frame (24
@@ -105,10 +105,10 @@ pub(crate) fn needs(size: &MeshSize, frames: usize, compress: bool) -> Needs {
     let entries = 11 * frames;
     let weights = WeightEntries { entries, wide: true };
     let bound = |_, layout: meshopt::Layout| layout.bound();
-    let held = BufferPlan::new(size, frames, weights, &[], Some(&bound)).len();
+    let held = PagePlan::new(size, frames, weights, &[], Some(&bound)).len();
     // The targets of one view, gathered before they are packed.
-    let points = plan::shared_face(size).unwrap_or(size.vertices);
-    let gathered = plan::target_bytes(points, size.vertices).max(plan::TARGET_VIEW_BYTES);
+    let points = views::shared_face(size).unwrap_or(size.vertices);
+    let gathered = views::target_bytes(points, size.vertices).max(views::TARGET_VIEW_BYTES);
     Needs {
         fixed: 36 * verts + json + 32 * verts + 12 * size.triangles as u64 + held + gathered,
         per_frame: 48 * size.grid_vertices as u64 + 108 * verts,
@@ -118,10 +118,10 @@ pub(crate) fn needs(size: &MeshSize, frames: usize, compress: bool) -> Needs {
 /// The asset planned: JSON and binary layout, ready to write.
 pub(crate) struct Prepared<'a> {
     source: Source<'a>,
-    images: &'a [Image],
+    images: &'a [crate::files::images::Image],
     json: Vec<u8>,
     /// The binary buffer's layout.
-    plan: BufferPlan,
+    plan: PagePlan,
     /// Frame 0: the base shape, positions then normals.
     base: (Vec<Vec3>, Vec<Vec3>),
     /// Every frame's metrics.
@@ -176,7 +176,7 @@ fn first_pass<F: Fn(f64) -> crate::curl::CurlParams>(
         targets: Vec::new(),
     };
     // Compressed, the targets of one view are gathered, then packed together.
-    let per_view = packer.map(|p| plan::targets_per_view(frames - 1, p.target_bytes(), true));
+    let per_view = packer.map(|p| views::targets_per_view(frames - 1, p.target_bytes(), true));
     let mut gathered: Vec<u8> = Vec::new();
     stream::ordered(
         frames,
@@ -237,15 +237,6 @@ fn first_pass<F: Fn(f64) -> crate::curl::CurlParams>(
     Ok(pass)
 }
 
-/// Per-component bounds of `values`.
-fn bounds_of(values: &[Vec3]) -> Bounds {
-    let lo = values.iter().fold(Vec3::splat(f32::INFINITY), |a, v| a.min(*v));
-    let hi = values
-        .iter()
-        .fold(Vec3::splat(f32::NEG_INFINITY), |a, v| a.max(*v));
-    (lo.to_array().to_vec(), hi.to_array().to_vec())
-}
-
 /// Plans the asset: runs the first pass over the frames, lays out the buffer and builds the
 /// JSON.
 fn prepare<'a>(scene: &'a Scene, companions: Option<&Companions>, control: &Control) -> Result<Prepared<'a>> {
@@ -272,7 +263,7 @@ fn prepare<'a>(scene: &'a Scene, companions: Option<&Companions>, control: &Cont
         wide: weights.wide(),
     };
     let size = source.layout.size();
-    let shared_face = plan::shared_face(&size);
+    let shared_face = views::shared_face(&size);
     let packer = options.compress.then(|| {
         let page = animation.page();
         let bound = animation
@@ -297,7 +288,7 @@ fn prepare<'a>(scene: &'a Scene, companions: Option<&Companions>, control: &Cont
             let packed = pack_views(&source, &packer, packed_base, &weights, pass.targets);
             (Some(packed), bounds)
         }
-        None => (None, bounds_of(&base.0)),
+        None => (None, bounds_of(base.0.iter().copied())),
     };
     let stored = |content, layout| {
         let c = packed
@@ -307,8 +298,8 @@ fn prepare<'a>(scene: &'a Scene, companions: Option<&Companions>, control: &Cont
         debug_assert_eq!(c.layout, layout, "{content:?}");
         c.bytes.len() as u64
     };
-    let compressed = packed.is_some().then_some(&stored as plan::CompressedLen);
-    let plan = BufferPlan::new(&size, frames, entries, &embedded, compressed);
+    let compressed = packed.is_some().then_some(&stored as views::CompressedLen);
+    let plan = PagePlan::new(&size, frames, entries, &embedded, compressed);
     let described = Described {
         base_bounds,
         target_bounds: pass.target_bounds,
@@ -318,9 +309,7 @@ fn prepare<'a>(scene: &'a Scene, companions: Option<&Companions>, control: &Cont
         last_time: key_time(animation.frames().last().expect("frames").time),
         interpolation: options.interpolation,
         extras: MeshExtras {
-            target_names: (1..frames)
-                .map(|k| format!("key_{}", frame_label(k, frames)))
-                .collect(),
+            target_names: names::target_names(frames - 1, frames),
             pagecurl: sidecar(&source, &pass.metrics, None, Some(&playback)),
         },
     };
@@ -348,33 +337,46 @@ fn pack_views(
     targets: Vec<(usize, meshopt::Compressed)>,
 ) -> Packed {
     let layout = &source.layout;
-    let wide = plan::wide_indices(layout.vertex_count());
-    let shared_face = plan::shared_face(&layout.size());
-    let indices = layout
-        .parts()
-        .into_iter()
+    let wide = crate::gltf::plan::wide_indices(layout.vertex_count());
+    let shared_face = views::shared_face(&layout.size());
+    let mut packed: Vec<(Content, meshopt::Compressed)> = (layout.parts().into_iter())
         .map(|part| {
             let first = match (shared_face, part) {
-                (Some(g), mesh::Part::Back) => g as u32,
+                (Some(g), Part::Back) => g as u32,
                 _ => 0,
             };
-            (part, packer.triangles(layout, part, first, wide))
+            let triangles = layout.triangles(part).len();
+            (
+                Content::Indices { part, triangles },
+                packer.triangles(layout, part, first, wide),
+            )
         })
         .collect();
     let times: Vec<u8> = (source.animation.frames().iter())
         .flat_map(|f| key_time(f.time).to_le_bytes())
         .collect();
     let index_stride = if weights.wide() { 4 } else { 2 };
-    Packed {
-        indices,
-        positions: base.positions,
-        normals: base.normals,
-        uvs: packer.uvs(&layout.uvs()),
-        times: pack::exact(&times, meshopt::Mode::Attributes, 4),
-        weight_indices: pack::exact(&weights.index_data(), meshopt::Mode::Indices, index_stride),
-        weight_values: pack::exact(&weights.value_data(), meshopt::Mode::Attributes, 4),
-        targets,
-    }
+    packed.extend([
+        (Content::Positions, base.positions),
+        (Content::Normals, base.normals),
+        (Content::Uvs, packer.uvs(&layout.uvs())),
+        (Content::Times, pack::exact(&times, meshopt::Mode::Attributes, 4)),
+        (
+            Content::WeightIndices,
+            pack::exact(&weights.index_data(), meshopt::Mode::Indices, index_stride),
+        ),
+        (
+            Content::WeightValues,
+            pack::exact(&weights.value_data(), meshopt::Mode::Attributes, 4),
+        ),
+    ]);
+    // Each view of targets holds its deltas, POSITION and NORMAL, a target after another.
+    let per_target = shared_face.unwrap_or(layout.vertex_count()) + layout.vertex_count();
+    packed.extend(targets.into_iter().map(|(first, c)| {
+        let count = c.layout.count / per_target;
+        (Content::Targets { first, count }, c)
+    }));
+    Packed(packed)
 }
 
 impl Prepared<'_> {
@@ -385,15 +387,16 @@ impl Prepared<'_> {
         summary
     }
 
-    fn check_size(&self, format: Format, total: u64) -> Result<()> {
-        if total > limits::GLTF_MAX_BYTES {
-            return Err(Error::TooLarge {
-                format: format.name(),
-                bytes: total,
-                limit: limits::GLTF_MAX_BYTES,
-            });
-        }
-        Ok(())
+    /// The length of this asset as a `.glb`.
+    #[cfg(test)]
+    fn glb_len(&self) -> u64 {
+        files::glb_len(&self.json, self)
+    }
+
+    /// Writes a whole `.glb`: header, JSON chunk, then the BIN chunk streamed frame by frame.
+    #[cfg(test)]
+    fn write_glb(&self, w: &mut dyn Write, control: &Control) -> io::Result<()> {
+        crate::gltf::glb::write(&self.json, self, w, control)
     }
 }
 
@@ -401,59 +404,27 @@ impl Prepared<'_> {
 pub(crate) fn write_glb(w: &mut impl Write, scene: &Scene) -> Result<Summary> {
     let control = Control::default();
     let prepared = prepare(scene, None, &control)?;
-    let total = prepared.glb_len();
-    prepared.check_size(Format::Glb, total)?;
-    prepared
-        .write_glb(w, &control)
-        .map_err(|e| io_error_at(None, e))?;
-    Ok(prepared.summary(Format::Glb, total, Vec::new()))
+    let bytes = files::write_glb(w, &prepared.json, &prepared, &control)?;
+    Ok(prepared.summary(Format::Glb, bytes, Vec::new()))
 }
 
-/// Exports a `.glb` file to `path`.
-pub(crate) fn export_glb(path: &Path, scene: &Scene, control: &Control) -> Result<Summary> {
-    super::check_destinations([path])?;
-    let prepared = prepare(scene, None, control)?;
-    prepared.check_size(Format::Glb, prepared.glb_len())?;
-    let mut staging = Staging::default();
-    let bytes = staging.write(path, |w| prepared.write_glb(w, control))?;
-    control.check().map_err(|e| io_error(path, e))?;
-    let files = staging.commit()?;
-    Ok(prepared.summary(Format::Glb, bytes, files))
-}
-
-/// Exports a `.gltf` file to `path`, its buffer to `STEM.bin` beside it, and any printed
-/// images as `STEM_front.png` (or `.jpg`) and `STEM_back.png`.
-pub(crate) fn export_gltf(path: &Path, scene: &Scene, control: &Control) -> Result<Summary> {
-    let stem = file_stem(path);
-    let companions = Companions {
-        bin: format!("{stem}.bin"),
-        stem,
+/// Exports the page to `path` as `format`: a `.glb`, or a `.gltf` with its buffer in
+/// `STEM.bin` and any printed images as `STEM_front.png` (or `.jpg`) and `STEM_back.png`
+/// beside it.
+pub(crate) fn export(path: &Path, format: Format, scene: &Scene, control: &Control) -> Result<Summary> {
+    let companions = Companions::of(path, format);
+    let copies: Vec<files::ImageCopy> = match &companions {
+        Some(c) => (scene.images.iter())
+            .map(|i| (c.image(i.part.name(), i), i))
+            .collect(),
+        None => Vec::new(),
     };
-    let bin_path = path.with_file_name(&companions.bin);
-    let image_paths: Vec<_> = (scene.images.iter())
-        .map(|i| path.with_file_name(i.file_name(&companions.stem)))
-        .collect();
-    super::check_destinations(
-        [bin_path.as_path()]
-            .into_iter()
-            .chain(image_paths.iter().map(|p| p.as_path()))
-            .chain([path]),
-    )?;
-    let prepared = prepare(scene, Some(&companions), control)?;
-    let image_bytes: u64 = prepared.images.iter().map(|i| i.bytes.len() as u64).sum();
-    prepared.check_size(
-        Format::Gltf,
-        prepared.json.len() as u64 + prepared.plan.len() + image_bytes,
-    )?;
-    let mut staging = Staging::default();
-    let mut bytes = staging.write(&bin_path, |w| prepared.write_bin(w, control))?;
-    for (image, image_path) in prepared.images.iter().zip(&image_paths) {
-        bytes += staging.write(image_path, |w| w.write_all(&image.bytes))?;
-    }
-    bytes += staging.write(path, |w| w.write_all(&prepared.json))?;
-    control.check().map_err(|e| io_error(path, e))?;
-    let files = staging.commit()?;
-    Ok(prepared.summary(Format::Gltf, bytes, files))
+    let names: Vec<String> = copies.iter().map(|(name, _)| name.clone()).collect();
+    let destinations = files::destinations(path, format, &names);
+    super::check_destinations(destinations.iter().map(|p| p.as_path()))?;
+    let prepared = prepare(scene, companions.as_ref(), control)?;
+    let (bytes, written) = files::write_files(path, format, &prepared.json, &prepared, &copies, control)?;
+    Ok(prepared.summary(format, bytes, written))
 }
 
 #[cfg(test)]

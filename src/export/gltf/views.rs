@@ -1,28 +1,16 @@
-//! The binary buffer's layout, worked out once: every buffer view in the order it is
-//! written, with its offset, length and content. The JSON's buffer views and accessors, the
-//! binary writer and the size estimate all read it.
-//!
-//! Under `--compress` every view but the images is written compressed
-//! (`EXT_meshopt_compression`): the buffer holds the views' bitstreams, and each view also
-//! has the place it takes once decompressed, in a *fallback* buffer that holds no data (its
-//! `byteLength` only: a decoder writes the views into memory of that size). The
-//! [`Content::form`] of each view says how it is stored.
+//! The page's buffer views, in the order they are written: each part's triangles, the base
+//! shape (positions, normals, UVs), the embedded images, the animation's times and sparse
+//! weights, then the morph targets. [`PagePlan::new`] describes them to the glTF layer's
+//! [`BufferPlan`] from the counts alone, so the size estimate, the JSON and the binary writer
+//! read one list. Under `--compress` each view's [`Layout`] says how it is stored.
 
-use super::meshopt::{Filter, Layout, Mode};
+use crate::gltf::meshopt::{Compressed, Filter, Layout, Mode};
+use crate::gltf::plan::{BufferPlan, View, ViewSpec, wide_indices};
 use crate::model::mesh::{MeshSize, Part};
-
-/// `n` rounded up to a multiple of 4: every buffer view starts 4-byte aligned.
-pub(super) fn pad4(n: u64) -> u64 {
-    (n + 3) & !3
-}
-
-/// Whether vertex indices need 32 bits (16-bit indices may not use 65535, the restart value).
-pub(super) fn wide_indices(vertices: usize) -> bool {
-    vertices > usize::from(u16::MAX)
-}
+use gltf_json::buffer::Target;
 
 /// For a bare sheet, whose two faces lie at the same places: the vertices of one face (see
-/// [`BufferPlan::shared_face`]); `None` for a page with a rim.
+/// [`PagePlan::shared_face`]); `None` for a page with a rim.
 pub(super) fn shared_face(size: &MeshSize) -> Option<usize> {
     size.present_parts()
         .all(|(p, _)| p != Part::Rim)
@@ -31,7 +19,7 @@ pub(super) fn shared_face(size: &MeshSize) -> Option<usize> {
 
 /// What a buffer view holds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(super) enum Content {
+pub(crate) enum Content {
     /// One part's triangles: 3 × `triangles` indices, 16 or 32 bits each.
     Indices {
         /// The part.
@@ -85,51 +73,6 @@ pub(super) fn target_bytes(points: usize, vertices: usize) -> u64 {
     12 * (points + vertices) as u64
 }
 
-/// One buffer view: where it starts in the buffer, how many bytes it holds there (before
-/// its padding) and what; compressed, where it lies once decompressed.
-#[derive(Clone, Copy, Debug)]
-pub(super) struct View {
-    pub(super) content: Content,
-    pub(super) offset: u64,
-    pub(super) bytes: u64,
-    pub(super) compressed: Option<Unpacked>,
-}
-
-/// A compressed view once decompressed: its layout, and its place in the fallback buffer
-/// (`layout.bytes()` from `offset`).
-#[derive(Clone, Copy, Debug)]
-pub(super) struct Unpacked {
-    pub(super) layout: Layout,
-    pub(super) offset: u64,
-}
-
-impl View {
-    /// The zero bytes written after the view's data, up to the next 4-byte boundary.
-    pub(super) fn padding(&self) -> usize {
-        (pad4(self.bytes) - self.bytes) as usize
-    }
-}
-
-/// Every buffer view of the asset's buffer, in the order they are written.
-#[derive(Clone, Debug)]
-pub(super) struct BufferPlan {
-    views: Vec<View>,
-    len: u64,
-    /// Under `--compress`, the fallback buffer's length: every view decompressed.
-    fallback_len: Option<u64>,
-    /// Whether indices are 32-bit.
-    pub(super) wide_indices: bool,
-    /// Vertices of the mesh.
-    pub(super) vertices: usize,
-    /// Keys: the base shape and one morph target for each of the others.
-    pub(super) frames: usize,
-    /// For a bare sheet, whose two faces lie at the same places: the vertices of one face.
-    /// Then positions and position deltas are stored for the front face only, and the back
-    /// face's primitive shares them (its normals and UVs are its own, in the second half of
-    /// those views).
-    pub(super) shared_face: Option<usize>,
-}
-
 /// The weights output's sparse entries: how many, and whether their indices take 32 bits.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct WeightEntries {
@@ -137,9 +80,8 @@ pub(super) struct WeightEntries {
     pub(super) wide: bool,
 }
 
-/// The compressed size of each view under `--compress`: its bytes as compressed (or an
-/// upper bound on them, for an estimate), given its content and layout.
-pub(super) type CompressedLen<'a> = &'a dyn Fn(Content, Layout) -> u64;
+/// The compressed size of each view under `--compress` (see [`crate::gltf::plan::CompressedLen`]).
+pub(super) type CompressedLen<'a> = crate::gltf::plan::CompressedLen<'a, Content>;
 
 /// The counts that fix every view's size.
 #[derive(Clone, Copy, Debug)]
@@ -213,7 +155,25 @@ impl Counts {
     }
 }
 
-impl BufferPlan {
+/// The page's buffer: its views laid out, and the mesh's counts the JSON and the writer need.
+#[derive(Clone, Debug)]
+pub(super) struct PagePlan {
+    /// The views, in the order they are written.
+    pub(super) buffer: BufferPlan<Content>,
+    /// Whether indices are 32-bit.
+    pub(super) wide_indices: bool,
+    /// Vertices of the mesh.
+    pub(super) vertices: usize,
+    /// Keys: the base shape and one morph target for each of the others.
+    pub(super) frames: usize,
+    /// For a bare sheet, whose two faces lie at the same places: the vertices of one face.
+    /// Then positions and position deltas are stored for the front face only, and the back
+    /// face's primitive shares them (its normals and UVs are its own, in the second half of
+    /// those views).
+    pub(super) shared_face: Option<usize>,
+}
+
+impl PagePlan {
     /// The layout for a mesh of `size` over `frames` keys whose weights have `weights`
     /// entries, with images of `images` bytes embedded after the UVs (none for a `.gltf`,
     /// whose images are files of their own); under `--compress`, with every other view
@@ -224,7 +184,7 @@ impl BufferPlan {
         weights: WeightEntries,
         images: &[u64],
         compressed: Option<CompressedLen>,
-    ) -> BufferPlan {
+    ) -> PagePlan {
         let wide = wide_indices(size.vertices);
         let shared_face = shared_face(size);
         let counts = Counts {
@@ -252,37 +212,34 @@ impl BufferPlan {
             first,
             count: per_view.min(targets - first),
         }));
-        let (mut offset, mut fallback) = (0, 0);
-        let views = contents
-            .into_iter()
-            .map(|content| {
-                let form = compressed.and_then(|len| Some((counts.form(content)?, len)));
-                let (bytes, compressed) = match (content, form) {
-                    (Content::Image(i), _) => (images[i], None),
-                    (_, Some((layout, len))) => {
-                        let unpacked = Unpacked {
-                            layout,
-                            offset: fallback,
-                        };
-                        fallback += pad4(layout.bytes());
-                        (len(content, layout), Some(unpacked))
-                    }
-                    (_, None) => (counts.plain_bytes(content), None),
-                };
-                let view = View {
-                    content,
-                    offset,
-                    bytes,
-                    compressed,
-                };
-                offset += pad4(bytes);
-                view
-            })
-            .collect();
-        BufferPlan {
-            views,
-            len: offset,
-            fallback_len: compressed.map(|_| fallback),
+        // Views that several accessors read (one a vertex set) state their elements' size;
+        // compressed, UVs are 16-bit normalized integers.
+        let sets = if shared_face.is_some() { 2 } else { 1 };
+        let uv_size = if compressed.is_some() { 4 } else { 8 };
+        let specs = contents.into_iter().map(|content| {
+            let bytes = match content {
+                Content::Image(i) => images[i],
+                _ => counts.plain_bytes(content),
+            };
+            let spec = ViewSpec::new(content, bytes, counts.form(content));
+            let (target, stride) = match content {
+                Content::Indices { .. } => (Some(Target::ElementArrayBuffer), None),
+                Content::Normals => (Some(Target::ArrayBuffer), (sets > 1).then_some(12)),
+                Content::Uvs => (Some(Target::ArrayBuffer), (sets > 1).then_some(uv_size)),
+                Content::Positions => (Some(Target::ArrayBuffer), None),
+                Content::Targets { .. } => (Some(Target::ArrayBuffer), Some(12)),
+                Content::Image(_) | Content::Times | Content::WeightIndices | Content::WeightValues => {
+                    (None, None)
+                }
+            };
+            let spec = spec.stride(stride);
+            match target {
+                Some(t) => spec.target(t),
+                None => spec,
+            }
+        });
+        PagePlan {
+            buffer: BufferPlan::new(specs, compressed),
             wide_indices: wide,
             vertices: size.vertices,
             frames,
@@ -292,23 +249,30 @@ impl BufferPlan {
 
     /// The buffer's length in bytes, padding included.
     pub(super) fn len(&self) -> u64 {
-        self.len
-    }
-
-    /// Under `--compress`, the fallback buffer's length: where the views lie decompressed.
-    pub(super) fn fallback_len(&self) -> Option<u64> {
-        self.fallback_len
+        self.buffer.len()
     }
 
     /// Every view, in the order they are written.
-    pub(super) fn views(&self) -> &[View] {
-        &self.views
+    pub(super) fn views(&self) -> &[View<Content>] {
+        self.buffer.views()
+    }
+}
+
+/// Every view's bitstream under `--compress`, by the content it holds (images, stored as
+/// they are, have none).
+pub(super) struct Packed(pub(super) Vec<(Content, Compressed)>);
+
+impl Packed {
+    /// The bitstream of the view holding `content`; `None` for an image.
+    pub(super) fn get(&self, content: Content) -> Option<&Compressed> {
+        self.0.iter().find(|(c, _)| *c == content).map(|(_, c)| c)
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::gltf::plan::pad4;
     use crate::page::{Grid, Page, PageSize};
 
     const WEIGHTS: WeightEntries = WeightEntries {
@@ -330,7 +294,7 @@ mod tests {
             (size(3, 5, 1e-4), vec![5, 8]),
             (size(200, 200, 0.0), vec![1]),
         ] {
-            let plan = BufferPlan::new(&size, 4, WEIGHTS, &images, None);
+            let plan = PagePlan::new(&size, 4, WEIGHTS, &images, None);
             let mut end = 0;
             for view in plan.views() {
                 assert_eq!(view.offset, end, "{view:?}");
@@ -356,20 +320,20 @@ mod tests {
     #[test]
     fn indices_widen_past_65535_vertices() {
         // 200 × 200 quads: 2 × 201² = 80802 vertices.
-        let plan = BufferPlan::new(&size(200, 200, 0.0), 2, WEIGHTS, &[], None);
+        let plan = PagePlan::new(&size(200, 200, 0.0), 2, WEIGHTS, &[], None);
         assert!(plan.wide_indices);
         let Content::Indices { triangles, .. } = plan.views()[0].content else {
             panic!("indices first")
         };
         assert_eq!(plan.views()[0].bytes, 12 * triangles as u64);
-        assert!(!BufferPlan::new(&size(24, 36, 0.0), 2, WEIGHTS, &[], None).wide_indices);
+        assert!(!PagePlan::new(&size(24, 36, 0.0), 2, WEIGHTS, &[], None).wide_indices);
     }
 
     #[test]
     fn compressed_views_have_a_place_in_the_fallback_buffer_and_images_stay_as_they_are() {
         for size in [size(3, 5, 1e-4), size(24, 36, 0.0)] {
             // Every view compresses to 5 bytes but the images (7 and 9 bytes).
-            let plan = BufferPlan::new(&size, 4, WEIGHTS, &[7, 9], Some(&|_, _| 5));
+            let plan = PagePlan::new(&size, 4, WEIGHTS, &[7, 9], Some(&|_, _| 5));
             let (mut end, mut fallback) = (0, 0);
             for view in plan.views() {
                 assert_eq!(view.offset, end, "{view:?}");
@@ -384,7 +348,7 @@ mod tests {
                     _ => panic!("{view:?}"),
                 }
             }
-            assert_eq!((plan.len(), plan.fallback_len()), (end, Some(fallback)));
+            assert_eq!((plan.len(), plan.buffer.fallback_len()), (end, Some(fallback)));
             let uvs = plan.views().iter().find(|v| v.content == Content::Uvs).unwrap();
             assert_eq!(uvs.compressed.unwrap().layout.bytes(), 4 * size.vertices as u64);
             let positions = plan
@@ -404,7 +368,7 @@ mod tests {
             (size(24, 36, 1e-4), 18),
             (size(512, 720, 0.0), 5),
         ] {
-            let plan = BufferPlan::new(&size, frames, WEIGHTS, &[], Some(&|_, _| 5));
+            let plan = PagePlan::new(&size, frames, WEIGHTS, &[], Some(&|_, _| 5));
             let points = plan.shared_face.unwrap_or(size.vertices);
             let per_target = target_bytes(points, size.vertices);
             let mut next = 0;

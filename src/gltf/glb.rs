@@ -2,15 +2,15 @@
 //! chunk (the buffer, streamed). It is written here rather than through
 //! `gltf::binary::Glb`, which needs the whole BIN chunk in memory at once.
 
-use super::Prepared;
+use super::bin::Buffer;
 use super::plan::pad4;
 use crate::files::Control;
 use std::io::{self, Write};
 
 /// GLB header: magic, version, length.
-pub(super) const HEADER: u64 = 12;
+pub(crate) const HEADER: u64 = 12;
 /// A chunk's header: length, type.
-pub(super) const CHUNK_HEADER: u64 = 8;
+pub(crate) const CHUNK_HEADER: u64 = 8;
 
 /// The length of a GLB holding `json` bytes of JSON and a buffer of `bin` bytes.
 pub(crate) fn len(json: u64, bin: u64) -> u64 {
@@ -33,15 +33,13 @@ pub(crate) fn write_head(w: &mut dyn Write, json: &[u8], bin: u64) -> io::Result
     w.write_all(b"BIN\0")
 }
 
-impl Prepared<'_> {
-    /// The length of this asset as a `.glb`.
-    pub(super) fn glb_len(&self) -> u64 {
-        len(self.json.len() as u64, self.plan.len())
-    }
-
-    /// Writes a whole `.glb`: header, JSON chunk, then the BIN chunk streamed frame by frame.
-    pub(super) fn write_glb(&self, w: &mut dyn Write, control: &Control) -> io::Result<()> {
-        write_head(w, &self.json, self.plan.len())?;
-        self.write_bin(w, control)
-    }
+/// Writes a whole `.glb` of `json` and `buffer`: header, JSON chunk, then the BIN chunk.
+pub(crate) fn write(
+    json: &[u8],
+    buffer: &impl Buffer,
+    w: &mut dyn Write,
+    control: &Control,
+) -> io::Result<()> {
+    write_head(w, json, buffer.plan().len())?;
+    super::bin::write_bin(buffer, w, control)
 }

@@ -1,5 +1,5 @@
-//! How much memory an export needs, and how many frames it may hold at once, within
-//! [`limits::MEMORY_BUDGET`].
+//! How much memory an export needs (a page's frames, streamed; a book, held whole), and how
+//! many frames it may hold at once, within [`limits::MEMORY_BUDGET`].
 //!
 //! An export holds two kinds of memory. Some it holds throughout: the mesh's triangles, the
 //! rest page, the base frame of a glTF, OBJ text that every frame shares, the curl

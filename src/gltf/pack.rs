@@ -1,4 +1,5 @@
-//! What `--compress` stores: the vertices in an order meshoptimizer's codecs compress well,
+//! What `--compress` stores of a page's mesh (a page's turn, or a book's leaf, which is a
+//! page): the vertices in an order meshoptimizer's codecs compress well,
 //! positions and normals rounded for the exponential filter, UVs as 16-bit integers, and each
 //! view's bitstream (see [`super::meshopt`] for the codecs and why these steps). Everything
 //! a decoder gets back is worked out here too, so that the accessors' bounds, the keyframe
@@ -15,9 +16,8 @@
 //! prefers, which interleaves neighbouring columns); meshoptimizer's vertex cache order for
 //! the triangles makes the indices larger still.
 
-use super::json::Bounds;
+use super::json::{Bounds, bounds_of};
 use super::meshopt::{self, Compressed, Filter, Layout, Mode};
-use super::plan::Content;
 use crate::model::frame::FrameMetrics;
 use crate::model::mesh::{MeshLayout, Part};
 use crate::page::Page;
@@ -25,7 +25,7 @@ use glam::Vec3;
 
 /// The vertex order, the steps and the base shape as decoded: what every frame is packed
 /// against.
-pub(super) struct Packer {
+pub(crate) struct Packer {
     /// `order[n]`: the mesh vertex stored n-th.
     order: Vec<u32>,
     /// `rank[v]`: where mesh vertex v is stored (the inverse of `order`).
@@ -40,68 +40,30 @@ pub(super) struct Packer {
 }
 
 /// The base shape packed: its views' bitstreams, and its positions' exact bounds as decoded.
-pub(super) struct PackedBase {
-    pub(super) positions: Compressed,
-    pub(super) normals: Compressed,
-    pub(super) bounds: Bounds,
+pub(crate) struct PackedBase {
+    pub(crate) positions: Compressed,
+    pub(crate) normals: Compressed,
+    pub(crate) bounds: Bounds,
 }
 
 /// One key packed: its target's words as stored, POSITION then NORMAL deltas (none for the
 /// first key, the base), the bounds of its POSITION deltas as decoded, and the key as decoded.
-pub(super) struct PackedKey {
-    pub(super) target: Option<Vec<u8>>,
-    pub(super) bounds: Bounds,
+pub(crate) struct PackedKey {
+    pub(crate) target: Option<Vec<u8>>,
+    pub(crate) bounds: Bounds,
     /// The key's metrics, measured on the positions as decoded.
-    pub(super) metrics: FrameMetrics,
+    pub(crate) metrics: FrameMetrics,
     /// How far the decoded paper (mid-surface) lies from the exact key at every grid
     /// vertex, page frame.
-    pub(super) paper_error: Vec<Vec3>,
-}
-
-/// Every view's bitstream under `--compress`.
-pub(super) struct Packed {
-    /// Each part's triangles, in the order the mesh writes the parts.
-    pub(super) indices: Vec<(Part, Compressed)>,
-    pub(super) positions: Compressed,
-    pub(super) normals: Compressed,
-    pub(super) uvs: Compressed,
-    pub(super) times: Compressed,
-    pub(super) weight_indices: Compressed,
-    pub(super) weight_values: Compressed,
-    /// Each view of targets (see [`super::plan::targets_per_view`]): its first target, and
-    /// its targets' POSITION and NORMAL deltas.
-    pub(super) targets: Vec<(usize, Compressed)>,
-}
-
-impl Packed {
-    /// The bitstream of the view holding `content`; `None` for an image, stored as it is.
-    pub(super) fn get(&self, content: Content) -> Option<&Compressed> {
-        Some(match content {
-            Content::Indices { part, .. } => {
-                &(self.indices.iter().find(|(p, _)| *p == part))
-                    .expect("every part packed")
-                    .1
-            }
-            Content::Positions => &self.positions,
-            Content::Normals => &self.normals,
-            Content::Uvs => &self.uvs,
-            Content::Image(_) => return None,
-            Content::Times => &self.times,
-            Content::WeightIndices => &self.weight_indices,
-            Content::WeightValues => &self.weight_values,
-            Content::Targets { first, .. } => {
-                &(self.targets.iter().find(|(f, _)| *f == first))
-                    .expect("every view of targets packed")
-                    .1
-            }
-        })
-    }
+    pub(crate) paper_error: Vec<Vec3>,
+    /// The key's positions as decoded (mesh order, output coordinates).
+    pub(crate) shown: Vec<Vec3>,
 }
 
 /// The step exponent for positions: the largest power of two not above `max_error ×` the
 /// shortest paper edge (see [`meshopt::position_exponent`]), and for a page with thickness
 /// not above a quarter of it, so that the faces keep apart however thin the page.
-pub(super) fn position_exponent(page: &Page, thickness: f64, max_error: f64) -> i32 {
+pub(crate) fn position_exponent(page: &Page, thickness: f64, max_error: f64) -> i32 {
     let (size, grid) = (page.size(), page.grid());
     let edge = (size.width / f64::from(grid.cols)).min(size.height / f64::from(grid.rows));
     let exponent = meshopt::position_exponent(max_error, edge);
@@ -110,15 +72,6 @@ pub(super) fn position_exponent(page: &Page, thickness: f64, max_error: f64) -> 
     } else {
         exponent
     }
-}
-
-/// Per-component bounds of `values`.
-fn bounds_of(values: impl Iterator<Item = Vec3>) -> Bounds {
-    let (lo, hi) = values.fold(
-        (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
-        |(lo, hi), v| (lo.min(v), hi.max(v)),
-    );
-    (lo.to_array().to_vec(), hi.to_array().to_vec())
 }
 
 /// `values` rounded for the exponential filter at 2^`exponent`: the words to store, and the
@@ -166,7 +119,7 @@ impl Packer {
     /// The packer for `layout`'s mesh (`shared_face`: a bare sheet's face, whose positions
     /// both faces share), positions at 2^`position_exponent`, and the base shape `base`
     /// (positions and normals, mesh order). Returns it with the base packed.
-    pub(super) fn new(
+    pub(crate) fn new(
         layout: &MeshLayout,
         shared_face: Option<usize>,
         position_exponent: i32,
@@ -214,16 +167,27 @@ impl Packer {
     }
 
     /// One target's bytes as stored, decoded: POSITION and NORMAL deltas.
-    pub(super) fn target_bytes(&self) -> u64 {
-        super::plan::target_bytes(self.points, self.order.len())
+    pub(crate) fn target_bytes(&self) -> u64 {
+        12 * (self.points + self.order.len()) as u64
     }
 
     /// The bitstream of consecutive targets' `words` (as [`Packer::key`] gives them, one
     /// target after the other).
-    pub(super) fn targets(&self, words: &[u8]) -> Compressed {
+    pub(crate) fn targets(&self, words: &[u8]) -> Compressed {
         let per_target = self.target_bytes() as usize;
         debug_assert_eq!(words.len() % per_target, 0);
         compressed(words, vec3s(words.len() / 12))
+    }
+
+    /// The bitstreams of one target's `words` (as [`Packer::key`] gives them) in two views:
+    /// its POSITION deltas, and its NORMAL deltas.
+    pub(crate) fn target_views(&self, words: &[u8]) -> (Compressed, Compressed) {
+        debug_assert_eq!(words.len() as u64, self.target_bytes());
+        let (positions, normals) = words.split_at(12 * self.points);
+        (
+            compressed(positions, vec3s(self.points)),
+            compressed(normals, vec3s(self.order.len())),
+        )
     }
 
     /// Where mesh vertex `v`'s position is stored.
@@ -235,7 +199,7 @@ impl Packer {
     /// Key `k` packed, from its positions and normals (mesh order, output coordinates) and
     /// its curl parameters: as a morph target (its deltas from the decoded base) when
     /// `target`, and as decoded.
-    pub(super) fn key(
+    pub(crate) fn key(
         &self,
         layout: &MeshLayout,
         positions: &[Vec3],
@@ -285,13 +249,14 @@ impl Packer {
             bounds,
             metrics: decoded_metrics(layout, &shown, params),
             paper_error,
+            shown,
         }
     }
 
     /// A part's `triangles` (mesh indices) as stored: renumbered, the faces' in quad order
     /// along the binding, numbered from the first vertex of their vertex set (`first`, mesh
     /// index: a bare sheet's back face is a set of its own); 32-bit when `wide`.
-    pub(super) fn triangles(&self, layout: &MeshLayout, part: Part, first: u32, wide: bool) -> Compressed {
+    pub(crate) fn triangles(&self, layout: &MeshLayout, part: Part, first: u32, wide: bool) -> Compressed {
         let g = layout.page().grid_vertex_count() as u32;
         let cols = layout.page().grid().cols;
         let mut triangles = layout.triangles(part).to_vec();
@@ -320,7 +285,7 @@ impl Packer {
     }
 
     /// Texture coordinates (mesh order) as stored: 16-bit normalized integers.
-    pub(super) fn uvs(&self, uvs: &[[f32; 2]]) -> Compressed {
+    pub(crate) fn uvs(&self, uvs: &[[f32; 2]]) -> Compressed {
         let bytes: Vec<u8> = (self.order.iter())
             .flat_map(|&v| {
                 let [u, w] = uvs[v as usize];
@@ -343,7 +308,7 @@ impl Packer {
 
 /// `data` stored exactly, `stride` bytes an element, in `mode`: animation data as
 /// attributes, sparse indices as an index sequence.
-pub(super) fn exact(data: &[u8], mode: Mode, stride: usize) -> Compressed {
+pub(crate) fn exact(data: &[u8], mode: Mode, stride: usize) -> Compressed {
     let layout = Layout {
         mode,
         filter: Filter::None,
