@@ -401,6 +401,14 @@ struct BookArgs {
     #[arg(long, value_name = "N", value_parser = parse_targets, allow_hyphen_values = true)]
     max_targets: Option<usize>,
 
+    /// Compress the glTF (EXT_meshopt_compression, required by the file), as for export:
+    /// the leaf's positions and normals rounded to fixed steps, every buffer view but the
+    /// images through meshoptimizer's codecs. Read by three.js, Babylon.js and glTFast (with
+    /// its meshopt package), not by Blender 3.4 or Godot. The figures printed are the
+    /// compressed file's. Not for a picture.
+    #[arg(long)]
+    compress: bool,
+
     /// A picture (-o NAME.png) shows this clip at this instant, seconds from its start
     /// [default: the turn of the first leaf not yet turned, half way through].
     #[arg(long, value_name = "CLIP[@SECONDS]")]
@@ -1167,6 +1175,7 @@ impl BookArgs {
             duration: self.duration.unwrap_or(defaults.duration),
             max_error: self.max_error,
             max_targets: self.max_targets.unwrap_or(defaults.max_targets),
+            compress: self.compress,
             ..defaults
         })
     }
@@ -1251,7 +1260,8 @@ fn with_book_file(args: BookArgs, matches: Option<&ArgMatches>) -> Result<BookAr
         orientation,
         turn,
         max_error,
-        max_targets
+        max_targets,
+        compress
     );
     // Options that go together are taken together.
     if given("leaves") {
@@ -1297,6 +1307,13 @@ fn book(args: BookArgs) -> ExitCode {
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("png"));
     if is_png {
+        if book.compress {
+            let e = Error::InvalidOption {
+                option: "compress",
+                message: "applies to glTF output only (.glb, .gltf), whose buffer views EXT_meshopt_compression compresses; a .png picture has none".into(),
+            };
+            return report_book(&e, &args);
+        }
         return picture(&args, &book);
     }
     let name_the_file = |e: Error| match e {
@@ -1324,8 +1341,10 @@ fn book(args: BookArgs) -> ExitCode {
                     g / book.thickness
                 )
             });
+            // A compressed book's figures are measured on its leaf as a reader decodes it.
+            let decoded = if book.compress { ", as decoded" } else { "" };
             let line = format!(
-                "wrote {} ({}): {} leaves ({} pages){cover}, {} clips, {} keys ({} morph targets, shared by every leaf), {} vertices a leaf, {} bytes; at keyframes: paper edge error {}, face edge error {}; in playback (cubic, at {} Hz and between keys): paper stretch {}, position error {} page heights; leaves overlap by {} m{riffle}\n",
+                "wrote {} ({}): {} leaves ({} pages){cover}, {} clips, {} keys ({} morph targets, shared by every leaf), {} vertices a leaf, {} bytes; at keyframes{decoded}: paper edge error {}, face edge error {}; in playback (cubic, at {} Hz and between keys{decoded}): paper stretch {}, position error {} page heights; leaves overlap by {} m{riffle}\n",
                 printable(&output),
                 s.format.name(),
                 s.leaves,

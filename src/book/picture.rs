@@ -244,14 +244,14 @@ pub fn draw_book(book: &Book, picture: &BookPicture) -> Result<Picture> {
             _ => 0.0,
         };
         let (spine_angle, board_angle) = motion::hinges(closing);
-        let cloth = super::gltf::cover_colour(book.cover);
+        let cloth = super::boards::cover_colour(book.cover);
         let hinge = mirror(layout.spine_hinge());
         let cover_hinge = mirror(layout.cover_hinge());
         let lay = mirror(DVec3::new(0.0, -m, -t));
         let back_at = mirror(DVec3::new(0.5 * layout.gap, -m, 0.0));
         let cover = |k: usize| cover_textures[k].as_ref();
         let (s, g) = (sign * spine_angle, sign * board_angle);
-        let board = |width: f64, extends: f64| super::gltf::board_mesh(width, h, t, extends * sign, &plan);
+        let board = |width: f64, extends: f64| super::boards::board_mesh(width, h, t, extends * sign, &plan);
         items.push(board_item(
             board(w, 1.0),
             cloth,
@@ -283,7 +283,7 @@ pub fn draw_book(book: &Book, picture: &BookPicture) -> Result<Picture> {
 /// A board to draw: `mesh` placed by `place` (page frame) and turned by `turn` (its normals),
 /// its top and bottom printed with `faces` where they are.
 fn board_item<'t>(
-    mesh: super::gltf::BoardMesh,
+    mesh: super::boards::BoardMesh,
     colour: Vec3,
     faces: [Option<&'t Texture>; 2],
     unmap: impl Fn(Vec3) -> Vec3,

@@ -1275,6 +1275,247 @@ fn write_book_glb_writes_what_export_book_writes() {
     assert_eq!(summary.bytes, bytes.len() as u64);
 }
 
+/// `book` written plain and compressed into one folder: the plain file, the compressed one,
+/// and the compressed one decoded by meshoptimizer's own decoder into a plain `.glb`.
+fn plain_and_packed(
+    book: &Book,
+) -> (
+    tempfile::TempDir,
+    [std::path::PathBuf; 3],
+    [pagecurl::BookSummary; 2],
+) {
+    let dir = temp_dir();
+    let [plain, packed, decoded] = ["plain.glb", "packed.glb", "decoded.glb"].map(|n| dir.path().join(n));
+    let summaries = [(false, &plain), (true, &packed)].map(|(compress, path)| {
+        let book = Book {
+            compress,
+            ..book.clone()
+        };
+        pagecurl::export_book(path, &book).unwrap_or_else(|e| panic!("{book:?}: {e}"))
+    });
+    let bytes = common::decompressed(&packed).expect("a compressed file");
+    std::fs::write(&decoded, bytes).unwrap();
+    (dir, [plain, packed, decoded], summaries)
+}
+
+/// Each vertex of `b`'s mesh `m` matched with the vertex of `a`'s that lies nearest at rest
+/// and at the middle target (a compressed leaf stores its vertices in another order).
+fn matching(a: &Mesh, b: &Mesh) -> Vec<usize> {
+    let mid = a.targets.len() / 2;
+    let at = |m: &Mesh, i: usize| {
+        let d = m.targets.get(mid).map_or(DVec3::ZERO, |t| t[i]);
+        (m.positions[i], m.positions[i] + d)
+    };
+    (0..b.positions.len())
+        .map(|i| {
+            let (p, q) = at(b, i);
+            (0..a.positions.len())
+                .min_by(|&r, &s| {
+                    let score = |r: usize| {
+                        let (pr, qr) = at(a, r);
+                        pr.distance(p) + qr.distance(q)
+                    };
+                    score(r).total_cmp(&score(s))
+                })
+                .unwrap()
+        })
+        .collect()
+}
+
+#[test]
+fn a_compressed_book_decodes_to_the_plain_books_keys_and_every_clip_plays_clear() {
+    for book in [
+        small(6),
+        Book {
+            direction: Direction::Rtl,
+            open_at: 3,
+            riffle: 3,
+            ..small(6)
+        },
+        Book {
+            cover: Cover::Soft,
+            orientation: Orientation::Upright,
+            turn: Turn::Flick,
+            ..small(4)
+        },
+    ] {
+        let (_dir, [plain, packed, decoded], [plain_summary, summary]) = plain_and_packed(&book);
+        let json = common::gltf_json(&packed);
+        assert_eq!(
+            json["extensionsRequired"],
+            serde_json::json!(["EXT_meshopt_compression"])
+        );
+        let (p, q) = (std::fs::metadata(&plain).unwrap().len(), summary.bytes);
+        assert!(q < p / 2, "{book:?}: {q} bytes compressed, {p} plain");
+        let (a, b) = (load(&plain), load(&decoded));
+        // The same nodes and clips, the keys' times, rotations and weights stored exactly.
+        let names = |s: &Scene| s.nodes.iter().map(|n| n.name.clone()).collect::<Vec<_>>();
+        assert_eq!(names(&a), names(&b));
+        assert_eq!(a.clip_order, b.clip_order);
+        for (clip, channels) in &a.clips {
+            for (x, y) in channels.iter().zip(&b.clips[clip]) {
+                assert_eq!(
+                    (x.node, &x.times, &x.values),
+                    (y.node, &y.times, &y.values),
+                    "{clip}"
+                );
+            }
+        }
+        // Every vertex of every key within the rounding: half a step of 2^-22 m in each
+        // coordinate (a target's deltas are taken from the base as decoded).
+        let step = 2f64.powi(-22);
+        for (m, (x, y)) in a.meshes.iter().zip(&b.meshes).enumerate() {
+            assert_eq!(x.targets.len(), y.targets.len(), "mesh {m}");
+            let matched = matching(x, y);
+            for (i, &r) in matched.iter().enumerate() {
+                let near = |d: DVec3| d.abs().max_element() <= step / 2.0 + 1e-8;
+                assert!(near(y.positions[i] - x.positions[r]), "mesh {m} vertex {i}");
+                for (t, (dx, dy)) in x.targets.iter().zip(&y.targets).enumerate() {
+                    let (p, q) = (y.positions[i] + dy[i], x.positions[r] + dx[r]);
+                    assert!(near(p - q), "mesh {m} vertex {i} key {}: {p} against {q}", t + 1);
+                }
+            }
+        }
+        // As decoded, every clip plays with no leaf through another, and the summary states
+        // the file's figures: within the bound, the rounding adding little.
+        let (problems, stretch) = play_all(&decoded, &book, 120.0);
+        assert!(problems.is_empty(), "{book:?}:\n{}", problems.join("\n"));
+        assert!(stretch < 1e-2, "{stretch}");
+        assert_eq!(summary.overlap, 0.0, "{book:?}");
+        let (pb, pp) = (plain_summary.playback, summary.playback);
+        // A step of 2^-22 m on edges of about 14 mm adds about 2e-5 of stretch.
+        assert!(pp.position <= 1e-3, "{pp:?}");
+        assert!((pp.stretch - pb.stretch).abs() <= 1e-4, "{pp:?} against {pb:?}");
+        assert!((pp.position - pb.position).abs() <= 1e-4, "{pp:?} against {pb:?}");
+        assert!(pp != pb, "the figures are the decoded file's");
+        assert_eq!(
+            json["scenes"][0]["extras"]["pagecurl"]["playback"]["position"],
+            pp.position
+        );
+    }
+}
+
+#[test]
+fn a_compressed_gltf_book_copies_its_images_and_reads_its_buffer_beside_it() {
+    let dir = temp_dir();
+    let page = dir.path().join("page.png");
+    image::RgbImage::from_pixel(4, 6, image::Rgb([200, 10, 10]))
+        .save(&page)
+        .unwrap();
+    let book = Book {
+        pages: Pages::Images(vec![page.clone(), page.clone(), page]),
+        cover_images: pagecurl::CoverImages {
+            front: Some(common::fixture("front.png")),
+            ..Default::default()
+        },
+        compress: true,
+        ..small(2)
+    };
+    let path = dir.path().join("book.gltf");
+    let summary = pagecurl::export_book(&path, &book).unwrap();
+    let names: Vec<String> = (summary.files.iter())
+        .map(|f| f.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "book.bin",
+            "book_page_0001.png",
+            "book_page_0002.png",
+            "book_page_0003.png",
+            "book_front_cover.png",
+            "book.gltf"
+        ]
+    );
+    let json = common::read_json(&path);
+    assert_eq!(json["buffers"][0]["uri"], "book.bin");
+    assert_eq!(
+        json["buffers"][1]["extensions"]["EXT_meshopt_compression"]["fallback"],
+        true
+    );
+    let uris: Vec<&str> = json["images"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|i| i["uri"].as_str().unwrap())
+        .collect();
+    assert_eq!(uris, &names[1..5]);
+    let total: u64 = summary
+        .files
+        .iter()
+        .map(|f| std::fs::metadata(f).unwrap().len())
+        .sum();
+    assert_eq!(summary.bytes, total);
+}
+
+#[test]
+fn a_book_too_large_is_refused_before_its_images_are_read_or_its_keys_placed() {
+    use pagecurl::Error;
+    let dir = temp_dir();
+    // On a 4096 × 4096 grid even a book of two keys holds more than the memory budget: it
+    // is refused before the missing image would be read, and before one morph target would
+    // fail to keep the playback within the bound.
+    let huge = Book {
+        pages: Pages::Images(vec![dir.path().join("missing.png")]),
+        grid: Grid {
+            cols: 4096,
+            rows: 4096,
+        },
+        max_targets: 1,
+        ..Book::default()
+    };
+    for compress in [false, true] {
+        for name in ["book.glb", "book.gltf"] {
+            let book = Book {
+                compress,
+                ..huge.clone()
+            };
+            match pagecurl::export_book(dir.path().join(name), &book) {
+                Err(Error::MemoryBudget {
+                    frames: 2,
+                    needed,
+                    budget,
+                    ..
+                }) => assert!(needed > budget),
+                other => panic!("{name}, compress {compress}: {other:?}"),
+            }
+        }
+    }
+    // Images that together are more than a glTF asset may hold (17 of 256 MiB, sparse files
+    // that take no disk), embedded or copied beside a .gltf: refused before one is read.
+    let images: Vec<_> = (0..17)
+        .map(|k| {
+            let path = dir.path().join(format!("{k}.png"));
+            std::fs::File::create(&path).unwrap().set_len(256 << 20).unwrap();
+            path
+        })
+        .collect();
+    for name in ["book.glb", "book.gltf"] {
+        let book = Book {
+            pages: Pages::Images(images.clone()),
+            max_targets: 1,
+            ..Book::default()
+        };
+        match pagecurl::export_book(dir.path().join(name), &book) {
+            Err(Error::TooLarge { bytes, limit, .. }) => assert!(bytes > limit, "{bytes}"),
+            other => panic!("{name}: {other:?}"),
+        }
+    }
+    // Two keys fit, the keys placed do not: refused once they are placed, before the shapes.
+    let fine = Book {
+        grid: Grid {
+            cols: 1024,
+            rows: 1024,
+        },
+        ..Book::default()
+    };
+    match pagecurl::export_book(dir.path().join("book.glb"), &fine) {
+        Err(Error::MemoryBudget { frames, .. }) => assert!(frames > 2, "{frames} keys"),
+        other => panic!("{other:?}"),
+    }
+    assert!(common::listing(dir.path()).iter().all(|n| !n.starts_with("book")));
+}
+
 #[test]
 fn the_inside_covers_read_the_right_way_round_as_the_book_lies_open() {
     let dir = temp_dir();

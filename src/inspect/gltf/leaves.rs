@@ -1,7 +1,9 @@
 //! A book's leaves, clip by clip: how close two consecutive leaves' mid-surfaces come.
 //!
 //! A leaf is a node named `sheet_N` (digits) with children `sheet_N front` and `sheet_N
-//! back` that show meshes of equal vertex counts: pagecurl's book layout. Its mid-surface is
+//! back` that show meshes of equal vertex counts: pagecurl's book layout, whose names this
+//! reader takes from the format ([`crate::format::names`]), as the writer does. The glTF it
+//! reads them from is its own reading, not the writer's: what it measures is the file. Its mid-surface is
 //! halfway between the two faces, vertex by vertex, on the front's triangles. For every clip
 //! that moves a leaf (a channel on the leaf, one of its faces or a node above them), each
 //! moving leaf is played against the leaves before and after it in order, at every key of
@@ -22,7 +24,9 @@
 
 use super::playback::{Bracket, blend, bracket};
 use super::*;
+use crate::format::names;
 use crate::inspect::report::{ClipGap, LeafGap};
+use crate::model::mesh::Part;
 use crate::model::surface::{Placed, Surface, gap};
 use glam::{DMat4, DQuat};
 use std::collections::{BTreeMap, HashMap};
@@ -227,16 +231,12 @@ impl Asset<'_> {
             let Some(name) = node.name.as_deref() else {
                 continue;
             };
-            let Some(number) = name
-                .strip_prefix("sheet_")
-                .filter(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()))
-                .and_then(|d| d.parse::<u64>().ok())
-            else {
+            let Some(number) = names::sheet_number(name) else {
                 continue;
             };
             let (Some(front), Some(back)) = (
-                child(i, &format!("{name} front")),
-                child(i, &format!("{name} back")),
+                child(i, &names::sheet_part(name, Part::Front)),
+                child(i, &names::sheet_part(name, Part::Back)),
             ) else {
                 continue;
             };
@@ -467,29 +467,15 @@ impl Asset<'_> {
     }
 }
 
-/// The clip's number if it is named `turn_K` or `back_K`, and whether it turns back.
-fn turn_number(name: &str) -> Option<(u64, bool)> {
-    let (kind, number) = name.split_once('_')?;
-    let back = match kind {
-        "turn" => false,
-        "back" => true,
-        _ => return None,
-    };
-    (!number.is_empty() && number.bytes().all(|b| b.is_ascii_digit()))
-        .then(|| number.parse().ok())
-        .flatten()
-        .map(|n| (n, back))
-}
-
 /// The pose clip `clip` starts from (see the module's text).
 fn start_pose(clip: &Clip, clips: &[Clip], leaves: &[Leaf]) -> Pose {
     let mut pose = Pose::default();
-    let Some((own, back)) = turn_number(&clip.name) else {
+    let Some((own, back)) = names::turn_number(&clip.name) else {
         return pose;
     };
     let turns: HashMap<u64, &Clip> = clips
         .iter()
-        .filter_map(|c| match turn_number(&c.name) {
+        .filter_map(|c| match names::turn_number(&c.name) {
             Some((n, false)) => Some((n, c)),
             _ => None,
         })

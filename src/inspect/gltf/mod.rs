@@ -20,6 +20,12 @@
 //! Buffers in files of their own are read only from the asset's folder or below, unless
 //! [`InspectOptions::allow_outside`] says otherwise.
 //!
+//! This reader is the inspector's own, apart from the writers' glTF layer
+//! ([`crate::gltf`]) on purpose: it measures what a file holds, whoever wrote it, and so
+//! shares none of the code whose mistakes it is there to find (a writer's wrong offset or
+//! sampler would otherwise be read back as right). What it shares with the writers is the
+//! contract alone: the names a book's objects take ([`crate::format::names`]).
+//!
 //! The rooms: [`container`] (GLB chunks, the JSON's budget), [`buffers`], [`accessors`],
 //! [`mesh`] (primitives, triangles, the report) and [`animation`].
 

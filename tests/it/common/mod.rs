@@ -197,6 +197,11 @@ pub fn load_gltf(path: &Path) -> GltfAsset {
     }
 }
 
+/// The JSON of a `.glb` or `.gltf`.
+pub fn gltf_json(path: &Path) -> serde_json::Value {
+    gltf_parts(path).0
+}
+
 /// The JSON and the buffers of a `.glb` or `.gltf` (a buffer without a URI or GLB chunk has
 /// none).
 fn gltf_parts(path: &Path) -> (serde_json::Value, Vec<Option<Vec<u8>>>) {
@@ -338,7 +343,9 @@ fn decode_view(encoded: &[u8], mode: &str, count: usize, stride: usize) -> Vec<u
     }
     match (mode, stride) {
         ("ATTRIBUTES", 4) => attributes::<4>(encoded, count),
+        ("ATTRIBUTES", 8) => attributes::<8>(encoded, count),
         ("ATTRIBUTES", 12) => attributes::<12>(encoded, count),
+        ("ATTRIBUTES", 16) => attributes::<16>(encoded, count),
         ("TRIANGLES", 2) => {
             bytes(meshopt::decode_index_buffer::<u16>(encoded, count).expect("triangles decode"))
         }
