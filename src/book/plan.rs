@@ -8,10 +8,7 @@ use super::clearance::KeyFaces;
 use super::layout::{Block, Layout};
 use super::motion::{self, Spin, SpinKeys};
 use super::packed::PackedLeaf;
-use super::scene::{
-    self,
-    views::{self, Counts},
-};
+use super::scene::views::{self, Counts};
 use super::{Book, BookSummary, Cover, Flaw, OVERLAP_TOLERANCE_M, Pages, RIFFLE_SPACING};
 use crate::curl::CurlParams;
 use crate::files::images::{self, Image};
@@ -48,6 +45,9 @@ pub(crate) struct Plan<'a> {
     pub(crate) page_images: Vec<Option<Image>>,
     /// The covers' images, in [`CoverImages`]' order.
     pub(crate) cover_images: [Option<Image>; 4],
+    /// The figures the summary and the extras state (compressed: the decoded leaf's): the
+    /// keyframes at their worst, playback against the exact motion, the rotation's angle
+    /// error (radians), how deep a leaf goes into anything (metres).
     pub(crate) metrics: FrameMetrics,
     pub(crate) playback: PlaybackError,
     pub(crate) angle_error: f64,
@@ -302,14 +302,16 @@ impl Book {
         mesh::check_thickness(&self.turn, size, key_times, self.thickness)?;
         let cover_keys = layout.covers.then(|| self.cover_keys(&layout, &spin));
         if write {
-            let prints = scene::prints(&page_images, &cover_images).map(|i| i.bytes.len() as u64);
-            let counts = Counts {
-                keys: keys.len(),
-                spin_keys: spin_keys.times.len(),
-                cover_keys: cover_keys.as_ref().map(|k| k.times.len()),
-                prints: prints.collect(),
-                ..Counts::least(self, leaf, layout.covers)
-            };
+            let counts = Counts::placed(
+                self,
+                leaf,
+                keys.len(),
+                spin_keys.times.len(),
+                cover_keys.as_ref().map(|k| k.times.len()),
+                &page_images,
+                &cover_images,
+                true,
+            );
             self.check_budget(&counts)?;
         }
         let mesh = MeshLayout::new(

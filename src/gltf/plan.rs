@@ -76,10 +76,15 @@ impl<C> ViewSpec<C> {
 /// (before its padding) and what; compressed, where it lies once decompressed.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct View<C> {
+    /// What it holds, as its [`ViewSpec`] said.
     pub(crate) content: C,
+    /// Where it starts in the buffer (a multiple of 4).
     pub(crate) offset: u64,
+    /// Its bytes there: as they are, or its bitstream.
     pub(crate) bytes: u64,
+    /// Compressed: its layout and place once decompressed.
     pub(crate) compressed: Option<Unpacked>,
+    /// Its buffer-view target and stride, as its [`ViewSpec`] said.
     pub(crate) target: Option<Target>,
     pub(crate) stride: Option<usize>,
 }

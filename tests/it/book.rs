@@ -1433,13 +1433,8 @@ fn a_compressed_gltf_book_copies_its_images_and_reads_its_buffer_beside_it() {
         json["buffers"][1]["extensions"]["EXT_meshopt_compression"]["fallback"],
         true
     );
-    let uris: Vec<&str> = json["images"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|i| i["uri"].as_str().unwrap())
-        .collect();
-    assert_eq!(uris, &names[1..5]);
+    let uris = json["images"].as_array().unwrap().iter().map(|i| &i["uri"]);
+    assert!(uris.eq(&names[1..5]), "{}", json["images"]);
     let total: u64 = summary
         .files
         .iter()

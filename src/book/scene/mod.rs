@@ -70,22 +70,19 @@ pub(crate) struct Scene<'p> {
     pub(crate) copies: Vec<ImageCopy<'p>>,
 }
 
-impl<'p> Scene<'p> {
+impl Scene<'_> {
     /// The counts of `plan`'s book, its prints embedded or not.
     pub(crate) fn counts(plan: &Plan, embed: bool) -> Counts {
-        let prints = prints(&plan.page_images, &plan.cover_images);
-        Counts {
-            leaf: plan.mesh.size(),
-            leaves: plan.layout.leaves,
-            keys: plan.keys.len(),
-            spin_keys: plan.spin_keys.times.len(),
-            cover_keys: plan.cover_keys.as_ref().map(|k| k.times.len()),
-            riffle: plan.book.riffle,
-            printed_pages: plan.page_images.iter().flatten().count(),
-            prints: prints.map(|i| i.bytes.len() as u64).collect(),
+        Counts::placed(
+            plan.book,
+            plan.mesh.size(),
+            plan.keys.len(),
+            plan.spin_keys.times.len(),
+            plan.cover_keys.as_ref().map(|k| k.times.len()),
+            &plan.page_images,
+            &plan.cover_images,
             embed,
-            least: false,
-        }
+        )
     }
 }
 

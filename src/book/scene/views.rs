@@ -135,6 +135,34 @@ impl Counts {
         }
     }
 
+    /// The counts of `book` once its keys are placed: `keys` of the curl, `spin_keys` of
+    /// the rotation, `cover_keys` with covers, and its images read, embedded or not.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn placed(
+        book: &super::super::Book,
+        leaf: MeshSize,
+        keys: usize,
+        spin_keys: usize,
+        cover_keys: Option<usize>,
+        page_images: &[Option<crate::files::images::Image>],
+        cover_images: &[Option<crate::files::images::Image>; 4],
+        embed: bool,
+    ) -> Counts {
+        let prints = super::prints(page_images, cover_images);
+        Counts {
+            leaf,
+            leaves: book.pages.leaves(),
+            keys,
+            spin_keys,
+            cover_keys,
+            riffle: book.riffle,
+            printed_pages: page_images.iter().flatten().count(),
+            prints: prints.map(|i| i.bytes.len() as u64).collect(),
+            embed,
+            least: false,
+        }
+    }
+
     /// Morph targets: every key but the first and last.
     pub(crate) fn targets(&self) -> usize {
         self.keys.saturating_sub(2)
