@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# Writes every export of the validator matrix in .ci/run (read from that file, so the two stay
-# one list), plus OBJ sequences, .pc2 and .mdd caches, previews with and without prints and
-# thickness, and books (and a book's picture), into DIR; then what the binary printed for each,
-# and `pagecurl inspect` (text and JSON) of each (its refusal, for a compressed file); and
+# Writes every export of the matrix .ci/run writes (.ci/matrix.txt, read by both), OBJ
+# sequences, .pc2 and .mdd caches, previews with and without prints and thickness, and the
+# books of .ci/books.txt (and a book's picture), into DIR; then what the binary printed for
+# each, and `pagecurl inspect` (text and JSON) of each (its refusal, for a compressed file); and
 # DIR/SHA256SUMS over all of it. With a reference SHA256SUMS, it compares and exits 1 naming
 # every file that differs, is new or is gone: a refactoring that claims to leave the output
 # unchanged runs it before (to record) and after (to compare).
@@ -20,11 +20,11 @@ ref=${3:-}
 mkdir -p "$out"
 out=$(realpath "$out")
 
-# The matrix as .ci/run writes it: the lines from `matrix=(` to the closing `)`, with `$P`.
+# shellcheck source=../.ci/rows.sh
+. .ci/rows.sh
 P="--front fixtures/front.png --back fixtures/back.jpg"
-block=$(awk '/^matrix=\(/{on=1} on{print} on&&/^\)/{exit}' .ci/run)
-[ -n "$block" ] || { echo "no matrix=( … ) in .ci/run" >&2; exit 2; }
-eval "$block"
+rows .ci/matrix.txt
+matrix=("${ROWS[@]}")
 prints="$P"
 cases=("${matrix[@]}"
   "seq/plain.obj|--frames 5"
@@ -39,17 +39,11 @@ cases=("${matrix[@]}"
   "mdd/sheet.mdd|--thickness 0 --grid 1x1 --frames 2"
   "gltf-printed/page.gltf|$prints --thickness 1.5 --frames 7"
 )
-# Books (pagecurl book), as .ci/run writes them, and a picture of one.
-books=(
-  "book/hard.glb|--pages 12 --open-at 5"
-  "book/printed.gltf|fixtures/front.png fixtures/back.jpg fixtures/front.png --front-cover fixtures/front.png --back-cover fixtures/back.jpg --direction rtl"
-  "book/soft-upright.glb|--pages 7 --cover soft --orientation upright --turn flick"
-  "book/one-leaf.glb|--pages 1 --cover none"
-  "book/riffle.glb|--pages 12 --open-at 3 --riffle 6"
-  "book/default.glb|"
-  "book/file.glb|fixtures/book-example.toml"
-  "book/picture.png|--pages 6 --open-at 5 --cell 96x64"
-)
+# The books .ci/run writes, and a picture of one.
+rows .ci/books.txt
+books=()
+for entry in "${ROWS[@]}"; do books+=("book/$entry"); done
+books+=("book/picture.png|--pages 6 --open-at 5 --cell 96x64")
 previews=(
   "preview/sheet.png|--shots 4 --cell 64x48"
   "preview/printed-thick.png|$prints --thickness 1 --direction rtl --shots 3 --cell 80x60 --view above"
