@@ -116,6 +116,9 @@ def main(argv):
         job["file"], job["settings"] = labels[job["res"]]
         if not os.path.exists(job["out"] + ".json"):
             continue
+        with open(job["out"] + ".json") as f:
+            if not json.load(f).get("loaded"):
+                continue
         for r in job_figures(args.project, job, args.height):
             records.append(r)
             keys = ", ".join(f"{name} {count}" for name, count in r["transform_keys"])
