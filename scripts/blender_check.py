@@ -300,7 +300,7 @@ def run(args, checks):
     if not checks.record("action on the shape keys", action is not None, action.name if action else "none"):
         return
     curves = {}
-    for fcurve in action.fcurves:
+    for fcurve in pagecurl_blender.fcurves_of(shape_keys):
         match = re.fullmatch(r'key_blocks\["(.*)"\]\.value', fcurve.data_path)
         if match:
             curves[match.group(1)] = fcurve

@@ -368,6 +368,54 @@ def read_obj_positions(path):
 # --------------------------------------------------------------------------
 
 
+def fcurves_of(owner):
+    """The F-curves that animate `owner` (an object, or a mesh's shape keys)
+    through its active action, in any Blender. Up to 4.3 an action is one list
+    of F-curves (action.fcurves). From 4.4 actions are layered: an action has
+    a slot for each animated ID, and the F-curves of one ID are the
+    channelbag of its slot (animation_data.action_slot) in the action's
+    keyframe strip; Blender 5 drops action.fcurves. [] without an action."""
+    data = owner.animation_data
+    if data is None or data.action is None:
+        return []
+    return action_fcurves(data.action, getattr(data, "action_slot", None))
+
+
+def action_fcurves(action, slot=None):
+    """The F-curves of `action` for `slot` (fcurves_of; slot None: the
+    action's only slot, or all of a legacy action's F-curves)."""
+    if getattr(action, "is_action_layered", False):
+        if slot is None:
+            if len(action.slots) != 1:
+                raise TurnError(f"action {action.name} has {len(action.slots)} slots: name the one wanted")
+            slot = action.slots[0]
+        for layer in action.layers:
+            for strip in layer.strips:
+                bag = strip.channelbag(slot)
+                if bag is not None:
+                    return list(bag.fcurves)
+        return []
+    return list(action.fcurves) if hasattr(action, "fcurves") else []
+
+
+def new_fcurve(owner, data_path, group):
+    """A new F-curve on `owner`'s active action (fcurves_of): from Blender 4.4
+    the action makes the owner's slot, its layer, strip and channelbag."""
+    action = owner.animation_data.action
+    if hasattr(action, "fcurve_ensure_for_datablock"):
+        return action.fcurve_ensure_for_datablock(owner, data_path, group_name=group)
+    return action.fcurves.new(data_path=data_path, action_group=group)
+
+
+def use_action(owner, action, slot=None):
+    """Make `action` (for `slot`, Blender 4.4 and later) the one that plays
+    on `owner`, as a user picks it in the Action editor; None: no action."""
+    data = owner.animation_data_create()
+    data.action = action
+    if action is not None and slot is not None and hasattr(data, "action_slot"):
+        data.action_slot = slot
+
+
 def scene_rate(fps):
     """(render.fps, render.fps_base) whose ratio is fps: a whole rate as
     itself, any other as the nearest whole rate (at least 1) over a base."""
@@ -429,7 +477,7 @@ def import_gltf(turn, scene, start):
         frame = numpy.where(numpy.abs(frame - whole) < 1e-3, whole, frame)
     gap, gap_frames = numpy.diff(turn.times), numpy.diff(frame)
     index = {f'key_blocks["{bpy.utils.escape_identifier(b.name)}"].value': j for j, b in enumerate(blocks)}
-    for fcurve in action.fcurves:
+    for fcurve in fcurves_of(keys):
         j = index.get(fcurve.data_path)
         points = fcurve.keyframe_points
         if j is None or len(points) != turn.keys:
@@ -515,7 +563,8 @@ def shade_from_shape(obj):
     if mesh.has_custom_normals:
         with bpy.context.temp_override(object=obj, active_object=obj, selected_objects=[obj]):
             bpy.ops.mesh.customdata_custom_splitnormals_clear()
-    mesh.use_auto_smooth = False
+    if hasattr(mesh, "use_auto_smooth"):  # Blender 4.0 and older; 4.1 dropped it
+        mesh.use_auto_smooth = False
     mesh.update()
 
 
@@ -547,7 +596,7 @@ def import_obj_sequence(turn, scene, start):
         name = f"frame_{k + 1:04d}"
         block = obj.shape_key_add(name=name, from_mix=False)
         block.data.foreach_set("co", co)
-        fcurve = action.fcurves.new(data_path=f'key_blocks["{name}"].value', action_group="ShapeKeys")
+        fcurve = new_fcurve(keys, f'key_blocks["{name}"].value', "ShapeKeys")
         key_frames = [(j, 1.0 if j == k else 0.0) for j in (k - 1, k, k + 1) if 0 <= j <= last]
         fcurve.keyframe_points.add(len(key_frames))
         fcurve.keyframe_points.foreach_set("co", [v for j, w in key_frames for v in (start + j, w)])
