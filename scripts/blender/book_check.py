@@ -351,18 +351,35 @@ def animated_ids(obj):
     return ids
 
 
+# Blender 4.4 and later key layered actions: their glTF importer (measured on 5.0.1) makes
+# one action per clip, named after it, with a slot for each object (or shape keys) the clip
+# moves, named after the object; Blender 3.4's makes an action per object, <clip>_<object>.
+LAYERED = hasattr(bpy.types, "ActionSlot")
+
+
+def clip_action(clip, obj):
+    """(action name, slot name or None) that Blender's importer gives the clip on obj."""
+    return (clip, obj.name) if LAYERED else (f"{clip}_{obj.name}", None)
+
+
+def playing(owner):
+    """(action name, slot name or None) of what plays on owner."""
+    data = owner.animation_data
+    slot = getattr(data, "action_slot", None) if LAYERED else None
+    return data.action.name, (slot.name_display if slot is not None else None) if LAYERED else None
+
+
 def use_clip(clip):
-    """Every object (and shape keys) takes the action of its NLA track named `clip`, or none:
-    what Blender's glTF importer does to show its first animation."""
+    """Every object (and shape keys) takes the action (and slot) of its NLA track named `clip`,
+    or none: what Blender's glTF importer does to show its first animation."""
     for obj in bpy.data.objects:
         for owner in animated_ids(obj):
             data = owner.animation_data
             if data is None:
                 continue
-            data.action = None
-            for track in data.nla_tracks:
-                if track.name == clip and track.strips:
-                    data.action = track.strips[0].action
+            strip = next((t.strips[0] for t in data.nla_tracks if t.name == clip and len(t.strips)), None)
+            pagecurl_blender.use_action(owner, strip.action if strip else None,
+                                        getattr(strip, "action_slot", None) if strip else None)
 
 
 def show(scene, seconds):
@@ -469,14 +486,18 @@ def run(args, checks):
             if c.path == "weights" and owner is None:
                 problems.append(f"{clip}: {obj.name} has no shape keys")
                 continue
-            name = f"{clip}_{obj.name}"
+            name, slot_name = clip_action(clip, obj)
             wanted.add(name)
             tracks = [t for t in (owner.animation_data.nla_tracks if owner.animation_data else []) if t.name == clip]
             strips = [s for t in tracks for s in t.strips]
-            if len(tracks) != 1 or len(strips) != 1 or strips[0].action is None or strips[0].action.name != name:
+            slot = getattr(strips[0], "action_slot", None) if len(strips) == 1 else None
+            if (len(tracks) != 1 or len(strips) != 1 or strips[0].action is None or strips[0].action.name != name
+                    or (slot_name is not None and (slot is None or slot.name_display != slot_name))):
                 problems.append(f"{clip} on {obj.name}{' shape keys' if c.path == 'weights' else ''}: tracks "
                                 f"{[t.name for t in tracks]}, actions {[s.action.name if s.action else None for s in strips]}"
-                                f" (want one track {clip!r} with action {name!r})")
+                                + (f", slot {slot.name_display if slot else None!r}" if slot_name else "")
+                                + f" (want one track {clip!r} with action {name!r}"
+                                + (f", slot {slot_name!r})" if slot_name else ")"))
                 continue
             action = strips[0].action
             if c.path == "rotation":
@@ -484,7 +505,7 @@ def run(args, checks):
             else:
                 blocks = list(obj.data.shape_keys.key_blocks)[1:]
                 paths = {(f'key_blocks["{bpy.utils.escape_identifier(b.name)}"].value', 0) for b in blocks}
-            curves = [f for f in action.fcurves if (f.data_path, f.array_index) in paths]
+            curves = [f for f in pagecurl_blender.action_fcurves(action, slot) if (f.data_path, f.array_index) in paths]
             frames = c.times * fps
             off = [f.data_path for f in curves if len(f.keyframe_points) != len(frames) or max(
                 abs(p.co[0] - x) for p, x in zip(f.keyframe_points, frames)) > 1e-3]
@@ -492,17 +513,19 @@ def run(args, checks):
                 problems.append(f"{name}: {len(curves)} of {len(paths)} F-curves for {c.path}"
                                 + (f", keys not on the sampler's frames: {off[:2]}" if off else ""))
     extra = sorted(a.name for a in bpy.data.actions if a.name not in wanted)
-    checks.record(f"every clip is an action per node it moves, named <clip>_<object> on an NLA track named after "
-                  f"the clip, keyed on frame t x {fps:g} ({len(wanted)} actions)",
+    naming = ("one action per clip, named after it, with a slot for each node it moves, on an NLA track named "
+              "after the clip" if LAYERED else
+              "an action per node it moves, named <clip>_<object> on an NLA track named after the clip")
+    checks.record(f"every clip is {naming}, keyed on frame t x {fps:g} ({len(wanted)} actions)",
                   not problems and not extra and len(bpy.data.actions) == len(wanted),
                   "; ".join(problems[:3] + ([f"actions of no clip: {extra[:4]}"] if extra else []))
                   or f"{len(bpy.data.actions)} actions in Blender, e.g. {', '.join(sorted(wanted)[:2])}")
     first = book.clip_names[0] if book.clip_names else None
-    active = sorted({owner.animation_data.action.name for o in objects for owner in animated_ids(o)
+    active = sorted({playing(owner) for o in objects for owner in animated_ids(o)
                      if owner.animation_data and owner.animation_data.action})
-    want_active = sorted(f"{first}_{obj_of[c.node].name}" for c in book.clips.get(first, []))
+    want_active = sorted({clip_action(first, obj_of[c.node]) for c in book.clips.get(first, [])})
     checks.record(f"after the import the first clip's actions ({first}) are the active ones", active == want_active,
-                  f"active: {active}")
+                  f"active: {[a if s is None else f'{a} slot {s}' for a, s in active][:6]}")
 
     # ---- 4. clips played against the file and the exact turn ---------------
     exact = Exact(args.reference)
