@@ -340,15 +340,26 @@ def main(tag, parse_args, run):
     """Runs a check: parse_args(the arguments after the lone `--`), then run(args, checks),
     every line prefixed with tag, and a summary. Returns the exit status: 0 when every check
     passed (or for --help), 1 when any failed, the script crashed, no check ran or the
-    arguments were wrong (argparse has said why)."""
+    arguments were wrong (argparse has said why). `-- --jobs FILE` runs the jobs FILE lists
+    instead, in this one launch (run_jobs)."""
+    argv = sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else []
+    if argv[:1] == ["--jobs"]:
+        if len(argv) != 2:
+            print(f"{tag} usage: -- --jobs FILE (and nothing else)", flush=True)
+            return 1
+        return run_jobs(argv[1])
+    return run_one(tag, parse_args, run, argv)[0]
+
+
+def run_one(tag, parse_args, run, argv):
+    """One check on its arguments: (exit status, Checks)."""
     global TAG
     TAG = tag
-    argv = sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else []
+    checks = Checks()
     try:
         args = parse_args(argv)
     except SystemExit as stop:  # --help (0) or a usage error (argparse's 2)
-        return 0 if stop.code in (0, None) else 1
-    checks = Checks()
+        return (0 if stop.code in (0, None) else 1), checks
     started = time.time()
     try:
         run(args, checks)
@@ -364,6 +375,77 @@ def main(tag, parse_args, run):
             f"({time.time() - started:.1f} s):")
         for name, _, detail in failures:
             say(f"  - {name}" + (f": {detail}" if detail else ""))
-        return 1
+        return 1, checks
     say(f"PASS: all {len(checks.results)} checks passed ({time.time() - started:.1f} s)")
+    return 0, checks
+
+
+# The checks a jobs file can name: module (scripts/ or scripts/blender/) and the tag of its lines.
+CHECKS = {"blender_check": "[blender_check]", "blender_cache_check": "[blender_cache_check]",
+          "blender_render_check": "[blender_render_check]", "book_check": "[book_check]"}
+
+
+def run_jobs(path):
+    """Run every job of the jobs file `path` in this launch, each in Blender's factory startup
+    scene (as a launch with --factory-startup starts), one after the other. A line is a job:
+
+        CHECK ARGS...                          the check must pass
+        expect-fail PATTERN CHECK ARGS...      the check must fail, with a line FAIL ... that
+                                               PATTERN (a Python regular expression) matches
+
+    CHECK is blender_check, blender_cache_check, blender_render_check or book_check, ARGS what
+    its own launch takes after `--`; words are split as a shell splits them (quotes), and
+    blank lines and lines starting with # are skipped. Every job's lines carry its check's
+    tag; each job ends with `[jobs] ok` or `[jobs] FAIL` and the last line sums them up.
+    Returns 0 when every job did what its line expects, else 1."""
+    import importlib
+    import shlex
+
+    with open(path, "r", encoding="utf-8") as f:
+        lines = [(n, line.strip()) for n, line in enumerate(f, 1)]
+    jobs = [(n, shlex.split(line)) for n, line in lines if line and not line.startswith("#")]
+    started, bad = time.time(), []
+
+    def report(ok, message):
+        print(f"[jobs] {'ok  ' if ok else 'FAIL'} {message}", flush=True)
+        return ok
+
+    for number, (line, words) in enumerate(jobs, 1):
+        pattern = None
+        if words[:1] == ["expect-fail"]:
+            if len(words) < 3:
+                report(False, f"{path}:{line}: expect-fail takes a pattern and a check")
+                bad.append(line)
+                continue
+            pattern, words = words[1], words[2:]
+        check, argv = words[0], words[1:]
+        if check not in CHECKS:
+            report(False, f"{path}:{line}: no check {check!r} (one of {', '.join(CHECKS)})")
+            bad.append(line)
+            continue
+        print(f"[jobs] job {number}/{len(jobs)} ({path}:{line}): {' '.join(words)}", flush=True)
+        bpy.ops.wm.read_factory_settings()
+        module = importlib.import_module(check)
+        began = time.time()
+        status, checks = run_one(CHECKS[check], module.parse_args, module.run, argv)
+        took = f"{time.time() - began:.1f} s"
+        if pattern is None:
+            ok = report(status == 0, f"job {number} {check}: {'passed' if status == 0 else 'failed'} ({took})")
+        else:
+            failed = [f"FAIL {name}" + (f": {detail}" if detail else "") for name, _, detail in checks.failures]
+            meant = [f for f in failed if re.search(pattern, f)]
+            if status == 0:
+                ok = report(False, f"job {number} {check}: expected to fail with /{pattern}/, but it passed ({took})")
+            elif not meant:
+                ok = report(False, f"job {number} {check}: failed, but not with /{pattern}/ ({took})")
+            else:
+                ok = report(True, f"job {number} {check}: failed as it should, {meant[0][:160]} ({took})")
+        if not ok:
+            bad.append(line)
+    total = f"{time.time() - started:.1f} s"
+    if bad:
+        print(f"[jobs] FAIL: {len(bad)} of {len(jobs)} jobs did not do what {path} expects, at lines "
+              f"{', '.join(str(n) for n in bad)} ({total})", flush=True)
+        return 1
+    print(f"[jobs] PASS: all {len(jobs)} jobs of {path} did what it expects ({total})", flush=True)
     return 0
