@@ -1,13 +1,14 @@
 """Record what Blender shows of glTF files, as .shown dumps for scripts/clients/judge.py.
 
     blender --background --factory-startup --python-exit-code 1 \\
-        --python scripts/clients/blender/shown.py -- --out DIR FILE.glb [FILE.glb@CLIP,CLIP ...] [--script]
+        --python scripts/clients/blender/shown.py -- --out DIR FILE.glb [FILE.glb@CLIP,CLIP ...] \\
+        [--script | --set OPTION=VALUE ...]
     python scripts/clients/blender/shown.py --out DIR FILE.glb ...      # Blender as a module (PyPI bpy)
 
 One launch records many files: each is opened in an empty scene and, for each of its clips
 (all of them, or those named after `@`), Blender's evaluated meshes are written at every key
 of the clip's samplers, at 240 instants a second (--rate) and halfway between every two keys
-of each sampler, as DIR/STEM.CLIP.blender-VERSION[-script].shown (the format: one JSON line,
+of each sampler, as DIR/STEM.CLIP.blender-VERSION[-script][-OPTION=VALUE].shown (the format: one JSON line,
 then float32 positions; see the judge). Exit status 0 when every file and clip was recorded,
 1 when any could not be (each says why, in a line starting `[shown] FAIL`).
 
@@ -21,6 +22,8 @@ How a file is opened:
     Blender 3.4's glTF add-on needs NumPy's old `numpy.bool` alias, which Debian's NumPy 1.24
     no longer has (without it the import stops with an AttributeError); importing
     scripts/pagecurl_blender.py puts the alias back, and nothing else.
+  - with --set OPTION=VALUE (any number of them), the same with those import settings
+    changed (the dump's settings and its name say which: "import_shading=SMOOTH").
   - with --script, as scripts/pagecurl_blender.py opens it (its load(): smooth shading, the
     scene at the file's rate or 30 fps, every key on frame 1 + t x rate, the CUBICSPLINE
     tangents put back as handles); it opens a single page only.
@@ -175,16 +178,18 @@ def parts_of(gltf, node_index, obj):
         b = numpy.empty(3 * len(block.data))
         block.data.foreach_get("co", b)
         shapes.append(pagecurl_check_axes(b.reshape(-1, 3)))
-    for p, prim in enumerate(mesh["primitives"]):
+    uses = []
+    for prim in mesh["primitives"]:
         if "indices" in prim:
-            used = numpy.unique(gltf.accessor(prim["indices"])[:, 0].astype(numpy.int64))
+            uses.append(numpy.unique(gltf.accessor(prim["indices"])[:, 0].astype(numpy.int64)))
         else:
-            used = numpy.arange(doc["accessors"][prim["attributes"]["POSITION"]]["count"])
+            uses.append(numpy.arange(doc["accessors"][prim["attributes"]["POSITION"]]["count"]))
+    if sum(len(u) for u in uses) != len(local):
+        raise Refused(f"{obj.name}: Blender made {len(local)} vertices, the primitives use "
+                      f"{' + '.join(str(len(u)) for u in uses)}: it merged or dropped some")
+    for p, (prim, used) in enumerate(zip(mesh["primitives"], uses)):
         position = gltf.accessor(prim["attributes"]["POSITION"])
         end = start + len(used)
-        if end > len(local):
-            raise Refused(f"{obj.name}: {len(local)} vertices, fewer than the {end} its primitives 0..{p} use "
-                          "(the importer merged or dropped some)")
         off = float(numpy.abs(local[start:end] - position[used]).max()) if len(used) else 0.0
         if off > 1e-6:
             raise Refused(f"{obj.name}: vertices {start}..{end - 1} are not primitive {p}'s positions in index "
@@ -200,8 +205,6 @@ def parts_of(gltf, node_index, obj):
                               f"(off by {off:.2e} m)")
         parts.append(Part(node.get("name"), node["mesh"], p, len(position), obj, start, used))
         start = end
-    if start != len(local):
-        raise Refused(f"{obj.name}: {len(local)} vertices, its primitives use {start}")
     return parts
 
 
@@ -277,11 +280,11 @@ def record_file(path, clips_wanted, args):
         def frame_of(t):
             return offset + (numpy.asarray(t) - t0) * rate
     else:
-        result = bpy.ops.import_scene.gltf(filepath=os.path.abspath(path))
+        result = bpy.ops.import_scene.gltf(filepath=os.path.abspath(path), **dict(args.set))
         if "FINISHED" not in result:
             raise Refused(f"{path}: Blender's glTF importer returned {result}")
         rate = scene.render.fps / scene.render.fps_base
-        settings = "defaults"
+        settings = ",".join(f"{k}={v}" for k, v in args.set) or "defaults"
 
         def frame_of(t):
             return numpy.asarray(t) * rate
@@ -297,7 +300,8 @@ def record_file(path, clips_wanted, args):
         objects[i] = by_name[name]
     say(f"{path}: {settings}, {len(made)} objects for {len(doc['nodes'])} nodes, {len(names)} clips, "
         f"{time.time() - started:.2f} s; time t is Blender frame {frame_of(0.0):g} + t x {rate:g}")
-    tag = client_name().replace(" ", "-") + ("-script" if args.script else "")
+    tag = client_name().replace(" ", "-") + ("-script" if args.script else "") + "".join(
+        f"-{k}={v}" for k, v in args.set)
     stem = os.path.splitext(os.path.basename(path))[0]
     written = []
     for clip in chosen:
@@ -345,7 +349,26 @@ def parse_args(argv):
     parser.add_argument("--out", required=True, help="folder for the .shown files")
     parser.add_argument("--script", action="store_true", help="open with scripts/pagecurl_blender.py")
     parser.add_argument("--rate", type=float, default=RATE_HZ, help="instants a second (default: 240)")
-    return parser.parse_args(argv)
+    parser.add_argument("--set", action="append", default=[], type=setting, metavar="OPTION=VALUE",
+                        help="an import setting other than its default (import_shading=SMOOTH, "
+                        "merge_vertices=True); the dump's settings name them")
+    args = parser.parse_args(argv)
+    if args.script and args.set:
+        parser.error("--set changes the importer's settings, --script uses the script's")
+    return args
+
+
+def setting(text):
+    """'merge_vertices=True' -> ('merge_vertices', True): True/False, numbers, else the text."""
+    key, _, value = text.partition("=")
+    if not key or not _:
+        raise argparse.ArgumentTypeError(f"{text!r}: give OPTION=VALUE")
+    for kind in (int, float):
+        try:
+            return key, kind(value)
+        except ValueError:
+            pass
+    return key, {"True": True, "False": False}.get(value, value)
 
 
 def main():
