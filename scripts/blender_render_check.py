@@ -212,7 +212,10 @@ def screen_box(scene, camera, points, size):
 
 
 def set_engine(scene, engine, samples):
-    scene.render.engine = ENGINES[engine]
+    # Blender 4.2 to 4.5 name Eevee BLENDER_EEVEE_NEXT; 3.4 and 5 BLENDER_EEVEE.
+    known = {item.identifier for item in scene.render.bl_rna.properties["engine"].enum_items}
+    name = ENGINES[engine]
+    scene.render.engine = name if name in known or name + "_NEXT" not in known else name + "_NEXT"
     if engine == "cycles":
         scene.cycles.samples = samples
         scene.cycles.use_denoising = False

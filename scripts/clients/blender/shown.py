@@ -1,16 +1,17 @@
 """Record what Blender shows of glTF files, as .shown dumps for scripts/clients/judge.py.
 
     blender --background --factory-startup --python-exit-code 1 \\
-        --python scripts/clients/blender/shown.py -- --out DIR FILE.glb [FILE.glb@CLIP,CLIP ...] \\
-        [--script | --set OPTION=VALUE ...]
-    python scripts/clients/blender/shown.py --out DIR FILE.glb ...      # Blender as a module (PyPI bpy)
+        --python scripts/clients/blender/shown.py -- --out DIR [FILE.glb[@CLIP,CLIP] ...] \\
+        [--with-script FILE.glb ...] [--script | --set OPTION=VALUE ...]
+    python scripts/clients/blender/shown.py --out DIR FILE.glb ...   # Blender as a module (PyPI bpy)
 
 One launch records many files: each is opened in an empty scene and, for each of its clips
 (all of them, or those named after `@`), Blender's evaluated meshes are written at every key
 of the clip's samplers, at 240 instants a second (--rate) and halfway between every two keys
-of each sampler, as DIR/STEM.CLIP.blender-VERSION[-script][-OPTION=VALUE].shown (the format: one JSON line,
-then float32 positions; see the judge). Exit status 0 when every file and clip was recorded,
-1 when any could not be (each says why, in a line starting `[shown] FAIL`).
+of each sampler, as DIR/STEM.CLIP.blender-VERSION[-script | -OPTION=VALUE].shown (one JSON
+line, then float32 positions: notes/SHOWN.md, scripts/clients/shown.py). Exit status 0 when
+every file and clip was recorded, 1 when any could not be (each says why, in a line
+starting `[shown] FAIL`).
 
 How a file is opened:
   - by default, as a user opens it without pagecurl's script: File > Import > glTF 2.0 with
@@ -24,7 +25,8 @@ How a file is opened:
     scripts/pagecurl_blender.py puts the alias back, and nothing else.
   - with --set OPTION=VALUE (any number of them), the same with those import settings
     changed (the dump's settings and its name say which: "import_shading=SMOOTH").
-  - with --script, as scripts/pagecurl_blender.py opens it (its load(): smooth shading, the
+  - with --script (every file) or --with-script FILE (that one), as
+    scripts/pagecurl_blender.py opens it (its load(): smooth shading, the
     scene at the file's rate or 30 fps, every key on frame 1 + t x rate, the CUBICSPLINE
     tangents put back as handles); it opens a single page only.
 
@@ -260,7 +262,7 @@ def check_key_frames(gltf, animation, objects, frame_of):
     return curves
 
 
-def record_file(path, clips_wanted, args):
+def record_file(path, clips_wanted, args, script):
     gltf = pagecurl_blender.GltfFile(path)
     doc = gltf.doc
     names = clip_names(doc)
@@ -272,7 +274,7 @@ def record_file(path, clips_wanted, args):
     scene = bpy.context.scene
     before = set(bpy.data.objects)
     started = time.time()
-    if args.script:
+    if script:
         _, turn = pagecurl_blender.load(path)
         rate, offset, t0 = turn.rate, float(scene.frame_start), float(turn.times[0])
         settings = "scripts/pagecurl_blender.py"
@@ -300,8 +302,7 @@ def record_file(path, clips_wanted, args):
         objects[i] = by_name[name]
     say(f"{path}: {settings}, {len(made)} objects for {len(doc['nodes'])} nodes, {len(names)} clips, "
         f"{time.time() - started:.2f} s; time t is Blender frame {frame_of(0.0):g} + t x {rate:g}")
-    tag = client_name().replace(" ", "-") + ("-script" if args.script else "") + "".join(
-        f"-{k}={v}" for k, v in args.set)
+    tag = client_name().replace(" ", "-") + ("-script" if script else "".join(f"-{k}={v}" for k, v in args.set))
     stem = os.path.splitext(os.path.basename(path))[0]
     written = []
     for clip in chosen:
@@ -310,7 +311,7 @@ def record_file(path, clips_wanted, args):
         missing = [doc["nodes"][n].get("name") for n in nodes if n not in objects]
         if missing:
             raise Refused(f"{path} {clip}: no Blender object named after node {missing[0]!r}")
-        if not args.script:
+        if not script:
             if not play_clip(clip):
                 raise Refused(f"{path} {clip}: no NLA track named {clip!r} holds an action")
         curves = check_key_frames(gltf, animation, objects, frame_of)
@@ -344,8 +345,10 @@ def record_file(path, clips_wanted, args):
 
 def parse_args(argv):
     parser = argparse.ArgumentParser(prog="shown.py", description="Record what Blender shows of glTF files.")
-    parser.add_argument("files", nargs="+", metavar="FILE[@CLIP,CLIP]",
+    parser.add_argument("files", nargs="*", metavar="FILE[@CLIP,CLIP]",
                         help=".glb or .gltf; after @ the clips to record (default: all)")
+    parser.add_argument("--with-script", action="append", default=[], metavar="FILE",
+                        help="also FILE, opened with scripts/pagecurl_blender.py (any number of them)")
     parser.add_argument("--out", required=True, help="folder for the .shown files")
     parser.add_argument("--script", action="store_true", help="open with scripts/pagecurl_blender.py")
     parser.add_argument("--rate", type=float, default=RATE_HZ, help="instants a second (default: 240)")
@@ -355,6 +358,8 @@ def parse_args(argv):
     args = parser.parse_args(argv)
     if args.script and args.set:
         parser.error("--set changes the importer's settings, --script uses the script's")
+    if not args.files and not args.with_script:
+        parser.error("no file to record")
     return args
 
 
@@ -378,16 +383,17 @@ def main():
     except SystemExit as stop:
         return 0 if stop.code in (0, None) else 1
     os.makedirs(args.out, exist_ok=True)
-    say(f"{client_name()} ({bpy.app.version_string}), {len(args.files)} files")
+    items = [(f, args.script) for f in args.files] + [(f, True) for f in args.with_script]
+    say(f"{client_name()} ({bpy.app.version_string}), {len(items)} files")
     failed, written, started = 0, 0, time.time()
-    for item in args.files:
+    for item, script in items:
         path, _, clips = item.partition("@") if not os.path.isfile(item) else (item, "", "")
         try:
-            written += len(record_file(path, [c for c in clips.split(",") if c], args))
+            written += len(record_file(path, [c for c in clips.split(",") if c], args, script))
         except (Refused, pagecurl_blender.TurnError, OSError, ValueError, KeyError) as error:
             failed += 1
             say(f"FAIL {path}: {error}")
-    say(f"{'FAIL' if failed else 'PASS'}: {written} dumps written, {failed} of {len(args.files)} files "
+    say(f"{'FAIL' if failed else 'PASS'}: {written} dumps written, {failed} of {len(items)} files "
         f"failed ({time.time() - started:.1f} s)")
     return 1 if failed or not written else 0
 
