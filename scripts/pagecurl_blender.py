@@ -45,7 +45,11 @@ What it does:
          with automatic, clamped handles, which are flat at every key: the
          weights then ease in and out of each key and the glTF tangents are
          lost (the page moves along straight chords between key shapes, the
-         stretch the file's tangents exist to avoid). The handles are set here
+         stretch the file's tangents exist to avoid). Blender 4.2 and 5.0's
+         importers make the handles automatic and unclamped instead: each
+         weight overshoots its neighbours' keys, the weights add up to 1.7
+         between keys, and the page is scaled and bent far off the turn (up
+         to 0.76 page heights on the default file). The handles are set here
          from the file's tangents instead: a key's right handle a third of the
          way to the next key, at value + (time to the next key) x out-tangent
          / 3, its left handle the same way with the in-tangent, which makes
@@ -270,7 +274,7 @@ def cache_frame_count(path):
         return frames, times
 
 
-# Extensions a file may require that Blender 3.4's importer cannot read.
+# Extensions a file may require that Blender's importer cannot read (3.4.1 and 5.0.1 refuse it).
 UNREADABLE = {"EXT_meshopt_compression": "written with --compress"}
 
 
@@ -279,7 +283,7 @@ def gltf_turn(path):
     doc = gltf.doc
     for name in doc.get("extensionsRequired") or []:
         if name in UNREADABLE:
-            raise TurnError(f"{path}: {UNREADABLE[name]} ({name}), which Blender 3.4's glTF importer cannot "
+            raise TurnError(f"{path}: {UNREADABLE[name]} ({name}), which Blender's glTF importer cannot "
                             "read; export it without --compress for Blender")
     try:
         mesh = doc["meshes"][0]
