@@ -10,7 +10,13 @@ twice (once as .glb, once as an .obj sequence, with the same options):
         --python scripts/blender_check.py -- \
         --glb out/page.glb --obj-dir out --obj-stem page [--expect-prints 64x96] [--plain]
 
-Everything after the lone `--` belongs to this script; Blender ignores it.
+or, with Blender as a Python module (PyPI bpy; 5.0.1 checked):
+
+    python scripts/blender_check.py -- --glb out/page.glb --obj-dir out --obj-stem page
+
+Everything after the lone `--` belongs to this script; Blender ignores it. `-- --jobs FILE`
+runs many checks of this and the other Blender check scripts in one launch, each line of
+FILE one of them (scripts/blender/pagecurl_check.py run_jobs).
 The script exits 0 when every check passes and 1 when any fails. It catches
 its own errors and calls sys.exit itself (Blender passes that status on), so
 the same line without `--python-exit-code 1` gives the same exit codes; the

@@ -1,5 +1,5 @@
-"""Check that Blender 3.4 imports a whole book (`pagecurl book`) with every clip an action,
-and shows each clip's leaf as the exact turn at the clip's keys.
+"""Check that Blender (3.4 to 5.0) imports a whole book (`pagecurl book`) with every clip an
+action, and shows each clip's leaf as the exact turn at the clip's keys.
 
 Run it with Blender, from the project root, after writing a book and the exact turn of
 one of its leaves (the same page, a key every 1/240 s, held):
@@ -8,11 +8,13 @@ one of its leaves (the same page, a key every 1/240 s, held):
     pagecurl export -o out/exact.glb --frames 241 --fps 240 --interpolation step
     blender --background --factory-startup --python-exit-code 1 \
         --python scripts/blender/book_check.py -- --glb out/book.glb --reference out/exact.glb
+    python scripts/blender/book_check.py -- --glb out/book.glb --reference out/exact.glb   # bpy
 
 The export takes the book's --turn, --grid, --size/--paper, --thickness, --direction and
 --orientation, and --frames/--fps that cover the book's --duration (241 at 240 fps for one
 second). Everything after the lone `--` belongs to this script. It exits 0 when every
-check passes and 1 when any fails (scripts/blender/pagecurl_check.py main()).
+check passes and 1 when any fails (scripts/blender/pagecurl_check.py main(), which also
+runs many checks in one launch: `-- --jobs FILE`).
 
 The book is opened as a user would: Blender's factory scene is emptied and the file goes
 through Blender's own glTF importer (File > Import > glTF 2.0) with its default settings,
@@ -24,9 +26,13 @@ three parts, each an action on its part mesh's shape keys). A leaf is the three 
 objects under its sheet (an empty): `sheet_0001 front`, `sheet_0001 back` and
 `sheet_0001 rim`, each a mesh of one primitive (the plain leaves' parts share three meshes
 in the file, a printed side has its own); every node the file animates gets its own copy
-of its mesh, so each part's shape keys are its own. Each action sits on a muted NLA track named after its animation
-on its object (or shape keys); the first animation's actions are left active. Key time t
-is Blender frame t x 24.
+of its mesh, so each part's shape keys are its own. Each action sits on a muted NLA track
+named after its animation on its object (or shape keys); the first animation's actions are
+left active. Key time t is Blender frame t x 24. That is Blender 3.4's importer (and
+4.2's); from 4.4 actions are layered, and 5.0's importer makes one action per animation,
+named after it (`turn_0001`), with a slot for each object it moves, named after the
+object (`leaf_0001`, `sheet_0001 front`, ...): each NLA track holds that action and the
+object's slot. Check 3 expects what the running Blender's importer makes.
 
 What it checks:
   1. The import: one object per node, named after it; every sheet an empty holding its
