@@ -285,6 +285,10 @@ def gltf_turn(path):
         if name in UNREADABLE:
             raise TurnError(f"{path}: {UNREADABLE[name]} ({name}), which Blender's glTF importer cannot "
                             "read; export it without --compress for Blender")
+    shown = [n for n in doc.get("nodes") or [] if "mesh" in n]
+    if len(shown) > 1:
+        raise TurnError(f"{path}: {len(shown)} mesh nodes and {len(doc.get('animations') or [])} clips (a book?); "
+                        "this script opens one page: import a book with File > Import > glTF 2.0")
     try:
         mesh = doc["meshes"][0]
     except (KeyError, IndexError):
