@@ -1,10 +1,14 @@
 """Open a pagecurl turn in Blender: the right frame rate and range, the keys where they belong.
 
-    blender --python scripts/pagecurl_blender.py -- FILE [--start 1] [--fps 30] [--save OUT.blend]
+    blender --python scripts/pagecurl_blender.py -- FILE [--start 1] [--fps 30] [--clip NAME] [--save OUT.blend]
+
+Blender 3.4 to 5.0 (checked on 3.4.1, 4.2.23 and 5.0.1, the last two as PyPI's bpy module,
+which runs it as `python scripts/pagecurl_blender.py -- FILE --save OUT.blend`).
 
 FILE is any of pagecurl's exports:
   page.glb, page.gltf        the glTF importer, with smooth shading and the
-                             file's own playback between keys
+  book.glb                   file's own playback between keys, every clip of
+                             a book (--clip turn_0005 plays that one)
   page_0001.obj (any frame)  an OBJ sequence: frame 1 imported, every frame a shape key
   or its sidecar page.json
   page.pc2, page.mdd         a point cache: the base OBJ with a Mesh Cache modifier
@@ -56,7 +60,13 @@ What it does:
          each F-curve segment the glTF Hermite cubic itself. Shape-key values
          outside 0 .. 1 (the tangents make them dip below 0 next to a key) are
          clamped by Blender to the key's slider range, which is widened here
-         to what the F-curve reaches.
+         to what the F-curve reaches. A book's every clip is set so: the
+         morph weights of each leaf's parts and the rotation of its pivot (each
+         quaternion component's F-curve, in the importer's Z-up axes: Blender
+         (w, x, y, z) is glTF (w, x, -z, y)), on the NLA track the importer
+         names after the clip (from Blender 4.4 one action per clip with a
+         slot for each object; 3.4 an action per object). The importer plays
+         the first clip; --clip makes every object play its track of another.
        - OBJ sequence: Blender has no importer for sequences and a Mesh Cache
          modifier cannot read OBJ files, so frame 1 is imported and every frame
          file becomes a shape key `frame_NNNN` (read here: the files share one
@@ -138,6 +148,7 @@ class Turn:
         self.kind, self.path, self.keys, self.fps = kind, path, keys, fps
         self.files, self.cache, self.meta = files, cache, meta or {}
         self.times, self.interpolation = times, interpolation
+        self.clip = None  # a glTF file's animation to play, when one is named
         self.rate = fps
         self.frames = keys
 
@@ -241,12 +252,17 @@ class GltfFile:
             out = numpy.maximum(-1.0, out / top)
         return out
 
-    def weights_sampler(self):
-        """The first animation sampler that drives a node's morph weights, or None."""
+    def weights_sampler(self, clip=None):
+        """The first animation sampler that drives a node's morph weights (of the animation
+        named `clip`, and failing that its first sampler, when given), or None."""
         for animation in self.doc.get("animations") or []:
+            if clip is not None and animation.get("name") != clip:
+                continue
             for channel in animation.get("channels") or []:
                 if (channel.get("target") or {}).get("path") == "weights":
                     return animation["samplers"][channel["sampler"]]
+            if clip is not None and animation.get("samplers"):
+                return animation["samplers"][0]
         return None
 
 
@@ -278,31 +294,33 @@ def cache_frame_count(path):
 UNREADABLE = {"EXT_meshopt_compression": "written with --compress"}
 
 
-def gltf_turn(path):
+def gltf_turn(path, clip=None):
     gltf = GltfFile(path)
     doc = gltf.doc
     for name in doc.get("extensionsRequired") or []:
         if name in UNREADABLE:
             raise TurnError(f"{path}: {UNREADABLE[name]} ({name}), which Blender's glTF importer cannot "
                             "read; export it without --compress for Blender")
-    shown = [n for n in doc.get("nodes") or [] if "mesh" in n]
-    if len(shown) > 1:
-        raise TurnError(f"{path}: {len(shown)} mesh nodes and {len(doc.get('animations') or [])} clips (a book?); "
-                        "this script opens one page: import a book with File > Import > glTF 2.0")
     try:
         mesh = doc["meshes"][0]
     except (KeyError, IndexError):
         raise TurnError(f"{path} holds no mesh") from None
     meta = (mesh.get("extras") or {}).get("pagecurl") or {}
-    sampler = gltf.weights_sampler()
+    sampler = gltf.weights_sampler(clip)
     if sampler is None:
+        if clip is not None:
+            names = [a.get("name") for a in doc.get("animations") or []]
+            raise TurnError(f"{path} has no clip {clip!r} (it has {', '.join(map(str, names[:6]))}"
+                            f"{' ...' if len(names) > 6 else ''})")
         raise TurnError(f"{path} has no morph-target animation")
     times = gltf.accessor(sampler["input"])[:, 0]
     if len(times) < 2 or not numpy.all(numpy.diff(times) > 0):
         raise TurnError(f"{path}: the animation has {len(times)} key(s), not increasing times")
     fps = meta.get("fps")
-    return Turn("gltf", path, len(times), float(fps) if fps else None, meta=meta, times=times,
+    turn = Turn("gltf", path, len(times), float(fps) if fps else None, meta=meta, times=times,
                 interpolation=sampler.get("interpolation", "LINEAR"))
+    turn.clip = clip
+    return turn
 
 
 def obj_turn(path):
@@ -347,13 +365,13 @@ def cache_turn(cache, sidecar=None):
     return Turn("point-cache", base, frames, float(fps) if fps else None, cache=cache, meta=sidecar)
 
 
-def read_turn(path):
+def read_turn(path, clip=None):
     """What FILE is and what it holds, from its extension and its sidecar."""
     if not os.path.isfile(path):
         raise TurnError(f"{path}: no such file")
     ext = os.path.splitext(path)[1].lower()
     if ext in (".glb", ".gltf"):
-        return gltf_turn(path)
+        return gltf_turn(path, clip)
     if ext in (".obj", ".json"):
         return obj_turn(path)
     if ext in (".pc2", ".mdd"):
@@ -462,41 +480,94 @@ def the_mesh(objects, path):
     return meshes[0]
 
 
+# How Blender's glTF importer turns a node's channels from glTF's Y up to its Z up: for each
+# component of the Blender property (location, rotation_quaternion w x y z, scale), the glTF
+# component it comes from and its sign.
+AXES = {"translation": ("location", ((0, 1.0), (2, -1.0), (1, 1.0))),
+        "rotation": ("rotation_quaternion", ((3, 1.0), (0, 1.0), (2, -1.0), (1, 1.0))),
+        "scale": ("scale", ((0, 1.0), (2, 1.0), (1, 1.0)))}
+
+
 def import_gltf(turn, scene, start):
+    """Blender's importer with smooth shading, then every key of every clip (a page's one,
+    a book's turns) on frame START + t x rate and, for CUBICSPLINE, the file's tangents as
+    the keys' handles. Returns the page's mesh object, or a book's root object."""
     objects = import_new_objects(lambda: bpy.ops.import_scene.gltf(filepath=turn.path, import_shading="SMOOTH"))
-    obj = the_mesh(objects, turn.path)
-    keys = obj.data.shape_keys
-    action = keys.animation_data.action if keys and keys.animation_data else None
-    if action is None:
-        raise TurnError(f"{turn.path}: Blender imported no shape-key animation")
     gltf = GltfFile(turn.path)
-    sampler = gltf.weights_sampler()
-    blocks = list(keys.key_blocks)[1:]  # the importer makes them in target order
-    cubic = turn.interpolation == "CUBICSPLINE"
-    output = gltf.accessor(sampler["output"]).reshape(turn.keys, 3 if cubic else 1, -1)
-    if output.shape[2] != len(blocks):
-        raise TurnError(f"{turn.path}: the animation drives {output.shape[2]} weights, "
-                        f"Blender made {len(blocks)} shape keys")
-    value = output[:, 1 if cubic else 0, :]
+    doc = gltf.doc
+    by_name = {o.name: o for o in objects}  # the importer names each object after its node
+    moved = 0
+    for number, animation in enumerate(doc.get("animations") or []):
+        clip = animation.get("name") or f"Animation_{number}"
+        for channel in animation["channels"]:
+            node = doc["nodes"][channel["target"]["node"]]
+            obj = by_name.get(node.get("name"))
+            if obj is None:
+                raise TurnError(f"{turn.path}: Blender made no object named after node {node.get('name')!r}")
+            retime_channel(turn, gltf, animation["samplers"][channel["sampler"]], channel["target"]["path"],
+                           obj, clip, start)
+            moved += 1
+    if not moved:
+        raise TurnError(f"{turn.path}: Blender imported no animation")
+    meshes = [o for o in objects if o.type == "MESH"]
+    if len(meshes) == 1:
+        return meshes[0]
+    roots = [o for o in objects if o.parent is None]
+    return roots[0]
+
+
+def retime_channel(turn, gltf, sampler, path, obj, clip, start):
+    """One glTF channel's F-curves in Blender (the action and slot on obj's NLA track named
+    after the clip, the importer's stash of it): keys on START + t x rate, the file's values,
+    and for CUBICSPLINE handles a third of the way to the neighbouring keys at value +- that
+    time x tangent / 3, which makes each Bezier segment the glTF Hermite cubic."""
+    owner = obj.data.shape_keys if path == "weights" else obj
+    data = owner.animation_data if owner is not None else None
+    strips = [s for t in (data.nla_tracks if data else []) if t.name == clip for s in t.strips]
+    if len(strips) != 1 or strips[0].action is None:
+        raise TurnError(f"{turn.path}: {obj.name} has {len(strips)} NLA strips named {clip!r}, expected 1")
+    strip = strips[0]
+    action = strip.action
+    fcurves = action_fcurves(action, getattr(strip, "action_slot", None))
+    times = gltf.accessor(sampler["input"])[:, 0]
+    cubic = sampler.get("interpolation", "LINEAR") == "CUBICSPLINE"
+    output = gltf.accessor(sampler["output"]).reshape(len(times), 3 if cubic else 1, -1)
+    if path == "weights":
+        blocks = list(owner.key_blocks)[1:]  # the importer makes them in target order
+        if output.shape[2] != len(blocks):
+            raise TurnError(f"{turn.path}: {clip} drives {output.shape[2]} weights of {obj.name}, "
+                            f"Blender made {len(blocks)} shape keys")
+        wanted = {(f'key_blocks["{bpy.utils.escape_identifier(b.name)}"].value', 0): (j, 1.0, b)
+                  for j, b in enumerate(blocks)}
+    elif path in AXES:
+        prop, axes = AXES[path]
+        wanted = {(prop, i): (component, sign, None) for i, (component, sign) in enumerate(axes)}
+    else:
+        raise TurnError(f"{turn.path}: {clip} animates {path!r}, which this script does not retime")
     # Every key at START + t x rate; seconds between keys, and in frames.
-    frame = start + (turn.times - turn.times[0]) * turn.rate
+    frame = start + (times - turn.times[0]) * turn.rate
     if turn.fps:  # evenly spaced keys: whole frames (the times are float32)
         whole = numpy.round(frame)
         frame = numpy.where(numpy.abs(frame - whole) < 1e-3, whole, frame)
-    gap, gap_frames = numpy.diff(turn.times), numpy.diff(frame)
-    index = {f'key_blocks["{bpy.utils.escape_identifier(b.name)}"].value': j for j, b in enumerate(blocks)}
-    for fcurve in fcurves_of(keys):
-        j = index.get(fcurve.data_path)
+    gap, gap_frames = numpy.diff(times), numpy.diff(frame)
+    found = 0
+    for fcurve in fcurves:
+        if (fcurve.data_path, fcurve.array_index) not in wanted:
+            continue
+        component, sign, block = wanted[(fcurve.data_path, fcurve.array_index)]
         points = fcurve.keyframe_points
-        if j is None or len(points) != turn.keys:
-            raise TurnError(f"{turn.path}: Blender's F-curve {fcurve.data_path} has {len(points)} keys, "
-                            f"the file {turn.keys}")
-        v = value[:, j]
+        if len(points) != len(times):
+            raise TurnError(f"{turn.path}: Blender's F-curve {fcurve.data_path} of {obj.name} in {clip} has "
+                            f"{len(points)} keys, the file {len(times)}")
+        v = sign * output[:, 1 if cubic else 0, component]
+        had = numpy.empty(2 * len(points))
+        points.foreach_get("co", had)
+        if numpy.abs(had[1::2] - v).max() > 1e-4:
+            raise TurnError(f"{turn.path}: Blender's keys of {fcurve.data_path}[{fcurve.array_index}] of {obj.name} "
+                            f"in {clip} are not the file's values")
         points.foreach_set("co", numpy.column_stack([frame, v]).ravel())
         if cubic:
-            # The Bezier segment whose handles lie a third of the way along,
-            # at value +- gap x tangent / 3, is the glTF Hermite cubic.
-            in_tangent, out_tangent = output[:, 0, j], output[:, 2, j]
+            in_tangent, out_tangent = sign * output[:, 0, component], sign * output[:, 2, component]
             left = numpy.column_stack([frame - numpy.r_[gap_frames[:1], gap_frames] / 3,
                                        v - numpy.r_[0.0, gap * in_tangent[1:]] / 3])
             right = numpy.column_stack([frame + numpy.r_[gap_frames, gap_frames[-1:]] / 3,
@@ -511,19 +582,30 @@ def import_gltf(turn, scene, start):
                 points.foreach_set(side, numpy.column_stack([frame + shift, v]).ravel())
             low, high = v.min(), v.max()
         fcurve.update()
-        # Blender clamps a shape key's value to its slider range (0 .. 1 by default).
-        block = blocks[j]
-        block.slider_min = min(block.slider_min, math.floor(low * 1000) / 1000)
-        block.slider_max = max(block.slider_max, math.ceil(high * 1000) / 1000)
-    # The importer also keeps the action on a muted NLA strip (a stash); keep
-    # its range on the moved keys.
+        if block is not None:
+            # Blender clamps a shape key's value to its slider range (0 .. 1 by default).
+            block.slider_min = min(block.slider_min, math.floor(low * 1000) / 1000)
+            block.slider_max = max(block.slider_max, math.ceil(high * 1000) / 1000)
+        found += 1
+    if found != len(wanted):
+        raise TurnError(f"{turn.path}: {clip} on {obj.name}: {found} of the {len(wanted)} F-curves of {path}")
+    # The strip plays the action's keys: keep its range on the moved keys.
     first, last = action.frame_range
-    for track in keys.animation_data.nla_tracks:
-        for strip in track.strips:
-            if strip.action == action:
-                set_range(strip, "action_frame_start", "action_frame_end", first, last)
-                set_range(strip, "frame_start", "frame_end", first, last)
-    return obj
+    set_range(strip, "action_frame_start", "action_frame_end", first, last)
+    set_range(strip, "frame_start", "frame_end", first, last)
+
+
+def play_clip(clip):
+    """Every object (and shape keys) plays its NLA track named `clip` (the importer's stash
+    of that animation, with its slot), or nothing: as the importer sets up its first."""
+    for obj in bpy.data.objects:
+        owners = [obj] + ([obj.data.shape_keys] if obj.type == "MESH" and obj.data.shape_keys else [])
+        for owner in owners:
+            data = owner.animation_data
+            if data is None:
+                continue
+            strip = next((t.strips[0] for t in data.nla_tracks if t.name == clip and len(t.strips)), None)
+            use_action(owner, strip.action if strip else None, getattr(strip, "action_slot", None) if strip else None)
 
 
 def hermite_range(value, in_tangent, out_tangent, gap):
@@ -630,16 +712,22 @@ def import_point_cache(turn, scene, start):
 IMPORTERS = {"gltf": import_gltf, "obj-sequence": import_obj_sequence, "point-cache": import_point_cache}
 
 
-def load(path, start=1, scene=None, fps=None):
+def load(path, start=1, scene=None, fps=None, clip=None):
     """Import the turn in FILE into the scene (the current one by default),
     with the scene's rate and range set to it (fps: the rate for a glTF file
-    that has none, DEFAULT_FPS when None). Returns (object, Turn)."""
-    turn = read_turn(path)
+    that has none, DEFAULT_FPS when None; clip: the glTF animation to play, a
+    book's turn_0005, and the range its; the importer plays the first).
+    Returns (object, Turn)."""
+    if clip is not None and os.path.splitext(path)[1].lower() not in (".glb", ".gltf"):
+        raise TurnError(f"{path}: only a glTF file has clips to pick")
+    turn = read_turn(path, clip)
     scene = scene or bpy.context.scene
     if turn.keys < 2:
         raise TurnError(f"{path}: {turn.keys} frame(s); a turn has at least 2")
     set_scene_range(scene, turn, start, fps)
     obj = IMPORTERS[turn.kind](turn, scene, start)
+    if clip is not None:
+        play_clip(clip)
     scene.frame_set(start)
     say(f"{turn.describe()} -> object '{obj.name}' on Blender frames {scene.frame_start} .. "
         f"{scene.frame_end} at {scene.render.fps}/{scene.render.fps_base:g} = {turn.rate:g} fps")
@@ -670,10 +758,12 @@ class IMPORT_SCENE_OT_pagecurl(bpy.types.Operator, ImportHelper):
     fps: bpy.props.FloatProperty(name="Frame Rate", description="The scene's rate for a glTF file whose keys "
                                  "are placed (the file has no rate of its own)", default=DEFAULT_FPS,
                                  min=0.001, max=1000.0)
+    clip: bpy.props.StringProperty(name="Clip", description="The glTF animation to play (a book's "
+                                   "turn_0005); empty: the first, as Blender's importer does", default="")
 
     def execute(self, context):
         try:
-            load(self.filepath, start=self.start, scene=context.scene, fps=self.fps)
+            load(self.filepath, start=self.start, scene=context.scene, fps=self.fps, clip=self.clip or None)
         except (TurnError, OSError, ValueError) as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
@@ -706,10 +796,12 @@ def aim_camera(scene, camera, obj):
     from mathutils import Vector
 
     points = []
+    meshes = [o for o in [obj] + list(obj.children_recursive) if o.type == "MESH"]  # a book's parts
     for frame in (scene.frame_start, (scene.frame_start + scene.frame_end) // 2, scene.frame_end):
         scene.frame_set(frame)
-        evaluated = obj.evaluated_get(bpy.context.evaluated_depsgraph_get())
-        points += [evaluated.matrix_world @ v.co for v in evaluated.data.vertices]
+        for mesh in meshes:
+            evaluated = mesh.evaluated_get(bpy.context.evaluated_depsgraph_get())
+            points += [evaluated.matrix_world @ v.co for v in evaluated.data.vertices]
     scene.frame_set(scene.frame_start)
     low = Vector([min(p[i] for p in points) for i in range(3)])
     high = Vector([max(p[i] for p in points) for i in range(3)])
@@ -749,6 +841,7 @@ def main(argv):
     parser.add_argument("--fps", type=float, default=DEFAULT_FPS,
                         help="the scene's rate for a glTF file whose keys are placed, which has no rate of "
                         f"its own (default: {DEFAULT_FPS:g}); files with a rate keep theirs")
+    parser.add_argument("--clip", help="the glTF animation to play, a book's turn_0005 (default: the first)")
     parser.add_argument("--save", metavar="OUT.blend", help="save the .blend there afterwards")
     try:
         args = parser.parse_args(argv)
@@ -761,7 +854,7 @@ def main(argv):
         for o in [o for o in scene.objects if o.type == "MESH"]:
             bpy.data.objects.remove(o, do_unlink=True)
     try:
-        obj, _ = load(args.file, start=args.start, fps=args.fps)
+        obj, _ = load(args.file, start=args.start, fps=args.fps, clip=args.clip)
     except (TurnError, OSError, ValueError) as error:
         say(f"error: {error}")
         return 1

@@ -28,7 +28,7 @@ How a file is opened:
   - with --script (every file) or --with-script FILE (that one), as
     scripts/pagecurl_blender.py opens it (its load(): smooth shading, the
     scene at the file's rate or 30 fps, every key on frame 1 + t x rate, the CUBICSPLINE
-    tangents put back as handles); it opens a single page only.
+    tangents put back as handles, for a book every clip's).
 
 A clip is made the one that plays as the importer itself makes the first one: every object
 (and a mesh's shape keys) takes the action of its NLA track named after the clip, with that
@@ -311,9 +311,8 @@ def record_file(path, clips_wanted, args, script):
         missing = [doc["nodes"][n].get("name") for n in nodes if n not in objects]
         if missing:
             raise Refused(f"{path} {clip}: no Blender object named after node {missing[0]!r}")
-        if not script:
-            if not play_clip(clip):
-                raise Refused(f"{path} {clip}: no NLA track named {clip!r} holds an action")
+        if not play_clip(clip):
+            raise Refused(f"{path} {clip}: no NLA track named {clip!r} holds an action")
         curves = check_key_frames(gltf, animation, objects, frame_of)
         parts = [part for n in nodes for part in parts_of(gltf, n, objects[n])]
         times = clip_times(gltf, animation, args.rate)
