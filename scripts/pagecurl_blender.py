@@ -597,7 +597,9 @@ def retime_channel(turn, gltf, sampler, path, obj, clip, start):
 
 def play_clip(clip):
     """Every object (and shape keys) plays its NLA track named `clip` (the importer's stash
-    of that animation, with its slot), or nothing: as the importer sets up its first."""
+    of that animation, with its slot), or nothing: as the importer sets up its first.
+    Returns how many play one."""
+    taken = 0
     for obj in bpy.data.objects:
         owners = [obj] + ([obj.data.shape_keys] if obj.type == "MESH" and obj.data.shape_keys else [])
         for owner in owners:
@@ -606,6 +608,8 @@ def play_clip(clip):
                 continue
             strip = next((t.strips[0] for t in data.nla_tracks if t.name == clip and len(t.strips)), None)
             use_action(owner, strip.action if strip else None, getattr(strip, "action_slot", None) if strip else None)
+            taken += strip is not None
+    return taken
 
 
 def hermite_range(value, in_tangent, out_tangent, gap):

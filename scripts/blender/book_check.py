@@ -375,19 +375,6 @@ def playing(owner):
     return data.action.name, (slot.name_display if slot is not None else None) if LAYERED else None
 
 
-def use_clip(clip):
-    """Every object (and shape keys) takes the action (and slot) of its NLA track named `clip`,
-    or none: what Blender's glTF importer does to show its first animation."""
-    for obj in bpy.data.objects:
-        for owner in animated_ids(obj):
-            data = owner.animation_data
-            if data is None:
-                continue
-            strip = next((t.strips[0] for t in data.nla_tracks if t.name == clip and len(t.strips)), None)
-            pagecurl_blender.use_action(owner, strip.action if strip else None,
-                                        getattr(strip, "action_slot", None) if strip else None)
-
-
 def show(scene, seconds):
     frame = seconds * scene.render.fps / scene.render.fps_base
     whole = math.floor(frame)
@@ -620,7 +607,7 @@ def run(args, checks):
         weights = [c for c in channels if c.path == "weights"]
         rotations = [c for c in channels if c.path == "rotation"]
         key_times = sorted({float(x) for c in (weights or rotations) for x in c.times})
-        use_clip(clip)
+        pagecurl_blender.play_clip(clip)
         file_worst = exact_worst = 0.0
         file_at = exact_at = None
         checked = 0

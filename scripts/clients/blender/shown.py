@@ -129,29 +129,6 @@ def moved_mesh_nodes(doc, animation):
 # --------------------------------------------------------------------------
 
 
-def animated_ids(obj):
-    ids = [obj]
-    if obj.type == "MESH" and obj.data.shape_keys is not None:
-        ids.append(obj.data.shape_keys)
-    return ids
-
-
-def play_clip(clip):
-    """Every object and shape keys take the action (and slot) of their NLA track named
-    `clip`, or none; returns how many took one."""
-    taken = 0
-    for obj in bpy.data.objects:
-        for owner in animated_ids(obj):
-            data = owner.animation_data
-            if data is None:
-                continue
-            strip = next((t.strips[0] for t in data.nla_tracks if t.name == clip and len(t.strips)), None)
-            pagecurl_blender.use_action(owner, strip.action if strip else None,
-                                        getattr(strip, "action_slot", None) if strip else None)
-            taken += strip is not None
-    return taken
-
-
 class Part:
     """One primitive of a mesh node as Blender shows it: its object, the slice of the
     object's vertices that are this primitive's, and the accessor index of each."""
@@ -311,7 +288,7 @@ def record_file(path, clips_wanted, args, script):
         missing = [doc["nodes"][n].get("name") for n in nodes if n not in objects]
         if missing:
             raise Refused(f"{path} {clip}: no Blender object named after node {missing[0]!r}")
-        if not play_clip(clip):
+        if not pagecurl_blender.play_clip(clip):
             raise Refused(f"{path} {clip}: no NLA track named {clip!r} holds an action")
         curves = check_key_frames(gltf, animation, objects, frame_of)
         parts = [part for n in nodes for part in parts_of(gltf, n, objects[n])]
