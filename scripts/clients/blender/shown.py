@@ -150,13 +150,13 @@ def parts_of(gltf, node_index, obj):
     parts, start = [], 0
     co = numpy.empty(3 * len(data.vertices))
     data.vertices.foreach_get("co", co)
-    local = pagecurl_check_axes(co.reshape(-1, 3))
+    local = gltf_axes(co.reshape(-1, 3))
     blocks = list(data.shape_keys.key_blocks) if data.shape_keys else []
     shapes = []
     for block in blocks:
         b = numpy.empty(3 * len(block.data))
         block.data.foreach_get("co", b)
-        shapes.append(pagecurl_check_axes(b.reshape(-1, 3)))
+        shapes.append(gltf_axes(b.reshape(-1, 3)))
     uses = []
     for prim in mesh["primitives"]:
         if "indices" in prim:
@@ -187,7 +187,7 @@ def parts_of(gltf, node_index, obj):
     return parts
 
 
-def pagecurl_check_axes(points):
+def gltf_axes(points):
     """Blender (x, y, z) -> glTF (x, z, -y): the importer's Y-up to Z-up turn undone."""
     return numpy.stack([points[:, 0], points[:, 2], -points[:, 1]], axis=1)
 
@@ -200,7 +200,7 @@ def world_positions(obj):
         co = numpy.empty(3 * len(mesh.vertices))
         mesh.vertices.foreach_get("co", co)
         matrix = numpy.array(evaluated.matrix_world, dtype=numpy.float64)
-        return pagecurl_check_axes(co.reshape(-1, 3) @ matrix[:3, :3].T + matrix[:3, 3])
+        return gltf_axes(co.reshape(-1, 3) @ matrix[:3, :3].T + matrix[:3, 3])
     finally:
         evaluated.to_mesh_clear()
 
