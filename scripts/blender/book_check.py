@@ -1,5 +1,5 @@
-"""Check that Blender 3.4 imports a whole book (`pagecurl book`) with every clip an action,
-and shows each clip's leaf as the exact turn at the clip's keys.
+"""Check that Blender (3.4 to 5.0) imports a whole book (`pagecurl book`) with every clip an
+action, and shows each clip's leaf as the exact turn at the clip's keys.
 
 Run it with Blender, from the project root, after writing a book and the exact turn of
 one of its leaves (the same page, a key every 1/240 s, held):
@@ -8,11 +8,13 @@ one of its leaves (the same page, a key every 1/240 s, held):
     pagecurl export -o out/exact.glb --frames 241 --fps 240 --interpolation step
     blender --background --factory-startup --python-exit-code 1 \
         --python scripts/blender/book_check.py -- --glb out/book.glb --reference out/exact.glb
+    python scripts/blender/book_check.py -- --glb out/book.glb --reference out/exact.glb   # bpy
 
 The export takes the book's --turn, --grid, --size/--paper, --thickness, --direction and
 --orientation, and --frames/--fps that cover the book's --duration (241 at 240 fps for one
 second). Everything after the lone `--` belongs to this script. It exits 0 when every
-check passes and 1 when any fails (scripts/blender/pagecurl_check.py main()).
+check passes and 1 when any fails (scripts/blender/pagecurl_check.py main(), which also
+runs many checks in one launch: `-- --jobs FILE`).
 
 The book is opened as a user would: Blender's factory scene is emptied and the file goes
 through Blender's own glTF importer (File > Import > glTF 2.0) with its default settings,
@@ -24,9 +26,13 @@ three parts, each an action on its part mesh's shape keys). A leaf is the three 
 objects under its sheet (an empty): `sheet_0001 front`, `sheet_0001 back` and
 `sheet_0001 rim`, each a mesh of one primitive (the plain leaves' parts share three meshes
 in the file, a printed side has its own); every node the file animates gets its own copy
-of its mesh, so each part's shape keys are its own. Each action sits on a muted NLA track named after its animation
-on its object (or shape keys); the first animation's actions are left active. Key time t
-is Blender frame t x 24.
+of its mesh, so each part's shape keys are its own. Each action sits on a muted NLA track
+named after its animation on its object (or shape keys); the first animation's actions are
+left active. Key time t is Blender frame t x 24. That is Blender 3.4's importer (and
+4.2's); from 4.4 actions are layered, and 5.0's importer makes one action per animation,
+named after it (`turn_0001`), with a slot for each object it moves, named after the
+object (`leaf_0001`, `sheet_0001 front`, ...): each NLA track holds that action and the
+object's slot. Check 3 expects what the running Blender's importer makes.
 
 What it checks:
   1. The import: one object per node, named after it; every sheet an empty holding its
@@ -253,18 +259,22 @@ def animated_ids(obj):
     return ids
 
 
-def use_clip(clip):
-    """Every object (and shape keys) takes the action of its NLA track named `clip`, or none:
-    what Blender's glTF importer does to show its first animation."""
-    for obj in bpy.data.objects:
-        for owner in animated_ids(obj):
-            data = owner.animation_data
-            if data is None:
-                continue
-            data.action = None
-            for track in data.nla_tracks:
-                if track.name == clip and track.strips:
-                    data.action = track.strips[0].action
+# Blender 4.4 and later key layered actions: their glTF importer (measured on 5.0.1) makes
+# one action per clip, named after it, with a slot for each object (or shape keys) the clip
+# moves, named after the object; Blender 3.4's makes an action per object, <clip>_<object>.
+LAYERED = hasattr(bpy.types, "ActionSlot")
+
+
+def clip_action(clip, obj):
+    """(action name, slot name or None) that Blender's importer gives the clip on obj."""
+    return (clip, obj.name) if LAYERED else (f"{clip}_{obj.name}", None)
+
+
+def playing(owner):
+    """(action name, slot name or None) of what plays on owner."""
+    data = owner.animation_data
+    slot = getattr(data, "action_slot", None) if LAYERED else None
+    return data.action.name, (slot.name_display if slot is not None else None) if LAYERED else None
 
 
 def show(scene, seconds):
@@ -371,14 +381,18 @@ def run(args, checks):
             if c.path == "weights" and owner is None:
                 problems.append(f"{clip}: {obj.name} has no shape keys")
                 continue
-            name = f"{clip}_{obj.name}"
+            name, slot_name = clip_action(clip, obj)
             wanted.add(name)
             tracks = [t for t in (owner.animation_data.nla_tracks if owner.animation_data else []) if t.name == clip]
             strips = [s for t in tracks for s in t.strips]
-            if len(tracks) != 1 or len(strips) != 1 or strips[0].action is None or strips[0].action.name != name:
+            slot = getattr(strips[0], "action_slot", None) if len(strips) == 1 else None
+            if (len(tracks) != 1 or len(strips) != 1 or strips[0].action is None or strips[0].action.name != name
+                    or (slot_name is not None and (slot is None or slot.name_display != slot_name))):
                 problems.append(f"{clip} on {obj.name}{' shape keys' if c.path == 'weights' else ''}: tracks "
                                 f"{[t.name for t in tracks]}, actions {[s.action.name if s.action else None for s in strips]}"
-                                f" (want one track {clip!r} with action {name!r})")
+                                + (f", slot {slot.name_display if slot else None!r}" if slot_name else "")
+                                + f" (want one track {clip!r} with action {name!r}"
+                                + (f", slot {slot_name!r})" if slot_name else ")"))
                 continue
             action = strips[0].action
             if c.path == "rotation":
@@ -386,7 +400,7 @@ def run(args, checks):
             else:
                 blocks = list(obj.data.shape_keys.key_blocks)[1:]
                 paths = {(f'key_blocks["{bpy.utils.escape_identifier(b.name)}"].value', 0) for b in blocks}
-            curves = [f for f in action.fcurves if (f.data_path, f.array_index) in paths]
+            curves = [f for f in pagecurl_blender.action_fcurves(action, slot) if (f.data_path, f.array_index) in paths]
             frames = c.times * fps
             off = [f.data_path for f in curves if len(f.keyframe_points) != len(frames) or max(
                 abs(p.co[0] - x) for p, x in zip(f.keyframe_points, frames)) > 1e-3]
@@ -394,17 +408,19 @@ def run(args, checks):
                 problems.append(f"{name}: {len(curves)} of {len(paths)} F-curves for {c.path}"
                                 + (f", keys not on the sampler's frames: {off[:2]}" if off else ""))
     extra = sorted(a.name for a in bpy.data.actions if a.name not in wanted)
-    checks.record(f"every clip is an action per node it moves, named <clip>_<object> on an NLA track named after "
-                  f"the clip, keyed on frame t x {fps:g} ({len(wanted)} actions)",
+    naming = ("one action per clip, named after it, with a slot for each node it moves, on an NLA track named "
+              "after the clip" if LAYERED else
+              "an action per node it moves, named <clip>_<object> on an NLA track named after the clip")
+    checks.record(f"every clip is {naming}, keyed on frame t x {fps:g} ({len(wanted)} actions)",
                   not problems and not extra and len(bpy.data.actions) == len(wanted),
                   "; ".join(problems[:3] + ([f"actions of no clip: {extra[:4]}"] if extra else []))
                   or f"{len(bpy.data.actions)} actions in Blender, e.g. {', '.join(sorted(wanted)[:2])}")
     first = book.clip_names[0] if book.clip_names else None
-    active = sorted({owner.animation_data.action.name for o in objects for owner in animated_ids(o)
+    active = sorted({playing(owner) for o in objects for owner in animated_ids(o)
                      if owner.animation_data and owner.animation_data.action})
-    want_active = sorted(f"{first}_{obj_of[c.node].name}" for c in book.clips.get(first, []))
+    want_active = sorted({clip_action(first, obj_of[c.node]) for c in book.clips.get(first, [])})
     checks.record(f"after the import the first clip's actions ({first}) are the active ones", active == want_active,
-                  f"active: {active}")
+                  f"active: {[a if s is None else f'{a} slot {s}' for a, s in active][:6]}")
 
     # ---- 4. clips played against the file and the exact turn ---------------
     exact = Exact(args.reference)
@@ -493,7 +509,7 @@ def run(args, checks):
         weights = [c for c in channels if c.path == "weights"]
         rotations = [c for c in channels if c.path == "rotation"]
         key_times = sorted({float(x) for c in (weights or rotations) for x in c.times})
-        use_clip(clip)
+        pagecurl_blender.play_clip(clip)
         file_worst = exact_worst = 0.0
         file_at = exact_at = None
         checked = 0
