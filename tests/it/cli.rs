@@ -1,6 +1,6 @@
 //! The command line as a user runs it.
 
-use crate::common;
+use crate::{common, docs};
 
 use common::{run, temp_dir};
 
@@ -170,14 +170,11 @@ fn every_example_in_the_help_runs_as_written() {
     }
 }
 
-#[test]
-fn the_readme_summary_lines_are_what_the_binary_prints() {
-    // Each `<!-- summary: ARGS -->` in the README is followed by a fenced block holding the
-    // line `pagecurl ARGS` prints.
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
-    let lines: Vec<&str> = readme.lines().collect();
-    let mut checked = 0;
+/// Each `<!-- summary: ARGS -->` line of `text`, with the line after the fenced block's opening:
+/// the arguments and the line `pagecurl ARGS` is said to print.
+fn summaries(page: &std::path::Path, text: &str) -> Vec<(Vec<String>, String)> {
+    let lines: Vec<&str> = text.lines().collect();
+    let mut found = Vec::new();
     for (i, line) in lines.iter().enumerate() {
         let Some(args) = line
             .strip_prefix("<!-- summary: ")
@@ -185,28 +182,72 @@ fn the_readme_summary_lines_are_what_the_binary_prints() {
         else {
             continue;
         };
-        assert_eq!(lines[i + 1], "```", "a fenced block after {line}");
-        let expected = lines[i + 2];
-        let dir = temp_dir();
-        let args: Vec<&str> = args.split_whitespace().collect();
-        let (status, stdout, stderr) = run(&args, dir.path());
-        assert!(status.success(), "{args:?}: {stderr}");
-        assert_eq!(stdout.trim_end(), expected, "pagecurl {}", args.join(" "));
-        checked += 1;
+        assert_eq!(
+            lines.get(i + 1),
+            Some(&"```"),
+            "{}: a fenced block after {line}",
+            page.display()
+        );
+        let args = args.split_whitespace().map(str::to_owned).collect();
+        found.push((args, lines[i + 2].to_owned()));
     }
-    assert!(checked >= 1, "no summary example in the README");
+    found
+}
+
+/// What is wrong with a summary line: nothing when `pagecurl ARGS`, run in an empty folder,
+/// succeeds and prints `expected`.
+fn summary_problem(args: &[String], expected: &str) -> Option<String> {
+    let dir = temp_dir();
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let (status, stdout, stderr) = run(&args, dir.path());
+    if !status.success() {
+        return Some(format!("pagecurl {}: {stderr}", args.join(" ")));
+    }
+    (stdout.trim_end() != expected).then(|| {
+        format!(
+            "pagecurl {} prints\n  {}\nnot\n  {expected}",
+            args.join(" "),
+            stdout.trim_end()
+        )
+    })
 }
 
 #[test]
-fn every_pagecurl_command_in_the_readme_runs_as_written() {
-    // The lines of the README's `sh` blocks that start with `pagecurl`, run from the
-    // repository (so that `fixtures/…` resolves) with their outputs sent to a temporary
-    // folder: each must succeed.
+fn the_summary_lines_in_the_docs_are_what_the_binary_prints() {
+    // Each `<!-- summary: ARGS -->` on a page of the documentation is followed by a fenced
+    // block holding the line `pagecurl ARGS` prints.
+    let mut problems = Vec::new();
+    let mut checked = 0;
+    for (page, text) in docs::pages() {
+        for (args, expected) in summaries(&page, &text) {
+            problems.extend(summary_problem(&args, &expected).map(|p| format!("{}: {p}", page.display())));
+            checked += 1;
+        }
+    }
+    assert!(checked >= 2, "only {checked} summary lines in the docs");
+    assert!(problems.is_empty(), "{}", problems.join("\n"));
+}
+
+#[test]
+fn a_summary_line_that_is_not_printed_is_caught() {
+    let page = std::path::Path::new("page.md");
+    let text = "<!-- summary: export -o page.glb --frames 3 -->\n```\nwrote page.glb\n```\n";
+    let found = summaries(page, text);
+    assert_eq!(found.len(), 1);
+    let (args, expected) = &found[0];
+    let problem = summary_problem(args, expected).expect("a wrong line is caught");
+    assert!(problem.contains("prints"), "{problem}");
+}
+
+#[test]
+fn every_pagecurl_command_in_the_docs_runs_as_written() {
+    // The lines of the `sh` blocks of every page of the documentation (the README first,
+    // then `docs/` by name) that start with `pagecurl`, run from the repository (so that
+    // `fixtures/…` resolves) with their outputs sent to a temporary folder: each must succeed.
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
     let mut in_sh = false;
     let mut commands = Vec::new();
-    for line in readme.lines() {
+    for line in docs::pages().iter().flat_map(|(_, text)| text.lines()) {
         if line.starts_with("```") {
             in_sh = line == "```sh";
             continue;

@@ -10,6 +10,7 @@ mod book;
 mod cli;
 mod compress;
 mod curves;
+mod docs;
 mod features;
 mod gltf;
 mod hostile_input;

@@ -1,7 +1,7 @@
 //! `pagecurl preview`: the pictures show what the export holds, the right way round, and the
-//! README's pictures are what the current code draws.
+//! documentation's pictures are what the current code draws.
 
-use crate::common;
+use crate::{common, docs};
 
 use common::{fixture, run, temp_dir};
 use pagecurl::preview::{self, Picture, Preview, View};
@@ -237,35 +237,43 @@ fn an_animated_preview_has_a_frame_per_exported_frame_at_the_export_rate() {
     assert_eq!((frame.delay_num, frame.delay_den), (50, 1000), "1 / 20 s a frame");
 }
 
-/// The README's pictures, each after a `<!-- preview: ARGS -->` line naming the command that
-/// draws it (with `-o FILE`).
-fn readme_pictures() -> Vec<(Vec<String>, PathBuf)> {
-    let readme = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
-    readme
-        .lines()
-        .filter_map(|line| line.trim().strip_prefix("<!-- preview: ")?.strip_suffix(" -->"))
-        .map(|args| {
-            let args: Vec<String> = args.split_whitespace().map(str::to_owned).collect();
-            let o = args.iter().position(|a| a == "-o").expect("-o FILE");
-            (args.clone(), PathBuf::from(&args[o + 1]))
+/// The documentation's pictures, each after a `<!-- preview: ARGS -->` line naming the command
+/// that draws it (with `-o FILE`, from the repository's root), with the page that shows it.
+fn docs_pictures() -> Vec<(Vec<String>, PathBuf, PathBuf)> {
+    docs::pages()
+        .into_iter()
+        .flat_map(|(page, text)| {
+            text.lines()
+                .filter_map(|line| line.trim().strip_prefix("<!-- preview: ")?.strip_suffix(" -->"))
+                .map(|args| {
+                    let args: Vec<String> = args.split_whitespace().map(str::to_owned).collect();
+                    let o = args.iter().position(|a| a == "-o").expect("-o FILE");
+                    let file = PathBuf::from(&args[o + 1]);
+                    (args, file, page.clone())
+                })
+                .collect::<Vec<_>>()
         })
         .collect()
 }
 
+/// Whether `text`, the page at `page`, shows the picture `file` (a path from the root).
+fn shows(page: &Path, text: &str, file: &Path) -> bool {
+    text.contains(&format!("]({})", docs::link_from(page, file).display()))
+}
+
 #[test]
-fn the_readme_pictures_are_what_the_current_code_draws() {
-    let pictures = readme_pictures();
+fn the_docs_pictures_are_what_the_current_code_draws() {
+    let pictures = docs_pictures();
     assert!(pictures.len() >= 5, "{pictures:?}");
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let dir = temp_dir();
-    for (args, file) in &pictures {
+    for (args, file, page) in &pictures {
+        let text = std::fs::read_to_string(root.join(page)).unwrap();
         assert!(
-            root.join("README.md").exists()
-                && std::fs::read_to_string(root.join("README.md"))
-                    .unwrap()
-                    .contains(&format!("]({})", file.display())),
-            "{} is not shown in the README",
-            file.display()
+            shows(page, &text, file),
+            "{} is not shown on {}, which draws it",
+            file.display(),
+            page.display()
         );
         let fresh = dir.path().join(file.file_name().unwrap());
         let mut run_args: Vec<String> = args.clone();
@@ -287,9 +295,32 @@ fn the_readme_pictures_are_what_the_current_code_draws() {
         assert_eq!(
             differ,
             0,
-            "{}: {differ} pixels differ from what `pagecurl {}` draws now; run scripts/readme_pictures.sh",
+            "{}: {differ} pixels differ from what `pagecurl {}` draws now; run that command from the repository's root",
             file.display(),
             args.join(" ")
         );
     }
+}
+
+#[test]
+fn every_picture_in_docs_pictures_is_shown_on_a_page() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let pages = docs::pages();
+    let mut files: Vec<PathBuf> = std::fs::read_dir(root.join("docs/pictures"))
+        .unwrap()
+        .map(|e| e.unwrap().path().strip_prefix(root).unwrap().to_owned())
+        .collect();
+    files.sort();
+    assert!(files.len() >= 10, "{files:?}");
+    let unshown: Vec<&PathBuf> = files
+        .iter()
+        .filter(|file| !pages.iter().any(|(page, text)| shows(page, text, file)))
+        .collect();
+    assert!(unshown.is_empty(), "shown on no page: {unshown:?}");
+    // And the check can fail: a picture is not shown by a page that names it another way.
+    assert!(!shows(
+        Path::new("docs/book.md"),
+        "![a](docs/pictures/book.png)",
+        Path::new("docs/pictures/book.png")
+    ));
 }

@@ -1,7 +1,8 @@
-//! Every row of the README's table of refused inputs, run from the command line as written:
-//! the exit status, the message, and that nothing is left on disk.
+//! Every row of the documentation's tables of refused inputs (`docs/limits.md` for `export`,
+//! `docs/book.md`, `docs/web.md` for `shader`: wherever a table's markers are), run from the
+//! command line as written: the exit status, the message, and that nothing is left on disk.
 
-use crate::common;
+use crate::{common, docs};
 
 use common::{listing, run, temp_dir};
 
@@ -31,15 +32,15 @@ fn rows() -> Vec<Row> {
     rows.into_iter().chain(shader).collect()
 }
 
-/// The rows of the README's table between `<!-- MARKER -->` and `<!-- /MARKER -->`, each run
-/// as `pagecurl COMMAND …`.
+/// The rows of the table between `<!-- MARKER -->` and `<!-- /MARKER -->`, on whichever
+/// page of the documentation holds it, each run as `pagecurl COMMAND …`.
 fn table(marker: &str, command: &'static str) -> Vec<Row> {
-    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
-    let table = readme
+    let (page, text) = docs::page_holding(&format!("<!-- {marker} -->"));
+    let table = text
         .split(&format!("<!-- {marker} -->"))
         .nth(1)
         .and_then(|rest| rest.split(&format!("<!-- /{marker} -->")).next())
-        .expect("README has the refusals table");
+        .unwrap_or_else(|| panic!("{} has no end to the table {marker}", page.display()));
     let rows: Vec<Row> = table
         .lines()
         .filter(|l| l.starts_with('|'))
@@ -100,7 +101,7 @@ fn problems(row: &Row) -> Vec<String> {
 }
 
 #[test]
-fn every_refusal_in_the_readme_holds() {
+fn every_refusal_in_the_docs_holds() {
     let rows = rows();
     assert!(rows.len() >= 30, "only {} rows", rows.len());
     let failures: Vec<String> = rows.iter().flat_map(problems).collect();
@@ -108,7 +109,7 @@ fn every_refusal_in_the_readme_holds() {
 }
 
 #[test]
-fn every_book_refusal_in_the_readme_holds() {
+fn every_book_refusal_in_the_docs_holds() {
     let rows = table("book refusals", "book");
     assert!(rows.len() >= 10, "only {} rows", rows.len());
     let failures: Vec<String> = rows.iter().flat_map(problems).collect();
