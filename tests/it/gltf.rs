@@ -341,22 +341,42 @@ fn same_options_give_the_same_bytes() {
 }
 
 #[test]
-fn the_readme_names_the_materials_every_format_writes() {
-    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+fn the_docs_name_the_materials_and_nodes_every_format_writes() {
+    // The table of names between `<!-- names -->` and `<!-- /names -->`, wherever it is.
+    let (page, text) = crate::docs::page_holding("<!-- names -->");
+    let text = text
+        .split("<!-- names -->")
+        .nth(1)
+        .unwrap()
+        .split("<!-- /names -->")
+        .next()
+        .unwrap();
     let dir = common::temp_dir();
     let options = pagecurl::Options::default();
     pagecurl::export(dir.path().join("page.glb"), &options).unwrap();
     let (doc, _, _) = gltf::import(dir.path().join("page.glb")).unwrap();
-    let names: Vec<String> = doc.materials().map(|m| m.name().unwrap().to_owned()).collect();
+    let mut names: Vec<String> = doc.materials().map(|m| m.name().unwrap().to_owned()).collect();
     assert_eq!(names.len(), 3, "{names:?}");
+    let scene = doc.scenes().next().unwrap();
+    let node = doc.nodes().next().unwrap();
+    let animation = doc.animations().next().unwrap();
+    for name in [
+        scene.name(),
+        node.name(),
+        node.mesh().unwrap().name(),
+        animation.name(),
+    ] {
+        names.push(name.unwrap().to_owned());
+    }
     pagecurl::export(dir.path().join("page.obj"), &options).unwrap();
     let mtl = std::fs::read_to_string(dir.path().join("page.mtl")).unwrap();
     let obj_names: Vec<&str> = mtl.lines().filter_map(|l| l.strip_prefix("newmtl ")).collect();
     assert_eq!(obj_names.len(), 3, "{mtl}");
     for name in names.iter().map(String::as_str).chain(obj_names) {
         assert!(
-            readme.contains(&format!("`{name}`")),
-            "the README does not name material {name}"
+            text.contains(&format!("`{name}`")),
+            "{} does not name {name}",
+            page.display()
         );
     }
 }
