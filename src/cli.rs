@@ -1135,6 +1135,8 @@ impl BookArgs {
             (None, None) => PageSize::default(),
         };
         let defaults = pagecurl::Book::default();
+        // The rest is the test hooks' field, with the `test-hooks` feature.
+        #[allow(clippy::needless_update)]
         Ok(pagecurl::Book {
             pages,
             cover: match self.cover {

@@ -55,6 +55,10 @@ pub use crate::error::{Error, Result};
 #[doc(hidden)]
 pub use crate::export::{Summary, export, export_with, write_glb};
 pub use crate::files::Control;
+/// Fault injection and tracing of the commit of an export's files, for the test suite's
+/// rollback and durability tests (the `test-hooks` feature; not part of the library's
+/// interface).
+#[cfg(feature = "test-hooks")]
 #[doc(hidden)]
 pub use crate::files::staging::{CommitStep, Durable, inject_commit_fault, trace_durability};
 pub use crate::format::Format;

@@ -53,6 +53,7 @@
 //!   and held at their ends (three.js `clampWhenFinished`), the clips read the book through.
 
 mod file;
+mod flaw;
 mod gltf;
 mod layout;
 mod motion;
@@ -60,6 +61,10 @@ mod pages;
 mod picture;
 
 pub use file::{book_file_arguments, is_book_file};
+#[cfg(feature = "test-hooks")]
+pub use flaw::Flaw;
+#[cfg(not(feature = "test-hooks"))]
+use flaw::Flaw;
 pub use pages::{images_in, natural_order};
 pub use picture::{BookPicture, draw_book, picture_book};
 
@@ -175,22 +180,6 @@ impl CoverImages {
     }
 }
 
-/// A deliberate mistake in the book's geometry, for tests that must see the checks fail.
-#[doc(hidden)]
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Flaw {
-    /// The axle this far (metres) below where it belongs, the leaves' offsets kept: each leaf
-    /// still starts on its stack but lands that far too low, twice over.
-    AxleDrop(f64),
-    /// The spine's width (the gap between the stacks' binding edges) times this factor:
-    /// below 0 the stacks overlap at the gutter.
-    Gutter(f64),
-    /// The riffle's leaves all start at once (no spacing): each leaf and the one under it
-    /// turn together a paper apart along the pivot's axis, closer than that where they
-    /// slope.
-    RiffleTogether,
-}
-
 /// Everything that shapes a book. Override single fields with
 /// `Book { pages: Pages::Plain(300), ..Default::default() }`.
 #[derive(Clone, Debug, PartialEq)]
@@ -237,6 +226,8 @@ pub struct Book {
     /// riffle clip; else 2 to [`limits::RIFFLE_LEAVES`]' end, and no more than the leaves
     /// left on that stack.
     pub riffle: usize,
+    /// A deliberate mistake, for the test suite (the `test-hooks` feature).
+    #[cfg(feature = "test-hooks")]
     #[doc(hidden)]
     pub flaw: Option<Flaw>,
 }
@@ -260,6 +251,7 @@ impl Default for Book {
             max_error: None,
             max_targets: 240,
             riffle: 0,
+            #[cfg(feature = "test-hooks")]
             flaw: None,
         }
     }
@@ -470,7 +462,7 @@ impl Book {
             check_length("margin", margin, &limits::MARGIN_M)?;
         }
         let mut layout = Layout::new(leaves, self.size, self.thickness, board, margin);
-        match self.flaw {
+        match self.flaw() {
             Some(Flaw::AxleDrop(d)) => {
                 layout.axle -= d;
                 layout.lift = d;
@@ -614,7 +606,7 @@ impl Book {
 
     /// The time between two leaves of the riffle starting their turns, seconds.
     pub(crate) fn riffle_spacing(&self) -> f64 {
-        if self.flaw == Some(Flaw::RiffleTogether) {
+        if self.flaw() == Some(Flaw::RiffleTogether) {
             0.0
         } else {
             RIFFLE_SPACING * self.duration
@@ -755,7 +747,7 @@ impl Book {
         let (depth, leaf, time) = deepest;
         // Below a nanometre is the rounding of a leaf lying on the stack it touches.
         let depth = if depth < 1e-9 { 0.0 } else { depth };
-        if depth > OVERLAP_TOLERANCE_M && self.flaw.is_none() {
+        if depth > OVERLAP_TOLERANCE_M && self.flaw().is_none() {
             return Err(Error::InvalidOption {
                 option: "pages",
                 message: format!(

@@ -371,6 +371,10 @@ impl<W: Write> Write for CountingWriter<W> {
     }
 }
 
+// The test suite's hooks into a commit: failures injected at a step, and a trace of the steps
+// that make an export durable. They are compiled with the `test-hooks` feature alone (the
+// integration tests turn it on); without it `fault` and `note` do nothing.
+
 /// A step of [`Staging::commit`] at which the test suite can make it fail.
 #[doc(hidden)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -386,14 +390,15 @@ pub enum CommitStep {
     Cleanup,
 }
 
+#[cfg(feature = "test-hooks")]
 thread_local! {
     static FAULTS: std::cell::RefCell<Vec<(CommitStep, OsString)>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 
 /// Makes the next commit on this thread fail at `step` for the file named `name`, as if the
 /// operating system had refused it (several faults can be set; the commit drops those it did
-/// not meet). For the test
-/// suite's rollback tests; not part of the library's interface.
+/// not meet). For the test suite's rollback tests; not part of the library's interface.
+#[cfg(feature = "test-hooks")]
 #[doc(hidden)]
 pub fn inject_commit_fault(step: CommitStep, name: &str) {
     FAULTS.with(|f| f.borrow_mut().push((step, name.into())));
@@ -404,12 +409,14 @@ struct FaultsEnd;
 
 impl Drop for FaultsEnd {
     fn drop(&mut self) {
+        #[cfg(feature = "test-hooks")]
         FAULTS.with(|f| f.borrow_mut().clear());
     }
 }
 
 /// The injected failure for `step` on the file at `path`, if there is one (then it is used
 /// up).
+#[cfg(feature = "test-hooks")]
 fn fault(step: CommitStep, path: &Path) -> io::Result<()> {
     let hit = FAULTS.with(|f| {
         let mut f = f.borrow_mut();
@@ -427,9 +434,16 @@ fn fault(step: CommitStep, path: &Path) -> io::Result<()> {
     Ok(())
 }
 
+#[cfg(not(feature = "test-hooks"))]
+#[inline(always)]
+fn fault(_step: CommitStep, _path: &Path) -> io::Result<()> {
+    Ok(())
+}
+
 /// A step that makes an export durable, in the order [`trace_durability`] sees them.
 #[doc(hidden)]
 #[derive(Clone, Debug, PartialEq, Eq)]
+#[cfg_attr(not(feature = "test-hooks"), allow(dead_code))]
 pub enum Durable {
     /// The temporary file of the named destination was synced.
     Synced(OsString),
@@ -439,6 +453,7 @@ pub enum Durable {
     FolderSynced,
 }
 
+#[cfg(feature = "test-hooks")]
 thread_local! {
     static TRACE: std::cell::RefCell<Option<Vec<Durable>>> = const { std::cell::RefCell::new(None) };
 }
@@ -446,6 +461,7 @@ thread_local! {
 /// Runs `f` and returns what it returns with the syncs and renames of the exports it made on
 /// this thread, in order. For the test suite's durability test; not part of the library's
 /// interface.
+#[cfg(feature = "test-hooks")]
 #[doc(hidden)]
 pub fn trace_durability<R>(f: impl FnOnce() -> R) -> (R, Vec<Durable>) {
     TRACE.with(|t| *t.borrow_mut() = Some(Vec::new()));
@@ -455,6 +471,7 @@ pub fn trace_durability<R>(f: impl FnOnce() -> R) -> (R, Vec<Durable>) {
 }
 
 /// Records a step while [`trace_durability`] is watching.
+#[cfg(feature = "test-hooks")]
 fn note(step: impl FnOnce() -> Durable) {
     TRACE.with(|t| {
         if let Some(steps) = t.borrow_mut().as_mut() {
@@ -463,6 +480,11 @@ fn note(step: impl FnOnce() -> Durable) {
     });
 }
 
+#[cfg(not(feature = "test-hooks"))]
+#[inline(always)]
+fn note(_step: impl FnOnce() -> Durable) {}
+
+#[cfg_attr(not(feature = "test-hooks"), allow(dead_code))]
 fn name_of(path: &Path) -> OsString {
     path.file_name().unwrap_or_default().to_owned()
 }
