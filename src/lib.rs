@@ -23,6 +23,12 @@
 //! ```
 //!
 //! The maths lives in [`curl`] (exact, `f64`) and [`kernel`] (per frame, `f32`).
+//!
+//! What people give as text is read here too, so that every program reads it alike: a
+//! count, rate and length of frames become a [`Timing`]; option values parse through
+//! [`values`] and [`std::str::FromStr`]; a book file becomes a [`Book`]
+//! ([`book::read_book_file`]). Errors name the option they are about by [`Opt`], and a
+//! program shows them in its own words with [`Error::named`].
 #![deny(missing_docs)]
 
 // The layers, from the bottom: the model (the curl and the page), the motion (the turn
@@ -46,12 +52,13 @@ pub mod shader;
 pub use crate::files::input;
 pub use crate::model::{curl, kernel, page, turn};
 pub use crate::motion::{drag, keying, playback};
+pub use crate::options::values;
 
 pub use crate::book::{
     Book, BookSummary, Cover, CoverImages, Pages, export_book, export_book_with, write_book_glb,
 };
 pub use crate::curl::CurlParams;
-pub use crate::error::{Error, Result};
+pub use crate::error::{BookFileError, Error, ParseError, Result};
 #[doc(hidden)]
 pub use crate::export::{Summary, export, export_with, write_glb};
 pub use crate::files::Control;
@@ -65,6 +72,7 @@ pub use crate::format::Format;
 pub use crate::model::frame::{FrameBuf, FrameMetrics};
 pub use crate::model::mesh::{Direction, MeshLayout, MeshSize, Orientation, Part, Placement};
 pub use crate::motion::sample::{Animation, FrameInfo};
-pub use crate::options::{DEFAULT_THICKNESS_M, Interpolation, Keys, Options};
+pub use crate::options::opt::{Message, Names, Opt};
+pub use crate::options::{DEFAULT_THICKNESS_M, Interpolation, Keys, Options, Timing};
 pub use crate::page::{Grid, PAPERS, Page, PageSize, Paper};
 pub use crate::turn::Turn;

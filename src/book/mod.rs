@@ -60,12 +60,12 @@ mod motion;
 mod pages;
 mod picture;
 
-pub use file::{book_file_arguments, is_book_file};
+pub use file::{BookFile, is_book_file, read_book_file};
 #[cfg(feature = "test-hooks")]
 pub use flaw::Flaw;
 #[cfg(not(feature = "test-hooks"))]
 use flaw::Flaw;
-pub use pages::{images_in, natural_order};
+pub use pages::{images_and_folders, images_in, natural_order};
 pub use picture::{BookPicture, draw_book, picture_book};
 
 use crate::files::Control;
@@ -75,10 +75,11 @@ use crate::keying::{self, Bound};
 use crate::model::frame::{FrameBuf, FrameMetrics};
 use crate::model::mesh::{self, Direction, MeshLayout, Orientation, Part, Placement};
 use crate::motion::sample::Animation;
+use crate::options::opt::message;
 use crate::page::{Grid, Page, PageSize};
 use crate::playback::{Blend, PlaybackError};
 use crate::turn::Turn;
-use crate::{Error, Result, limits};
+use crate::{Error, Opt, Result, limits};
 use glam::{DVec3, Vec2, Vec3};
 use layout::{Block, Layout};
 use motion::{Spin, SpinKeys};
@@ -325,7 +326,7 @@ pub(crate) struct Plan<'a> {
 }
 
 /// Checks a value against a range of metres, naming the option.
-fn check_length(option: &'static str, value: f64, range: &std::ops::RangeInclusive<f64>) -> Result<()> {
+fn check_length(option: Opt, value: f64, range: &std::ops::RangeInclusive<f64>) -> Result<()> {
     if value.is_finite() && range.contains(&value) {
         return Ok(());
     }
@@ -351,8 +352,8 @@ impl Book {
         let leaves = self.pages.leaves();
         if !limits::BOOK_LEAVES.contains(&leaves) {
             let (option, got) = match &self.pages {
-                Pages::Plain(n) => ("pages", format!("{n}")),
-                Pages::Images(images) => ("pages", format!("{} images, {leaves} leaves", images.len())),
+                Pages::Plain(n) => (Opt::Pages, format!("{n}")),
+                Pages::Images(images) => (Opt::Pages, format!("{} images, {leaves} leaves", images.len())),
             };
             return Err(Error::invalid(
                 option,
@@ -370,18 +371,15 @@ impl Book {
                     self.open_at
                 )
             };
-            return Err(Error::InvalidOption {
-                option: "open-at",
-                message,
-            });
+            return Err(Error::option(Opt::OpenAt, message));
         }
         if self.riffle > 0 {
             let left = leaves - self.turned();
             let most = left.min(*limits::RIFFLE_LEAVES.end());
             if !limits::RIFFLE_LEAVES.contains(&self.riffle) || self.riffle > left {
-                return Err(Error::InvalidOption {
-                    option: "riffle",
-                    message: if left < 2 {
+                return Err(Error::option(
+                    Opt::Riffle,
+                    if left < 2 {
                         format!(
                             "a riffle flips 2 leaves at least, and the stack it starts on at page {} holds {left}: open the book at an earlier page",
                             self.open_at
@@ -400,18 +398,18 @@ impl Book {
                             self.riffle
                         )
                     },
-                });
+                ));
             }
         }
         if self.thickness == 0.0 {
-            return Err(Error::InvalidOption {
-                option: "thickness",
-                message: format!(
+            return Err(Error::option(
+                Opt::Thickness,
+                format!(
                     "a book's leaves stack by the paper's thickness, so it cannot be 0: give {} to {} mm (0.1 mm is common paper)",
                     limits::THICKNESS_MIN_M * 1e3,
                     limits::THICKNESS_M.end() * 1e3
                 ),
-            });
+            ));
         }
         let page = Page::new(self.size, self.grid)?;
         // The thickness's own range (and the curl's radius, later) as for a page.
@@ -419,47 +417,56 @@ impl Book {
         let duration_range = &limits::DURATION_S;
         if !(self.duration.is_finite() && duration_range.contains(&self.duration)) {
             return Err(Error::invalid(
-                "duration",
+                Opt::Duration,
                 self.duration,
                 limits::describe_range(duration_range, "s"),
             ));
         }
         if self.cover == Cover::None {
             let given = [
-                ("board", self.board_thickness.is_some()),
-                ("margin", self.margin.is_some()),
+                (Opt::Board, self.board_thickness.is_some()),
+                (Opt::Margin, self.margin.is_some()),
             ];
-            if let Some((option, _)) = given.iter().find(|g| g.1) {
+            let no_covers = || {
+                message![
+                    "the book has no covers (",
+                    Cover,
+                    " none): give ",
+                    Cover,
+                    " hard or soft"
+                ]
+            };
+            if let Some(&(option, _)) = given.iter().find(|g| g.1) {
                 return Err(Error::InvalidOption {
                     option,
-                    message: "the book has no covers (--cover none): give --cover hard or soft".into(),
+                    message: no_covers(),
                 });
             }
             if let Some((name, _)) = self.cover_images.named().iter().find(|c| c.1.is_some()) {
                 return Err(Error::InvalidOption {
                     option: cover_option(name),
-                    message: "the book has no covers (--cover none): give --cover hard or soft".into(),
+                    message: no_covers(),
                 });
             }
         }
         let block = leaves as f64 * self.thickness;
         if block > self.size.width {
-            return Err(Error::InvalidOption {
-                option: "pages",
-                message: format!(
+            return Err(Error::option(
+                Opt::Pages,
+                format!(
                     "a block of {leaves} leaves of {} mm ({} mm) is thicker than the page is wide ({} mm): a turning leaf swings its binding edge about the axle at up to 0.7 times the block's thickness, farther than the page reaches; give at most {} leaves, thinner paper or a wider page",
                     limits::short_number(self.thickness * 1e3),
                     limits::short_number((block * 1e3 * 1e6).round() / 1e6),
                     limits::short_number((self.size.width * 1e3 * 1e6).round() / 1e6),
                     (self.size.width / self.thickness * (1.0 + 1e-12)).floor()
                 ),
-            });
+            ));
         }
         let board = self.board_thickness.unwrap_or(self.cover.default_thickness());
         let margin = self.margin.unwrap_or(self.cover.default_margin());
         if self.cover != Cover::None {
-            check_length("board", board, &limits::BOARD_M)?;
-            check_length("margin", margin, &limits::MARGIN_M)?;
+            check_length(Opt::Board, board, &limits::BOARD_M)?;
+            check_length(Opt::Margin, margin, &limits::MARGIN_M)?;
         }
         let mut layout = Layout::new(leaves, self.size, self.thickness, board, margin);
         match self.flaw() {
@@ -494,17 +501,20 @@ impl Book {
             }
         };
         keying::place(page, curl, duration, Blend::Cubic, bound, self.max_targets + 2).map_err(|e| match e {
-            keying::KeyingError::TooManyKeys { reached, .. } => Error::InvalidOption {
-                option: "max-targets",
-                message: format!(
-                    "{} morph targets do not keep a leaf's playback within {:e}: the keys placed reach a stretch of {:.2e} and a position error of {:.2e} page heights; give --max-error {:.1e} or more, or more --max-targets",
-                    self.max_targets,
-                    bound.stretch,
-                    reached.stretch,
-                    reached.position,
-                    keying::least_bound(reached.stretch.max(reached.position))
-                ),
-            },
+            keying::KeyingError::TooManyKeys { reached, .. } => {
+                let (targets, within) = (self.max_targets, bound.stretch);
+                let (stretch, position) = (reached.stretch, reached.position);
+                let least = keying::least_bound(stretch.max(position));
+                Error::InvalidOption {
+                    option: Opt::MaxTargets,
+                    message: message![
+                        "{targets} morph targets do not keep a leaf's playback within {within:e}: the keys placed reach a stretch of {stretch:.2e} and a position error of {position:.2e} page heights; give ",
+                        MaxError,
+                        " {least:.1e} or more, or more ",
+                        MaxTargets
+                    ],
+                }
+            }
             e => crate::options::fit_error(&e, bound.stretch, self.max_targets),
         })
     }
@@ -537,12 +547,15 @@ impl Book {
             0.5 * OVERLAP_TOLERANCE_M,
             self.max_targets + 2,
         )
-        .map_err(|depth| Error::InvalidOption {
-            option: "max-targets",
-            message: format!(
-                "{} morph targets do not keep the leaf out of the stack it lands on in playback (it would dip {:.1e} m into it); give more --max-targets",
-                self.max_targets, depth
-            ),
+        .map_err(|depth| {
+            let targets = self.max_targets;
+            Error::InvalidOption {
+                option: Opt::MaxTargets,
+                message: message![
+                    "{targets} morph targets do not keep the leaf out of the stack it lands on in playback (it would dip {depth:.1e} m into it); give more ",
+                    MaxTargets
+                ],
+            }
         })?;
         // The turn's rules at the keys, and the thickness against the curl's radius.
         let animation = Animation::keyed(page, &self.turn, &keys, self.duration, false)?;
@@ -699,13 +712,15 @@ impl Book {
             .reduce(|| (f64::INFINITY, 0, 0), |a, b| if b.0 < a.0 { b } else { a });
         let (gap, ahead, behind) = closest;
         if gap < layout.paper - OVERLAP_TOLERANCE_M {
+            let (gap_mm, paper_mm) = (gap * 1e3, limits::short_number(layout.paper * 1e3));
             return Err(Error::InvalidOption {
-                option: "riffle",
-                message: format!(
-                    "leaf {behind} would come within {:.3} mm of leaf {ahead} ahead of it, closer than the paper's {} mm, following it an eighth of the turn later: this turn cannot riffle; give another --turn, or no --riffle",
-                    gap * 1e3,
-                    limits::short_number(layout.paper * 1e3)
-                ),
+                option: Opt::Riffle,
+                message: message![
+                    "leaf {behind} would come within {gap_mm:.3} mm of leaf {ahead} ahead of it, closer than the paper's {paper_mm} mm, following it an eighth of the turn later: this turn cannot riffle; give another ",
+                    Turn,
+                    ", or no ",
+                    Riffle
+                ],
             });
         }
         Ok(Some(gap))
@@ -748,15 +763,15 @@ impl Book {
         // Below a nanometre is the rounding of a leaf lying on the stack it touches.
         let depth = if depth < 1e-9 { 0.0 } else { depth };
         if depth > OVERLAP_TOLERANCE_M && self.flaw().is_none() {
-            return Err(Error::InvalidOption {
-                option: "pages",
-                message: format!(
+            return Err(Error::option(
+                Opt::Pages,
+                format!(
                     "a block of {n} leaves of {} mm ({:.1} mm) is too thick for this page to turn over: leaf {leaf} would cut {:.2} mm into the leaves below it at {time:.3} s; give fewer pages, thinner paper or a wider page",
                     self.thickness * 1e3,
                     n as f64 * self.thickness * 1e3,
                     depth * 1e3,
                 ),
-            });
+            ));
         }
         Ok(depth)
     }
@@ -797,26 +812,26 @@ pub const RIFFLE_SPACING: f64 = 0.125;
 pub(crate) const OVERLAP_TOLERANCE_M: f64 = 1e-6;
 
 /// The option that prints the cover named `name`.
-fn cover_option(name: &str) -> &'static str {
+fn cover_option(name: &str) -> Opt {
     match name {
-        "front cover" => "front-cover",
-        "inside front cover" => "inside-front-cover",
-        "inside back cover" => "inside-back-cover",
-        _ => "back-cover",
+        "front cover" => Opt::FrontCover,
+        "inside front cover" => Opt::InsideFrontCover,
+        "inside back cover" => Opt::InsideBackCover,
+        _ => Opt::BackCover,
     }
 }
 
 /// Refuses page images that would not fit in memory together.
 fn check_image_bytes(total: u64) -> Result<()> {
     if total > limits::MEMORY_BUDGET {
-        return Err(Error::InvalidOption {
-            option: "pages",
-            message: format!(
+        return Err(Error::option(
+            Opt::Pages,
+            format!(
                 "the page images hold {} together, over the {} memory budget they are embedded within; use smaller images",
                 limits::human_bytes(total),
                 limits::human_bytes(limits::MEMORY_BUDGET)
             ),
-        });
+        ));
     }
     Ok(())
 }
@@ -976,13 +991,13 @@ pub fn export_book_with(path: impl AsRef<Path>, book: &Book, control: &Control) 
     let path = path.as_ref();
     let format = Format::from_path(path)?;
     if !matches!(format, Format::Glb | Format::Gltf) {
-        return Err(Error::InvalidOption {
-            option: "output",
-            message: format!(
+        return Err(Error::option(
+            Opt::Output,
+            format!(
                 "a book is written as glTF: use a .glb or .gltf extension (got .{})",
                 format.name()
             ),
-        });
+        ));
     }
     crate::files::names::check_output_name(path, format)?;
     crate::files::names::check_destination_dir(path)?;

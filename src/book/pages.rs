@@ -47,6 +47,22 @@ fn is_image_name(path: &Path) -> bool {
         .is_some_and(|e| ["png", "jpg", "jpeg"].contains(&e.to_ascii_lowercase().as_str()))
 }
 
+/// The page images `paths` give, in order: each image as it is, each folder's images in
+/// their order ([`images_in`]).
+///
+/// Errors: as [`images_in`], for a folder.
+pub fn images_and_folders(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
+    let mut images = Vec::new();
+    for path in paths {
+        if path.is_dir() {
+            images.extend(images_in(path)?);
+        } else {
+            images.push(path.clone());
+        }
+    }
+    Ok(images)
+}
+
 /// The PNG and JPEG files of `folder` (by their extension; hidden files and sub-folders left
 /// out, and anything else with such a name kept, to be refused when read if it is not a
 /// regular file), in [`natural_order`] of their names: a book's pages, page 1 first.

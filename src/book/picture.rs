@@ -9,7 +9,7 @@ use crate::model::mesh::Part;
 use crate::playback::Blend;
 use crate::preview::raster::{Canvas, Fragment, Projected};
 use crate::preview::{Picture, SUPERSAMPLE, Texture, View};
-use crate::{Error, Result};
+use crate::{Error, Opt, Result};
 use glam::{DVec3, Vec2, Vec3};
 use std::path::Path;
 
@@ -61,9 +61,9 @@ fn pick(plan: &Plan, picture: &BookPicture) -> Result<(String, f64)> {
     let clip = match &picture.clip {
         Some(c) if names.contains(c) => c.clone(),
         Some(c) => {
-            return Err(Error::InvalidOption {
-                option: "show",
-                message: format!(
+            return Err(Error::option(
+                Opt::Show,
+                format!(
                     "the book has no clip {}: it has turn_{} … turn_{}, back_… {}",
                     crate::input::printable(c),
                     crate::files::names::frame_label(0, plan.layout.leaves),
@@ -74,7 +74,7 @@ fn pick(plan: &Plan, picture: &BookPicture) -> Result<(String, f64)> {
                         "(no covers)"
                     }
                 ),
-            });
+            ));
         }
         None if plan.turned < plan.layout.leaves => {
             format!(
@@ -90,10 +90,10 @@ fn pick(plan: &Plan, picture: &BookPicture) -> Result<(String, f64)> {
     let duration = clip_duration(plan, &clip);
     let time = picture.time.unwrap_or(0.5 * duration);
     if !(time.is_finite() && (0.0..=duration).contains(&time)) {
-        return Err(Error::InvalidOption {
-            option: "show",
-            message: format!("{time} s is not within the clip: give 0 to {duration} s"),
-        });
+        return Err(Error::option(
+            Opt::Show,
+            format!("{time} s is not within the clip: give 0 to {duration} s"),
+        ));
     }
     Ok((clip, time))
 }
@@ -115,7 +115,7 @@ pub fn draw_book(book: &Book, picture: &BookPicture) -> Result<Picture> {
     for value in [picture.cell.0, picture.cell.1] {
         if !side.contains(&value) {
             return Err(Error::invalid(
-                "cell",
+                Opt::Cell,
                 format!("{value} px"),
                 format!("{} to {} px a side", side.start(), side.end()),
             ));

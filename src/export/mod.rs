@@ -25,7 +25,7 @@ pub use crate::format::Format;
 use crate::model::frame::FrameMetrics;
 use crate::model::mesh::MeshSize;
 use crate::options::Options;
-use crate::{Error, Result};
+use crate::{Error, Opt, Result};
 use glam::Vec3;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
@@ -133,13 +133,13 @@ fn start<'a>(
     control: &Control,
 ) -> Result<Scene<'a>> {
     if options.compress && !format.plays() {
-        return Err(Error::InvalidOption {
-            option: "compress",
-            message: format!(
+        return Err(Error::option(
+            Opt::Compress,
+            format!(
                 "applies to glTF output only (.glb, .gltf), whose buffer views EXT_meshopt_compression compresses; a .{} export has none",
                 format.name()
             ),
-        });
+        ));
     }
     let page = crate::Page::new(options.size, options.grid)?;
     crate::motion::sample::check_sampling(options.frames, options.fps)?;

@@ -3,7 +3,7 @@
 //! folder and fits the file system, and it is text the files written can refer to.
 
 use crate::format::Format;
-use crate::{Error, Result};
+use crate::{Error, Opt, Result};
 use std::io;
 use std::path::{Path, PathBuf};
 
@@ -44,10 +44,10 @@ pub(crate) fn check_destination_dir(path: &Path) -> Result<()> {
 /// Refuses an output file name that is an existing folder.
 fn refuse_folder(path: &Path) -> Result<()> {
     if path.is_dir() {
-        return Err(Error::InvalidOption {
-            option: "output",
-            message: format!("{} is a folder, not a file", path.display()),
-        });
+        return Err(Error::option(
+            Opt::Output,
+            format!("{} is a folder, not a file", path.display()),
+        ));
     }
     Ok(())
 }
@@ -56,20 +56,20 @@ fn refuse_folder(path: &Path) -> Result<()> {
 /// takes its name (not too long, for one).
 pub(crate) fn check_destination(path: &Path) -> Result<()> {
     match std::fs::metadata(path) {
-        Ok(m) if m.is_dir() => Err(Error::InvalidOption {
-            option: "output",
-            message: format!("{} is a folder, not a file", path.display()),
-        }),
+        Ok(m) if m.is_dir() => Err(Error::option(
+            Opt::Output,
+            format!("{} is a folder, not a file", path.display()),
+        )),
         Ok(_) => Ok(()),
         Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(()),
-        Err(e) => Err(Error::InvalidOption {
-            option: "output",
-            message: format!(
+        Err(e) => Err(Error::option(
+            Opt::Output,
+            format!(
                 "cannot write {}: {e} (its name is {} bytes)",
                 path.display(),
                 path.file_name().map_or(0, |n| n.len())
             ),
-        }),
+        )),
     }
 }
 
@@ -87,22 +87,22 @@ pub(crate) fn check_output_name(path: &Path, format: Format) -> Result<()> {
         return Ok(());
     };
     let Some(name) = name.to_str() else {
-        return Err(Error::InvalidOption {
-            option: "output",
-            message: format!(
+        return Err(Error::option(
+            Opt::Output,
+            format!(
                 "the file name {name:?} is not valid UTF-8; pagecurl writes the name into the files it names, so it must be UTF-8 text"
             ),
-        });
+        ));
     };
     if matches!(format, Format::Obj | Format::Pc2 | Format::Mdd)
         && let Some(problem) = obj_name_problem(name)
     {
-        return Err(Error::InvalidOption {
-            option: "output",
-            message: format!(
+        return Err(Error::option(
+            Opt::Output,
+            format!(
                 "the file name {name:?} holds {problem}, which OBJ and MTL files cannot refer to ('#' starts a comment in them, and white space or a control character ends a file name); rename the output"
             ),
-        });
+        ));
     }
     Ok(())
 }

@@ -4,7 +4,9 @@
 //! where frames are left out (the JSON report always has every frame).
 
 use super::{AnimationReport, CurlReport, Extreme, FrameReport, PlaybackReport, Report};
+use crate::Opt;
 use crate::input::printable;
+use crate::options::opt::{Named, Names, ShowNamed, quoted};
 use std::fmt;
 
 /// Frames listed in full up to this many.
@@ -167,7 +169,7 @@ impl Report {
     }
 
     /// The table of frames, each column as wide as its widest cell.
-    fn write_table(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+    fn write_table(&self, f: &mut fmt::Formatter<'_>, names: Names<'_>) -> fmt::Result {
         let table = self.table();
         let columns = table.iter().map(Vec::len).max().unwrap_or(0);
         let widths: Vec<usize> = (0..columns)
@@ -201,9 +203,10 @@ impl Report {
         if self.per_frame.len() > MAX_ROWS {
             writeln!(
                 f,
-                "({} of {} frames listed: the first and last {EDGE_ROWS} and the worst; --json lists all)",
+                "({} of {} frames listed: the first and last {EDGE_ROWS} and the worst; {} lists all)",
                 self.rows().len(),
-                self.per_frame.len()
+                self.per_frame.len(),
+                names(Opt::Json)
             )?;
         }
 
@@ -417,15 +420,30 @@ fn curl_line(c: &CurlReport) -> String {
     line
 }
 
+impl Report {
+    /// The report as its `Display` shows it, with the options it mentions named by `names`
+    /// (see [`crate::Error::named`]).
+    #[must_use]
+    pub fn named<'a>(&'a self, names: Names<'a>) -> impl fmt::Display + 'a {
+        Named(self, names)
+    }
+}
+
 impl fmt::Display for Report {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        self.show(f, &quoted)
+    }
+}
+
+impl ShowNamed for Report {
+    fn show(&self, f: &mut fmt::Formatter<'_>, names: Names<'_>) -> fmt::Result {
         let head = self.head();
         let width = head.iter().map(|(k, _)| k.len()).max().unwrap_or(0);
         for (key, value) in &head {
             writeln!(f, "{key:<width$}  {}", printable(value))?;
         }
         writeln!(f)?;
-        self.write_table(f)?;
+        self.write_table(f, names)?;
         writeln!(f)?;
         let tail = self.tail();
         let width = tail.iter().map(|(k, _)| k.len()).max().unwrap_or(0);

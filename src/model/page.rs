@@ -9,7 +9,7 @@
 //! the page's bottom edge up and out across the page, close to that diagonal, and the surface
 //! is straight along rulings, so this split follows the curl more closely than the other one.
 
-use crate::{Error, Result, limits};
+use crate::{Error, Opt, Result, limits};
 use glam::DVec2;
 
 /// The page's size in metres.
@@ -124,22 +124,29 @@ impl PageSize {
             .find(|p| p.name.eq_ignore_ascii_case(name))
             .map(|p| p.size)
     }
+}
 
-    /// Parses `WxH`, each a number with an optional unit: `mm`, `cm`, `m` or `in` (metres
-    /// when there is none): `0.108x0.175`, `148mmx210mm`, `6inx9in`, `21cmx29.7cm`. A unit
-    /// after the pair alone applies to both: `148x210mm` is 148 mm × 210 mm. Ranges are not
-    /// checked here ([`Page::new`] does).
-    pub fn parse(s: &str) -> std::result::Result<PageSize, String> {
+/// `WxH`, each a number with an optional unit: `mm`, `cm`, `m` or `in` (metres when there is
+/// none): `0.108x0.175`, `148mmx210mm`, `6inx9in`, `21cmx29.7cm`. A unit after the pair alone
+/// applies to both: `148x210mm` is 148 mm × 210 mm. Ranges are not checked here
+/// ([`Page::new`] does).
+impl std::str::FromStr for PageSize {
+    type Err = crate::error::ParseError;
+
+    fn from_str(s: &str) -> std::result::Result<PageSize, Self::Err> {
+        use crate::error::ParseError;
         let (w, h) = s.split_once(['x', 'X', '×']).ok_or_else(|| {
-            format!("expected WIDTHxHEIGHT, like 0.108x0.175, 148x210mm or 6inx9in (got '{s}')")
+            ParseError(format!(
+                "expected WIDTHxHEIGHT, like 0.108x0.175, 148x210mm or 6inx9in (got '{s}')"
+            ))
         })?;
         let (w, h) = (w.trim(), h.trim());
         let bad = |side: &str, what: &str| {
-            format!(
+            ParseError(format!(
                 "page {what} must be a length from {} to {} m: a number with an optional unit mm, cm, m or in (got '{side}')",
                 crate::limits::PAGE_SIDE_M.start(),
                 crate::limits::PAGE_SIDE_M.end()
-            )
+            ))
         };
         let (width, width_unit) = split_unit(w).ok_or_else(|| bad(w, "width"))?;
         let (height, height_unit) = split_unit(h).ok_or_else(|| bad(h, "height"))?;
@@ -293,24 +300,24 @@ impl Page {
     pub fn new(size: PageSize, grid: Grid) -> Result<Page> {
         for (side, value) in [("width", size.width), ("height", size.height)] {
             if !(value.is_finite() && limits::PAGE_SIDE_M.contains(&value)) {
-                return Err(Error::InvalidOption {
-                    option: "size",
-                    message: format!(
+                return Err(Error::option(
+                    Opt::Size,
+                    format!(
                         "page {side} must be {} (got {value} m)",
                         limits::describe_range(&limits::PAGE_SIDE_M, "m")
                     ),
-                });
+                ));
             }
         }
         for (side, value) in [("columns", grid.cols), ("rows", grid.rows)] {
             if !limits::GRID_QUADS.contains(&value) {
-                return Err(Error::InvalidOption {
-                    option: "grid",
-                    message: format!(
+                return Err(Error::option(
+                    Opt::Grid,
+                    format!(
                         "{side} must be {} (got {value})",
                         limits::describe_range(&limits::GRID_QUADS, "")
                     ),
-                });
+                ));
             }
         }
         Ok(Page { size, grid })
@@ -509,17 +516,15 @@ mod tests {
     #[test]
     fn sizes_parse_with_units_and_presets_are_portrait() {
         let close = |a: PageSize, w: f64, h: f64| (a.width - w).abs() < 1e-12 && (a.height - h).abs() < 1e-12;
-        assert!(close(PageSize::parse("148mmx210mm").unwrap(), 0.148, 0.210));
-        assert!(close(PageSize::parse("6inx9in").unwrap(), 0.1524, 0.2286));
-        assert!(close(PageSize::parse("21cm x 29.7cm").unwrap(), 0.21, 0.297));
-        assert!(close(PageSize::parse("0.108x0.175").unwrap(), 0.108, 0.175));
-        assert!(close(PageSize::parse("0.2mx300mm").unwrap(), 0.2, 0.3));
-        assert!(
-            PageSize::parse("6ftx9ft")
-                .unwrap_err()
-                .contains("mm, cm, m or in")
-        );
-        assert!(PageSize::parse("6in").unwrap_err().contains("WIDTHxHEIGHT"));
+        let parse = |s: &str| s.parse::<PageSize>();
+        assert!(close(parse("148mmx210mm").unwrap(), 0.148, 0.210));
+        assert!(close(parse("6inx9in").unwrap(), 0.1524, 0.2286));
+        assert!(close(parse("21cm x 29.7cm").unwrap(), 0.21, 0.297));
+        assert!(close(parse("0.108x0.175").unwrap(), 0.108, 0.175));
+        assert!(close(parse("0.2mx300mm").unwrap(), 0.2, 0.3));
+        let refused = |s: &str| parse(s).unwrap_err().to_string();
+        assert!(refused("6ftx9ft").contains("mm, cm, m or in"));
+        assert!(refused("6in").contains("WIDTHxHEIGHT"));
         assert!(close(PageSize::paper("A4").unwrap(), 0.21, 0.297));
         assert_eq!(PageSize::paper("paperback"), Some(PageSize::default()));
         for p in PAPERS {

@@ -10,7 +10,7 @@ use crate::kernel::FrameKernel;
 use crate::model::frame::{FrameBuf, FrameMetrics, measure};
 use crate::page::Page;
 use crate::turn::{self, Turn};
-use crate::{Error, Result, limits};
+use crate::{Error, Opt, Result, limits};
 use glam::{Vec2, Vec3};
 
 /// Frames of more vertices than this are computed on several threads, in chunks of this many.
@@ -223,14 +223,14 @@ fn check_finite(page: &Page, frames: &[FrameInfo]) -> Result<()> {
 pub fn check_sampling(frames: usize, fps: f64) -> Result<()> {
     if !limits::FRAMES.contains(&frames) {
         return Err(Error::invalid(
-            "frames",
+            Opt::Frames,
             frames,
             limits::describe_range(&limits::FRAMES, ""),
         ));
     }
     if !(fps.is_finite() && limits::FPS.contains(&fps)) {
         return Err(Error::invalid(
-            "fps",
+            Opt::Fps,
             fps,
             limits::describe_range(&limits::FPS, ""),
         ));

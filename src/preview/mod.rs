@@ -20,7 +20,7 @@ pub(crate) mod raster;
 use crate::model::frame::FrameBuf;
 use crate::model::mesh::{MeshLayout, Part};
 use crate::options::Options;
-use crate::{Error, Result};
+use crate::{Error, Opt, Result};
 use glam::{Vec2, Vec3};
 use raster::{Canvas, Fragment, Projected, srgb8_to_linear};
 use std::path::{Path, PathBuf};
@@ -50,11 +50,15 @@ pub enum View {
 }
 
 impl View {
-    /// The named views, as [`View::parse`] takes them.
+    /// The named views, as [`View`]'s [`FromStr`](std::str::FromStr) takes them.
     pub const NAMES: [&'static str; 4] = ["reader", "above", "below", "spine"];
+}
 
-    /// A view's name (case-insensitive, one of [`View::NAMES`]) or `AZ,EL` in degrees.
-    pub fn parse(s: &str) -> std::result::Result<View, String> {
+/// A view's name (case-insensitive, one of [`View::NAMES`]) or `AZ,EL` in degrees.
+impl std::str::FromStr for View {
+    type Err = crate::error::ParseError;
+
+    fn from_str(s: &str) -> std::result::Result<View, Self::Err> {
         match s.trim().to_ascii_lowercase().as_str() {
             "reader" => return Ok(View::Reader),
             "above" => return Ok(View::Above),
@@ -63,10 +67,10 @@ impl View {
             _ => {}
         }
         let bad = || {
-            format!(
+            crate::error::ParseError(format!(
                 "expected one of {} or AZIMUTH,ELEVATION in degrees (elevation -90 to 90), like 30,45 (got '{s}')",
                 View::NAMES.join(", ")
-            )
+            ))
         };
         let (az, el) = s.split_once(',').ok_or_else(bad)?;
         let (azimuth, elevation): (f64, f64) = (
@@ -78,7 +82,9 @@ impl View {
         }
         Ok(View::Orbit { azimuth, elevation })
     }
+}
 
+impl View {
     /// (azimuth, elevation) in degrees.
     pub(crate) fn angles(self) -> (f64, f64) {
         match self {
@@ -175,13 +181,13 @@ pub fn preview(path: impl AsRef<Path>, options: &Options, preview: &Preview) -> 
         .map(str::to_ascii_lowercase);
     let animate = preview.animate || ext.as_deref() == Some("apng");
     if !matches!(ext.as_deref(), Some("png" | "apng")) {
-        return Err(Error::InvalidOption {
-            option: "output",
-            message: format!(
+        return Err(Error::option(
+            Opt::Output,
+            format!(
                 "a preview is a PNG picture: use a .png or .apng extension (got {})",
                 path.display()
             ),
-        });
+        ));
     }
     crate::files::names::check_destination_dir(path)?;
     let (pictures, delay) = if animate {
@@ -208,7 +214,7 @@ fn check(preview: &Preview) -> Result<()> {
     for (name, value) in [("width", preview.cell.0), ("height", preview.cell.1)] {
         if !side.contains(&value) {
             return Err(Error::invalid(
-                "cell",
+                Opt::Cell,
                 format!("{value} px"),
                 format!("a {name} of {} to {} px", side.start(), side.end()),
             ));
@@ -217,7 +223,7 @@ fn check(preview: &Preview) -> Result<()> {
     let shots = &crate::limits::PREVIEW_SHOTS;
     if !shots.contains(&preview.shots) {
         return Err(Error::invalid(
-            "shots",
+            Opt::Shots,
             preview.shots,
             crate::limits::describe_range(shots, ""),
         ));
@@ -226,7 +232,7 @@ fn check(preview: &Preview) -> Result<()> {
         && !(1..=preview.shots).contains(&columns)
     {
         return Err(Error::invalid(
-            "columns",
+            Opt::Columns,
             columns,
             format!("1 to the number of shots ({})", preview.shots),
         ));

@@ -27,7 +27,8 @@
 //! Shader Model 5.0 functions without an entry point.
 
 use crate::model::mesh::{Direction, Orientation, Placement, check_thickness_range};
-use crate::{Error, Result};
+use crate::options::opt::message;
+use crate::{Error, Opt, Result};
 use std::fmt;
 use std::path::Path;
 
@@ -278,13 +279,14 @@ pub fn write(path: impl AsRef<Path>, language: Language, placement: Placement) -
     if let Some(named) = Language::from_path(path)
         && named != language
     {
+        let (shown, extension_of) = (path.display(), named.name().to_uppercase());
         return Err(Error::InvalidOption {
-            option: "output",
-            message: format!(
-                "{} has the extension of {}, but --lang is {language}",
-                path.display(),
-                named.name().to_uppercase()
-            ),
+            option: Opt::Output,
+            message: message![
+                "{shown} has the extension of {extension_of}, but ",
+                Lang,
+                " is {language}"
+            ],
         });
     }
     let text = source(language, placement)?;

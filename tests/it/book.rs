@@ -1261,7 +1261,10 @@ fn a_picture_shows_the_turning_leaf_and_refuses_a_clip_the_book_lacks() {
     );
     assert!(matches!(
         wrong,
-        Err(pagecurl::Error::InvalidOption { option: "show", .. })
+        Err(pagecurl::Error::InvalidOption {
+            option: pagecurl::Opt::Show,
+            ..
+        })
     ));
 }
 

@@ -280,3 +280,65 @@ fn the_kernel_variable_is_checked_and_every_path_writes_the_same_bytes() {
         );
     }
 }
+
+#[test]
+fn a_book_files_values_are_refused_as_the_command_line_refuses_them_after_the_files_name() {
+    let dir = temp_dir();
+    let cases: [(&str, &str, &[&str], i32, &str); 6] = [
+        (
+            "grid.toml",
+            "grid = \"ax3\"\n",
+            &[],
+            3,
+            "error: grid.toml: invalid value 'ax3' for '--grid <COLSxROWS>': columns must be a whole number from 1 to 4096 (got 'a')",
+        ),
+        (
+            "open.toml",
+            "open-at = 1.5\n",
+            &[],
+            3,
+            "error: open.toml: invalid value '1.5' for '--open-at <PAGE>': invalid digit found in string",
+        ),
+        (
+            "cover.toml",
+            "cover = \"leather\"\n",
+            &[],
+            3,
+            "error: cover.toml: invalid value 'leather' for '--cover <COVER>'",
+        ),
+        (
+            "both.toml",
+            "size = \"0.1x0.2\"\npaper = \"a5\"\n",
+            &[],
+            3,
+            "error: both.toml: the argument '--paper <NAME>' cannot be used with '--size <WxH>'",
+        ),
+        (
+            "flat.toml",
+            "thickness = 0\n",
+            &[],
+            3,
+            "error: flat.toml: --thickness: a book's leaves stack by the paper's thickness, so it cannot be 0: give 0.001 to 10 mm (0.1 mm is common paper)",
+        ),
+        // The command line's value takes the file's place, and is the command line's mistake.
+        (
+            "flat.toml",
+            "thickness = 0\n",
+            &["--thickness", "25"],
+            2,
+            "error: --thickness: must be 0 (no thickness) or 0.001 to 10 mm (got 25 mm)",
+        ),
+    ];
+    for (name, text, extra, exit, says) in cases {
+        std::fs::write(dir.path().join(name), text).unwrap();
+        let mut args = vec!["book", "-o", "book.glb", name];
+        args.extend(extra);
+        let (status, stdout, stderr) = run(&args, dir.path());
+        assert_eq!(status.code(), Some(exit), "{args:?}: {stderr}");
+        assert_eq!(stderr.lines().next(), Some(says), "{args:?}");
+        assert!(
+            stdout.is_empty() && !dir.path().join("book.glb").exists(),
+            "{args:?}"
+        );
+    }
+}

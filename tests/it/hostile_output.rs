@@ -323,7 +323,13 @@ fn a_name_too_long_for_a_companion_file_is_refused_up_front() {
     let e = pagecurl::export(dir.path().join(&name), &small(3)).unwrap_err();
     let message = e.to_string();
     assert!(
-        matches!(e, Error::InvalidOption { option: "output", .. }),
+        matches!(
+            e,
+            Error::InvalidOption {
+                option: pagecurl::Opt::Output,
+                ..
+            }
+        ),
         "{e:?}"
     );
     assert!(
@@ -343,7 +349,13 @@ fn non_utf8_output_names_are_refused_and_never_collide() {
         let path = dir.path().join(OsStr::from_bytes(bytes));
         let e = pagecurl::export(&path, &small(3)).unwrap_err();
         assert!(
-            matches!(e, Error::InvalidOption { option: "output", .. }),
+            matches!(
+                e,
+                Error::InvalidOption {
+                    option: pagecurl::Opt::Output,
+                    ..
+                }
+            ),
             "{e:?}"
         );
         assert!(e.to_string().contains("UTF-8"), "{e}");
@@ -392,7 +404,13 @@ fn names_that_break_obj_syntax_are_refused_naming_the_character() {
         let dir = temp_dir();
         let e = pagecurl::export(dir.path().join(name), &small(3)).unwrap_err();
         assert!(
-            matches!(e, Error::InvalidOption { option: "output", .. }),
+            matches!(
+                e,
+                Error::InvalidOption {
+                    option: pagecurl::Opt::Output,
+                    ..
+                }
+            ),
             "{name}: {e:?}"
         );
         assert!(e.to_string().contains(says), "{name}: {e}");

@@ -2,6 +2,7 @@
 //! (only in its folder or below, unless allowed), each loaded once, on first use.
 
 use super::*;
+use crate::options::opt::message;
 
 /// Decodes `%XX` escapes in a relative URI.
 fn percent_decode(uri: &str) -> Option<String> {
@@ -90,7 +91,13 @@ impl Asset<'_> {
         let file = self.dir.join(&name);
         if !self.allow_outside {
             self.check_inside(&name, &file)
-                .map_err(|why| format!("buffer {i}: URI {uri:?} {why}; inspect reads only files in the asset's folder or below (--allow-outside reads it)"))?;
+                .map_err(|why| {
+                    InspectError::Invalid(message![
+                        "buffer {i}: URI {uri:?} {why}; inspect reads only files in the asset's folder or below (",
+                        AllowOutside,
+                        " reads it)"
+                    ])
+                })?;
         }
         let opened = input::open(&file, &name, Kind::Buffer).map_err(|e| self.read_error(i, e))?;
         // Only what byteLength asks for, and no more than the file has.

@@ -4,7 +4,7 @@
 
 use crate::page::PageSize;
 use crate::turn::{self, Turn};
-use crate::{Error, Result, limits};
+use crate::{Error, Opt, Result, limits};
 use glam::Vec3;
 
 /// Where the book lies in the output's coordinates (Y-up, right-handed, metres).
@@ -103,14 +103,14 @@ pub fn check_thickness(
     if let Some((radius, t)) = turn::tightest_radius(turn, size, times)
         && 0.5 * thickness >= radius
     {
-        return Err(Error::InvalidOption {
-            option: "thickness",
-            message: format!(
+        return Err(Error::option(
+            Opt::Thickness,
+            format!(
                 "{} mm is too thick for this turn: at t = {t:.3} the curl's tightest radius is {:.2} mm, and the faces would cross unless the thickness is under twice that",
                 thickness * 1e3,
                 radius * 1e3
             ),
-        });
+        ));
     }
     Ok(())
 }
@@ -122,7 +122,7 @@ pub fn check_thickness_range(thickness: f64) -> Result<()> {
     let in_range = thickness == 0.0 || thickness >= limits::THICKNESS_MIN_M;
     if !(thickness.is_finite() && limits::THICKNESS_M.contains(&thickness) && in_range) {
         return Err(Error::invalid(
-            "thickness",
+            Opt::Thickness,
             format!("{} mm", limits::short_number(thickness * 1e3)),
             format!(
                 "0 (no thickness) or {} to {} mm",

@@ -3,6 +3,12 @@
 //! The stages below take the plain values they need ([`Page`], [`Turn`], [`Placement`]);
 //! only the entry points ([`crate::export()`], [`crate::preview`]) take [`Options`] whole.
 
+pub(crate) mod opt;
+mod timing;
+pub mod values;
+
+pub use timing::Timing;
+
 use crate::Result;
 use crate::model::mesh::{self, Direction, MeshLayout, Orientation, Placement};
 use crate::motion::sample::Animation;
@@ -288,11 +294,15 @@ pub(crate) fn check_fit(max_error: Option<f64>, max_targets: usize) -> Result<()
             short_number(*MAX_ERROR.start()),
             short_number(*MAX_ERROR.end())
         );
-        return Err(crate::Error::invalid("max-error", short_number(max_error), range));
+        return Err(crate::Error::invalid(
+            crate::Opt::MaxError,
+            short_number(max_error),
+            range,
+        ));
     }
     if !TARGETS.contains(&max_targets) {
         return Err(crate::Error::invalid(
-            "max-targets",
+            crate::Opt::MaxTargets,
             max_targets,
             describe_range(&TARGETS, ""),
         ));
@@ -302,23 +312,36 @@ pub(crate) fn check_fit(max_error: Option<f64>, max_targets: usize) -> Result<()
 
 /// The refusal of a bound that keys cannot meet, naming what would be met.
 pub(crate) fn fit_error(e: &crate::keying::KeyingError, max_error: f64, max_targets: usize) -> crate::Error {
-    use crate::keying::KeyingError;
+    use crate::keying::{KeyingError, least_bound};
+    use crate::options::opt::message;
     match e {
-        KeyingError::BelowFloor { floor } => crate::Error::InvalidOption {
-            option: "max-error",
-            message: format!(
-                "{max_error:e} is not above what the keyframes themselves have: flat triangles on the curled page change its edges by up to {floor:.2e} on this grid (their chord error), whatever the keys; give --max-error {:.1e} or more, or a finer --grid",
-                crate::keying::least_bound(*floor)
-            ),
-        },
-        KeyingError::TooManyKeys { reached, .. } => crate::Error::InvalidOption {
-            option: "max-targets",
-            message: format!(
-                "{max_targets} morph targets do not keep playback within {max_error:e}: the keys placed reach a stretch of {:.2e} and a position error of {:.2e} page heights; give --max-error {:.1e} or more, more --max-targets, or --frames N for evenly spaced keys",
-                reached.stretch,
-                reached.position,
-                crate::keying::least_bound(reached.stretch.max(reached.position))
-            ),
-        },
+        KeyingError::BelowFloor { floor } => {
+            let least = least_bound(*floor);
+            crate::Error::InvalidOption {
+                option: crate::Opt::MaxError,
+                message: message![
+                    "{max_error:e} is not above what the keyframes themselves have: flat triangles on the curled page change its edges by up to {floor:.2e} on this grid (their chord error), whatever the keys; give ",
+                    MaxError,
+                    " {least:.1e} or more, or a finer ",
+                    Grid
+                ],
+            }
+        }
+        KeyingError::TooManyKeys { reached, .. } => {
+            let (stretch, position) = (reached.stretch, reached.position);
+            let least = least_bound(stretch.max(position));
+            crate::Error::InvalidOption {
+                option: crate::Opt::MaxTargets,
+                message: message![
+                    "{max_targets} morph targets do not keep playback within {max_error:e}: the keys placed reach a stretch of {stretch:.2e} and a position error of {position:.2e} page heights; give ",
+                    MaxError,
+                    " {least:.1e} or more, more ",
+                    MaxTargets,
+                    ", or ",
+                    Frames,
+                    " N for evenly spaced keys"
+                ],
+            }
+        }
     }
 }
