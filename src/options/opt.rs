@@ -13,10 +13,11 @@ use std::fmt;
 /// Declares [`Opt`] with each option's name, once.
 macro_rules! options {
     ($($(#[$doc:meta])* $variant:ident = $name:literal,)*) => {
-        /// An option of an export, a preview, a book or a shader, by name.
+        /// An option of an export, a preview, a book, a shader or an inspection, by name.
         ///
         /// Each is a setting of [`crate::Options`], [`crate::Book`], [`crate::preview::Preview`],
-        /// [`crate::book::BookPicture`] or a shader, or what they are written to.
+        /// [`crate::book::BookPicture`], a shader or [`crate::inspect::InspectOptions`], or
+        /// what they are written to or shown as.
         #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
         #[non_exhaustive]
         pub enum Opt {
