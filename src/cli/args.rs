@@ -163,11 +163,11 @@ pub(crate) struct PlacementArgs {
     #[arg(long, value_enum)]
     pub(crate) orientation: Option<OrientationArg>,
 
-    /// Page thickness (a book's paper, by which its leaves stack): millimetres, or a length
-    /// with a unit (0.1mm, 100um, 1.5 mm). The page is a thin closed solid (two faces and a
-    /// rim) that renders right everywhere; 0 is the bare sheet, two coincident single-sided
-    /// faces, right only where back faces are culled [default: 0.1 (mm, common paper); 0, or
-    /// 0.001 to 10 mm; a book's 0.001 to 10 mm].
+    /// Page thickness: millimetres, or a length with a unit (0.1mm, 100um, 1.5 mm). The page
+    /// is a thin closed solid (two faces and a rim) that renders right everywhere; 0 is the
+    /// bare sheet, two coincident single-sided faces, right only where back faces are culled
+    /// [default: 0.1 (mm, common paper); 0, or 0.001 to 10 mm].
+    // `pagecurl book --help` states its own (help::BOOK_THICKNESS): a book's paper cannot be 0.
     #[arg(long, value_name = "LENGTH", value_parser = values::thickness, allow_hyphen_values = true)]
     pub(crate) thickness: Option<f64>,
 }
@@ -257,7 +257,8 @@ pub(crate) struct PictureArgs {
     #[arg(long, value_name = "VIEW", allow_hyphen_values = true)]
     pub(crate) view: Option<View>,
 
-    /// Size of each picture in pixels [default: 320x240, a book's 640x400; each 16 to 4096].
+    /// Size of each picture in pixels [default: 320x240; each 16 to 4096].
+    // `pagecurl book --help` states its own (help::BOOK_CELL): a book's picture is 640x400.
     #[arg(long, value_name = "WxH", value_parser = values::cell)]
     pub(crate) cell: Option<(u32, u32)>,
 }

@@ -12,6 +12,15 @@ closed early."
     };
 }
 
+/// `--thickness` in `pagecurl book --help` (the shared definition's help states a page's).
+pub(crate) const BOOK_THICKNESS: &str = "The paper's thickness, by which the leaves stack: millimetres, or a length \
+with a unit (0.1mm, 100um); each leaf is a thin closed solid (two faces and a rim) [default: 0.1 (mm, common \
+paper); 0.001 to 10 mm]";
+
+/// `--cell` in `pagecurl book --help` (the shared definition's help states a preview's).
+pub(crate) const BOOK_CELL: &str =
+    "Size of the book's picture (-o NAME.png) in pixels [default: 640x400; each 16 to 4096]";
+
 pub(crate) const MAIN: &str = concat!(
     "Formats (from the output's extension): .glb, .gltf (+ .bin): animated glTF 2.0; \
 .obj: an OBJ sequence (NAME_0001.obj …, NAME.mtl, NAME.json); .pc2, .mdd: point caches with a \

@@ -41,6 +41,16 @@ fn required(arg: Arg) -> Arg {
     arg.required(true)
 }
 
+/// `--thickness` as `pagecurl book --help` states it: the paper its leaves stack by.
+fn book_thickness(arg: Arg) -> Arg {
+    arg.help(help::BOOK_THICKNESS).long_help(help::BOOK_THICKNESS)
+}
+
+/// `--cell` as `pagecurl book --help` states it: a book's picture's own default.
+fn book_cell(arg: Arg) -> Arg {
+    arg.help(help::BOOK_CELL).long_help(help::BOOK_CELL)
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Export a page turn: .glb, .gltf, .obj, .pc2 or .mdd, from the output's extension.
@@ -53,7 +63,12 @@ enum Command {
     /// Export a whole book as one glTF asset: leaves on two stacks, covers and a spine,
     /// every turn a clip of its own (turn_0001, back_0001, …, open, close), the motion
     /// stored once for every leaf.
-    #[command(after_help = help::BOOK, mut_arg("output", required))]
+    #[command(
+        after_help = help::BOOK,
+        mut_arg("output", required),
+        mut_arg("thickness", book_thickness),
+        mut_arg("cell", book_cell)
+    )]
     Book(book::BookArgs),
     /// Inspect an animated mesh: a .glb/.gltf with morph targets, an OBJ sequence (give any
     /// of its frames) or a point cache (.pc2, .mdd); frames, vertices, triangles and, per
