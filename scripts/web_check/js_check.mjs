@@ -8,7 +8,7 @@
 //   an export of that turn writes in its sidecar (101 frames), within 1e-12;
 // - the curl: facePosition() (float64) must give the front and back vertices of the OBJ
 //   frames (the CPU kernel, float32) within 1e-6 page heights, normals within 1e-5;
-// - the drag solver, as src/drag.rs is tested: along() and free() give back every frame of
+// - the drag solver, as src/motion/drag.rs is tested: along() and free() give back every frame of
 //   every built-in turn from its corner (free() the same θ, Ay and ρ where the page is
 //   curled), and free() keeps every rule for 1000 random poses and 1000 random pointers,
 //   including ones below the book and out of reach, which it flags.

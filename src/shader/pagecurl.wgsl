@@ -1,5 +1,5 @@
 // The cone curl of a page turn (Hong, Card and Chen), its rotation about the binding and its
-// placement in glTF coordinates: pagecurl's CPU kernel (src/kernel.rs) as a shader library.
+// placement in glTF coordinates: pagecurl's CPU kernel (src/model/kernel.rs) as a shader library.
 //
 // Every function takes a page point in metres, page frame (x away from the binding, 0..W;
 // y along it, 0..H), and curl = (theta, apex_y, rotation): the cone's half-angle θ (radians,

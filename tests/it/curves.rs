@@ -1,5 +1,5 @@
 //! `pagecurl curves`: a turn's curves as data (checked against what the turn evaluates to in
-//! src/turn/curves.rs, and against web/pagecurl.js by scripts/web_check/js_check.mjs).
+//! src/model/turn/curves.rs, and against web/pagecurl.js by scripts/web_check/js_check.mjs).
 
 use crate::common;
 

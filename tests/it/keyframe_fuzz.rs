@@ -1,7 +1,7 @@
 //! Seeded property test of the keyframe reader: random and mutated TOML and JSON text never
 //! panics it, and every file it accepts keeps the rules a keyframe file must keep (the
 //! checks of `pagecurl::turn::keys`), on its keys and on the curves between them.
-//! (The image check has its own, beside it: `src/export/images.rs`.)
+//! (The image check has its own, beside it: `src/files/images.rs`.)
 
 use crate::common;
 
