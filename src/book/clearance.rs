@@ -8,7 +8,8 @@ use super::motion::{self, Spin, SpinKeys};
 use super::{Book, OVERLAP_TOLERANCE_M};
 use crate::page::Page;
 use crate::playback::Blend;
-use crate::{Error, Result, limits};
+use crate::options::opt::message;
+use crate::{Error, Opt, Result, limits};
 use glam::DVec3;
 
 impl Book {
@@ -91,13 +92,15 @@ impl Book {
             .reduce(|| (f64::INFINITY, 0, 0), |a, b| if b.0 < a.0 { b } else { a });
         let (gap, ahead, behind) = closest;
         if gap < layout.paper - OVERLAP_TOLERANCE_M {
+            let (gap_mm, paper_mm) = (gap * 1e3, limits::short_number(layout.paper * 1e3));
             return Err(Error::InvalidOption {
-                option: "riffle",
-                message: format!(
-                    "leaf {behind} would come within {:.3} mm of leaf {ahead} ahead of it, closer than the paper's {} mm, following it an eighth of the turn later: this turn cannot riffle; give another --turn, or no --riffle",
-                    gap * 1e3,
-                    limits::short_number(layout.paper * 1e3)
-                ),
+                option: Opt::Riffle,
+                message: message![
+                    "leaf {behind} would come within {gap_mm:.3} mm of leaf {ahead} ahead of it, closer than the paper's {paper_mm} mm, following it an eighth of the turn later: this turn cannot riffle; give another ",
+                    Turn,
+                    ", or no ",
+                    Riffle
+                ],
             });
         }
         Ok(Some(gap))
@@ -138,16 +141,16 @@ impl Book {
         let (depth, leaf, time) = deepest;
         // Below a nanometre is the rounding of a leaf lying on the stack it touches.
         let depth = if depth < 1e-9 { 0.0 } else { depth };
-        if depth > OVERLAP_TOLERANCE_M && self.flaw.is_none() {
-            return Err(Error::InvalidOption {
-                option: "pages",
-                message: format!(
+        if depth > OVERLAP_TOLERANCE_M && self.flaw().is_none() {
+            return Err(Error::option(
+                Opt::Pages,
+                format!(
                     "a block of {n} leaves of {} mm ({:.1} mm) is too thick for this page to turn over: leaf {leaf} would cut {:.2} mm into the leaves below it at {time:.3} s; give fewer pages, thinner paper or a wider page",
                     self.thickness * 1e3,
                     n as f64 * self.thickness * 1e3,
                     depth * 1e3,
                 ),
-            });
+            ));
         }
         Ok(depth)
     }

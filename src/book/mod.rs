@@ -66,6 +66,7 @@
 mod boards;
 mod clearance;
 mod file;
+mod flaw;
 mod layout;
 mod motion;
 mod packed;
@@ -74,8 +75,12 @@ mod picture;
 mod plan;
 mod scene;
 
-pub use file::{book_file_arguments, is_book_file};
-pub use pages::{images_in, natural_order};
+pub use file::{BookFile, is_book_file, read_book_file};
+#[cfg(feature = "test-hooks")]
+pub use flaw::Flaw;
+#[cfg(not(feature = "test-hooks"))]
+use flaw::Flaw;
+pub use pages::{images_and_folders, images_in, natural_order};
 pub use picture::{BookPicture, draw_book, picture_book};
 
 use crate::files::Control;
@@ -86,7 +91,7 @@ use crate::model::mesh::{Direction, Orientation};
 use crate::page::{Grid, PageSize};
 use crate::playback::PlaybackError;
 use crate::turn::Turn;
-use crate::{Error, Result};
+use crate::{Error, Opt, Result};
 use plan::Plan;
 use std::path::{Path, PathBuf};
 
@@ -186,22 +191,6 @@ impl CoverImages {
     }
 }
 
-/// A deliberate mistake in the book's geometry, for tests that must see the checks fail.
-#[doc(hidden)]
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Flaw {
-    /// The axle this far (metres) below where it belongs, the leaves' offsets kept: each leaf
-    /// still starts on its stack but lands that far too low, twice over.
-    AxleDrop(f64),
-    /// The spine's width (the gap between the stacks' binding edges) times this factor:
-    /// below 0 the stacks overlap at the gutter.
-    Gutter(f64),
-    /// The riffle's leaves all start at once (no spacing): each leaf and the one under it
-    /// turn together a paper apart along the pivot's axis, closer than that where they
-    /// slope.
-    RiffleTogether,
-}
-
 /// Everything that shapes a book. Override single fields with
 /// `Book { pages: Pages::Plain(300), ..Default::default() }`.
 #[derive(Clone, Debug, PartialEq)]
@@ -256,6 +245,8 @@ pub struct Book {
     /// meshopt package), not by Blender 3.4 or Godot. The figures the summary and the
     /// file's extras state are the compressed file's, as decoded. Default: false.
     pub compress: bool,
+    /// A deliberate mistake, for the test suite (the `test-hooks` feature).
+    #[cfg(feature = "test-hooks")]
     #[doc(hidden)]
     pub flaw: Option<Flaw>,
 }
@@ -280,6 +271,7 @@ impl Default for Book {
             max_targets: 240,
             riffle: 0,
             compress: false,
+            #[cfg(feature = "test-hooks")]
             flaw: None,
         }
     }
@@ -342,13 +334,13 @@ pub fn export_book_with(path: impl AsRef<Path>, book: &Book, control: &Control) 
     let path = path.as_ref();
     let format = Format::from_path(path)?;
     if !matches!(format, Format::Glb | Format::Gltf) {
-        return Err(Error::InvalidOption {
-            option: "output",
-            message: format!(
+        return Err(Error::option(
+            Opt::Output,
+            format!(
                 "a book is written as glTF: use a .glb or .gltf extension (got .{})",
                 format.name()
             ),
-        });
+        ));
     }
     crate::files::names::check_output_name(path, format)?;
     crate::files::names::check_destination_dir(path)?;
