@@ -6,9 +6,9 @@
 use super::layout::Layout;
 use super::motion::{self, Spin, SpinKeys};
 use super::{Book, OVERLAP_TOLERANCE_M};
+use crate::options::opt::message;
 use crate::page::Page;
 use crate::playback::Blend;
-use crate::options::opt::message;
 use crate::{Error, Opt, Result, limits};
 use glam::DVec3;
 
