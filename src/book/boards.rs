@@ -117,14 +117,3 @@ pub(super) fn board_mesh(width: f64, height: f64, thickness: f64, extends: f64, 
     }
     mesh
 }
-
-/// The linear colour of hard boards' cloth.
-pub(super) const CLOTH: [f32; 4] = [0.05, 0.09, 0.2, 1.0];
-/// The linear colour of soft card.
-pub(super) const CARD: [f32; 4] = [0.85, 0.82, 0.74, 1.0];
-
-/// The covers' colour (linear RGB), as the asset's material has it.
-pub(super) fn cover_colour(cover: super::Cover) -> Vec3 {
-    let c = if cover == super::Cover::Hard { CLOTH } else { CARD };
-    Vec3::new(c[0], c[1], c[2])
-}

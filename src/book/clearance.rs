@@ -123,7 +123,7 @@ impl Book {
         let n = layout.leaves;
         let mut leaves = vec![1, n.div_ceil(2), n];
         leaves.dedup();
-        let mut instants = motion::instants(&faces.times, self.duration);
+        let mut instants = crate::playback::instants(&faces.times, self.duration);
         for w in faces.times.windows(2) {
             instants.extend((1..=8).map(|i| w[0] + (w[1] - w[0]) * f64::from(i) / 9.0));
         }
@@ -242,28 +242,12 @@ fn leaf_overlap(page: &Page, layout: &Layout, leaf: usize, shown: &[DVec3], angl
         .map(|&p| axle + crate::curl::rotate(offset + p, angle))
         .collect();
     let depth_at = |x: DVec3| blocks.iter().map(|b| -b.signed_distance(x)).fold(-x.z, f64::max);
-    let grid = page.grid();
     let g = page.grid_vertex_count();
     let mut depth = 0.0f64;
-    for face in [0, g] {
-        for j in 0..=grid.rows {
-            for i in 0..=grid.cols {
-                let a = world[face + page.index(i, j) as usize];
-                depth = depth.max(depth_at(a));
-                let mut ends = Vec::with_capacity(3);
-                if i < grid.cols {
-                    ends.push(page.index(i + 1, j));
-                }
-                if j < grid.rows {
-                    ends.push(page.index(i, j + 1));
-                    if i < grid.cols {
-                        ends.push(page.index(i + 1, j + 1));
-                    }
-                }
-                for b in ends {
-                    depth = depth.max(depth_at(0.5 * (a + world[face + b as usize])));
-                }
-            }
+    for face in [&world[..g], &world[g..]] {
+        depth = face.iter().map(|&a| depth_at(a)).fold(depth, f64::max);
+        for (a, b) in page.edges() {
+            depth = depth.max(depth_at(0.5 * (face[a as usize] + face[b as usize])));
         }
     }
     depth

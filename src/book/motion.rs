@@ -16,7 +16,7 @@ use super::layout::Layout;
 use crate::curl::CurlParams;
 use crate::model::mesh::Orientation;
 use crate::page::{Page, PageSize};
-use crate::playback::{Blend, Keyed, PlaybackError, RATE_HZ};
+use crate::playback::{self, Blend, Bracket, Keyed, PlaybackError, RATE_HZ};
 use crate::turn::{Turn, smootherstep};
 use glam::{DVec3, DVec4};
 use std::f64::consts::FRAC_PI_2;
@@ -76,16 +76,6 @@ impl Spin {
     }
 }
 
-/// glTF's `CUBICSPLINE` between two keys `dt` apart: values `v0`, `v1`, out-tangent `b0`
-/// of the first and in-tangent `a1` of the second, at fraction `s` of the way.
-pub(crate) fn hermite(v0: DVec4, b0: DVec4, v1: DVec4, a1: DVec4, dt: f64, s: f64) -> DVec4 {
-    let (s2, s3) = (s * s, s * s * s);
-    (2.0 * s3 - 3.0 * s2 + 1.0) * v0
-        + dt * (s3 - 2.0 * s2 + s) * b0
-        + (-2.0 * s3 + 3.0 * s2) * v1
-        + dt * (s3 - s2) * a1
-}
-
 /// Rotation keys: a quaternion and its rate at every key time, both in seconds.
 pub(crate) struct SpinKeys {
     /// Key times, seconds.
@@ -120,38 +110,27 @@ impl SpinKeys {
     /// normalised.
     pub(crate) fn shown(&self, time: f64) -> DVec4 {
         let f = |v: DVec4| v.as_vec4().as_dvec4();
-        let n = self.times.len();
-        let k = self.times.partition_point(|&t| t <= time).clamp(1, n - 1) - 1;
-        let dt = self.times[k + 1] - self.times[k];
-        let s = ((time - self.times[k]) / dt).clamp(0.0, 1.0);
-        let q = hermite(
-            f(self.values[k]),
-            f(self.rates[k]),
-            f(self.values[k + 1]),
-            f(self.rates[k + 1]),
-            dt,
-            s,
-        );
+        let q = match playback::bracket(&self.times, time) {
+            Bracket::Held(k) => f(self.values[k]),
+            Bracket::Inside { key: k, dt, s } => {
+                let [h00, h10, h01, h11] = playback::hermite(s);
+                h00 * f(self.values[k])
+                    + dt * h10 * f(self.rates[k])
+                    + h01 * f(self.values[k + 1])
+                    + dt * h11 * f(self.rates[k + 1])
+            }
+        };
         q.normalize()
     }
 
-    /// The largest error of the angle shown against `angle(u)`, at [`RATE_HZ`] instants a
-    /// second and halfway between keys.
+    /// The largest error of the angle shown against `angle(u)`, at the playback's
+    /// [`playback::instants`].
     pub(crate) fn angle_error(&self, spin: &Spin, duration: f64, angle: impl Fn(f64) -> f64) -> f64 {
-        instants(&self.times, duration)
+        playback::instants(&self.times, duration)
             .into_iter()
             .map(|time| (spin.angle(self.shown(time)) - angle(time / duration)).abs())
             .fold(0.0, f64::max)
     }
-}
-
-/// The instants playback is measured at: [`RATE_HZ`] a second, ends included, and halfway
-/// between every two keys.
-pub(crate) fn instants(times: &[f64], duration: f64) -> Vec<f64> {
-    let n = ((RATE_HZ * duration).ceil() as usize).max(1);
-    let mut out: Vec<f64> = (0..=n).map(|i| duration * i as f64 / n as f64).collect();
-    out.extend(times.windows(2).map(|w| 0.5 * (w[0] + w[1])));
-    out
 }
 
 /// The share of the playback bound the rotation's keys may take, at the farthest point of a

@@ -1,14 +1,16 @@
 //! A picture of a book at one instant of one of its clips (`pagecurl book -o book.png`),
-//! drawn by the preview's rasterizer from what the asset holds: the leaf's key shapes blended
-//! as its sampler blends them, turned by its rotation keys, every leaf at rest on its stack,
-//! the boards and the spine.
+//! taken as a preview is (the preview's camera, light, palette and rasterizer,
+//! [`crate::preview::camera`]) of what the asset holds: the leaf's key shapes blended as its
+//! sampler blends them, turned by its rotation keys, every leaf at rest on its stack, the
+//! boards and the spine, on a table.
 
 use super::layout::Layout;
 use super::{Book, Pages, Plan, motion};
+use crate::format::palette;
 use crate::model::mesh::Part;
 use crate::playback::Blend;
-use crate::preview::raster::{Canvas, Fragment, Projected};
-use crate::preview::{Picture, SUPERSAMPLE, Texture, View};
+use crate::preview::camera::{Camera, Vertices};
+use crate::preview::{Picture, Texture, View};
 use crate::{Error, Opt, Result};
 use glam::{DVec3, Vec2, Vec3};
 use std::path::Path;
@@ -49,11 +51,6 @@ struct Item<'t> {
     uvs: Vec<Vec2>,
     parts: Vec<Paint<'t>>,
 }
-
-/// Linear colours: paper, its rim, the boards' cloth and soft card, the table.
-const PAPER: Vec3 = Vec3::new(0.86, 0.83, 0.76);
-const RIM: Vec3 = Vec3::new(0.62, 0.58, 0.50);
-const TABLE: Vec3 = Vec3::new(0.30, 0.31, 0.33);
 
 /// The clip and instant a picture shows, checked against the book.
 fn pick(plan: &Plan, picture: &BookPicture) -> Result<(String, f64)> {
@@ -219,9 +216,9 @@ pub fn draw_book(book: &Book, picture: &BookPicture) -> Result<Picture> {
             .into_iter()
             .map(|part| {
                 let (colour, texture) = match part {
-                    Part::Front => (PAPER, print(2 * leaf - 1)),
-                    Part::Back => (PAPER, print(2 * leaf)),
-                    Part::Rim => (RIM, None),
+                    Part::Front => (palette::PICTURE_PAPER, print(2 * leaf - 1)),
+                    Part::Back => (palette::PICTURE_PAPER, print(2 * leaf)),
+                    Part::Rim => (palette::PICTURE_RIM, None),
                 };
                 (mesh.triangles(part).to_vec(), colour, texture)
             })
@@ -244,7 +241,7 @@ pub fn draw_book(book: &Book, picture: &BookPicture) -> Result<Picture> {
             _ => 0.0,
         };
         let (spine_angle, board_angle) = motion::hinges(closing);
-        let cloth = super::boards::cover_colour(book.cover);
+        let cloth = palette::rgb(palette::cover(book.cover == super::Cover::Hard));
         let hinge = mirror(layout.spine_hinge());
         let cover_hinge = mirror(layout.cover_hinge());
         let lay = mirror(DVec3::new(0.0, -m, -t));
@@ -311,113 +308,37 @@ fn board_item<'t>(
     }
 }
 
-/// Draws `items` through a perspective camera that keeps all of them in view.
+/// Draws `items` through a camera that keeps all of them in view, on a table.
 fn render(items: &[Item], picture: &BookPicture) -> Picture {
-    let points: Vec<Vec3> = items.iter().flat_map(|i| i.positions.iter().copied()).collect();
-    let lo = points.iter().fold(Vec3::splat(f32::INFINITY), |a, p| a.min(*p));
-    let hi = points
-        .iter()
-        .fold(Vec3::splat(f32::NEG_INFINITY), |a, p| a.max(*p));
-    let target = 0.5 * (lo + hi);
-    let corners: Vec<Vec3> = (0..8)
-        .map(|k| {
-            Vec3::new(
-                if k & 1 == 0 { lo.x } else { hi.x },
-                if k & 2 == 0 { lo.y } else { hi.y },
-                if k & 4 == 0 { lo.z } else { hi.z },
-            )
-        })
-        .collect();
-    let (az, el) = picture.view.angles();
-    let (az, el) = (az.to_radians() as f32, el.to_radians() as f32);
-    let back = Vec3::new(az.sin() * el.cos(), -az.cos() * el.cos(), el.sin());
-    let forward = -back;
-    let world_up = if el.abs() > 89f32.to_radians() {
-        Vec3::Y
-    } else {
-        Vec3::Z
-    };
-    let right = forward.cross(world_up).normalize();
-    let up = right.cross(forward);
-    let (sw, sh) = (picture.cell.0 * SUPERSAMPLE, picture.cell.1 * SUPERSAMPLE);
-    let focal = 0.5 * sh as f32 / (0.5 * 30f32.to_radians()).tan();
-    let project = |eye: Vec3, centre: Vec2, p: Vec3, normal: Vec3, uv: Vec2| {
-        let d = p - eye;
-        let depth = d.dot(forward);
-        Projected {
-            pixel: Vec2::new(
-                centre.x + focal * d.dot(right) / depth,
-                centre.y - focal * d.dot(up) / depth,
-            ),
-            depth,
-            normal,
-            uv,
-        }
-    };
-    let half = Vec2::new(0.5 * sw as f32, 0.5 * sh as f32);
-    let bounds = |eye: Vec3, centre: Vec2| {
-        corners.iter().fold(
-            (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY)),
-            |(a, b), &c| {
-                let p = project(eye, centre, c, Vec3::Z, Vec2::ZERO).pixel;
-                (a.min(p), b.max(p))
-            },
-        )
-    };
-    let extent = (hi - lo).length();
-    let (mut near, mut far) = (0.6 * extent, 100.0 * extent);
-    let margin = 0.04 * sw.min(sh) as f32;
-    for _ in 0..40 {
-        let mid = 0.5 * (near + far);
-        let (a, b) = bounds(target + back * mid, half);
-        if b.x - a.x <= sw as f32 - 2.0 * margin && b.y - a.y <= sh as f32 - 2.0 * margin {
-            far = mid;
-        } else {
-            near = mid;
-        }
-    }
-    let eye = target + back * far;
-    let (a, b) = bounds(eye, half);
-    let centre = half + half - 0.5 * (a + b);
-    let light = Vec3::new(-0.35, -0.45, 0.82).normalize();
-    let fill = Vec3::new(0.6, 0.2, 0.4).normalize();
-    let shade =
-        |base: Vec3, n: Vec3| base * (0.28 + 0.72 * n.dot(light).max(0.0) + 0.18 * n.dot(fill).max(0.0));
-    let mut canvas = Canvas::new(sw, sh, |y| {
-        Vec3::new(0.80, 0.82, 0.86).lerp(Vec3::new(0.55, 0.57, 0.62), y)
-    });
-    if el > 0.0 {
-        // The table, under everything.
-        let (c, r) = (target, 2.0 * (hi - lo).max_element());
-        let z = lo.z - 1e-4 * r;
-        let q = [
+    let (lo, hi) = items.iter().flat_map(|i| i.positions.iter()).fold(
+        (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+        |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+    );
+    let camera = Camera::fit(picture.view, picture.cell, lo, hi);
+    let mut canvas = camera.canvas();
+    // The table, under everything.
+    let (c, r) = (0.5 * (lo + hi), 2.0 * (hi - lo).max_element());
+    let z = lo.z - 1e-4 * r;
+    camera.ground(
+        &mut canvas,
+        [
             Vec3::new(c.x - r, c.y - r, z),
             Vec3::new(c.x + r, c.y - r, z),
             Vec3::new(c.x + r, c.y + r, z),
             Vec3::new(c.x - r, c.y + r, z),
-        ]
-        .map(|p| project(eye, centre, p, Vec3::Z, Vec2::ZERO));
-        let table = |f: &Fragment| shade(TABLE, f.normal);
-        canvas.triangle([q[0], q[1], q[2]], &table);
-        canvas.triangle([q[0], q[2], q[3]], &table);
-    }
+        ],
+    );
     for item in items {
+        let vertices = Vertices {
+            positions: &item.positions,
+            normals: &item.normals,
+            uvs: &item.uvs,
+        };
         for (triangles, colour, texture) in &item.parts {
-            let paint = |f: &Fragment| shade(texture.map_or(*colour, |t| t.sample(f.uv)), f.normal);
-            for tri in triangles {
-                let v = tri.map(|i| {
-                    let i = i as usize;
-                    project(eye, centre, item.positions[i], item.normals[i], item.uvs[i])
-                });
-                canvas.triangle(v, &paint);
-            }
+            camera.paint(&mut canvas, &vertices, triangles, *colour, *texture);
         }
     }
-    Picture {
-        width: picture.cell.0,
-        height: picture.cell.1,
-        rgb: canvas.downsample_srgb(SUPERSAMPLE),
-    }
+    camera.picture(&canvas)
 }
 
 /// Draws `book` as `picture` says and writes it to `path` (a `.png`), put in place as

@@ -223,37 +223,16 @@ impl Book {
         crate::turn::check(&self.turn, page)?;
         let (turn, size, duration) = (&self.turn, page.size(), self.duration);
         let curl = move |u: f64| motion::curl_at(turn, size, u);
-        let bound = match self.max_error {
-            Some(e) => Bound {
-                stretch: e,
-                position: e,
-            },
-            None => {
-                let default = Bound::default();
-                let floor = keying::floor(page, curl, duration);
-                Bound {
-                    stretch: default.stretch.max(1.5 * keying::least_bound(floor)),
-                    ..default
-                }
-            }
-        };
-        keying::place(page, curl, duration, Blend::Cubic, bound, self.max_targets + 2).map_err(|e| match e {
-            keying::KeyingError::TooManyKeys { reached, .. } => {
-                let (targets, within) = (self.max_targets, bound.stretch);
-                let (stretch, position) = (reached.stretch, reached.position);
-                let least = keying::least_bound(stretch.max(position));
-                Error::InvalidOption {
-                    option: Opt::MaxTargets,
-                    message: message![
-                        "{targets} morph targets do not keep a leaf's playback within {within:e}: the keys placed reach a stretch of {stretch:.2e} and a position error of {position:.2e} page heights; give ",
-                        MaxError,
-                        " {least:.1e} or more, or more ",
-                        MaxTargets
-                    ],
-                }
-            }
-            e => crate::options::fit_error(&e, bound.stretch, self.max_targets),
-        })
+        let (keys, _) = keying::fit(
+            page,
+            curl,
+            duration,
+            Blend::Cubic,
+            self.max_error,
+            self.max_targets,
+            keying::Fitted::Leaf,
+        )?;
+        Ok(keys)
     }
 
     /// Checks the book and computes everything a picture of it needs.

@@ -1,5 +1,6 @@
 //! What the writers and the inspector agree on: the formats, the point caches' headers, the
-//! sidecar's layout, the names of a glTF asset's objects ([`names`]) and the paper's colours.
+//! sidecar's layout, the names of a glTF asset's objects ([`names`]) and the paper's colours
+//! ([`palette`]).
 //!
 //! - PC2 (3ds Max's Point Cache, Blender's Mesh Cache modifier), little-endian: the 12 bytes
 //!   [`PC2_MAGIC`], `i32` version (1), `i32` point count, `f32` start frame, `f32` sample
@@ -10,9 +11,11 @@
 //!   points as `f32` x, y, z.
 
 pub(crate) mod names;
+pub(crate) mod palette;
 pub(crate) mod sidecar;
 
-use crate::model::mesh::Part;
+pub(crate) use palette::part_color;
+
 use crate::{Error, Result};
 use serde::Serialize;
 use std::path::Path;
@@ -117,24 +120,6 @@ pub(crate) fn mdd_header(points: i32, times: impl ExactSizeIterator<Item = f32>)
         out.extend_from_slice(&t.to_be_bytes());
     }
     out
-}
-
-/// Off-white paper, as linear RGBA (sRGB about 245, 241, 232).
-const PAPER_COLOR: [f32; 4] = [0.913, 0.879, 0.807, 1.0];
-/// The edge of a thick page, a shade darker than its faces.
-const RIM_COLOR: [f32; 4] = [0.80, 0.77, 0.70, 1.0];
-/// Under a printed image the paper is white, so that the image shows as it is.
-pub(crate) const PRINTED_COLOR: [f32; 4] = [1.0; 4];
-
-/// The linear RGBA colour of a part of the page (glTF `baseColorFactor`, OBJ `Kd`): white
-/// under a printed image, off-white paper otherwise, its rim a shade darker.
-#[must_use]
-pub(crate) fn part_color(part: Part, printed: bool) -> [f32; 4] {
-    match (part, printed) {
-        (_, true) => PRINTED_COLOR,
-        (Part::Rim, false) => RIM_COLOR,
-        _ => PAPER_COLOR,
-    }
 }
 
 #[cfg(test)]

@@ -23,7 +23,7 @@ pub(crate) fn material(
     roughness: f32,
 ) -> json::Material {
     let color = if texture.is_some() {
-        crate::format::PRINTED_COLOR
+        crate::format::palette::PRINTED
     } else {
         color
     };

@@ -45,9 +45,13 @@ impl FrameMetrics {
     }
 }
 
-/// Edge errors compare every unique triangle edge (along x, along y, and the (+x, +y)
-/// diagonal) with its exact rest length; the wrap angle is the exact one for `params` at the
-/// lower outer corner, where it is largest.
+/// Edge errors compare every unique triangle edge ([`Page::edges`]) with its exact rest
+/// length; the wrap angle is the exact one for `params` at the lower outer corner, where it
+/// is largest.
+///
+/// The edges are walked as slices of whole rows (each row against itself shifted by one
+/// vertex, against the row above, and against the row above shifted by one) rather than
+/// through [`Page::edges`], so that the comparison vectorises: this runs on every frame.
 ///
 /// # Panics
 /// If `positions` does not hold one point per grid vertex.
@@ -105,4 +109,66 @@ fn max_relative_error(a: &[Vec3], b: &[Vec3], rest: f64) -> f64 {
     }
     let tail = a[whole..].iter().zip(&b[whole..]).map(|(p, q)| error(*p, *q));
     f64::from(lanes.into_iter().chain(tail).fold(0.0, f32::max)) / rest
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::page::{Grid, PageSize};
+
+    /// The largest relative edge change over [`Page::edges`], in `f64`, and the kind of the
+    /// edge that has it (0 along x, 1 along y, 2 diagonal).
+    fn by_edges(page: &Page, positions: &[Vec3]) -> (f64, usize) {
+        let rest = page.rest_points();
+        let stride = page.grid().cols + 1;
+        page.edges()
+            .map(|(a, b)| {
+                let (a, b) = (a as usize, b as usize);
+                let length = positions[a].as_dvec3().distance(positions[b].as_dvec3());
+                let at_rest = rest[a].distance(rest[b]);
+                let kind = match b - a {
+                    1 => 0,
+                    d if d == stride as usize => 1,
+                    _ => 2,
+                };
+                ((length - at_rest).abs() / at_rest, kind)
+            })
+            .fold((0.0, 3), |w, e| if e.0 > w.0 { e } else { w })
+    }
+
+    #[test]
+    fn measure_walks_the_pages_edges() {
+        let page = Page::new(PageSize::default(), Grid { cols: 5, rows: 7 }).unwrap();
+        let rest = page.rest_points();
+        let mut seed = 12345u64;
+        let mut next = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut kinds = [0; 3];
+        for _ in 0..60 {
+            // Each vertex moved by its own few tenths of a millimetre: the worst edge is a
+            // different one, of each kind in turn.
+            let positions: Vec<Vec3> = rest
+                .iter()
+                .map(|p| {
+                    Vec3::new(
+                        (p.x + 4e-4 * next()) as f32,
+                        (p.y + 4e-4 * next()) as f32,
+                        (4e-4 * next()) as f32,
+                    )
+                })
+                .collect();
+            let (want, kind) = by_edges(&page, &positions);
+            kinds[kind] += 1;
+            let got = measure(&page, &positions, CurlParams::REST).max_edge_error;
+            assert!(
+                (got - want).abs() <= 1e-4 * want,
+                "{got} vs {want} (edge kind {kind})"
+            );
+        }
+        assert!(kinds.iter().all(|&k| k > 0), "worst edges by kind: {kinds:?}");
+    }
 }

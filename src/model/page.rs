@@ -406,6 +406,31 @@ impl Page {
         out
     }
 
+    /// The far ends `(column, row)` of the grid edges leaving vertex (i, j): towards its right
+    /// (+x), up (+y) and diagonal (+x, +y) neighbours, those the grid has. Over every vertex,
+    /// these are the unique edges of the page's triangles, each once.
+    ///
+    /// See also [`Page::edges`].
+    #[inline]
+    pub fn edges_from(&self, i: u32, j: u32) -> impl Iterator<Item = (u32, u32)> + use<> {
+        let Grid { cols, rows } = self.grid;
+        [(i + 1, j), (i, j + 1), (i + 1, j + 1)]
+            .into_iter()
+            .filter(move |&(a, b)| a <= cols && b <= rows)
+    }
+
+    /// Every unique edge of one side's triangles, as pairs of grid vertex indices: vertex by
+    /// vertex in index order, each with its [`Page::edges_from`].
+    pub fn edges(&self) -> impl Iterator<Item = (u32, u32)> + use<> {
+        let page = *self;
+        (0..=page.grid.rows).flat_map(move |j| {
+            (0..=page.grid.cols).flat_map(move |i| {
+                let here = page.index(i, j);
+                page.edges_from(i, j).map(move |(a, b)| (here, page.index(a, b)))
+            })
+        })
+    }
+
     /// Triangles of the two-sided mesh, counter-clockwise seen from outside their side: the
     /// front's first (indices into the front copy), then the back's (into the back copy).
     #[must_use]
@@ -451,32 +476,18 @@ mod tests {
         .unwrap()
     }
 
-    /// The edges `sample::measure` measures: along x, along y, and each quad's (+x, +y)
-    /// diagonal, as pairs of grid vertex indices.
-    fn measured_edges(p: &Page) -> impl Iterator<Item = (u32, u32)> + '_ {
-        let (cols, rows) = (p.grid.cols, p.grid.rows);
-        (0..=rows).flat_map(move |j| {
-            (0..=cols).flat_map(move |i| {
-                let here = p.index(i, j);
-                let right = (i < cols).then(|| (here, p.index(i + 1, j)));
-                let up = (j < rows).then(|| (here, p.index(i, j + 1)));
-                let diag = (i < cols && j < rows).then(|| (here, p.index(i + 1, j + 1)));
-                [right, up, diag].into_iter().flatten()
-            })
-        })
-    }
-
     #[test]
     fn counts_agree_with_buffers() {
         let p = page();
         assert_eq!(p.rest_points().len(), 20);
         assert_eq!(p.vertex_count(), 40);
         assert_eq!(p.triangles().len(), p.triangle_count());
-        // Every triangle edge is one that `sample::measure` measures.
+        // Every triangle edge is one of the page's edges, each listed once.
         let g = p.grid_vertex_count() as u32;
-        let edges: std::collections::HashSet<(u32, u32)> = measured_edges(&p).collect();
+        let edges: std::collections::HashSet<(u32, u32)> = p.edges().collect();
         // 3 × 5 horizontal, 4 × 4 vertical, 3 × 4 diagonal.
         assert_eq!(edges.len(), 15 + 16 + 12);
+        assert_eq!(p.edges().count(), edges.len());
         for t in p.triangles() {
             for k in 0..3 {
                 let (a, b) = (t[k] % g, t[(k + 1) % 3] % g);

@@ -107,6 +107,113 @@ pub fn least_bound(e: f64) -> f64 {
     (b / scale).ceil() * scale
 }
 
+/// The bound keys are placed within for a requested `max_error` (stretch and position
+/// alike): with none, [`Bound::default`], its stretch raised to 1.5 × [`least_bound`] of the
+/// grid's [`floor`] on a grid too coarse for it.
+#[must_use]
+pub fn bound_for(
+    page: &Page,
+    params: impl Fn(f64) -> CurlParams,
+    duration: f64,
+    max_error: Option<f64>,
+) -> Bound {
+    match max_error {
+        Some(e) => Bound {
+            stretch: e,
+            position: e,
+        },
+        None => {
+            let default = Bound::default();
+            Bound {
+                stretch: default
+                    .stretch
+                    .max(1.5 * least_bound(floor(page, params, duration))),
+                ..default
+            }
+        }
+    }
+}
+
+/// What keys are fitted for, which decides how many morph targets they take and how a
+/// refusal reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Fitted {
+    /// A page's export: its first key is the base shape, every other a morph target.
+    Page,
+    /// A book's leaf: its first and last keys are both the flat page, the base shape.
+    Leaf,
+}
+
+/// [`place`] within the bound `max_error` asks for ([`bound_for`]), with at most
+/// `max_targets` morph targets for `what`: the key times, and the bound they keep.
+///
+/// # Errors
+/// [`crate::Error::InvalidOption`] naming what would be met, if no keys meet the bound.
+pub(crate) fn fit(
+    page: &Page,
+    params: impl Fn(f64) -> CurlParams + Copy + Sync,
+    duration: f64,
+    blend: Blend,
+    max_error: Option<f64>,
+    max_targets: usize,
+    what: Fitted,
+) -> crate::Result<(Vec<f64>, Bound)> {
+    let bound = bound_for(page, params, duration, max_error);
+    let base_keys = match what {
+        Fitted::Page => 1,
+        Fitted::Leaf => 2,
+    };
+    match place(page, params, duration, blend, bound, max_targets + base_keys) {
+        Ok(keys) => Ok((keys, bound)),
+        Err(e) => Err(fit_error(&e, bound.stretch, max_targets, what)),
+    }
+}
+
+/// The refusal of a bound that keys cannot meet, naming what would be met.
+fn fit_error(e: &KeyingError, max_error: f64, max_targets: usize, what: Fitted) -> crate::Error {
+    use crate::Opt;
+    use crate::options::opt::message;
+    match e {
+        KeyingError::BelowFloor { floor } => {
+            let least = least_bound(*floor);
+            crate::Error::InvalidOption {
+                option: Opt::MaxError,
+                message: message![
+                    "{max_error:e} is not above what the keyframes themselves have: flat triangles on the curled page change its edges by up to {floor:.2e} on this grid (their chord error), whatever the keys; give ",
+                    MaxError,
+                    " {least:.1e} or more, or a finer ",
+                    Grid
+                ],
+            }
+        }
+        KeyingError::TooManyKeys { reached, .. } => {
+            let (stretch, position) = (reached.stretch, reached.position);
+            let least = least_bound(stretch.max(position));
+            let message = match what {
+                Fitted::Page => message![
+                    "{max_targets} morph targets do not keep playback within {max_error:e}: the keys placed reach a stretch of {stretch:.2e} and a position error of {position:.2e} page heights; give ",
+                    MaxError,
+                    " {least:.1e} or more, more ",
+                    MaxTargets,
+                    ", or ",
+                    Frames,
+                    " N for evenly spaced keys"
+                ],
+                Fitted::Leaf => message![
+                    "{max_targets} morph targets do not keep a leaf's playback within {max_error:e}: the keys placed reach a stretch of {stretch:.2e} and a position error of {position:.2e} page heights; give ",
+                    MaxError,
+                    " {least:.1e} or more, or more ",
+                    MaxTargets
+                ],
+            };
+            crate::Error::InvalidOption {
+                option: Opt::MaxTargets,
+                message,
+            }
+        }
+    }
+}
+
 /// Key times (turn time, 0 to 1, both included) for the turn `params` on `page`, played over
 /// `duration` seconds with `blend`, such that playback stays within `bound` at every instant
 /// checked; at most `max_keys` (at least 2) of them.

@@ -43,32 +43,78 @@ pub enum Blend {
     Cubic,
 }
 
+/// Where a sampler stands at `time` among keys at `times` (strictly increasing, one at
+/// least): glTF's rule, the same for every interpolation and every sampler the writers
+/// write (morph weights and rotations alike).
+///
+/// See also [`hermite`], [`weights`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Bracket {
+    /// At or before the first key, at or after the last, or the only key: its value holds.
+    Held(usize),
+    /// Inside the interval from key `key` to the next, which lasts `dt` seconds, a fraction
+    /// `s` (0 ≤ s < 1) of the way through it.
+    Inside {
+        /// The interval's first key.
+        key: usize,
+        /// The interval's length, seconds.
+        dt: f64,
+        /// How far through the interval `time` is.
+        s: f64,
+    },
+}
+
+/// [`Bracket`] of `time` among `times`.
+///
+/// # Panics
+/// If `times` is empty.
+#[must_use]
+pub fn bracket(times: &[f64], time: f64) -> Bracket {
+    let last = times.len() - 1;
+    match time {
+        _ if last == 0 || time <= times[0] => Bracket::Held(0),
+        _ if time >= times[last] => Bracket::Held(last),
+        _ => {
+            // The key interval [t_k, t_{k+1}) holding `time`.
+            let key = times.partition_point(|&t| t <= time) - 1;
+            let dt = times[key + 1] - times[key];
+            let s = (time - times[key]) / dt;
+            Bracket::Inside { key, dt, s }
+        }
+    }
+}
+
+/// glTF's `CUBICSPLINE` basis at fraction `s` of a key interval: the weights of the first
+/// key's value, of its out-tangent times the interval's length, of the second key's value
+/// and of its in-tangent times the length.
+#[inline]
+#[must_use]
+pub fn hermite(s: f64) -> [f64; 4] {
+    let (s2, s3) = (s * s, s * s * s);
+    [
+        2.0 * s3 - 3.0 * s2 + 1.0,
+        s3 - 2.0 * s2 + s,
+        -2.0 * s3 + 3.0 * s2,
+        s3 - s2,
+    ]
+}
+
 /// The weight of each key's shape at `time` (seconds), as glTF's sampler gives them for
 /// one-hot keys at `times` (strictly increasing): at most four `(key, weight)` pairs, whose
-/// weights sum to 1. Before the first key and after the last, the end key's shape.
+/// weights sum to 1. Before the first key and after the last, the end key's shape
+/// ([`bracket`]).
 #[must_use]
 pub fn weights(times: &[f64], blend: Blend, time: f64) -> Vec<(usize, f64)> {
-    let n = times.len();
-    assert!(n >= 1, "at least one key");
-    if n == 1 || time <= times[0] {
-        return vec![(0, 1.0)];
-    }
-    if time >= times[n - 1] {
-        return vec![(n - 1, 1.0)];
-    }
-    // The key interval [t_k, t_{k+1}) holding `time`.
-    let k = times.partition_point(|&t| t <= time) - 1;
-    let dt = times[k + 1] - times[k];
-    let s = (time - times[k]) / dt;
+    assert!(!times.is_empty(), "at least one key");
+    let (k, dt, s) = match bracket(times, time) {
+        Bracket::Held(k) => return vec![(k, 1.0)],
+        Bracket::Inside { key, dt, s } => (key, dt, s),
+    };
     match blend {
         Blend::Step => vec![(k, 1.0)],
         Blend::Linear => vec![(k, 1.0 - s), (k + 1, s)],
         Blend::Cubic => {
-            let (s2, s3) = (s * s, s * s * s);
-            let h00 = 2.0 * s3 - 3.0 * s2 + 1.0;
-            let h10 = s3 - 2.0 * s2 + s;
-            let h01 = -2.0 * s3 + 3.0 * s2;
-            let h11 = s3 - s2;
+            let [h00, h10, h01, h11] = hermite(s);
             let mut out: Vec<(usize, f64)> = vec![(k, h00), (k + 1, h01)];
             for (key, h) in [(k, h10), (k + 1, h11)] {
                 for (i, c) in tangent(times, key) {
@@ -78,6 +124,16 @@ pub fn weights(times: &[f64], blend: Blend, time: f64) -> Vec<(usize, f64)> {
             merge(out)
         }
     }
+}
+
+/// The instants a playback of keys at `times` is measured at, over `duration` seconds:
+/// [`RATE_HZ`] a second (the first and last included), then halfway between every two keys.
+#[must_use]
+pub fn instants(times: &[f64], duration: f64) -> Vec<f64> {
+    let n = ((RATE_HZ * duration).ceil() as usize).max(1);
+    let mut out: Vec<f64> = (0..=n).map(|i| duration * i as f64 / n as f64).collect();
+    out.extend(times.windows(2).map(|w| 0.5 * (w[0] + w[1])));
+    out
 }
 
 /// Keys on either side of key k whose shapes make its tangent: five keys in all where there
@@ -322,17 +378,14 @@ impl<'a, F: Fn(f64) -> CurlParams> Keyed<'a, F> {
             .reduce(PlaybackError::default, PlaybackError::worst)
     }
 
-    /// What a player shows over the whole playback, against the exact turn: at [`RATE_HZ`]
-    /// instants a second (the first and last included) and halfway between every two keys.
+    /// What a player shows over the whole playback, against the exact turn, at the
+    /// [`instants`] of its keys.
     #[must_use]
     pub fn playback_error(&self, blend: Blend) -> PlaybackError
     where
         F: Sync,
     {
-        let n = ((RATE_HZ * self.duration).ceil() as usize).max(1);
-        let mut times: Vec<f64> = (0..=n).map(|i| self.duration * i as f64 / n as f64).collect();
-        times.extend(self.times.windows(2).map(|w| 0.5 * (w[0] + w[1])));
-        self.error_par(blend, &times)
+        self.error_par(blend, &instants(&self.times, self.duration))
     }
 
     /// The playback error over the key interval starting at key `k`, at `samples` instants
@@ -349,8 +402,7 @@ impl<'a, F: Fn(f64) -> CurlParams> Keyed<'a, F> {
 
 /// The probed vertices' rest positions, their grid indices and their grid edges: every grid
 /// vertex on a grid of up to `most` vertices, else the vertices on every s-th column and row (and the last),
-/// each with the three grid edges leaving it (along x, along y and the (+x, +y) diagonal: the
-/// unique edges of the page's triangles), their far ends probed too.
+/// each with the grid edges leaving it ([`Page::edges_from`]), their far ends probed too.
 fn probe(page: &Page, most: usize) -> (Vec<DVec2>, Vec<u32>, Vec<Edge>) {
     let grid = page.grid();
     let all = page.rest_points();
@@ -380,17 +432,7 @@ fn probe(page: &Page, most: usize) -> (Vec<DVec2>, Vec<u32>, Vec<Edge>) {
     for &j in &rows {
         for &i in &cols {
             let a = id(i, j, &mut rest);
-            let mut ends = Vec::with_capacity(3);
-            if i < grid.cols {
-                ends.push((i + 1, j));
-            }
-            if j < grid.rows {
-                ends.push((i, j + 1));
-                if i < grid.cols {
-                    ends.push((i + 1, j + 1));
-                }
-            }
-            for (bi, bj) in ends {
+            for (bi, bj) in page.edges_from(i, j) {
                 let b = id(bi, bj, &mut rest);
                 edges.push((a, b, rest[a].distance(rest[b])));
             }
@@ -443,6 +485,20 @@ mod tests {
         assert_eq!(tenth.iter().map(|p| p.0).collect::<Vec<_>>(), [3, 4]);
         assert!((tenth[1].1 - 0.1).abs() < 1e-12, "{tenth:?}");
         assert_eq!(weights(&times, Blend::Step, 0.29), vec![(1, 1.0)]);
+    }
+
+    #[test]
+    fn the_bracket_holds_the_end_keys_and_finds_the_interval_inside() {
+        let times = [0.0, 0.25, 1.0];
+        assert_eq!(bracket(&times, -1.0), Bracket::Held(0));
+        assert_eq!(bracket(&times, 0.0), Bracket::Held(0));
+        assert_eq!(bracket(&times, 1.0), Bracket::Held(2));
+        assert_eq!(bracket(&times, 7.0), Bracket::Held(2));
+        assert_eq!(bracket(&[0.5], 0.7), Bracket::Held(0));
+        let inside = |key, dt, s| Bracket::Inside { key, dt, s };
+        assert_eq!(bracket(&times, 0.25), inside(1, 0.75, 0.0));
+        assert_eq!(bracket(&times, 0.125), inside(0, 0.25, 0.5));
+        assert_eq!(bracket(&times, 0.625), inside(1, 0.75, 0.5));
     }
 
     #[test]

@@ -213,26 +213,18 @@ impl Options {
         let (size, reverse) = (page.size(), self.reverse);
         let turn = &self.turn;
         let params = move |u: f64| turn.params(if reverse { 1.0 - u } else { u }, size);
-        let bound = match max_error {
-            Some(e) => crate::keying::Bound {
-                stretch: e,
-                position: e,
-            },
-            None => {
-                let default = crate::keying::Bound::default();
-                let floor = crate::keying::floor(&page, params, self.duration());
-                crate::keying::Bound {
-                    stretch: default.stretch.max(1.5 * crate::keying::least_bound(floor)),
-                    ..default
-                }
-            }
-        };
-        let max_error = bound.stretch;
         let blend = self.interpolation.blend();
-        let keys = crate::keying::place(&page, params, self.duration(), blend, bound, max_targets + 1)
-            .map_err(|e| fit_error(&e, max_error, max_targets))?;
-        let animation =
-            Animation::keyed(page, &self.turn, &keys, self.duration(), self.reverse)?.placed_for(max_error);
+        let (keys, bound) = crate::keying::fit(
+            &page,
+            params,
+            self.duration(),
+            blend,
+            max_error,
+            max_targets,
+            crate::keying::Fitted::Page,
+        )?;
+        let animation = Animation::keyed(page, &self.turn, &keys, self.duration(), self.reverse)?
+            .placed_for(bound.stretch);
         self.check_thickness(&animation)?;
         Ok(animation)
     }
@@ -308,40 +300,4 @@ pub(crate) fn check_fit(max_error: Option<f64>, max_targets: usize) -> Result<()
         ));
     }
     Ok(())
-}
-
-/// The refusal of a bound that keys cannot meet, naming what would be met.
-pub(crate) fn fit_error(e: &crate::keying::KeyingError, max_error: f64, max_targets: usize) -> crate::Error {
-    use crate::keying::{KeyingError, least_bound};
-    use crate::options::opt::message;
-    match e {
-        KeyingError::BelowFloor { floor } => {
-            let least = least_bound(*floor);
-            crate::Error::InvalidOption {
-                option: crate::Opt::MaxError,
-                message: message![
-                    "{max_error:e} is not above what the keyframes themselves have: flat triangles on the curled page change its edges by up to {floor:.2e} on this grid (their chord error), whatever the keys; give ",
-                    MaxError,
-                    " {least:.1e} or more, or a finer ",
-                    Grid
-                ],
-            }
-        }
-        KeyingError::TooManyKeys { reached, .. } => {
-            let (stretch, position) = (reached.stretch, reached.position);
-            let least = least_bound(stretch.max(position));
-            crate::Error::InvalidOption {
-                option: crate::Opt::MaxTargets,
-                message: message![
-                    "{max_targets} morph targets do not keep playback within {max_error:e}: the keys placed reach a stretch of {stretch:.2e} and a position error of {position:.2e} page heights; give ",
-                    MaxError,
-                    " {least:.1e} or more, more ",
-                    MaxTargets,
-                    ", or ",
-                    Frames,
-                    " N for evenly spaced keys"
-                ],
-            }
-        }
-    }
 }

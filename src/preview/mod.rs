@@ -14,6 +14,7 @@
 //! book), whatever `--orientation` the export would use: orientation only changes how a file
 //! stores the same book. See [`View`].
 
+pub(crate) mod camera;
 mod font;
 pub(crate) mod raster;
 
@@ -21,8 +22,9 @@ use crate::model::frame::FrameBuf;
 use crate::model::mesh::{MeshLayout, Part};
 use crate::options::Options;
 use crate::{Error, Opt, Result};
+use camera::{Camera, Vertices};
 use glam::{Vec2, Vec3};
-use raster::{Canvas, Fragment, Projected, srgb8_to_linear};
+use raster::srgb8_to_linear;
 use std::path::{Path, PathBuf};
 
 /// Where the camera looks at the book from.
@@ -298,7 +300,16 @@ pub fn render_frames(options: &Options, preview: &Preview) -> Result<Vec<Picture
     let layout = options.layout(&animation);
     let prints = Prints::load(options)?;
     let uvs: Vec<Vec2> = layout.uvs().into_iter().map(Vec2::from).collect();
-    let camera = Camera::new(&animation, preview);
+    let size = animation.page().size();
+    let page = (size.width as f32, size.height as f32);
+    // The turn sweeps a half cylinder over the binding: x in [−W, W], y in [0, H],
+    // z in [0, W]. The camera keeps all of that box in view in every frame.
+    let camera = Camera::fit(
+        preview.view,
+        preview.cell,
+        Vec3::new(-page.0, 0.0, 0.0),
+        Vec3::new(page.0, page.1, page.0),
+    );
     let n = layout.vertex_count();
     let (mut positions, mut normals) = (vec![Vec3::ZERO; n], vec![Vec3::ZERO; n]);
     let mut frame = FrameBuf::default();
@@ -311,7 +322,12 @@ pub fn render_frames(options: &Options, preview: &Preview) -> Result<Vec<Picture
             *p = to_page(*p);
             *nrm = to_page(*nrm);
         }
-        pictures.push(camera.draw(&layout, &positions, &normals, &uvs, &prints));
+        let vertices = Vertices {
+            positions: &positions,
+            normals: &normals,
+            uvs: &uvs,
+        };
+        pictures.push(draw(&camera, page, &layout, &vertices, &prints));
     }
     Ok(pictures)
 }
@@ -398,180 +414,45 @@ impl Texture {
     }
 }
 
-/// Plain paper, the rim a little darker (linear RGB).
-const PAPER: Vec3 = Vec3::new(0.86, 0.83, 0.76);
-const RIM: Vec3 = Vec3::new(0.62, 0.58, 0.50);
-const BED: Vec3 = Vec3::new(0.30, 0.31, 0.33);
-
-/// A perspective camera fitted to the whole turn.
-struct Camera {
-    eye: Vec3,
-    right: Vec3,
-    up: Vec3,
-    forward: Vec3,
-    /// Pixels per unit of tan(angle off axis).
-    focal: f32,
-    centre: Vec2,
-    size: (u32, u32),
-    /// The page's width and height, for the bed.
+/// One frame of the page (`vertices`, page frame) on the resting pages of a book of pages
+/// `page` (width, height) wide and high, through `camera`.
+fn draw(
+    camera: &Camera,
     page: (f32, f32),
-    bed: bool,
-    light: Vec3,
-    fill: Vec3,
-}
-
-impl Camera {
-    fn new(animation: &crate::motion::sample::Animation, preview: &Preview) -> Camera {
-        let size = animation.page().size();
-        let (w, h) = (size.width as f32, size.height as f32);
-        // The turn sweeps a half cylinder over the binding: x in [−W, W], y in [0, H],
-        // z in [0, W]. The camera keeps all of that box in view in every frame.
-        let corners: Vec<Vec3> = (0..8)
-            .map(|k| {
-                Vec3::new(
-                    if k & 1 == 0 { -w } else { w },
-                    if k & 2 == 0 { 0.0 } else { h },
-                    if k & 4 == 0 { 0.0 } else { w },
-                )
-            })
-            .collect();
-        let target = Vec3::new(0.0, 0.5 * h, 0.5 * w);
-        let (az, el) = preview.view.angles();
-        let (az, el) = (az.to_radians() as f32, el.to_radians() as f32);
-        // From the target towards the eye: azimuth 0 is in front of the bottom edge (−y).
-        let back = Vec3::new(az.sin() * el.cos(), -az.cos() * el.cos(), el.sin());
-        let forward = -back;
-        // Screen up: the book's up (+z), or the page's top (+y) looking straight down or up.
-        let world_up = if el.abs() > 89f32.to_radians() {
-            Vec3::Y
+    layout: &MeshLayout,
+    vertices: &Vertices,
+    prints: &Prints,
+) -> Picture {
+    use crate::format::palette;
+    let mut canvas = camera.canvas();
+    // The resting pages, both sides of the binding, a hair below the page.
+    let (w, h) = page;
+    let z = -2e-3 * h;
+    camera.ground(
+        &mut canvas,
+        [
+            Vec3::new(-w, 0.0, z),
+            Vec3::new(w, 0.0, z),
+            Vec3::new(w, h, z),
+            Vec3::new(-w, h, z),
+        ],
+    );
+    for part in layout.parts() {
+        let colour = if part == Part::Rim {
+            palette::PICTURE_RIM
         } else {
-            Vec3::Z
+            palette::PICTURE_PAPER
         };
-        let right = forward.cross(world_up).normalize();
-        let up = right.cross(forward);
-        let (cw, ch) = preview.cell;
-        let (sw, sh) = (cw * SUPERSAMPLE, ch * SUPERSAMPLE);
-        let fov = 30f32.to_radians();
-        let focal = 0.5 * sh as f32 / (0.5 * fov).tan();
-        let mut camera = Camera {
-            eye: target,
-            right,
-            up,
-            forward,
-            focal,
-            centre: Vec2::new(0.5 * sw as f32, 0.5 * sh as f32),
-            size: (sw, sh),
-            page: (w, h),
-            bed: el > 0.0,
-            light: Vec3::new(-0.35, -0.45, 0.82).normalize(),
-            fill: Vec3::new(0.6, 0.2, 0.4).normalize(),
-        };
-        // The nearest distance at which the box's projection fits in 92% of the picture,
-        // by bisection (the projection shrinks as the camera backs away), then the picture
-        // centred on the box.
-        let extent = Vec3::new(w, 0.5 * h, 0.5 * w).length();
-        let fits = |camera: &Camera| {
-            let (lo, hi) = camera.bounds(&corners);
-            let margin = 0.04 * sw.min(sh) as f32;
-            hi.x - lo.x <= sw as f32 - 2.0 * margin && hi.y - lo.y <= sh as f32 - 2.0 * margin
-        };
-        let (mut near, mut far) = (1.01 * extent, 100.0 * extent);
-        for _ in 0..40 {
-            let mid = 0.5 * (near + far);
-            camera.eye = target + back * mid;
-            if fits(&camera) {
-                far = mid;
-            } else {
-                near = mid;
-            }
-        }
-        camera.eye = target + back * far;
-        let (lo, hi) = camera.bounds(&corners);
-        camera.centre += Vec2::new(0.5 * sw as f32, 0.5 * sh as f32) - 0.5 * (lo + hi);
-        camera
-    }
-
-    /// The pixel bounding box of `points`.
-    fn bounds(&self, points: &[Vec3]) -> (Vec2, Vec2) {
-        points
-            .iter()
-            .map(|&p| self.project(p, Vec3::Z, Vec2::ZERO).pixel)
-            .fold(
-                (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY)),
-                |(lo, hi), p| (lo.min(p), hi.max(p)),
-            )
-    }
-
-    fn project(&self, p: Vec3, normal: Vec3, uv: Vec2) -> Projected {
-        let d = p - self.eye;
-        let depth = d.dot(self.forward);
-        let pixel = Vec2::new(
-            self.centre.x + self.focal * d.dot(self.right) / depth,
-            self.centre.y - self.focal * d.dot(self.up) / depth,
+        // Counter-clockwise seen from outside: on screen too, when it faces the camera.
+        camera.paint(
+            &mut canvas,
+            vertices,
+            layout.triangles(part),
+            colour,
+            prints.of(part),
         );
-        Projected {
-            pixel,
-            depth,
-            normal,
-            uv,
-        }
     }
-
-    fn shade(&self, base: Vec3, normal: Vec3) -> Vec3 {
-        // Lit on the side the camera sees (back faces are culled, so that is the normal's).
-        let key = normal.dot(self.light).max(0.0);
-        let fill = normal.dot(self.fill).max(0.0);
-        base * (0.28 + 0.72 * key + 0.18 * fill)
-    }
-
-    fn draw(
-        &self,
-        layout: &MeshLayout,
-        positions: &[Vec3],
-        normals: &[Vec3],
-        uvs: &[Vec2],
-        prints: &Prints,
-    ) -> Picture {
-        let mut canvas = Canvas::new(self.size.0, self.size.1, |y| {
-            Vec3::new(0.80, 0.82, 0.86).lerp(Vec3::new(0.55, 0.57, 0.62), y)
-        });
-        if self.bed {
-            // The resting pages, both sides of the binding, a hair below the page.
-            let (w, h) = self.page;
-            let z = -2e-3 * h;
-            let corners = [
-                Vec3::new(-w, 0.0, z),
-                Vec3::new(w, 0.0, z),
-                Vec3::new(w, h, z),
-                Vec3::new(-w, h, z),
-            ];
-            let v = corners.map(|c| self.project(c, Vec3::Z, Vec2::ZERO));
-            let shade = |f: &Fragment| self.shade(BED, f.normal);
-            canvas.triangle([v[0], v[1], v[2]], &shade);
-            canvas.triangle([v[0], v[2], v[3]], &shade);
-        }
-        for part in layout.parts() {
-            let texture = prints.of(part);
-            let colour = if part == Part::Rim { RIM } else { PAPER };
-            let shade = |f: &Fragment| {
-                let base = texture.map_or(colour, |t| t.sample(f.uv));
-                self.shade(base, f.normal)
-            };
-            for tri in layout.triangles(part) {
-                let v = tri.map(|i| {
-                    let i = i as usize;
-                    self.project(positions[i], normals[i], uvs[i])
-                });
-                // Counter-clockwise seen from outside: on screen too, when it faces the camera.
-                canvas.triangle(v, &shade);
-            }
-        }
-        Picture {
-            width: self.size.0 / SUPERSAMPLE,
-            height: self.size.1 / SUPERSAMPLE,
-            rgb: canvas.downsample_srgb(SUPERSAMPLE),
-        }
-    }
+    camera.picture(&canvas)
 }
 
 /// Writes `pictures` as one PNG, or as an animated PNG at `fps` when `fps` is given.

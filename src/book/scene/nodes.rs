@@ -379,16 +379,10 @@ fn covers(b: &mut Builder, clips: &mut Vec<Clip>) -> [gj::Index<gj::Node>; 2] {
     let (layout, book) = (&plan.layout, plan.book);
     let t = layout.board;
     let hard = book.cover == Cover::Hard;
-    let cover_color = if hard {
-        super::super::boards::CLOTH
-    } else {
-        super::super::boards::CARD
-    };
-    let cover_rim = if hard {
-        super::super::boards::CLOTH
-    } else {
-        crate::format::part_color(Part::Rim, false)
-    };
+    let (cover_color, cover_rim) = (
+        crate::format::palette::cover(hard),
+        crate::format::palette::cover_edge(hard),
+    );
     let plain = b
         .root
         .push(material(names::COVER.into(), cover_color, None, COVER_ROUGHNESS));

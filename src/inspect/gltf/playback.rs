@@ -2,6 +2,13 @@
 //! specification defines STEP, LINEAR and CUBICSPLINE, at [`RATE_HZ`] instants a second and
 //! halfway between every two keys, and each mesh shown measured as the frames are (its edges
 //! against frame 0's, the paper's for a page in pagecurl's layout).
+//!
+//! The sampler here is the inspector's own, on purpose: it reads the keys, tangents and
+//! interpolation the file holds and evaluates them from the specification's formulas, without
+//! the writers' model of the same sampler ([`crate::playback::weights`], which computes what
+//! the writers mean to store). A mistake in that model then shows here as a difference
+//! between what a file says and what it plays, rather than being repeated on both sides; only
+//! the rate of instants ([`RATE_HZ`]) is shared, so that both measure at the same instants.
 
 use super::super::measure::{self, Frames};
 use super::super::report::PlaybackReport;
