@@ -262,7 +262,9 @@ def run(args, checks):
     material_names = [doc["materials"][p["material"]]["name"] for p in primitives]
     thickness = float((meta.get("page") or {}).get("thickness", 0.0))
     want_slots = ["paper front", "paper back"] + (["paper rim"] if thickness > 0 else [])
-    checks.record("glb primitives' materials are the parts of the page", material_names == want_slots,
+    # Under a print a part's material also names its image: `paper front 3fa2c91e`.
+    parts = [" ".join(n.split(" ")[:2]) for n in material_names]
+    checks.record("glb primitives' materials are the parts of the page", parts == want_slots,
                   f"{material_names} (extras thickness {thickness:g} m)")
     images = pc.check_slots_and_images(checks, obj, material_names, args.expect_prints, "glb")
     counts = numpy.bincount([p.material_index for p in obj.data.polygons], minlength=len(primitives))

@@ -295,8 +295,10 @@ export function paperOf(ref) {
   const page = ref.extras?.page ?? {};
   const problems = [];
   const grid = (page.cols + 1) * (page.rows + 1);
-  const front = ref.primitives.findIndex((p) => p.material === 'paper front');
-  const back = ref.primitives.findIndex((p) => p.material === 'paper back');
+  // A part's material is `paper front`, or `paper front 3fa2c91e` under a print.
+  const part = (name) => (p) => p.material === `paper ${name}` || p.material?.startsWith(`paper ${name} `);
+  const front = ref.primitives.findIndex(part('front'));
+  const back = ref.primitives.findIndex(part('back'));
   if (!(grid > 0) || front < 0 || back < 0) {
     problems.push(`no grid size in extras.pagecurl.page or no front and back primitives`);
     return { grid: 0, problems };

@@ -107,7 +107,9 @@ class Paper:
         mesh = doc["meshes"][0]
         names = [(doc.get("materials") or [])[p["material"]].get("name") if "material" in p else None
                  for p in mesh["primitives"]]
-        front = mesh["primitives"][names.index("paper front") if "paper front" in names else 0]
+        # A part's material is `paper front`, or `paper front 3fa2c91e` under a print.
+        fronts = [i for i, n in enumerate(names) if n and (n == "paper front" or n.startswith("paper front "))]
+        front = mesh["primitives"][fronts[0] if fronts else 0]
         tri = exact.gltf.accessor(front["indices"])[:, 0].astype(numpy.int64).reshape(-1, 3)
         if tri.max() >= self.grid:
             raise ValueError(f"the reference's front face uses vertex {tri.max()}, past its grid's {self.grid}")

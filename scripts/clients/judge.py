@@ -128,7 +128,8 @@ def roles(scene, parts):
         name = scene.material_name(scene.nodes[node]["mesh"], prim) or ""
         node_name = scene.names[node] or ""
         for r in ("front", "back", "rim"):
-            if name == f"paper {r}" or node_name.endswith(f" {r}"):
+            # `paper front`, or `paper front 3fa2c91e` under a print.
+            if name == f"paper {r}" or name.startswith(f"paper {r} ") or node_name.endswith(f" {r}"):
                 return r
         return None
     named = {role(*p): p for p in parts}

@@ -4,6 +4,12 @@
 //! Labels are 1-based and zero-padded to at least four digits, more when there are more
 //! ([`frame_label`]).
 //!
+//! Materials are named by their look, so that two assets imported into one project (Godot,
+//! Unity and Unreal import materials by name) never take each other's: plain paper `paper
+//! front`, `paper back`, `paper rim` (the same look in every asset); a print's material its
+//! name and its image's fingerprint ([`printed_material`]: `paper front 3fa2c91e`); the
+//! covers `cloth cover` or `card cover` and their edges `… edge`.
+//!
 //! A page's turn: scene `book`, node and mesh `page`, clip `turn`; materials `paper front`,
 //! `paper back`, `paper rim`; a print's image and texture `page front` (`page back`); the
 //! morph targets `key_0002` … (key 1 is the base shape), in `mesh.extras.targetNames`.
@@ -14,9 +20,9 @@
 //! `spine`, and `front cover hinge` with `front cover`. Clips `turn_0001` … and `back_0001`
 //! …, `open`, `close`, `riffle`. Meshes `leaf front` (`back`, `rim`: a plain part, shared by
 //! every leaf), `leaf_0001 front` (a printed side's own), `back cover`, `spine`, `front
-//! cover`. Materials `paper front` … (plain paper), `page_0001` … (a printed page, also its
-//! image and texture), `cover`, `cover edge`, and a printed cover's own (`front cover`, its
-//! image and texture `front_cover`). The leaf's targets are named as a page's.
+//! cover`. Materials `paper front` … (plain paper), `page_0001 3fa2c91e` … (a printed page; its
+//! image and texture `page_0001`), `cloth cover`, `cloth cover edge` (or `card …`), and a
+//! printed cover's own (`front cover 3fa2c91e`, its image and texture `front_cover`). The leaf's targets are named as a page's.
 
 use crate::files::names::frame_label;
 use crate::model::mesh::Part;
@@ -29,10 +35,20 @@ pub(crate) const PAGE: &str = "page";
 pub(crate) const PAGE_CLIP: &str = "turn";
 /// The book's node at the axle, holding the leaves' pivots.
 pub(crate) const TEXT_BLOCK: &str = "text block";
-/// The cover's plain material.
-pub(crate) const COVER: &str = "cover";
-/// The material of the covers' edges.
-pub(crate) const COVER_EDGE: &str = "cover edge";
+/// The covers' plain material: `cloth cover` for hard boards, `card cover` for soft card
+/// (two looks, two names).
+pub(crate) fn cover(hard: bool) -> &'static str {
+    if hard { "cloth cover" } else { "card cover" }
+}
+
+/// The material of the covers' edges: `cloth cover edge`, `card cover edge`.
+pub(crate) fn cover_edge(hard: bool) -> &'static str {
+    if hard {
+        "cloth cover edge"
+    } else {
+        "card cover edge"
+    }
+}
 /// The back cover's node and mesh.
 pub(crate) const BACK_COVER: &str = "back cover";
 /// The front cover's node and mesh.
@@ -60,6 +76,21 @@ const BACK: &str = "back";
 /// Plain paper's material on `part`: `paper front`.
 pub(crate) fn paper(part: Part) -> String {
     format!("paper {}", part.name())
+}
+
+/// The material of a print named `name` whose image file holds `bytes`: the name and the
+/// image's fingerprint, `paper front 3fa2c91e`. Engines that import materials by name
+/// (Godot, Unity, Unreal) then never give one file's print to another's: a material's name
+/// is the same only when its look is (plain paper, a cover's cloth, or the same image).
+pub(crate) fn printed_material(name: &str, bytes: &[u8]) -> String {
+    format!("{name} {:08x}", fingerprint(bytes))
+}
+
+/// FNV-1a over `bytes`, 32 bits: a short name for an image's content (not a check of it).
+fn fingerprint(bytes: &[u8]) -> u32 {
+    bytes.iter().fold(0x811c_9dc5_u32, |h, &b| {
+        (h ^ u32::from(b)).wrapping_mul(0x0100_0193)
+    })
 }
 
 /// A page's print on `part`, its image and texture: `page front`.
@@ -147,6 +178,23 @@ fn number(digits: &str) -> Option<u64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn prints_are_named_by_their_images() {
+        let (a, b) = (b"an image".as_slice(), b"another image".as_slice());
+        assert_eq!(
+            printed_material("paper front", a),
+            printed_material("paper front", a)
+        );
+        assert_ne!(
+            printed_material("paper front", a),
+            printed_material("paper front", b)
+        );
+        // FNV-1a's published value for "a".
+        assert_eq!(printed_material("p", b"a"), "p e40c292c");
+        assert_ne!(cover(true), cover(false));
+        assert_ne!(cover_edge(true), cover_edge(false));
+    }
 
     #[test]
     fn the_names_written_are_the_names_read() {

@@ -35,13 +35,87 @@ fn a_glb_embeds_both_prints_and_each_side_uses_its_own() {
         let decoded = &images[image.index()];
         assert_eq!((decoded.width, decoded.height), (64, 96));
     }
+    // Each print's material is its part's and its image's: `paper front 3fa2c91e`.
+    let parts: Vec<(&str, &str)> = seen
+        .iter()
+        .map(|(name, mime)| {
+            let (part, print) = name.rsplit_once(' ').unwrap();
+            assert!(
+                print.len() == 8 && print.bytes().all(|b| b.is_ascii_hexdigit()),
+                "{name}"
+            );
+            (part, mime.as_str())
+        })
+        .collect();
     assert_eq!(
-        seen,
-        [
-            ("paper front".to_owned(), "image/png".to_owned()),
-            ("paper back".to_owned(), "image/jpeg".to_owned())
-        ]
+        parts,
+        [("paper front", "image/png"), ("paper back", "image/jpeg")]
     );
+}
+
+/// The materials' names of the `.glb` at `path`.
+fn material_names(path: &std::path::Path) -> Vec<String> {
+    let (doc, _, _) = gltf::import(path).unwrap();
+    doc.materials().map(|m| m.name().unwrap().to_owned()).collect()
+}
+
+#[test]
+fn two_assets_share_a_material_name_only_when_they_share_its_look() {
+    // Engines that import materials by name (Godot, Unity, Unreal) give a second asset the
+    // first's material of that name: a plain page imported after a printed one would show
+    // the print, two books' page 1 the first book's.
+    let dir = temp_dir();
+    let (plain, print, swapped) = (
+        dir.path().join("plain.glb"),
+        dir.path().join("printed.glb"),
+        dir.path().join("swapped.glb"),
+    );
+    let unprinted = Options {
+        front_image: None,
+        back_image: None,
+        ..printed(9)
+    };
+    pagecurl::export(&plain, &unprinted).unwrap();
+    pagecurl::export(&print, &printed(9)).unwrap();
+    let mut options = printed(9);
+    std::mem::swap(&mut options.front_image, &mut options.back_image);
+    pagecurl::export(&swapped, &options).unwrap();
+    let (plain, print, swapped) = (
+        material_names(&plain),
+        material_names(&print),
+        material_names(&swapped),
+    );
+    assert_eq!(plain[..2], ["paper front", "paper back"]);
+    // A rim (if any) is plain paper in both; the printed faces are not.
+    assert_eq!(print[2..], plain[2..]);
+    for face in 0..2 {
+        assert_ne!(print[face], plain[face]);
+        assert_ne!(print[face], swapped[face], "another image, another name");
+    }
+    // The same image, on either part: the same fingerprint.
+    assert_eq!(
+        print[0].rsplit_once(' ').unwrap().1,
+        swapped[1].rsplit_once(' ').unwrap().1
+    );
+    let book = |name: &str, cover: pagecurl::Cover| {
+        let path = dir.path().join(name);
+        let book = pagecurl::Book {
+            pages: pagecurl::Pages::Plain(2),
+            cover,
+            ..Default::default()
+        };
+        pagecurl::export_book(&path, &book).unwrap();
+        material_names(&path)
+    };
+    let (hard, soft) = (
+        book("hard.glb", pagecurl::Cover::Hard),
+        book("soft.glb", pagecurl::Cover::Soft),
+    );
+    // Hard boards' cloth and soft card are two looks.
+    let covers =
+        |names: &[String]| -> Vec<String> { names.iter().filter(|n| n.contains("cover")).cloned().collect() };
+    assert_eq!(covers(&hard), ["cloth cover", "cloth cover edge"]);
+    assert_eq!(covers(&soft), ["card cover", "card cover edge"]);
 }
 
 #[test]

@@ -281,7 +281,8 @@ fn leaf_meshes(b: &mut Builder) -> Vec<Vec<(Part, gj::Index<gj::Mesh>)>> {
     let printed = |b: &mut Builder, p: usize| -> Option<gj::Index<gj::Material>> {
         let print = (*page_prints.get(p - 1)?)?;
         let texture = b.texture(print);
-        let name = b.scene.prints[print].name.clone();
+        let print = &b.scene.prints[print];
+        let name = names::printed_material(&print.name, &print.image.bytes);
         Some(
             b.root
                 .push(material(name, [1.0; 4], Some(texture), PAPER_ROUGHNESS)),
@@ -383,11 +384,14 @@ fn covers(b: &mut Builder, clips: &mut Vec<Clip>) -> [gj::Index<gj::Node>; 2] {
         crate::format::palette::cover(hard),
         crate::format::palette::cover_edge(hard),
     );
-    let plain = b
-        .root
-        .push(material(names::COVER.into(), cover_color, None, COVER_ROUGHNESS));
+    let plain = b.root.push(material(
+        names::cover(hard).into(),
+        cover_color,
+        None,
+        COVER_ROUGHNESS,
+    ));
     let edge = b.root.push(material(
-        names::COVER_EDGE.into(),
+        names::cover_edge(hard).into(),
         cover_rim,
         None,
         COVER_ROUGHNESS,
@@ -400,8 +404,9 @@ fn covers(b: &mut Builder, clips: &mut Vec<Clip>) -> [gj::Index<gj::Node>; 2] {
     for slot in super::COVER_PRINTS {
         if plan.cover_images[slot].is_some() {
             let texture = b.texture(print);
+            let image = b.scene.prints[print].image;
             sides[slot] = b.root.push(material(
-                named[slot].0.into(),
+                names::printed_material(named[slot].0, &image.bytes),
                 [1.0; 4],
                 Some(texture),
                 COVER_ROUGHNESS,

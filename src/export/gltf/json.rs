@@ -177,14 +177,18 @@ fn root(plan: &PagePlan, d: Described) -> json::Root {
             (None, None) => unreachable!("a .glb embeds its images"),
         };
         let texture = textures.add(&mut root, names::page_print(image.part), image, at);
-        printed.insert(image.part.name(), texture);
+        printed.insert(image.part.name(), (texture, image));
     }
     let primitives = parts
         .into_iter()
         .map(|(part, indices)| {
-            let texture = printed.get(part.name()).copied();
+            let print = printed.get(part.name()).copied();
             let color = crate::format::part_color(part, false);
-            let material = root.push(material(names::paper(part), color, texture, PAPER_ROUGHNESS));
+            let name = match print {
+                Some((_, image)) => names::printed_material(&names::paper(part), &image.bytes),
+                None => names::paper(part),
+            };
+            let material = root.push(material(name, color, print.map(|p| p.0), PAPER_ROUGHNESS));
             // A bare sheet's back face is the second vertex set.
             let set = usize::from(plan.shared_face.is_some() && part == Part::Back);
             json::mesh::Primitive {
