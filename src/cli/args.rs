@@ -290,10 +290,11 @@ pub(crate) struct PageTurnArgs {
     #[arg(long, value_name = "IMAGE")]
     back: Option<PathBuf>,
 
-    /// How glTF playback blends between keys [default: cubic]. cubic: a smooth curve
-    /// through the key shapes (CUBICSPLINE); linear: straight chords, along which the page's
-    /// edges shrink; step: each key held until the next (evenly spaced frames). glTF output
-    /// only: OBJ sequences and point caches hold frames, not playback.
+    /// How glTF playback blends between keys [default: linear]. linear: straight chords
+    /// between key shapes (LINEAR), which every importer plays; cubic: a smooth curve through
+    /// them (CUBICSPLINE), fewer keys, but some importers play it wrong (docs/engines.md);
+    /// step: each key held until the next (evenly spaced frames). glTF output only: OBJ
+    /// sequences and point caches hold frames, not playback.
     #[arg(long, value_enum)]
     pub(crate) interpolation: Option<InterpolationArg>,
 

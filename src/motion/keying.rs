@@ -2,9 +2,11 @@
 //!
 //! [`place`] chooses key times along a turn so that what a sampler shows at every instant of
 //! playback ([`crate::playback`]) stays within a [`Bound`] of the exact turn, in edge stretch
-//! and in position. It starts from the two ends and, while some instant is out of bounds,
-//! puts a key at the worst instant of the worst interval; then it takes keys out again, one at
-//! a time, wherever the bound still holds without them. Instants are checked at least
+//! and in position. For `LINEAR`, whose blend between two keys depends on those two alone, it
+//! puts each key as far from the one before as the bound allows. For `CUBICSPLINE`, whose
+//! tangents reach two keys further, it starts from the two ends and, while some instant is out
+//! of bounds, puts a key at the worst instant of the worst interval; then it takes keys out
+//! again, one at a time, wherever the bound still holds without them. Instants are checked at least
 //! [`RATE_HZ`] times a second of playback and at least [`SAMPLES`] times between any two keys,
 //! against [`MARGIN`] of the bound. A change of key moves only the intervals its tangents
 //! reach, so only those are measured again.
@@ -240,9 +242,13 @@ pub fn place(
     // Keys are placed on a few probes first, then checked on all of them and added to where
     // that is needed (the errors are smooth over the page: the probes see nearly the same).
     let mut keyed = Keyed::probing(page, params, duration, &[0.0, 1.0], PLACING_PROBES);
-    let mut errors = vec![interval(&keyed, blend, 0)];
-    grow(&mut keyed, &mut errors, blend, aim, max_keys)?;
-    prune(&mut keyed, &mut errors, blend, aim);
+    if blend == Blend::Linear {
+        reach(&mut keyed, aim, max_keys)?;
+    } else {
+        let mut errors = vec![interval(&keyed, blend, 0)];
+        grow(&mut keyed, &mut errors, blend, aim, max_keys)?;
+        prune(&mut keyed, &mut errors, blend, aim);
+    }
     let mut full = Keyed::new(page, params, duration, keyed.keys());
     let mut errors = measure_all(&full, blend);
     grow(&mut full, &mut errors, blend, aim, max_keys)?;
@@ -301,6 +307,51 @@ fn grow<F: Fn(f64) -> CurlParams + Sync>(
     }
     Ok(())
 }
+
+/// Places `LINEAR` keys from the first on, each as far from the one before as `aim` allows:
+/// what `LINEAR` shows between two keys depends on those two alone, so, as an interval's
+/// error grows with its length, the farthest reach at every key gives the fewest keys. Each
+/// reach is found by bisection, to [`REACH_STEPS`] halvings. `keyed` holds the keys 0 and 1.
+fn reach<F: Fn(f64) -> CurlParams>(
+    keyed: &mut Keyed<F>,
+    aim: Bound,
+    max_keys: usize,
+) -> Result<(), KeyingError> {
+    let fits = |keyed: &Keyed<F>, k: usize| excess(&interval(keyed, Blend::Linear, k), &aim) <= 1.0;
+    let mut k = 0;
+    while !fits(keyed, k) {
+        if keyed.keys().len() >= max_keys.max(2) {
+            let reached = (0..keyed.keys().len() - 1)
+                .map(|i| interval(keyed, Blend::Linear, i))
+                .fold(PlaybackError::default(), PlaybackError::worst);
+            return Err(KeyingError::TooManyKeys {
+                limit: max_keys,
+                reached,
+            });
+        }
+        // The next key lies in (from, to]: `lo` fits, `hi` does not.
+        let from = keyed.keys()[k];
+        let (mut lo, mut hi) = (from, keyed.keys()[k + 1]);
+        for _ in 0..REACH_STEPS {
+            let mid = 0.5 * (lo + hi);
+            keyed.insert(k + 1, mid);
+            if fits(keyed, k) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+            keyed.take(k + 1);
+        }
+        // However short, an interval keeps the keyframes' own error, which is below the aim.
+        let at = if lo > from { lo } else { 0.5 * (from + hi) };
+        keyed.insert(k + 1, at);
+        k += 1;
+    }
+    Ok(())
+}
+
+/// Halvings of the interval [`reach`] searches: the reach to within 2⁻²⁰ of the turn.
+const REACH_STEPS: usize = 20;
 
 /// Takes keys out where `aim` holds without them, the interior ones in turn.
 fn prune<F: Fn(f64) -> CurlParams + Sync>(

@@ -21,11 +21,16 @@ use crate::turn::Turn;
 pub enum Interpolation {
     /// A smooth curve through the key shapes (glTF `CUBICSPLINE`, with tangents from
     /// neighbouring keys: see [`crate::playback`]): every vertex follows a C¹ cubic through its
-    /// keyframe positions, and the page starts and lands at rest.
-    #[default]
+    /// keyframe positions, and the page starts and lands at rest. Fewer keys than
+    /// [`Interpolation::Linear`] for the same bound, but played right only by some importers
+    /// (three.js, Babylon.js, Blender 3.4 with `scripts/pagecurl_blender.py`): see
+    /// `docs/engines.md`.
     Cubic,
     /// Blend linearly between neighbouring keys (glTF `LINEAR`): straight chords, along which
-    /// the page's edges shrink.
+    /// the page's edges shrink, so keys are placed closer. The default: every importer tried
+    /// (Blender 3.4 and 5, Godot 3, assimp, three.js, Babylon.js) plays it as the glTF
+    /// specification says.
+    #[default]
     Linear,
     /// Hold each key until the next (glTF `STEP`).
     Step,
@@ -118,7 +123,7 @@ pub struct Options {
     pub fps: f64,
     /// Where a glTF export puts its keys. Default: [`Keys::Fit`] within 1e-3.
     pub keys: Keys,
-    /// How glTF playback blends between keys. Default: [`Interpolation::Cubic`].
+    /// How glTF playback blends between keys. Default: [`Interpolation::Linear`].
     pub interpolation: Interpolation,
     /// Where the book lies in the output's coordinates. Default: [`Orientation::Flat`].
     pub orientation: Orientation,

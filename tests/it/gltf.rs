@@ -60,10 +60,14 @@ fn check_playback(options: &Options, asset: &GltfAsset) {
     assert_eq!(asset.keys(), n, "one key per frame");
     assert_eq!(asset.times.len(), n, "one keyframe per frame");
     // CUBICSPLINE holds an in-tangent, a value and an out-tangent per key and target.
+    let per_key = match asset.interpolation {
+        gltf::animation::Interpolation::CubicSpline => 3,
+        _ => 1,
+    };
     assert_eq!(
         asset.weights.len(),
-        3 * n * (n - 1),
-        "sampler output count = 3 × targets × keyframes"
+        per_key * n * (n - 1),
+        "sampler output count = targets × keyframes (× 3 for CUBICSPLINE)"
     );
     assert!(
         asset.times.windows(2).all(|w| w[0] < w[1]),
@@ -118,6 +122,58 @@ fn playback_at_each_keyframe_time_reproduces_the_exact_curl() {
     };
     let (_dir, asset) = export(&options, "upright.glb");
     check_playback(&options, &asset);
+}
+
+/// What the default `.glb` and `.gltf` rely on: nothing but what every importer tried plays
+/// right (Godot 3 bakes CUBICSPLINE weights to no keys at all and reads a sparse accessor
+/// without a buffer view as view 0; Blender 5 and assimp misread CUBICSPLINE weights): LINEAR
+/// samplers, and every accessor dense, in a buffer view.
+#[test]
+fn the_default_export_uses_only_linear_samplers_and_dense_accessors() {
+    for (name, options) in [
+        ("page.glb", Options::default()),
+        ("page.gltf", Options::default()),
+        ("printed.glb", common::printed(31)),
+        (
+            "sheet.glb",
+            Options {
+                thickness: 0.0,
+                ..Options::default()
+            },
+        ),
+        (
+            "compressed.glb",
+            Options {
+                compress: true,
+                ..Options::default()
+            },
+        ),
+    ] {
+        let options = Options {
+            keys: Options::default().keys,
+            ..options
+        };
+        let dir = temp_dir();
+        let path = dir.path().join(name);
+        pagecurl::export(&path, &options).unwrap();
+        let json = common::gltf_json(&path);
+        let samplers: Vec<&str> = json["animations"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .flat_map(|a| a["samplers"].as_array().unwrap())
+            .map(|s| s["interpolation"].as_str().unwrap_or("LINEAR"))
+            .collect();
+        assert!(!samplers.is_empty(), "{name}: an animation");
+        assert!(samplers.iter().all(|&i| i == "LINEAR"), "{name}: {samplers:?}");
+        for (i, a) in json["accessors"].as_array().unwrap().iter().enumerate() {
+            assert!(a.get("sparse").is_none(), "{name}: accessor {i} is sparse: {a}");
+            assert!(
+                a.get("bufferView").is_some(),
+                "{name}: accessor {i} has no buffer view"
+            );
+        }
+    }
 }
 
 #[test]

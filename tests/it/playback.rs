@@ -31,9 +31,9 @@ fn the_default_export_plays_within_the_bound_for_every_built_in_turn_and_the_exa
             ..Options::default()
         };
         let asset = export(&options);
-        assert_eq!(asset.interpolation, gltf::animation::Interpolation::CubicSpline);
+        assert_eq!(asset.interpolation, gltf::animation::Interpolation::Linear);
         assert!(
-            asset.targets.len() <= 30,
+            asset.targets.len() <= 90,
             "{}: {} targets",
             turn.label(),
             asset.targets.len()
@@ -45,6 +45,41 @@ fn the_default_export_plays_within_the_bound_for_every_built_in_turn_and_the_exa
             turn.label()
         );
     }
+}
+
+#[test]
+fn cubic_keys_placed_for_the_bound_keep_it_with_fewer_keys() {
+    let linear = export(&Options::default());
+    let options = Options {
+        interpolation: Interpolation::Cubic,
+        ..Options::default()
+    };
+    let cubic = export(&options);
+    assert_eq!(cubic.interpolation, gltf::animation::Interpolation::CubicSpline);
+    assert!(
+        cubic.keys() < linear.keys(),
+        "{} cubic keys, {} linear",
+        cubic.keys(),
+        linear.keys()
+    );
+    let shown = play(&cubic, &options);
+    assert!(shown.stretch <= BOUND && shown.position <= BOUND, "{shown:?}");
+}
+
+#[test]
+fn default_keys_half_a_spacing_early_are_caught() {
+    // Every key but the last played halfway between its own time and the key before's: what
+    // a player shows of a file whose times are off.
+    let options = Options::default();
+    let mut asset = export(&options);
+    let n = asset.times.len();
+    let last = asset.times[n - 1];
+    for k in (1..n).rev() {
+        asset.times[k] = 0.5 * (asset.times[k - 1] + asset.times[k]);
+    }
+    asset.times[n - 1] = last;
+    let shown = play(&asset, &options);
+    assert!(shown.position > BOUND, "{shown:?}");
 }
 
 #[test]
@@ -80,7 +115,10 @@ fn linear_playback_of_evenly_spaced_keys_is_caught_stretching() {
 
 #[test]
 fn a_cubic_file_without_its_tangents_is_caught() {
-    let options = Options::default();
+    let options = Options {
+        interpolation: Interpolation::Cubic,
+        ..Options::default()
+    };
     let mut asset = export(&options);
     let n = asset.targets.len();
     // Zero every in- and out-tangent: the values stay, the curve between them flattens.

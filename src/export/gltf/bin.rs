@@ -51,6 +51,7 @@ impl Buffer for Prepared<'_> {
                     .collect();
                 w.write_all(&bytes)
             }
+            Content::Weights => w.write_all(&self.weights.dense_data()),
             Content::WeightIndices => w.write_all(&self.weights.index_data()),
             Content::WeightValues => w.write_all(&self.weights.value_data()),
             // Stored as they are, every target is in this one view (see

@@ -3,7 +3,7 @@
 //! animation that plays them.
 
 use super::views::{Content, PagePlan};
-use super::weights::SparseWeights;
+use super::weights::Weights;
 use crate::files::images::Image;
 use crate::format::names;
 use crate::format::sidecar::Sidecar;
@@ -42,7 +42,7 @@ pub(super) struct Described<'a> {
     /// How playback blends between keyframes.
     pub(super) interpolation: Interpolation,
     /// The animation's weights output, as its non-zero entries.
-    pub(super) weights: &'a SparseWeights,
+    pub(super) weights: &'a Weights,
     /// The mesh's extras.
     pub(super) extras: MeshExtras,
 }
@@ -70,6 +70,7 @@ fn root(plan: &PagePlan, d: Described) -> json::Root {
     let mut attributes = vec![BTreeMap::new(); sets.len()];
     let mut targets: Vec<Vec<json::mesh::MorphTarget>> = vec![Vec::with_capacity(frames); sets.len()];
     let (mut times, mut weight_indices, mut weight_values) = (None, None, None);
+    let mut dense_weights = None;
     let mut embedded = BTreeMap::new();
     let mut target_bounds = d.target_bounds.into_iter();
     // Compressed, UVs are 16-bit normalized integers (which glTF allows for TEXCOORD_n).
@@ -142,6 +143,10 @@ fn root(plan: &PagePlan, d: Described) -> json::Root {
                     T::Scalar,
                     Some(bounds),
                 ));
+            }
+            Content::Weights => {
+                let count = d.weights.count;
+                dense_weights = Some(accessor(&mut root, view, 0, count, C::F32, T::Scalar, None));
             }
             Content::WeightIndices => weight_indices = Some(view),
             Content::WeightValues => weight_values = Some(view),
@@ -221,14 +226,16 @@ fn root(plan: &PagePlan, d: Described) -> json::Root {
         extras: None,
     });
     root.scene = Some(scene);
-    let weights = sparse_floats(
-        &mut root,
-        d.weights.count,
-        d.weights.entries.len(),
-        d.weights.wide(),
-        weight_indices.expect("a weight indices view"),
-        weight_values.expect("a weight values view"),
-    );
+    let weights = dense_weights.unwrap_or_else(|| {
+        sparse_floats(
+            &mut root,
+            d.weights.count,
+            d.weights.entries.len(),
+            d.weights.wide(),
+            weight_indices.expect("a weight indices view"),
+            weight_values.expect("a weight values view"),
+        )
+    });
     let mut clip = Clip::new(names::PAGE_CLIP.into(), d.interpolation);
     clip.channel(
         node,

@@ -21,7 +21,7 @@
 //!
 //! The page is a scene on the glTF layer ([`crate::gltf`]): [`views`] describes its buffer
 //! views to the layer's plan; [`json`] builds the JSON on that plan, [`bin`] gives the
-//! layer's writer each view's bytes; [`weights`] is the animation's sparse output; this file
+//! layer's writer each view's bytes; [`weights`] is the animation's weights output; this file
 //! runs the first pass, packs the views under `--compress` and puts the files in place
 //! through the layer.
 
@@ -46,8 +46,8 @@ use json::{Described, MeshExtras};
 use std::io::{self, Write};
 use std::path::Path;
 use std::sync::atomic::AtomicU64;
-use views::{Content, Packed, PagePlan, WeightEntries};
-use weights::SparseWeights;
+use views::{Content, Packed, PagePlan};
+use weights::{Stored, Weights};
 
 /// The largest `f32` that is not later than `seconds` (≥ 0).
 ///
@@ -71,11 +71,7 @@ const JSON_PER_FRAME: u64 = 2048;
 /// enough to check before any work is done; compressed, with every view at the most its
 /// codec can make of it.
 pub(crate) fn estimated_bytes(size: &MeshSize, frames: usize, compress: bool) -> u64 {
-    // At most eleven non-zero weights a key (see `weights`), 32-bit indices.
-    let weights = WeightEntries {
-        entries: 11 * frames,
-        wide: true,
-    };
+    let weights = Stored::at_most(frames);
     let bound = |_, layout: meshopt::Layout| layout.bound();
     let compressed = compress.then_some(&bound as views::CompressedLen);
     let bin = PagePlan::new(size, frames, weights, &[], compressed).len();
@@ -102,8 +98,7 @@ pub(crate) fn needs(size: &MeshSize, frames: usize, compress: bool) -> Needs {
             per_frame: 24 * size.grid_vertices as u64 + 24 * verts,
         };
     }
-    let entries = 11 * frames;
-    let weights = WeightEntries { entries, wide: true };
+    let weights = Stored::at_most(frames);
     let bound = |_, layout: meshopt::Layout| layout.bound();
     let held = PagePlan::new(size, frames, weights, &[], Some(&bound)).len();
     // The targets of one view, gathered before they are packed.
@@ -129,7 +124,7 @@ pub(crate) struct Prepared<'a> {
     /// What playback shows, against the exact turn.
     playback: crate::playback::PlaybackError,
     /// The animation's weights.
-    weights: SparseWeights,
+    weights: Weights,
     /// How frames are batched.
     batches: Plan,
     /// Under `--compress`, every view's bitstream.
@@ -257,11 +252,7 @@ fn prepare<'a>(scene: &'a Scene, companions: Option<&Companions>, control: &Cont
         .iter()
         .map(|f| f64::from(key_time(f.time)))
         .collect();
-    let weights = SparseWeights::new(&times, options.interpolation);
-    let entries = WeightEntries {
-        entries: weights.entries.len(),
-        wide: weights.wide(),
-    };
+    let weights = Weights::new(&times, options.interpolation);
     let size = source.layout.size();
     let shared_face = views::shared_face(&size);
     let packer = options.compress.then(|| {
@@ -299,7 +290,7 @@ fn prepare<'a>(scene: &'a Scene, companions: Option<&Companions>, control: &Cont
         c.bytes.len() as u64
     };
     let compressed = packed.is_some().then_some(&stored as views::CompressedLen);
-    let plan = PagePlan::new(&size, frames, entries, &embedded, compressed);
+    let plan = PagePlan::new(&size, frames, weights.stored(), &embedded, compressed);
     let described = Described {
         base_bounds,
         target_bounds: pass.target_bounds,
@@ -333,7 +324,7 @@ fn pack_views(
     source: &Source,
     packer: &Packer,
     base: pack::PackedBase,
-    weights: &SparseWeights,
+    weights: &Weights,
     targets: Vec<(usize, meshopt::Compressed)>,
 ) -> Packed {
     let layout = &source.layout;
@@ -361,15 +352,23 @@ fn pack_views(
         (Content::Normals, base.normals),
         (Content::Uvs, packer.uvs(&layout.uvs())),
         (Content::Times, pack::exact(&times, meshopt::Mode::Attributes, 4)),
-        (
-            Content::WeightIndices,
-            pack::exact(&weights.index_data(), meshopt::Mode::Indices, index_stride),
-        ),
-        (
-            Content::WeightValues,
-            pack::exact(&weights.value_data(), meshopt::Mode::Attributes, 4),
-        ),
     ]);
+    match weights.stored() {
+        Stored::Dense { .. } => packed.push((
+            Content::Weights,
+            pack::exact(&weights.dense_data(), meshopt::Mode::Attributes, 4),
+        )),
+        Stored::Sparse { .. } => packed.extend([
+            (
+                Content::WeightIndices,
+                pack::exact(&weights.index_data(), meshopt::Mode::Indices, index_stride),
+            ),
+            (
+                Content::WeightValues,
+                pack::exact(&weights.value_data(), meshopt::Mode::Attributes, 4),
+            ),
+        ]),
+    }
     // Each view of targets holds its deltas, POSITION and NORMAL, a target after another.
     let per_target = shared_face.unwrap_or(layout.vertex_count()) + layout.vertex_count();
     packed.extend(targets.into_iter().map(|(first, c)| {

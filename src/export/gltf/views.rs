@@ -1,9 +1,10 @@
 //! The page's buffer views, in the order they are written: each part's triangles, the base
-//! shape (positions, normals, UVs), the embedded images, the animation's times and sparse
-//! weights, then the morph targets. [`PagePlan::new`] describes them to the glTF layer's
+//! shape (positions, normals, UVs), the embedded images, the animation's times and weights
+//! (dense, or sparse past [`super::weights::DENSE_FLOATS`]), then the morph targets. [`PagePlan::new`] describes them to the glTF layer's
 //! [`BufferPlan`] from the counts alone, so the size estimate, the JSON and the binary writer
 //! read one list. Under `--compress` each view's [`Layout`] says how it is stored.
 
+use super::weights::Stored;
 use crate::gltf::meshopt::{Compressed, Filter, Layout, Mode};
 use crate::gltf::plan::{BufferPlan, View, ViewSpec, wide_indices};
 use crate::model::mesh::{MeshSize, Part};
@@ -37,7 +38,9 @@ pub(crate) enum Content {
     Image(usize),
     /// The animation's keyframe times: one `f32` per key.
     Times,
-    /// The indices of the weights output's non-zero entries (see [`super::weights`]).
+    /// The weights output, every float of it (see [`super::weights`]).
+    Weights,
+    /// The indices of a sparse weights output's non-zero entries.
     WeightIndices,
     /// Their values, `f32`.
     WeightValues,
@@ -73,13 +76,6 @@ pub(super) fn target_bytes(points: usize, vertices: usize) -> u64 {
     12 * (points + vertices) as u64
 }
 
-/// The weights output's sparse entries: how many, and whether their indices take 32 bits.
-#[derive(Clone, Copy, Debug)]
-pub(super) struct WeightEntries {
-    pub(super) entries: usize,
-    pub(super) wide: bool,
-}
-
 /// The compressed size of each view under `--compress` (see [`crate::gltf::plan::CompressedLen`]).
 pub(super) type CompressedLen<'a> = crate::gltf::plan::CompressedLen<'a, Content>;
 
@@ -91,7 +87,7 @@ struct Counts {
     points: usize,
     frames: usize,
     wide_indices: bool,
-    weights: WeightEntries,
+    weights: Stored,
 }
 
 impl Counts {
@@ -120,13 +116,12 @@ impl Counts {
             Content::Uvs => (Mode::Attributes, Filter::None, self.vertices, 4),
             Content::Image(_) => return None,
             Content::Times => (Mode::Attributes, Filter::None, self.frames, 4),
-            Content::WeightIndices => (
-                Mode::Indices,
-                Filter::None,
-                self.weights.entries,
-                index_stride(self.weights.wide),
-            ),
-            Content::WeightValues => (Mode::Attributes, Filter::None, self.weights.entries, 4),
+            Content::Weights => (Mode::Attributes, Filter::None, self.dense_weights(), 4),
+            Content::WeightIndices => {
+                let (entries, wide) = self.sparse_weights();
+                (Mode::Indices, Filter::None, entries, index_stride(wide))
+            }
+            Content::WeightValues => (Mode::Attributes, Filter::None, self.sparse_weights().0, 4),
         };
         Some(Layout {
             mode,
@@ -140,7 +135,6 @@ impl Counts {
     fn plain_bytes(&self, content: Content) -> u64 {
         let index = |wide: bool| if wide { 4 } else { 2 };
         let (verts, points) = (self.vertices as u64, self.points as u64);
-        let entries = self.weights.entries as u64;
         match content {
             Content::Indices { triangles, .. } => 3 * triangles as u64 * index(self.wide_indices),
             Content::Positions => 12 * points,
@@ -149,8 +143,28 @@ impl Counts {
             Content::Uvs => 8 * verts,
             Content::Image(_) => unreachable!("an image's size is its file's"),
             Content::Times => 4 * self.frames as u64,
-            Content::WeightIndices => entries * index(self.weights.wide),
-            Content::WeightValues => 4 * entries,
+            Content::Weights => 4 * self.dense_weights() as u64,
+            Content::WeightIndices => {
+                let (entries, wide) = self.sparse_weights();
+                entries as u64 * index(wide)
+            }
+            Content::WeightValues => 4 * self.sparse_weights().0 as u64,
+        }
+    }
+
+    /// The floats of a dense weights output (0 if sparse).
+    fn dense_weights(&self) -> usize {
+        match self.weights {
+            Stored::Dense { count } => count,
+            Stored::Sparse { .. } => 0,
+        }
+    }
+
+    /// The entries of a sparse weights output and whether their indices are 32-bit.
+    fn sparse_weights(&self) -> (usize, bool) {
+        match self.weights {
+            Stored::Sparse { entries, wide } => (entries, wide),
+            Stored::Dense { .. } => (0, false),
         }
     }
 }
@@ -174,14 +188,14 @@ pub(super) struct PagePlan {
 }
 
 impl PagePlan {
-    /// The layout for a mesh of `size` over `frames` keys whose weights have `weights`
-    /// entries, with images of `images` bytes embedded after the UVs (none for a `.gltf`,
+    /// The layout for a mesh of `size` over `frames` keys whose weights are stored as
+    /// `weights` says, with images of `images` bytes embedded after the UVs (none for a `.gltf`,
     /// whose images are files of their own); under `--compress`, with every other view
     /// compressed to the bytes `compressed` gives.
     pub(super) fn new(
         size: &MeshSize,
         frames: usize,
-        weights: WeightEntries,
+        weights: Stored,
         images: &[u64],
         compressed: Option<CompressedLen>,
     ) -> PagePlan {
@@ -201,7 +215,11 @@ impl PagePlan {
             .collect();
         contents.extend([Content::Positions, Content::Normals, Content::Uvs]);
         contents.extend((0..images.len()).map(Content::Image));
-        contents.extend([Content::Times, Content::WeightIndices, Content::WeightValues]);
+        contents.push(Content::Times);
+        match weights {
+            Stored::Dense { .. } => contents.push(Content::Weights),
+            Stored::Sparse { .. } => contents.extend([Content::WeightIndices, Content::WeightValues]),
+        }
         let targets = frames - 1;
         let per_view = targets_per_view(
             targets,
@@ -228,9 +246,11 @@ impl PagePlan {
                 Content::Uvs => (Some(Target::ArrayBuffer), (sets > 1).then_some(uv_size)),
                 Content::Positions => (Some(Target::ArrayBuffer), None),
                 Content::Targets { .. } => (Some(Target::ArrayBuffer), Some(12)),
-                Content::Image(_) | Content::Times | Content::WeightIndices | Content::WeightValues => {
-                    (None, None)
-                }
+                Content::Image(_)
+                | Content::Times
+                | Content::Weights
+                | Content::WeightIndices
+                | Content::WeightValues => (None, None),
             };
             let spec = spec.stride(stride);
             match target {

@@ -1,5 +1,5 @@
-//! The animation's weights, stored sparse: what the sampler's output holds, as the few values
-//! that are not zero.
+//! The animation's weights: what the sampler's output holds, stored dense up to
+//! [`DENSE_FLOATS`], sparse beyond.
 //!
 //! The base shape is the first key's, so key k > 0 is morph target k − 1 and the first key
 //! has no target (its deltas would all be zero). A key's value is one-hot: 1 for its own
@@ -8,25 +8,75 @@
 //! polynomial through the neighbouring keys ([`crate::playback::tangent`]): a few weights a
 //! key. glTF lays a sampler's output out key after key, `targets` floats each (for
 //! `CUBICSPLINE`: in-tangent, value, out-tangent). Of those N × targets (× 3) floats, O(N)
-//! are not zero: a sparse accessor without a buffer view holds just them, their indices and
-//! values, so the file grows with the keys, not with their square.
+//! are not zero. A sparse accessor without a buffer view would hold just them, but several
+//! importers misread one (Godot 3 takes it for buffer view 0 once it holds more than 2592
+//! values; VTK's shapes vary from run to run): so the output is stored dense, every float in a
+//! buffer view of its own, which every reader plays. Only past [`DENSE_FLOATS`] (about 2000
+//! keys, LINEAR; 1200, CUBICSPLINE), where the dense output would outgrow the targets of a
+//! small grid, is it sparse, so that the file grows with the keys, not with their square.
 
 use crate::options::Interpolation;
 use crate::playback::tangent;
 
+/// The most floats a weights output stores dense: 16 MiB of them.
+pub(super) const DENSE_FLOATS: usize = 1 << 22;
+
+/// How a weights output is stored: its views' sizes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Stored {
+    /// Every float, in one view.
+    Dense {
+        /// Floats in the output.
+        count: usize,
+    },
+    /// Its non-zero entries: their indices in one view, their values in another.
+    Sparse {
+        /// Entries.
+        entries: usize,
+        /// Whether their indices take 32 bits.
+        wide: bool,
+    },
+}
+
+impl Stored {
+    /// How an output of `count` floats with `entries` non-zero ones is stored.
+    pub(super) fn of(count: usize, entries: usize) -> Stored {
+        if count <= DENSE_FLOATS {
+            Stored::Dense { count }
+        } else {
+            Stored::Sparse {
+                entries,
+                wide: count > usize::from(u16::MAX),
+            }
+        }
+    }
+
+    /// At least as many bytes as the weights of any sampler of `keys` keys take, laid out as
+    /// one dense view: for estimates made before the keys are placed. A dense output holds at
+    /// most 3 × keys × (keys − 1) floats (`CUBICSPLINE`), and no more than [`DENSE_FLOATS`];
+    /// a sparse one at most eleven non-zero weights a key, each an index and a value (the
+    /// bytes of two floats).
+    pub(super) fn at_most(keys: usize) -> Stored {
+        let dense = (3 * keys * keys.saturating_sub(1)).min(DENSE_FLOATS);
+        Stored::Dense {
+            count: dense.max(22 * keys),
+        }
+    }
+}
+
 /// The weights output of a sampler, as its non-zero entries.
 #[derive(Clone, Debug, PartialEq)]
-pub(super) struct SparseWeights {
+pub(super) struct Weights {
     /// Floats in the whole output (keys × targets, × 3 for `CUBICSPLINE`).
     pub(super) count: usize,
     /// `(index into the output, value)`, indices strictly increasing.
     pub(super) entries: Vec<(u32, f32)>,
 }
 
-impl SparseWeights {
+impl Weights {
     /// The output for keys at `times` (seconds, increasing; the first key is the base shape)
     /// played with `interpolation`.
-    pub(super) fn new(times: &[f64], interpolation: Interpolation) -> SparseWeights {
+    pub(super) fn new(times: &[f64], interpolation: Interpolation) -> Weights {
         let keys = times.len();
         let targets = keys - 1;
         let cubic = interpolation == Interpolation::Cubic;
@@ -52,7 +102,7 @@ impl SparseWeights {
                 put(0, &[(k, 1.0)]);
             }
         }
-        SparseWeights {
+        Weights {
             count: keys * per_key,
             entries,
         }
@@ -61,6 +111,21 @@ impl SparseWeights {
     /// Whether the indices need 32 bits.
     pub(super) fn wide(&self) -> bool {
         self.count > usize::from(u16::MAX)
+    }
+
+    /// How this output is stored.
+    pub(super) fn stored(&self) -> Stored {
+        Stored::of(self.count, self.entries.len())
+    }
+
+    /// Every float of the output, little-endian (the view of a dense output).
+    pub(super) fn dense_data(&self) -> Vec<u8> {
+        let mut out = vec![0u8; 4 * self.count];
+        for &(i, v) in &self.entries {
+            let at = 4 * i as usize;
+            out[at..at + 4].copy_from_slice(&v.to_le_bytes());
+        }
+        out
     }
 
     /// Bytes of the indices.
@@ -140,7 +205,7 @@ mod tests {
             (Interpolation::Cubic, Blend::Cubic, true),
             (Interpolation::Linear, Blend::Linear, false),
         ] {
-            let w = SparseWeights::new(&times, interpolation);
+            let w = Weights::new(&times, interpolation);
             assert!(w.entries.windows(2).all(|p| p[0].0 < p[1].0), "indices increase");
             let dense = w.dense();
             for i in 0..=200 {
@@ -166,10 +231,10 @@ mod tests {
     fn the_entries_grow_with_the_keys_not_their_square() {
         let times = |n: usize| (0..n).map(|k| k as f64 / (n - 1) as f64).collect::<Vec<_>>();
         for n in [10, 100, 3000] {
-            let cubic = SparseWeights::new(&times(n), Interpolation::Cubic);
+            let cubic = Weights::new(&times(n), Interpolation::Cubic);
             assert_eq!(cubic.count, 3 * n * (n - 1));
             assert!(cubic.entries.len() <= 11 * n, "{n}: {}", cubic.entries.len());
-            let step = SparseWeights::new(&times(n), Interpolation::Step);
+            let step = Weights::new(&times(n), Interpolation::Step);
             assert_eq!(step.entries.len(), n - 1);
         }
     }
