@@ -550,6 +550,11 @@ fn playback(out: &mut dyn Write, plan: &Plan, dir: &Path) -> std::io::Result<()>
         for (keys, interpolation, label) in [
             (
                 Keys::default(),
+                Interpolation::Linear,
+                "placed (`--max-error 1e-3`)",
+            ),
+            (
+                Keys::default(),
                 Interpolation::Cubic,
                 "placed (`--max-error 1e-3`)",
             ),
@@ -582,7 +587,8 @@ fn playback(out: &mut dyn Write, plan: &Plan, dir: &Path) -> std::io::Result<()>
             )?;
         }
     }
-    // Many keys on a small grid: the weights are sparse, so the file grows with the keys.
+    // Many keys on a small grid: past 2^18 values the weights are sparse, so the file grows
+    // with the keys.
     writeln!(out, "\n| 2×2 grid, 3000 even keys over 10 s | bytes | time |")?;
     writeln!(out, "|---|---|---|")?;
     for (thickness, label) in [

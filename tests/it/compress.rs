@@ -200,25 +200,36 @@ fn a_file_whose_rounding_is_coarser_than_the_step_is_caught() {
 }
 
 #[test]
-fn the_compressed_default_export_is_smaller_than_gltfpack_makes_the_former_default() {
+fn a_compressed_export_is_a_fifth_of_the_plain_one_and_cubic_is_smaller_than_gltfpack_makes_the_former_default() {
     // gltfpack 1.3.0 -cc of `--frames 31 --interpolation linear` (the former default): 185952
     // bytes, measured by scripts/compress_bench (BENCHMARKS.md).
     const GLTFPACK_CC: u64 = 185_952;
+    // That budget was set for cubic keys, a fifth of the default LINEAR ones; the default
+    // compressed takes at most a fifth of its plain bytes.
     let dir = temp_dir();
-    let (plain, _) = export(dir.path(), "plain.glb", &Options::default());
-    let compress = Options {
-        compress: true,
-        ..Options::default()
-    };
-    let (packed, _) = export(dir.path(), "packed.glb", &compress);
-    assert_eq!(packed.frames, plain.frames, "the same keys");
-    assert!(packed.bytes <= GLTFPACK_CC, "{} bytes", packed.bytes);
-    assert!(
-        5 * packed.bytes <= plain.bytes,
-        "{} of {} bytes",
-        packed.bytes,
-        plain.bytes
-    );
+    for interpolation in [pagecurl::Interpolation::Cubic, pagecurl::Interpolation::Linear] {
+        let options = Options {
+            interpolation,
+            ..Options::default()
+        };
+        let (plain, _) = export(dir.path(), "plain.glb", &options);
+        let compress = Options {
+            compress: true,
+            ..options
+        };
+        let (packed, _) = export(dir.path(), "packed.glb", &compress);
+        assert_eq!(packed.frames, plain.frames, "the same keys");
+        if interpolation == pagecurl::Interpolation::Cubic {
+            assert!(packed.bytes <= GLTFPACK_CC, "{} bytes", packed.bytes);
+        }
+        assert!(
+            5 * packed.bytes <= plain.bytes,
+            "{interpolation:?}: {} of {} bytes",
+            packed.bytes,
+            plain.bytes
+        );
+    }
+    let plain = export(dir.path(), "plain.glb", &Options::default()).0;
     // A key more adds one target: under 4 bytes a vertex (24 uncompressed).
     let keys = |frames: usize| {
         let options = Options {

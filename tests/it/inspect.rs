@@ -110,7 +110,7 @@ fn own_exports_agree_with_the_exporters_metrics() {
             assert_eq!(a.keyframes, summary.frames);
             assert_eq!(a.one_hot, summary.frames - 1);
             assert!(a.in_order && a.not_one_hot.is_empty());
-            assert_eq!(a.interpolation, "CUBICSPLINE");
+            assert_eq!(a.interpolation, "LINEAR");
             assert_eq!(report.per_frame[0].label, "base");
             assert_eq!(report.per_frame[1].label, "key_0002");
             assert!(

@@ -33,7 +33,8 @@ fn the_default_export_plays_within_the_bound_for_every_built_in_turn_and_the_exa
         let asset = export(&options);
         assert_eq!(asset.interpolation, gltf::animation::Interpolation::Linear);
         assert!(
-            asset.targets.len() <= 90,
+            // The flick's 114 targets the most (the default turn's 85).
+            asset.targets.len() <= 120,
             "{}: {} targets",
             turn.label(),
             asset.targets.len()

@@ -295,16 +295,40 @@ mod tests {
     use crate::gltf::plan::pad4;
     use crate::page::{Grid, Page, PageSize};
 
-    const WEIGHTS: WeightEntries = WeightEntries {
-        entries: 3,
-        wide: false,
-    };
+    /// The dense weights of 4 LINEAR keys.
+    const WEIGHTS: Stored = Stored::Dense { count: 12 };
 
     fn size(cols: u32, rows: u32, thickness: f64) -> MeshSize {
         MeshSize::of(
             &Page::new(PageSize::default(), Grid { cols, rows }).unwrap(),
             thickness,
         )
+    }
+
+    #[test]
+    fn dense_weights_take_one_view_and_sparse_ones_two() {
+        let views = |weights| {
+            let plan = PagePlan::new(&size(3, 5, 1e-4), 4, weights, &[], None);
+            plan.views()
+                .iter()
+                .filter(|v| {
+                    matches!(
+                        v.content,
+                        Content::Weights | Content::WeightIndices | Content::WeightValues
+                    )
+                })
+                .map(|v| (v.content, v.bytes))
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(views(WEIGHTS), vec![(Content::Weights, 48)]);
+        let sparse = Stored::Sparse {
+            entries: 3,
+            wide: false,
+        };
+        assert_eq!(
+            views(sparse),
+            vec![(Content::WeightIndices, 6), (Content::WeightValues, 12)]
+        );
     }
 
     #[test]
@@ -329,7 +353,7 @@ mod tests {
                 .count();
             assert_eq!(parts, size.present_parts().count());
             // The three targets share one view.
-            assert_eq!(plan.views().len(), parts + 3 + images.len() + 3 + 1);
+            assert_eq!(plan.views().len(), parts + 3 + images.len() + 2 + 1);
             let targets = plan.views().last().unwrap();
             assert_eq!(targets.content, Content::Targets { first: 0, count: 3 });
             let points = plan.shared_face.unwrap_or(size.vertices);

@@ -11,15 +11,16 @@
 //! are not zero. A sparse accessor without a buffer view would hold just them, but several
 //! importers misread one (Godot 3 takes it for buffer view 0 once it holds more than 2592
 //! values; VTK's shapes vary from run to run): so the output is stored dense, every float in a
-//! buffer view of its own, which every reader plays. Only past [`DENSE_FLOATS`] (about 2000
-//! keys, LINEAR; 1200, CUBICSPLINE), where the dense output would outgrow the targets of a
-//! small grid, is it sparse, so that the file grows with the keys, not with their square.
+//! buffer view of its own, which every reader plays. Only past [`DENSE_FLOATS`] (1 MiB of
+//! them: 512 keys with LINEAR or STEP, 296 with CUBICSPLINE; keys placed for the bound are at
+//! most 241) is it sparse, so that a file of thousands of evenly spaced keys grows with the
+//! keys, not with their square.
 
 use crate::options::Interpolation;
 use crate::playback::tangent;
 
-/// The most floats a weights output stores dense: 16 MiB of them.
-pub(super) const DENSE_FLOATS: usize = 1 << 22;
+/// The most floats a weights output stores dense: 1 MiB of them.
+pub(super) const DENSE_FLOATS: usize = 1 << 18;
 
 /// How a weights output is stored: its views' sizes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -223,6 +224,38 @@ mod tests {
                         "{interpolation:?} at {time}: {got:?} vs {want:?}"
                     );
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn the_output_is_dense_up_to_its_limit_and_estimates_hold_either_way() {
+        let times = |n: usize| (0..n).map(|k| k as f64 / (n - 1) as f64).collect::<Vec<_>>();
+        let w = Weights::new(&times(7), Interpolation::Cubic);
+        let bytes: Vec<u8> = w.dense().iter().flat_map(|v| v.to_le_bytes()).collect();
+        assert_eq!(w.dense_data(), bytes);
+        assert_eq!(w.stored(), Stored::Dense { count: 3 * 7 * 6 });
+        // 512 LINEAR keys fit (512 × 511 floats), 513 do not.
+        for (keys, dense) in [(512, true), (513, false)] {
+            let w = Weights::new(&times(keys), Interpolation::Linear);
+            assert_eq!(matches!(w.stored(), Stored::Dense { .. }), dense, "{keys} keys");
+        }
+        // The estimate is at least what either storage takes.
+        for keys in [2, 100, 296, 297, 512, 513, 3000] {
+            let Stored::Dense { count: most } = Stored::at_most(keys) else {
+                panic!("an estimate is one dense view")
+            };
+            for interpolation in [Interpolation::Linear, Interpolation::Cubic] {
+                let w = Weights::new(&times(keys), interpolation);
+                let bytes = match w.stored() {
+                    Stored::Dense { count } => 4 * count,
+                    Stored::Sparse { entries, wide } => entries * if wide { 8 } else { 6 },
+                };
+                assert!(
+                    bytes <= 4 * most,
+                    "{keys} {interpolation:?}: {bytes} > {}",
+                    4 * most
+                );
             }
         }
     }
