@@ -9,6 +9,14 @@
 //        [--prints] [--obj-dir DIR [--obj-stem STEM]] [--rate HZ] [--tolerance H]
 //        [--reference REF.glb [--max-error E]]
 //        [--morph-storage texture|attributes] [--no-render] [--timeout S]
+//   node scripts/babylon_check/check.mjs --job PAGE.glb [OPTIONS] [--expect-fail REGEX]
+//        [--job PAGE.glb [OPTIONS] ...]... | --jobs JOBS.json
+//
+// With --job, one run checks many exports in one Chromium: each --job is followed by that
+// job's arguments, as above (a job's page opens in a browser context of its own, with its
+// own --timeout), and --expect-fail REGEX marks a job that must fail, with a line of its
+// report matching REGEX; --jobs reads jobs from a JSON file ([{"args": [...],
+// "expect_fail": "..."}]). See runJobs in ../browser/runner.mjs.
 //
 // --frames (keys), --fps, --interpolation, --size, --direction, --reverse, --thickness and
 // --orientation are what the file is expected to hold; each one left out is taken from the
@@ -38,7 +46,8 @@
 // another origin is refused. The server, the browser and the report are
 // ../browser/runner.mjs, shared with scripts/threejs_check. CHROMIUM=/path overrides
 // /usr/bin/chromium.
-// Exit status: 0 every check passed, 1 a check failed (or the page broke), 2 usage error.
+// Exit status: 0 every check passed (with jobs: every job passed, or failed as it should), 1
+// a check failed (or the page broke), 2 usage error.
 
 import fs from 'node:fs';
 import fsp from 'node:fs/promises';
@@ -46,7 +55,7 @@ import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import crypto from 'node:crypto';
 import { chromium } from 'playwright-core';
-import { usageFor, parseArgs, requireInstalled, existingFile, startServer, runPage, checksOf, writeScreenshots, report } from '../browser/runner.mjs';
+import { usageFor, parseArgs, requireInstalled, existingFile, startServer, runPage, checksOf, writeScreenshots, runJobs } from '../browser/runner.mjs';
 
 const HERE = path.dirname(fileURLToPath(import.meta.url));
 const MODULES = ['@babylonjs/core', '@babylonjs/loaders', 'esbuild', 'playwright-core'];
@@ -142,16 +151,25 @@ function objSequence(dir, stem) {
   return files;
 }
 
-async function main() {
-  const opts = parseArgs(process.argv.slice(2), { usage, defaults: DEFAULTS, missing: 'PAGE.glb or PAGE.gltf', options: OPTIONS, validate });
-  const modelPath = opts.path;
+// Reads and checks one job's arguments (and the files they name).
+function prepare(argv) {
+  const opts = parseArgs(argv, { usage, defaults: DEFAULTS, missing: 'PAGE.glb or PAGE.gltf', options: OPTIONS, validate });
   requireInstalled(HERE, MODULES);
-  const companions = /\.gltf$/i.test(modelPath) ? gltfCompanions(modelPath) : new Map();
-  const objFiles = opts.objDir ? objSequence(path.resolve(opts.objDir), opts.objStem) : [];
+  opts.companions = /\.gltf$/i.test(opts.path) ? gltfCompanions(opts.path) : new Map();
+  opts.objFiles = opts.objDir ? objSequence(path.resolve(opts.objDir), opts.objStem) : [];
+  return opts;
+}
 
+// The bundle, built (or found) once for every job of the run.
+let bundled = null;
+
+// Runs one job in the browser; returns its report.
+async function run(browser, opts) {
+  const modelPath = opts.path, objFiles = opts.objFiles;
   const started = Date.now();
-  const bundle = await babylonBundle();
-  const server = await startServer(HERE, route(bundle, modelPath, companions, objFiles, opts.referencePath));
+  bundled ??= babylonBundle();
+  const bundle = await bundled;
+  const server = await startServer(HERE, route(bundle, modelPath, opts.companions, objFiles, opts.referencePath));
   const expect = {};
   for (const k of ['frames', 'fps', 'interpolation', 'width', 'height', 'direction', 'reverse', 'thickness', 'orientation']) {
     if (opts[k] !== null) expect[k] = k === 'thickness' ? opts[k] / 1000 : opts[k];
@@ -160,7 +178,7 @@ async function main() {
     prints: opts.prints ? '1' : '0', objFrames: String(objFiles.length), rate: String(opts.rate), tolerance: String(opts.tolerance),
     storage: opts.storage, render: opts.render ? '1' : '0',
     ...(opts.reference ? { reference: '/reference.glb' } : {}), ...(opts.maxError !== null ? { bound: String(opts.maxError) } : {}) });
-  const result = await runPage(chromium, server, `/index.html?${q}`, { timeout: opts.timeout, polling: 200, onConsole: (m, problems, notes) => {
+  const result = await runPage(browser, server, `/index.html?${q}`, { timeout: opts.timeout, polling: 200, onConsole: (m, problems, notes) => {
     const text = m.text();
     // Babylon reports shader compile and link errors, and loader errors, as console errors.
     if (m.type() === 'error') problems.push(`console error: ${text.split('\n').slice(0, 6).join(' | ')}`);
@@ -168,9 +186,9 @@ async function main() {
   } });
   const { state, notes } = result;
   const checks = checksOf(result);
-  const written = await writeScreenshots(opts.screenshot, state);
-  report({ title: `Babylon.js ${state?.info?.babylon ?? ''} check of ${opts.file} (expect ${state?.info?.expect ?? '?'})`,
-    checks, notes, info: state?.info?.lines ?? [], written, started });
+  const written = await writeScreenshots(opts.screenshot, state, notes);
+  return { title: `Babylon.js ${state?.info?.babylon ?? ''} check of ${opts.file} (expect ${state?.info?.expect ?? '?'})`,
+    checks, notes, info: state?.info?.lines ?? [], written, started };
 }
 
-main().catch((e) => { console.error(`check.mjs: ${e.stack ?? e}`); process.exit(1); });
+runJobs(chromium, { babylon: { prepare, run } }).catch((e) => { console.error(`check.mjs: ${e.stack ?? e}`); process.exit(1); });

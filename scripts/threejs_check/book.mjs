@@ -7,6 +7,14 @@
 //   pagecurl export -o out/exact.glb --frames 241 --fps 240 --interpolation step
 //   node scripts/threejs_check/book.mjs out/book.glb --reference out/exact.glb [--clips a,b,...]
 //        [--rate HZ] [--halfway curl|all] [--timeout S]
+//   node scripts/threejs_check/book.mjs --job BOOK.glb [OPTIONS] [--expect-fail REGEX]
+//        [--job BOOK.glb [OPTIONS] ...]... | --jobs JOBS.json
+//
+// With --job, one run checks many books (or clips) in one Chromium: each --job is followed
+// by that job's arguments, as above (a job's page opens in a browser context of its own),
+// and --expect-fail REGEX marks a job that must fail, with a line of its report matching
+// REGEX; --jobs reads jobs from a JSON file ([{"args": [...], "expect_fail": "..."}]). See
+// runJobs in ../browser/runner.mjs.
 //
 // The reference is the exact turn of the book's page: `pagecurl export` with the book's
 // --turn, --grid, --size/--paper, --thickness, --direction and --orientation, a key every
@@ -44,21 +52,22 @@
 //          stated position error (scene.extras.pagecurl.playback, in page heights), plus
 //          5%: those are pagecurl's largest at its own instants, and at others three.js may
 //          find a little more (the same allowance as check.mjs's for one page).
-// CHROMIUM=/path overrides /usr/bin/chromium. Exit status: 0 every check passed, 1 a check
-// failed, 2 usage error.
+// CHROMIUM=/path overrides /usr/bin/chromium. Exit status: 0 every check passed (with jobs:
+// every job passed, or failed as it should), 1 a check failed, 2 usage error.
 
 import path from 'node:path';
 import fs from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
-import { usageFor, parseArgs, requireInstalled, existingFile, fileUnder, startServer, runPage, checksOf, report } from '../browser/runner.mjs';
+import { usageFor, parseArgs, requireInstalled, existingFile, fileUnder, startServer, runPage, checksOf, runJobs } from '../browser/runner.mjs';
 
 const HERE = path.dirname(fileURLToPath(import.meta.url));
 const THREE_DIR = path.join(HERE, 'node_modules', 'three');
 const usage = usageFor('usage: node book.mjs BOOK.glb [--reference EXACT.glb] [--clips NAME,NAME,...] [--rate HZ] [--halfway curl|all] [--timeout SECONDS]');
 
-async function main() {
-  const opts = parseArgs(process.argv.slice(2), {
+// Reads and checks one job's arguments.
+function prepare(argv) {
+  const opts = parseArgs(argv, {
     usage, missing: 'BOOK.glb', defaults: { timeout: 300, reference: null, clips: '', rate: 240, halfway: 'curl', render: false, frames: null, fps: null, interpolation: null, direction: null, thickness: null },
     options: {
       '--reference': (o, value) => { o.reference = value(); },
@@ -76,6 +85,11 @@ async function main() {
     },
   });
   requireInstalled(HERE, ['three']);
+  return opts;
+}
+
+// Runs one job in the browser; returns its report.
+async function run(browser, opts) {
   const started = Date.now();
   const server = await startServer(HERE, (p) => {
     if (p === '/book.html') return path.join(HERE, 'book.html');
@@ -85,7 +99,7 @@ async function main() {
     return null;
   });
   const q = new URLSearchParams({ glb: '/book.glb', rate: String(opts.rate), clips: opts.clips, halfway: opts.halfway, ...(opts.reference ? { reference: '/reference.glb' } : {}) });
-  const result = await runPage(chromium, server, `/book.html?${q}`, { timeout: opts.timeout, polling: 200, onConsole: (m, problems) => {
+  const result = await runPage(browser, server, `/book.html?${q}`, { timeout: opts.timeout, polling: 200, onConsole: (m, problems) => {
     if (m.type() === 'error') problems.push(`console error: ${m.text()}`);
     else if (m.type() === 'warning' && /THREE/.test(m.text())) problems.push(`three.js warning: ${m.text()}`);
   } });
@@ -93,7 +107,7 @@ async function main() {
   const info = [];
   if (i.file) info.push(`the file: ${i.file}, loaded in ${i.loadMs} ms`);
   if (i.playback) info.push(`against the exact turn (${opts.reference}): ${i.playback}`);
-  report({ title: `three.js book check of ${opts.file}`, checks: checksOf(result), notes: result.notes, info, written: [], started });
+  return { title: `three.js book check of ${opts.file}`, checks: checksOf(result), notes: result.notes, info, written: [], started };
 }
 
-main().catch((e) => { console.error(`book.mjs: ${e.stack ?? e}`); process.exit(1); });
+runJobs(chromium, { book: { prepare, run } }).catch((e) => { console.error(`book.mjs: ${e.stack ?? e}`); process.exit(1); });

@@ -7,6 +7,14 @@
 //        [--frames N] [--fps F] [--interpolation cubic|linear|step] [--size WxH]
 //        [--direction ltr|rtl] [--reverse] [--thickness MM] [--prints]
 //        [--reference REF.glb [--rate HZ] [--max-error E]] [--no-render] [--timeout S]
+//   node scripts/threejs_check/check.mjs --job PAGE.glb [OPTIONS] [--expect-fail REGEX]
+//        [--job PAGE.glb [OPTIONS] ...]... | --jobs JOBS.json
+//
+// With --job, one run checks many pages in one Chromium: each --job is followed by that
+// job's arguments, as above (a job's page opens in a browser context of its own), and
+// --expect-fail REGEX marks a job that must fail, with a line of its report matching REGEX;
+// --jobs reads jobs from a JSON file ([{"args": [...], "expect_fail": "..."}]). See runJobs
+// in ../browser/runner.mjs.
 //
 // What the file must hold (its keys and their times, its interpolation, its layout) is read
 // from the file itself: the sampler and mesh.extras.pagecurl. --frames (keys), --fps and
@@ -36,13 +44,14 @@
 // and prints one line per check. Any request to another origin is refused. The server, the
 // browser and the report are ../browser/runner.mjs, shared with scripts/babylon_check.
 // CHROMIUM=/path overrides /usr/bin/chromium.
-// Exit status: 0 every check passed, 1 a check failed (or the page broke), 2 usage error.
+// Exit status: 0 every check passed (with jobs: every job passed, or failed as it should), 1
+// a check failed (or the page broke), 2 usage error.
 
 import path from 'node:path';
 import fs from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
-import { usageFor, parseArgs, requireInstalled, existingFile, fileUnder, startServer, runPage, checksOf, writeScreenshots, report } from '../browser/runner.mjs';
+import { usageFor, parseArgs, requireInstalled, existingFile, fileUnder, startServer, runPage, checksOf, writeScreenshots, runJobs } from '../browser/runner.mjs';
 
 const HERE = path.dirname(fileURLToPath(import.meta.url));
 const THREE_DIR = path.join(HERE, 'node_modules', 'three');
@@ -60,8 +69,9 @@ const OPTIONS = {
   '--max-error': (o, value) => { o.maxError = Number(value()); },
 };
 
-async function main() {
-  const opts = parseArgs(process.argv.slice(2), { usage, defaults: DEFAULTS, missing: 'PAGE.glb', options: OPTIONS, validate: (o) => {
+// Reads and checks one job's arguments.
+function prepare(argv) {
+  const opts = parseArgs(argv, { usage, defaults: DEFAULTS, missing: 'PAGE.glb', options: OPTIONS, validate: (o) => {
     if (o.prints && !o.render) usage('--prints needs rendering (drop --no-render)');
     if (!(o.rate > 0 && o.rate <= 10000)) usage('--rate must be a number of instants a second in (0, 10000]');
     if (o.maxError !== null && !(o.maxError > 0)) usage('--max-error must be a positive number');
@@ -70,6 +80,11 @@ async function main() {
     }
   } });
   requireInstalled(HERE, ['three']);
+  return opts;
+}
+
+// Runs one job in the browser; returns its report.
+async function run(browser, opts) {
   const started = Date.now();
   // Serves /index.html and /shared/*.mjs, and besides them only /node_modules/three/**, /model.glb
   // and /reference.glb.
@@ -86,14 +101,14 @@ async function main() {
   const q = new URLSearchParams({ glb: '/model.glb', bytes: String(fs.statSync(opts.path).size), expect: JSON.stringify(expect), render: opts.render ? '1' : '0',
     pagew: String(opts.width), pageh: String(opts.height), direction: opts.direction, reverse: opts.reverse ? '1' : '0', thickness: String(opts.thickness / 1000), prints: opts.prints ? '1' : '0',
     rate: String(opts.rate), ...(opts.reference ? { reference: '/reference.glb' } : {}), ...(opts.maxError !== null ? { bound: String(opts.maxError) } : {}) });
-  const result = await runPage(chromium, server, `/index.html?${q}`, { timeout: opts.timeout, polling: 100, onConsole: (m, problems) => {
+  const result = await runPage(browser, server, `/index.html?${q}`, { timeout: opts.timeout, polling: 100, onConsole: (m, problems) => {
     const text = m.text();
     if (m.type() === 'error') problems.push(`console error: ${text}`);
     else if (m.type() === 'warning' && /THREE/.test(text)) problems.push(`three.js warning: ${text}`);
   } });
   const { state, notes } = result;
   const checks = checksOf(result);
-  const written = await writeScreenshots(opts.screenshot, state);
+  const written = await writeScreenshots(opts.screenshot, state, notes);
 
   const expected = [...(opts.frames !== null ? [`${opts.frames} keys`] : []), ...(opts.fps !== null ? [`${opts.fps} fps`] : []),
     ...(opts.interpolation !== null ? [opts.interpolation] : []), `${opts.width}x${opts.height} m`, opts.direction,
@@ -105,7 +120,7 @@ async function main() {
   if (i.playback) info.push(`playback against the exact turn (${opts.reference}): ${i.playback}`);
   info.push(`WebGL: ${i.webgl ?? 'unknown'}`);
   if (i.render) info.push(`rendered frame ${i.render.frame}: page on ${(100 * i.render.pageFraction).toFixed(1)}% of pixels, ${(100 * i.render.paperFraction).toFixed(1)}% paper-coloured, mean luma ${i.render.paperMeanLuma.toFixed(0)}`);
-  report({ title: `three.js check of ${opts.file} (expect ${expected.join(', ')})`, checks, notes, info, written, started });
+  return { title: `three.js check of ${opts.file} (expect ${expected.join(', ')})`, checks, notes, info, written, started };
 }
 
-main().catch((e) => { console.error(`check.mjs: ${e.stack ?? e}`); process.exit(1); });
+runJobs(chromium, { page: { prepare, run } }).catch((e) => { console.error(`check.mjs: ${e.stack ?? e}`); process.exit(1); });

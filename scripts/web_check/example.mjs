@@ -6,6 +6,7 @@
 //   npm ci --prefix web/example && npm ci --prefix scripts/web_check
 //   node scripts/web_check/example.mjs [--mode along|free] [--screenshot OUT.png] [--break upside-down]
 //        [--timeout S]
+//   node scripts/web_check/example.mjs --job [OPTIONS] [--expect-fail REGEX] [--job ...]...
 //
 // Checks: grabbing the corner holds the page; the page follows the pointer (the turn's time
 // rises with it, in along mode; every pose keeps the rules of a turn, in free mode); let go
@@ -15,13 +16,16 @@
 // 1e-5); and the print reads the right way round from above, the front before the turn and
 // the back after it. --screenshot writes the view mid-drag; --break upside-down swaps the two
 // prints in the page, which the print check must catch.
-// Exit status: 0 every check passed, 1 a check failed, 2 usage error.
+// With --job, one Chromium runs every job (see runJobs in ../browser/runner.mjs;
+// scripts/web_check/web.mjs runs them beside the GPU check's).
+// Exit status: 0 every check passed (with jobs: every job passed, or failed as it should),
+// 1 a check failed, 2 usage error.
 
 import path from 'node:path';
 import fs from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
-import { usageFor, requireInstalled, startServer, fileUnder, runPage, checksOf, report } from '../browser/runner.mjs';
+import { usageFor, requireInstalled, startServer, fileUnder, runPage, checksOf, runJobs, isMain } from '../browser/runner.mjs';
 import * as pc from '../../web/pagecurl.js';
 
 const HERE = path.dirname(fileURLToPath(import.meta.url));
@@ -48,10 +52,16 @@ function parseArgs(argv) {
 
 const exp = (x) => x.toExponential(2);
 
-async function main() {
-  const opts = parseArgs(process.argv.slice(2));
+// Reads and checks one job's arguments.
+function readJob(argv) {
+  const opts = parseArgs(argv);
   requireInstalled(path.join(REPO, 'web', 'example'), ['three']);
   requireInstalled(HERE, ['playwright-core']);
+  return opts;
+}
+
+// Runs one job in the browser; returns its report.
+async function run(browser, opts) {
   const started = Date.now();
   const checks = [], info = [];
   const check = (name, ok, detail = '') => { checks.push({ name, ok: !!ok, detail }); return !!ok; };
@@ -159,13 +169,16 @@ async function main() {
     await tab.evaluate(() => { window.__pagecurlCheck.done = true; });
   };
 
-  const result = await runPage(chromium, server, `/web/example/index.html?mode=${opts.mode}`, { timeout: opts.timeout, polling: 100, drive, onConsole: (m, problems) => {
+  const result = await runPage(browser, server, `/web/example/index.html?mode=${opts.mode}`, { timeout: opts.timeout, polling: 100, drive, onConsole: (m, problems) => {
     if (m.type() === 'error') problems.push(`console error: ${m.text()}`);
     else if (m.type() === 'warning' && /THREE/.test(m.text())) problems.push(`three.js warning: ${m.text()}`);
   } });
   result.state = { checks, info: {}, ...result.state, checks };
   const broken = opts.break ? ` (broken on purpose: ${opts.break})` : '';
-  report({ title: `the web example, ${opts.mode} mode, dragged by its corner${broken}`, checks: checksOf(result), notes: result.notes, info, written: [], started });
+  return { title: `the web example, ${opts.mode} mode, dragged by its corner${broken}`, checks: checksOf(result), notes: result.notes, info, written: [], started };
 }
 
-main().catch((e) => { console.error(`example.mjs: ${e.stack ?? e}`); process.exit(1); });
+// The check, for scripts/web_check/web.mjs to run beside the GPU check.
+export const exampleCheck = { prepare: readJob, run };
+
+if (isMain(import.meta.url)) runJobs(chromium, { example: exampleCheck }).catch((e) => { console.error(`example.mjs: ${e.stack ?? e}`); process.exit(1); });

@@ -6,6 +6,8 @@
 //   npm ci --prefix scripts/web_check
 //   node scripts/web_check/gpu.mjs --pagecurl target/release/pagecurl [--break sign|builtin-trig]
 //        [--timeout S]
+//   node scripts/web_check/gpu.mjs --job --pagecurl BIN [--break ...] [--expect-fail REGEX]
+//        [--job ...]...
 //
 // For each case it exports an OBJ sequence (positions and normals in their shortest
 // round-trip form, so the CPU kernel's float32 values exactly; the curl parameters from the
@@ -21,7 +23,10 @@
 //
 // Serves gpu.html (and ../browser/page.mjs) and the cases from a local HTTP server on
 // 127.0.0.1, in Debian's Chromium (headless, --disable-gpu: WebGL 2 is SwiftShader) through
-// playwright-core. Exit status: 0 every check passed, 1 a check failed, 2 usage error.
+// playwright-core. With --job, one Chromium runs every job (see runJobs in
+// ../browser/runner.mjs; scripts/web_check/web.mjs runs them beside the web example's).
+// Exit status: 0 every check passed (with jobs: every job passed, or failed as it should),
+// 1 a check failed, 2 usage error.
 
 import path from 'node:path';
 import fs from 'node:fs';
@@ -29,7 +34,7 @@ import os from 'node:os';
 import { execFileSync } from 'node:child_process';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
-import { usageFor, requireInstalled, startServer, runPage, checksOf, report } from '../browser/runner.mjs';
+import { usageFor, requireInstalled, startServer, runPage, checksOf, runJobs, isMain } from '../browser/runner.mjs';
 
 const HERE = path.dirname(fileURLToPath(import.meta.url));
 const REPO = path.resolve(HERE, '..', '..');
@@ -115,9 +120,15 @@ function prepare(bin, dir, [name, options], breakWith) {
   };
 }
 
-async function main() {
-  const opts = parseArgs(process.argv.slice(2));
+// Reads and checks one job's arguments.
+function readJob(argv) {
+  const opts = parseArgs(argv);
   requireInstalled(HERE, ['playwright-core']);
+  return opts;
+}
+
+// Runs one job in the browser; returns its report.
+async function run(browser, opts) {
   const started = Date.now();
   const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'pagecurl-gpu-'));
   let result;
@@ -134,7 +145,7 @@ async function main() {
       if (p === '/gpu.html') return path.join(HERE, 'gpu.html');
       return files.has(p) ? path.join(tmp, p.slice(1)) : null;
     });
-    result = await runPage(chromium, server, '/gpu.html', { timeout: opts.timeout, polling: 200, onConsole: (m, problems) => {
+    result = await runPage(browser, server, '/gpu.html', { timeout: opts.timeout, polling: 200, onConsole: (m, problems) => {
       if (m.type() === 'error') problems.push(`console error: ${m.text()}`);
     } });
   } finally {
@@ -143,7 +154,10 @@ async function main() {
   const checks = checksOf(result);
   const info = [...(result.state?.info?.lines ?? []), `WebGL: ${result.state?.info?.webgl ?? 'unknown'}`];
   const broken = opts.break ? ` (broken on purpose: ${opts.break})` : '';
-  report({ title: `GPU check of the GLSL shader library against the CPU kernel${broken}`, checks, notes: result.notes, info, written: [], started });
+  return { title: `GPU check of the GLSL shader library against the CPU kernel${broken}`, checks, notes: result.notes, info, written: [], started };
 }
 
-main().catch((e) => { console.error(`gpu.mjs: ${e.stack ?? e}`); process.exit(1); });
+// The check, for scripts/web_check/web.mjs to run beside the example's.
+export const gpuCheck = { prepare: readJob, run };
+
+if (isMain(import.meta.url)) runJobs(chromium, { gpu: gpuCheck }).catch((e) => { console.error(`gpu.mjs: ${e.stack ?? e}`); process.exit(1); });
