@@ -9,7 +9,7 @@
 //! the page's bottom edge up and out across the page, close to that diagonal, and the surface
 //! is straight along rulings, so this split follows the curl more closely than the other one.
 
-use crate::{Error, Result, limits};
+use crate::{Error, Opt, Result, limits};
 use glam::DVec2;
 
 /// The page's size in metres.
@@ -124,22 +124,29 @@ impl PageSize {
             .find(|p| p.name.eq_ignore_ascii_case(name))
             .map(|p| p.size)
     }
+}
 
-    /// Parses `WxH`, each a number with an optional unit: `mm`, `cm`, `m` or `in` (metres
-    /// when there is none): `0.108x0.175`, `148mmx210mm`, `6inx9in`, `21cmx29.7cm`. A unit
-    /// after the pair alone applies to both: `148x210mm` is 148 mm × 210 mm. Ranges are not
-    /// checked here ([`Page::new`] does).
-    pub fn parse(s: &str) -> std::result::Result<PageSize, String> {
+/// `WxH`, each a number with an optional unit: `mm`, `cm`, `m` or `in` (metres when there is
+/// none): `0.108x0.175`, `148mmx210mm`, `6inx9in`, `21cmx29.7cm`. A unit after the pair alone
+/// applies to both: `148x210mm` is 148 mm × 210 mm. Ranges are not checked here
+/// ([`Page::new`] does).
+impl std::str::FromStr for PageSize {
+    type Err = crate::error::ParseError;
+
+    fn from_str(s: &str) -> std::result::Result<PageSize, Self::Err> {
+        use crate::error::ParseError;
         let (w, h) = s.split_once(['x', 'X', '×']).ok_or_else(|| {
-            format!("expected WIDTHxHEIGHT, like 0.108x0.175, 148x210mm or 6inx9in (got '{s}')")
+            ParseError(format!(
+                "expected WIDTHxHEIGHT, like 0.108x0.175, 148x210mm or 6inx9in (got '{s}')"
+            ))
         })?;
         let (w, h) = (w.trim(), h.trim());
         let bad = |side: &str, what: &str| {
-            format!(
+            ParseError(format!(
                 "page {what} must be a length from {} to {} m: a number with an optional unit mm, cm, m or in (got '{side}')",
                 crate::limits::PAGE_SIDE_M.start(),
                 crate::limits::PAGE_SIDE_M.end()
-            )
+            ))
         };
         let (width, width_unit) = split_unit(w).ok_or_else(|| bad(w, "width"))?;
         let (height, height_unit) = split_unit(h).ok_or_else(|| bad(h, "height"))?;
@@ -293,24 +300,24 @@ impl Page {
     pub fn new(size: PageSize, grid: Grid) -> Result<Page> {
         for (side, value) in [("width", size.width), ("height", size.height)] {
             if !(value.is_finite() && limits::PAGE_SIDE_M.contains(&value)) {
-                return Err(Error::InvalidOption {
-                    option: "size",
-                    message: format!(
+                return Err(Error::option(
+                    Opt::Size,
+                    format!(
                         "page {side} must be {} (got {value} m)",
                         limits::describe_range(&limits::PAGE_SIDE_M, "m")
                     ),
-                });
+                ));
             }
         }
         for (side, value) in [("columns", grid.cols), ("rows", grid.rows)] {
             if !limits::GRID_QUADS.contains(&value) {
-                return Err(Error::InvalidOption {
-                    option: "grid",
-                    message: format!(
+                return Err(Error::option(
+                    Opt::Grid,
+                    format!(
                         "{side} must be {} (got {value})",
                         limits::describe_range(&limits::GRID_QUADS, "")
                     ),
-                });
+                ));
             }
         }
         Ok(Page { size, grid })
@@ -399,6 +406,31 @@ impl Page {
         out
     }
 
+    /// The far ends `(column, row)` of the grid edges leaving vertex (i, j): towards its right
+    /// (+x), up (+y) and diagonal (+x, +y) neighbours, those the grid has. Over every vertex,
+    /// these are the unique edges of the page's triangles, each once.
+    ///
+    /// See also [`Page::edges`].
+    #[inline]
+    pub fn edges_from(&self, i: u32, j: u32) -> impl Iterator<Item = (u32, u32)> + use<> {
+        let Grid { cols, rows } = self.grid;
+        [(i + 1, j), (i, j + 1), (i + 1, j + 1)]
+            .into_iter()
+            .filter(move |&(a, b)| a <= cols && b <= rows)
+    }
+
+    /// Every unique edge of one side's triangles, as pairs of grid vertex indices: vertex by
+    /// vertex in index order, each with its [`Page::edges_from`].
+    pub fn edges(&self) -> impl Iterator<Item = (u32, u32)> + use<> {
+        let page = *self;
+        (0..=page.grid.rows).flat_map(move |j| {
+            (0..=page.grid.cols).flat_map(move |i| {
+                let here = page.index(i, j);
+                page.edges_from(i, j).map(move |(a, b)| (here, page.index(a, b)))
+            })
+        })
+    }
+
     /// Triangles of the two-sided mesh, counter-clockwise seen from outside their side: the
     /// front's first (indices into the front copy), then the back's (into the back copy).
     #[must_use]
@@ -444,32 +476,18 @@ mod tests {
         .unwrap()
     }
 
-    /// The edges `sample::measure` measures: along x, along y, and each quad's (+x, +y)
-    /// diagonal, as pairs of grid vertex indices.
-    fn measured_edges(p: &Page) -> impl Iterator<Item = (u32, u32)> + '_ {
-        let (cols, rows) = (p.grid.cols, p.grid.rows);
-        (0..=rows).flat_map(move |j| {
-            (0..=cols).flat_map(move |i| {
-                let here = p.index(i, j);
-                let right = (i < cols).then(|| (here, p.index(i + 1, j)));
-                let up = (j < rows).then(|| (here, p.index(i, j + 1)));
-                let diag = (i < cols && j < rows).then(|| (here, p.index(i + 1, j + 1)));
-                [right, up, diag].into_iter().flatten()
-            })
-        })
-    }
-
     #[test]
     fn counts_agree_with_buffers() {
         let p = page();
         assert_eq!(p.rest_points().len(), 20);
         assert_eq!(p.vertex_count(), 40);
         assert_eq!(p.triangles().len(), p.triangle_count());
-        // Every triangle edge is one that `sample::measure` measures.
+        // Every triangle edge is one of the page's edges, each listed once.
         let g = p.grid_vertex_count() as u32;
-        let edges: std::collections::HashSet<(u32, u32)> = measured_edges(&p).collect();
+        let edges: std::collections::HashSet<(u32, u32)> = p.edges().collect();
         // 3 × 5 horizontal, 4 × 4 vertical, 3 × 4 diagonal.
         assert_eq!(edges.len(), 15 + 16 + 12);
+        assert_eq!(p.edges().count(), edges.len());
         for t in p.triangles() {
             for k in 0..3 {
                 let (a, b) = (t[k] % g, t[(k + 1) % 3] % g);
@@ -509,17 +527,15 @@ mod tests {
     #[test]
     fn sizes_parse_with_units_and_presets_are_portrait() {
         let close = |a: PageSize, w: f64, h: f64| (a.width - w).abs() < 1e-12 && (a.height - h).abs() < 1e-12;
-        assert!(close(PageSize::parse("148mmx210mm").unwrap(), 0.148, 0.210));
-        assert!(close(PageSize::parse("6inx9in").unwrap(), 0.1524, 0.2286));
-        assert!(close(PageSize::parse("21cm x 29.7cm").unwrap(), 0.21, 0.297));
-        assert!(close(PageSize::parse("0.108x0.175").unwrap(), 0.108, 0.175));
-        assert!(close(PageSize::parse("0.2mx300mm").unwrap(), 0.2, 0.3));
-        assert!(
-            PageSize::parse("6ftx9ft")
-                .unwrap_err()
-                .contains("mm, cm, m or in")
-        );
-        assert!(PageSize::parse("6in").unwrap_err().contains("WIDTHxHEIGHT"));
+        let parse = |s: &str| s.parse::<PageSize>();
+        assert!(close(parse("148mmx210mm").unwrap(), 0.148, 0.210));
+        assert!(close(parse("6inx9in").unwrap(), 0.1524, 0.2286));
+        assert!(close(parse("21cm x 29.7cm").unwrap(), 0.21, 0.297));
+        assert!(close(parse("0.108x0.175").unwrap(), 0.108, 0.175));
+        assert!(close(parse("0.2mx300mm").unwrap(), 0.2, 0.3));
+        let refused = |s: &str| parse(s).unwrap_err().to_string();
+        assert!(refused("6ftx9ft").contains("mm, cm, m or in"));
+        assert!(refused("6in").contains("WIDTHxHEIGHT"));
         assert!(close(PageSize::paper("A4").unwrap(), 0.21, 0.297));
         assert_eq!(PageSize::paper("paperback"), Some(PageSize::default()));
         for p in PAPERS {
