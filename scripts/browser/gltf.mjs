@@ -284,6 +284,22 @@ export function referenceError(ref, pageHeight) {
   return Math.sqrt(worst) / pageHeight;
 }
 
+// Whether `name` is the material of a page's `part` (front, back or rim): plain paper's is
+// `paper front`; a printed side's also names its image by a fingerprint of its bytes, eight
+// hex digits (`paper front 3fa2c91e`). `printed`: true for the printed name only, false for
+// the plain one only, null for either.
+export function isPartMaterial(name, part, printed = null) {
+  const plain = name === `paper ${part}`;
+  const print = typeof name === 'string' && name.startsWith(`paper ${part} `) && /^[0-9a-f]{8}$/.test(name.slice(`paper ${part} `.length));
+  return printed === null ? plain || print : printed ? print : plain;
+}
+
+// How a check names the material it wants for `part`: `"paper front"`, or for a printed side
+// `"paper front" and its print's fingerprint`.
+export function partMaterialWanted(part, printed) {
+  return printed ? `"paper ${part}" and its print's fingerprint` : `"paper ${part}"`;
+}
+
 // The page's paper (mid-surface) and its edges, from the file's layout: the grid has
 // G = (cols + 1)(rows + 1) vertices; a page with thickness has the front face's G vertices
 // first and the back face's next, vertex G + i behind vertex i, and its paper is halfway
@@ -295,10 +311,8 @@ export function paperOf(ref) {
   const page = ref.extras?.page ?? {};
   const problems = [];
   const grid = (page.cols + 1) * (page.rows + 1);
-  // A part's material is `paper front`, or `paper front 3fa2c91e` under a print.
-  const part = (name) => (p) => p.material === `paper ${name}` || p.material?.startsWith(`paper ${name} `);
-  const front = ref.primitives.findIndex(part('front'));
-  const back = ref.primitives.findIndex(part('back'));
+  const front = ref.primitives.findIndex((p) => isPartMaterial(p.material, 'front'));
+  const back = ref.primitives.findIndex((p) => isPartMaterial(p.material, 'back'));
   if (!(grid > 0) || front < 0 || back < 0) {
     problems.push(`no grid size in extras.pagecurl.page or no front and back primitives`);
     return { grid: 0, problems };
