@@ -198,10 +198,13 @@ export class Browser {
 // published, with the problems seen on the way (blocked requests, page errors, failed
 // requests, HTTP errors, and what onConsole(message, problems, notes) makes of the console)
 // and notes. drive(tab), if given, runs once the page has loaded, to work it as a person
-// would (pointer, keys, screenshots). Closes the context and the server.
+// would (pointer, keys, screenshots). Closes the context and the server, and when the page
+// did not report (it timed out, or Chromium failed) Chromium too: its GPU process, which every
+// context shares, may still be working through what that page asked of it, and would slow
+// the next job down.
 export async function runPage(browser, server, page, { timeout, polling, onConsole, drive = null }) {
   const origin = `http://127.0.0.1:${server.address().port}`;
-  let context, state;
+  let context, state, failed = false;
   const problems = [], notes = [];
   try {
     context = await browser.newContext({ viewport: { width: 1000, height: 800 } });
@@ -215,10 +218,12 @@ export async function runPage(browser, server, page, { timeout, polling, onConso
     state = await browser.whileUp(open(context));
   } catch (e) {
     problems.push(`runner: ${e.message.split('\n')[0]}`);
+    failed = true;
   } finally {
     if (context) await Promise.race([context.close().catch(() => {}), after(10_000)]);
     server.close();
   }
+  if (failed) await browser.close();
   return { state, problems, notes };
 
   // Opens the page, works it (drive) and waits for its results.
