@@ -84,6 +84,8 @@ pub use pages::{images_and_folders, images_in, natural_order};
 pub use picture::{BookPicture, draw_book, picture_book};
 
 use crate::files::Control;
+use crate::files::images::Image;
+use crate::files::names::Input;
 use crate::format::Format;
 use crate::gltf::write::{Companions, write_files};
 use crate::model::frame::FrameMetrics;
@@ -322,6 +324,23 @@ pub const RIFFLE_SPACING: f64 = 0.125;
 /// positions a metre from the origin, far below the thinnest paper.
 pub(crate) const OVERLAP_TOLERANCE_M: f64 = 1e-6;
 
+impl Book {
+    /// The files the book reads (its pages' and covers' images, its keyframe file), with what
+    /// each is read as: no output may take their place.
+    pub(crate) fn inputs(&self) -> Vec<Input> {
+        let pages = match &self.pages {
+            Pages::Images(paths) => paths.as_slice(),
+            Pages::Plain(_) => &[],
+        };
+        let pages =
+            (pages.iter().enumerate()).map(|(k, p)| Input::new(p, format!("the image of page {}", k + 1)));
+        let covers = (self.cover_images.named().into_iter())
+            .filter_map(|(name, path)| Some(Input::new(path?, format!("the {name} image"))));
+        let turn = self.turn.file().map(|f| Input::new(f, "the keyframe file"));
+        pages.chain(covers).chain(turn).collect()
+    }
+}
+
 /// Exports `book` to `path`: a `.glb`, or a `.gltf` with its `.bin` and image copies beside
 /// it. Nothing is written if the book is invalid, and a failure part-way leaves any earlier
 /// file of the same name as it was.
@@ -344,9 +363,16 @@ pub fn export_book_with(path: impl AsRef<Path>, book: &Book, control: &Control) 
     }
     crate::files::names::check_output_name(path, format)?;
     crate::files::names::check_destination_dir(path)?;
-    let plan = book.plan_to_write()?;
-    control.check().map_err(|e| crate::files::io_error(path, e))?;
     let companions = Companions::of(path, format);
+    let inputs = book.inputs();
+    let images_read = |pages: &[Option<Image>], covers: &[Option<Image>; 4], leaves: usize| {
+        let copies = (companions.as_ref())
+            .map_or_else(Vec::new, |c| scene::copy_names(book, leaves, pages, covers, c));
+        let files = crate::gltf::write::destinations(path, format, &copies);
+        crate::files::names::check_outputs(path, &files, &inputs)
+    };
+    let plan = book.plan_to_write(&images_read)?;
+    control.check().map_err(|e| crate::files::io_error(path, e))?;
     let scene = scene::build(&plan, companions.as_ref());
     let (bytes, files) = write_files(path, format, &scene.json, &scene, &scene.copies, control)?;
     Ok(plan.summary(format, bytes, files))
@@ -355,7 +381,7 @@ pub fn export_book_with(path: impl AsRef<Path>, book: &Book, control: &Control) 
 /// Writes `book` as a `.glb` into `writer` (no files involved; [`BookSummary::files`] is
 /// empty).
 pub fn write_book_glb(writer: &mut impl std::io::Write, book: &Book) -> Result<BookSummary> {
-    let plan = book.plan_to_write()?;
+    let plan = book.plan_to_write(&|_, _, _| Ok(()))?;
     let scene = scene::build(&plan, None);
     let bytes = crate::gltf::write::write_glb(writer, &scene.json, &scene, &Control::default())?;
     Ok(plan.summary(Format::Glb, bytes, Vec::new()))

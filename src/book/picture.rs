@@ -352,6 +352,7 @@ pub fn picture_book(path: impl AsRef<Path>, book: &Book, picture: &BookPicture) 
         ));
     }
     crate::files::names::check_destination_dir(path)?;
+    crate::files::names::check_outputs(path, &[path.to_owned()], &book.inputs())?;
     let drawn = draw_book(book, picture)?;
     let mut staging = crate::files::staging::Staging::default();
     let bytes = staging.write(path, |w| crate::preview::write_png(w, &[drawn], None))?;

@@ -78,6 +78,10 @@ fn check_length(option: Opt, value: f64, range: &std::ops::RangeInclusive<f64>) 
     ))
 }
 
+/// What [`Book::plan_to_write`] calls once a book's images are read: with the pages' images
+/// (page 1 first), the covers' and the number of leaves.
+pub(crate) type ImagesRead<'a> = dyn Fn(&[Option<Image>], &[Option<Image>; 4], usize) -> Result<()> + 'a;
+
 impl Book {
     /// Leaves turned at rest: those before the spread [`Book::open_at`] shows.
     pub(super) fn turned(&self) -> usize {
@@ -237,24 +241,31 @@ impl Book {
 
     /// Checks the book and computes everything a picture of it needs.
     pub(crate) fn plan(&self) -> Result<Plan<'_>> {
-        self.plan_with(false)
+        self.plan_with(None)
     }
 
     /// Checks the book and computes everything the writer needs: a book too large for its
     /// format or the memory budget is refused before any work (on the smallest book these
     /// options make), and again once its keys are placed, before its shapes are computed.
-    pub(crate) fn plan_to_write(&self) -> Result<Plan<'_>> {
-        self.plan_with(true)
+    /// `images_read` is called once the images are read (their kinds name their copies
+    /// beside a `.gltf`), with the pages' and the covers' images and the number of leaves,
+    /// before any shape or key is computed: there the files the writer will put in place are
+    /// checked.
+    pub(crate) fn plan_to_write(&self, images_read: &ImagesRead) -> Result<Plan<'_>> {
+        self.plan_with(Some(images_read))
     }
 
-    fn plan_with(&self, write: bool) -> Result<Plan<'_>> {
+    fn plan_with(&self, write: Option<&ImagesRead>) -> Result<Plan<'_>> {
         let (page, layout) = self.check_options()?;
         let leaf = MeshSize::of(&page, self.thickness);
-        if write {
+        if write.is_some() {
             self.check_budget(&Counts::least(self, leaf, layout.covers))?;
         }
         let page_images = self.load_page_images()?;
         let cover_images = self.load_cover_images()?;
+        if let Some(images_read) = write {
+            images_read(&page_images, &cover_images, layout.leaves)?;
+        }
         let size = page.size();
         let sign = match self.direction {
             Direction::Ltr => 1.0,
@@ -293,7 +304,7 @@ impl Book {
         let key_times = animation.frames().iter().map(|f| f.t);
         mesh::check_thickness(&self.turn, size, key_times, self.thickness)?;
         let cover_keys = layout.covers.then(|| self.cover_keys(&layout, &spin));
-        if write {
+        if write.is_some() {
             let counts = Counts::placed(
                 self,
                 leaf,

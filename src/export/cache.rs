@@ -5,6 +5,7 @@
 //! Positions are in the same output coordinates as the OBJ and glTF exports (Y up, metres).
 
 use super::frames::Source;
+use super::images::Image;
 use super::memory::Needs;
 use super::obj::{ObjText, TextPlan, companion_paths, stage_companions};
 use super::{Control, Format, Scene, Summary, file_stem, io_error, stream};
@@ -13,7 +14,7 @@ use crate::files::staging::Staging;
 use crate::format;
 use crate::model::mesh::MeshSize;
 use std::io;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicU64;
 
 /// The exact size of a cache file.
@@ -45,6 +46,14 @@ fn header(format: Format, source: &Source) -> Vec<u8> {
     }
 }
 
+/// The files a cache at `path` writes: the cache, its base OBJ and [`companion_paths`].
+pub(crate) fn destinations(path: &Path, images: &[Image]) -> Vec<PathBuf> {
+    let base = path.with_file_name(format!("{}.obj", file_stem(path)));
+    let mut files = vec![path.to_owned(), base];
+    files.extend(companion_paths(path, images));
+    files
+}
+
 /// Exports a `.pc2` or `.mdd` cache to `path`, with its base OBJ, material and sidecar.
 pub(crate) fn export(format: Format, path: &Path, scene: &Scene, control: &Control) -> Result<Summary> {
     let (source, images, plan) = (scene.source(), &scene.images[..], scene.batches);
@@ -52,11 +61,6 @@ pub(crate) fn export(format: Format, path: &Path, scene: &Scene, control: &Contr
     let stem = file_stem(path);
     let base_name = format!("{stem}.obj");
     let base_path = path.with_file_name(&base_name);
-    super::check_destinations(
-        [path, base_path.as_path()]
-            .into_iter()
-            .chain(companion_paths(path, images).iter().map(|p| p.as_path())),
-    )?;
 
     let mut staging = Staging::default();
     let mut metrics = Vec::with_capacity(frames);

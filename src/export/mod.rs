@@ -18,7 +18,7 @@ mod stream;
 
 pub use crate::files::Control;
 pub(crate) use crate::files::names::{
-    check_destination_dir, check_destinations, check_output_name, file_stem, frame_label,
+    check_destination_dir, check_output_name, check_outputs, file_stem, frame_label,
 };
 pub(crate) use crate::files::{images, io_error, io_error_at};
 pub use crate::format::Format;
@@ -150,8 +150,15 @@ fn start<'a>(
         plan_memory(format, &size, options.frames, options, 0)?;
     }
     let cancelled = |e| io_error_at(path, e);
+    // The images decide their copies' names (`.png` or `.jpg`), so they are read first; then
+    // every name the export writes is checked, before the turn is sampled.
     if let Some(path) = path {
         check_destination_dir(path)?;
+    }
+    let images = images::load(options.front_image.as_deref(), options.back_image.as_deref())?;
+    if let Some(path) = path {
+        let files = destinations(format, path, options.frames, &images);
+        check_outputs(path, &files, &options.inputs())?;
         control.check().map_err(cancelled)?;
     }
     let animation = if placed {
@@ -164,7 +171,6 @@ fn start<'a>(
         check_size(format, &size, frames, options)?;
         plan_memory(format, &size, frames, options, 0)?;
     }
-    let images = images::load(options.front_image.as_deref(), options.back_image.as_deref())?;
     let batches = plan_memory(format, &size, frames, options, images::bytes(&images))?;
     control.check().map_err(cancelled)?;
     Ok(Scene {
@@ -173,6 +179,16 @@ fn start<'a>(
         images,
         batches,
     })
+}
+
+/// Every file an export of `format` to `path` writes (`frames` evenly spaced frames, for an
+/// OBJ sequence), companions and all.
+fn destinations(format: Format, path: &Path, frames: usize, images: &[images::Image]) -> Vec<PathBuf> {
+    match format {
+        Format::Glb | Format::Gltf => gltf::destinations(path, format, images),
+        Format::Obj => obj::destinations(path, frames, images),
+        Format::Pc2 | Format::Mdd => cache::destinations(path, images),
+    }
 }
 
 /// Refuses an output larger than its format (or this tool) allows, before any work is done.

@@ -331,21 +331,29 @@ pub(crate) fn companion_paths(path: &Path, images: &[Image]) -> Vec<PathBuf> {
     paths
 }
 
+/// The names of an OBJ sequence's `frames` frames: `STEM_0001.obj` ….
+fn frame_names(stem: &str, frames: usize) -> Vec<String> {
+    (0..frames)
+        .map(|k| format!("{stem}_{}.obj", frame_label(k, frames)))
+        .collect()
+}
+
+/// The files an OBJ sequence of `frames` frames at `path` writes: its frames, then
+/// [`companion_paths`].
+pub(crate) fn destinations(path: &Path, frames: usize, images: &[Image]) -> Vec<PathBuf> {
+    let frames = frame_names(&file_stem(path), frames);
+    let mut files: Vec<PathBuf> = frames.iter().map(|n| path.with_file_name(n)).collect();
+    files.extend(companion_paths(path, images));
+    files
+}
+
 /// Exports the sequence for output path `path` (`DIR/STEM.obj`).
 pub(crate) fn export(path: &Path, scene: &Scene, control: &Control) -> Result<Summary> {
     let (source, images, plan) = (scene.source(), &scene.images[..], scene.batches);
     let frames = source.frames();
     let stem = file_stem(path);
-    let names: Vec<String> = (0..frames)
-        .map(|k| format!("{stem}_{}.obj", frame_label(k, frames)))
-        .collect();
+    let names = frame_names(&stem, frames);
     let paths: Vec<PathBuf> = names.iter().map(|n| path.with_file_name(n)).collect();
-    super::check_destinations(
-        paths
-            .iter()
-            .chain(&companion_paths(path, images))
-            .map(PathBuf::as_path),
-    )?;
     let stale = stale_frames(path, &stem, &names);
     let text = ObjText::new(&source, format!("{stem}.mtl"), control).map_err(|e| io_error(path, e))?;
 

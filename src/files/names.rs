@@ -1,6 +1,7 @@
 //! The names outputs take (companion files, frame labels) and the checks made on their
-//! destinations before any work is done: the folder exists and is writable, the name is no
-//! folder and fits the file system, and it is text the files written can refer to.
+//! destinations before any work is done: the folder exists and is writable, the name holds
+//! nothing but a regular file (no device, FIFO, socket or folder), is none of the command's
+//! inputs, fits the file system, and is text the files written can refer to.
 
 use crate::format::Format;
 use crate::{Error, Opt, Result};
@@ -41,27 +42,56 @@ pub(crate) fn check_destination_dir(path: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Refuses an output file name that is an existing folder.
+/// Refuses an output name that holds something an output may not replace ([`unfit`]).
 fn refuse_folder(path: &Path) -> Result<()> {
-    if path.is_dir() {
-        return Err(Error::option(
-            Opt::Output,
-            format!("{} is a folder, not a file", path.display()),
-        ));
+    match unfit(path) {
+        Ok(Some(what)) => Err(Error::option(Opt::Output, format!("{} {what}", path.display()))),
+        // Said by the checks after this one, with the folder's.
+        Ok(None) | Err(_) => Ok(()),
     }
-    Ok(())
 }
 
-/// Checks that a file can be written at `path`: it is not a folder, and the file system
-/// takes its name (not too long, for one).
+/// What is at `path`, said as "is a FIFO, not a regular file", when an output may not
+/// replace it: an output replaces a regular file or takes a free name, and nothing else (a
+/// device, a FIFO, a socket, a folder, or a symbolic link to any of these). A symbolic link to
+/// a regular file, or to nothing, is itself replaced (what it points at is left alone). Looks
+/// at the name only: nothing is opened, so a FIFO cannot make it wait.
+pub(crate) fn unfit(path: &Path) -> io::Result<Option<String>> {
+    let entry = match std::fs::symlink_metadata(path) {
+        Ok(entry) => entry,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(e),
+    };
+    let kind = entry.file_type();
+    if kind.is_symlink() {
+        return match std::fs::metadata(path) {
+            Ok(target) if target.is_file() => Ok(None),
+            Ok(target) => Ok(Some(format!(
+                "is a symbolic link to {}, not a regular file",
+                super::input::describe(&target)
+            ))),
+            Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(None),
+            Err(e) => Err(e),
+        };
+    }
+    Ok(if kind.is_dir() {
+        Some("is a folder, not a file".into())
+    } else if kind.is_file() {
+        None
+    } else {
+        Some(format!(
+            "is {}, not a regular file",
+            super::input::describe(&entry)
+        ))
+    })
+}
+
+/// Checks that a file can be written at `path`: nothing is there that an output may not
+/// replace ([`unfit`]), and the file system takes its name (not too long, for one).
 pub(crate) fn check_destination(path: &Path) -> Result<()> {
-    match std::fs::metadata(path) {
-        Ok(m) if m.is_dir() => Err(Error::option(
-            Opt::Output,
-            format!("{} is a folder, not a file", path.display()),
-        )),
-        Ok(_) => Ok(()),
-        Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(()),
+    match unfit(path) {
+        Ok(None) => Ok(()),
+        Ok(Some(what)) => Err(Error::option(Opt::Output, format!("{} {what}", path.display()))),
         Err(e) => Err(Error::option(
             Opt::Output,
             format!(
@@ -73,9 +103,78 @@ pub(crate) fn check_destination(path: &Path) -> Result<()> {
     }
 }
 
-/// [`check_destination`] for every file an export is about to write, before it does any work.
-pub(crate) fn check_destinations<'a>(paths: impl IntoIterator<Item = &'a Path>) -> Result<()> {
-    paths.into_iter().try_for_each(check_destination)
+/// A file a command reads, and what it is read as ("the front image", "the image of page
+/// 2"): no file the command writes may take its place.
+pub(crate) struct Input {
+    pub(crate) path: PathBuf,
+    pub(crate) role: String,
+}
+
+impl Input {
+    pub(crate) fn new(path: &Path, role: impl Into<String>) -> Input {
+        Input {
+            path: path.to_owned(),
+            role: role.into(),
+        }
+    }
+}
+
+/// Checks every file an output at `output` writes (`files`: the output and its companions,
+/// in the order they are put in place), before any work: each is a name [`check_destination`]
+/// takes, and none is one of the command's `inputs`, whatever its spelling (the same file:
+/// the same device and inode, or, where there are none, the same canonical path), nor a
+/// link to one. The error names the first such file and the input it is.
+pub(crate) fn check_outputs(output: &Path, files: &[PathBuf], inputs: &[Input]) -> Result<()> {
+    for file in files {
+        check_destination(file)?;
+        let Some(input) = inputs.iter().find(|i| same_file(file, &i.path)) else {
+            continue;
+        };
+        let same = if file.as_os_str() == input.path.as_os_str() {
+            String::new()
+        } else {
+            format!(" ({}, the same file)", input.path.display())
+        };
+        let role = &input.role;
+        let what = if file == output {
+            format!("{} is an input, read as {role}{same}", output.display())
+        } else {
+            let name = file.file_name().unwrap_or(file.as_os_str());
+            format!(
+                "{} writes {} beside it, which is an input, read as {role}{same}",
+                output.display(),
+                Path::new(name).display()
+            )
+        };
+        return Err(Error::option(
+            Opt::Output,
+            format!("{what}; give the output another name"),
+        ));
+    }
+    Ok(())
+}
+
+/// Whether writing `output` would replace the file `input` reads, or a link to it.
+fn same_file(output: &Path, input: &Path) -> bool {
+    let Ok(read) = std::fs::metadata(input) else {
+        return false;
+    };
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt as _;
+        let id = |m: &std::fs::Metadata| (m.dev(), m.ino());
+        let entry = std::fs::symlink_metadata(output);
+        let target = std::fs::metadata(output);
+        [entry, target].iter().flatten().any(|m| id(m) == id(&read))
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = read;
+        match (std::fs::canonicalize(output), std::fs::canonicalize(input)) {
+            (Ok(a), Ok(b)) => a == b,
+            _ => false,
+        }
+    }
 }
 
 /// Checks the output's file name: it is written into the files themselves (URIs, `mtllib`,

@@ -260,16 +260,15 @@ struct Backup {
 impl Backup {
     /// Keeps `dest` under a hidden name beside it, if it exists.
     fn keep(dest: &Path) -> io::Result<Option<Backup>> {
+        // Checked before any work, and again here, the instant before the set goes in: a
+        // FIFO or a device that took the name meanwhile is not replaced.
         match std::fs::symlink_metadata(dest) {
             Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(None),
             Err(e) => return Err(e),
-            Ok(m) if m.is_dir() => {
-                return Err(io::Error::new(
-                    io::ErrorKind::IsADirectory,
-                    "it is a folder, not a file",
-                ));
-            }
             Ok(_) => {}
+        }
+        if let Some(what) = super::names::unfit(dest)? {
+            return Err(io::Error::new(io::ErrorKind::InvalidInput, format!("it {what}")));
         }
         fault(CommitStep::Backup, dest)?;
         let dir = folder_of(dest);

@@ -121,6 +121,14 @@ impl Turn {
         }
     }
 
+    /// The keyframe file the turn was read from, if it was.
+    pub(crate) fn file(&self) -> Option<&Path> {
+        match self {
+            Turn::Keyframed(keys) => keys.file(),
+            _ => None,
+        }
+    }
+
     /// A short name for the turn, as stored in the exports' curl parameters: a built-in
     /// turn's name, `custom` for changed knobs, a keyframe file's `name` (or `keyframes`).
     #[must_use]

@@ -170,6 +170,21 @@ impl Default for Options {
 }
 
 impl Options {
+    /// The files these options read (the printed images, the keyframe file), with what each
+    /// is read as: no output may take their place.
+    pub(crate) fn inputs(&self) -> Vec<crate::files::names::Input> {
+        use crate::files::names::Input;
+        let images = [
+            (self.front_image.as_deref(), "the front image"),
+            (self.back_image.as_deref(), "the back image"),
+        ];
+        let turn = self.turn.file().map(|f| Input::new(f, "the keyframe file"));
+        (images.into_iter())
+            .filter_map(|(path, role)| Some(Input::new(path?, role)))
+            .chain(turn)
+            .collect()
+    }
+
     /// The turn's length in seconds: (frames − 1) / fps.
     #[must_use]
     pub fn duration(&self) -> f64 {

@@ -192,6 +192,7 @@ pub fn preview(path: impl AsRef<Path>, options: &Options, preview: &Preview) -> 
         ));
     }
     crate::files::names::check_destination_dir(path)?;
+    crate::files::names::check_outputs(path, &[path.to_owned()], &options.inputs())?;
     let (pictures, delay) = if animate {
         (render_frames(options, preview)?, Some(options.fps))
     } else {

@@ -291,6 +291,7 @@ pub fn write(path: impl AsRef<Path>, language: Language, placement: Placement) -
     }
     let text = source(language, placement)?;
     crate::files::names::check_destination_dir(path)?;
+    crate::files::names::check_outputs(path, &[path.to_owned()], &[])?;
     let mut staging = crate::files::staging::Staging::default();
     let bytes = staging.write(path, |w| w.write_all(text.as_bytes()))?;
     staging.commit()?;

@@ -16,6 +16,7 @@ mod features;
 mod gltf;
 mod hostile_input;
 mod hostile_output;
+mod hostile_outputs;
 mod inspect;
 mod inspect_cli;
 mod isometry;

@@ -86,12 +86,15 @@ impl Scene<'_> {
     }
 }
 
-/// Builds the scene of `plan`: `companions` for a `.gltf` (images become files beside it),
-/// none for a `.glb`.
-pub(crate) fn build<'p>(plan: &'p Plan<'p>, companions: Option<&Companions>) -> Scene<'p> {
-    let layout = &plan.layout;
-    let leaves = layout.leaves;
-    let mut prints: Vec<Print> = (plan.page_images.iter().enumerate())
+/// The prints of `book` of `leaves` leaves, named, in the order written: the pages' images
+/// (page 1 first) and then the covers' (in [`COVER_PRINTS`] order).
+fn named_prints<'a>(
+    book: &super::Book,
+    leaves: usize,
+    pages: &'a [Option<Image>],
+    covers: &'a [Option<Image>; 4],
+) -> Vec<Print<'a>> {
+    let mut prints: Vec<Print> = (pages.iter().enumerate())
         .filter_map(|(k, image)| {
             let name = crate::format::names::printed_page(k + 1, 2 * leaves);
             Some(Print {
@@ -100,13 +103,35 @@ pub(crate) fn build<'p>(plan: &'p Plan<'p>, companions: Option<&Companions>) -> 
             })
         })
         .collect();
-    let named = plan.book.cover_images.named();
+    let named = book.cover_images.named();
     prints.extend(COVER_PRINTS.iter().filter_map(|&slot| {
         Some(Print {
             name: crate::format::names::cover_print(named[slot].0),
-            image: plan.cover_images[slot].as_ref()?,
+            image: covers[slot].as_ref()?,
         })
     }));
+    prints
+}
+
+/// The names of the image copies a `.gltf` of `book` (`companions`) writes beside it, for
+/// these images of its pages and covers.
+pub(crate) fn copy_names(
+    book: &super::Book,
+    leaves: usize,
+    pages: &[Option<Image>],
+    covers: &[Option<Image>; 4],
+    companions: &Companions,
+) -> Vec<String> {
+    (named_prints(book, leaves, pages, covers).iter())
+        .map(|p| companions.image(&p.name, p.image))
+        .collect()
+}
+
+/// Builds the scene of `plan`: `companions` for a `.gltf` (images become files beside it),
+/// none for a `.glb`.
+pub(crate) fn build<'p>(plan: &'p Plan<'p>, companions: Option<&Companions>) -> Scene<'p> {
+    let layout = &plan.layout;
+    let prints = named_prints(plan.book, layout.leaves, &plan.page_images, &plan.cover_images);
     let (w, h) = layout.board_size();
     let board = |width: f64, extends: f64| board_mesh(width, h, layout.board, extends * plan.sign, plan);
     let boards = if layout.covers {
@@ -368,7 +393,7 @@ mod tests {
                     compress,
                     ..plain.clone()
                 };
-                let plan = book.plan_to_write().unwrap();
+                let plan = book.plan_to_write(&|_, _, _| Ok(())).unwrap();
                 let scene = build(&plan, None);
                 let mut written = Vec::new();
                 crate::gltf::glb::write(&scene.json, &scene, &mut written, &Control::default()).unwrap();

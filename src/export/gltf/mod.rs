@@ -44,7 +44,7 @@ use crate::{Format, Result};
 use glam::Vec3;
 use json::{Described, MeshExtras};
 use std::io::{self, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicU64;
 use views::{Content, Packed, PagePlan, WeightEntries};
 use weights::SparseWeights;
@@ -408,6 +408,19 @@ pub(crate) fn write_glb(w: &mut impl Write, scene: &Scene) -> Result<Summary> {
     Ok(prepared.summary(Format::Glb, bytes, Vec::new()))
 }
 
+/// The files a page's asset at `path` writes as `format`, with `images` printed on it.
+pub(crate) fn destinations(
+    path: &Path,
+    format: Format,
+    images: &[crate::files::images::Image],
+) -> Vec<PathBuf> {
+    let names: Vec<String> = match Companions::of(path, format) {
+        Some(c) => images.iter().map(|i| c.image(i.part.name(), i)).collect(),
+        None => Vec::new(),
+    };
+    files::destinations(path, format, &names)
+}
+
 /// Exports the page to `path` as `format`: a `.glb`, or a `.gltf` with its buffer in
 /// `STEM.bin` and any printed images as `STEM_front.png` (or `.jpg`) and `STEM_back.png`
 /// beside it.
@@ -419,9 +432,6 @@ pub(crate) fn export(path: &Path, format: Format, scene: &Scene, control: &Contr
             .collect(),
         None => Vec::new(),
     };
-    let names: Vec<String> = copies.iter().map(|(name, _)| name.clone()).collect();
-    let destinations = files::destinations(path, format, &names);
-    super::check_destinations(destinations.iter().map(|p| p.as_path()))?;
     let prepared = prepare(scene, companions.as_ref(), control)?;
     let (bytes, written) = files::write_files(path, format, &prepared.json, &prepared, &copies, control)?;
     Ok(prepared.summary(format, bytes, written))

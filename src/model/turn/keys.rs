@@ -203,6 +203,19 @@ pub struct Keyframes {
     theta_deg: MonotoneCubic,
     apex: MonotoneCubic,
     rotation_deg: MonotoneCubic,
+    /// The file the keys were read from, if any ([`Keyframes::load`]).
+    file: FileOf,
+}
+
+/// The file keys were read from: not part of the curves, so two turns of the same keys are
+/// equal wherever they were read from. An output is refused the name of this file.
+#[derive(Clone, Debug, Default)]
+struct FileOf(Option<std::path::PathBuf>);
+
+impl PartialEq for FileOf {
+    fn eq(&self, _: &FileOf) -> bool {
+        true
+    }
 }
 
 impl Keyframes {
@@ -220,7 +233,13 @@ impl Keyframes {
             rotation_deg: curve(|k| k.rotation_deg),
             name,
             keys,
+            file: FileOf::default(),
         })
+    }
+
+    /// The file the keys were read from, for keys [`Keyframes::load`] read.
+    pub(crate) fn file(&self) -> Option<&Path> {
+        self.file.0.as_deref()
     }
 
     /// Reads keys from TOML text (`[[key]]` tables and an optional `name`).
@@ -279,10 +298,12 @@ impl Keyframes {
             KeyFormat::Toml => Keyframes::from_toml(&text),
             KeyFormat::Json => Keyframes::from_json(&text),
         };
-        parsed.map_err(|source| Error::Keyframes {
+        let mut keys = parsed.map_err(|source| Error::Keyframes {
             path: path.to_owned(),
             source,
-        })
+        })?;
+        keys.file = FileOf(Some(path.to_owned()));
+        Ok(keys)
     }
 
     /// The turn's name, if the file gives one.

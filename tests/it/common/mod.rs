@@ -852,6 +852,47 @@ pub fn run(args: &[&str], cwd: &Path) -> (std::process::ExitStatus, String, Stri
     )
 }
 
+/// [`run`], killed if it has not ended after `patience` (the test then fails): for runs
+/// that a regression could make wait forever (a FIFO opened for writing).
+pub fn run_bounded(
+    args: &[&str],
+    cwd: &Path,
+    patience: std::time::Duration,
+) -> (std::process::ExitStatus, String, String) {
+    use std::io::Read as _;
+    use std::process::Stdio;
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_pagecurl"))
+        .args(args)
+        .current_dir(cwd)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run pagecurl");
+    let drain = |mut pipe: Box<dyn std::io::Read + Send>| {
+        std::thread::spawn(move || {
+            let mut bytes = Vec::new();
+            let _ = pipe.read_to_end(&mut bytes);
+            String::from_utf8_lossy(&bytes).into_owned()
+        })
+    };
+    let out = drain(Box::new(child.stdout.take().unwrap()));
+    let err = drain(Box::new(child.stderr.take().unwrap()));
+    let start = std::time::Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if start.elapsed() > patience {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("pagecurl {args:?} had not ended after {patience:?}: killed");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    };
+    (status, out.join().unwrap(), err.join().unwrap())
+}
+
 // ---------------------------------------------------------------------------------------------
 // Seeded mutation fuzzing.
 
