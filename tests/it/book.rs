@@ -1702,3 +1702,32 @@ fn a_book_file_gives_the_pages_and_options_and_the_command_line_overrides_them()
         scene.clip_order
     );
 }
+
+#[test]
+fn no_key_time_is_negative_or_out_of_order_at_durations_that_round_badly() {
+    // A back_ clip's keys mirror the turn's: at 0.1 s the turn's last key, stored as an f32, is
+    // 0.1000000015 s, and a back_ clip that started at 0.1 − that began 1.5e-9 s before 0.
+    let mut bad = Vec::new();
+    for duration in [0.001, 0.002, 0.003, 0.01, 0.1, 0.2, 0.3, 0.7, 1.1, 3.3, 12.345] {
+        let book = Book {
+            duration,
+            riffle: 2,
+            ..small(3)
+        };
+        let (_dir, path) = write(&book, "book.glb");
+        let scene = load(&path);
+        for (clip, channels) in &scene.clips {
+            for c in channels {
+                let first = c.times[0];
+                let unordered = c.times.windows(2).position(|w| w[1] <= w[0]);
+                if first < 0.0 || unordered.is_some() {
+                    bad.push(format!(
+                        "--duration {duration}, {clip} (node {}): first key at {first:e} s, keys out of order at {unordered:?}",
+                        c.node
+                    ));
+                }
+            }
+        }
+    }
+    assert!(bad.is_empty(), "{}", bad.join("\n"));
+}

@@ -71,8 +71,11 @@ impl Keys {
         let times: Vec<f64> = (plan.keys.iter())
             .map(|&u| f64::from((u * duration) as f32))
             .collect();
+        // From the turn times, not as `duration` less the turn's stored times: the turn's last
+        // key, rounded to an f32, can fall after `duration` (0.1 s is stored as 0.1000000015),
+        // and a back_ clip would then start before 0, which glTF forbids.
         let back_times: Vec<f64> = (0..n)
-            .map(|k| f64::from((duration - times[n - 1 - k]) as f32))
+            .map(|k| f64::from(((1.0 - plan.keys[n - 1 - k]) * duration) as f32))
             .collect();
         let shape_of = |k: usize| (1..n - 1).contains(&k).then(|| k - 1);
         let turn_shapes: Vec<Option<usize>> = (0..n).map(shape_of).collect();
