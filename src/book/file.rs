@@ -59,6 +59,9 @@ const KEYS: &[(Opt, Read)] = &[
             r.pages = Some(vec![r.beside(p)]);
             Ok(())
         }
+        toml::Value::Array(list) if list.is_empty() => Err(Problem::Says(
+            "the list is empty: list the page images and folders, or give a number of plain leaves",
+        )),
         toml::Value::Array(list) => {
             let paths = list.iter().map(|item| match item {
                 toml::Value::String(p) => Ok(r.beside(p)),
@@ -147,6 +150,8 @@ enum Problem {
     Kind(&'static str),
     /// A value of the right kind that does not parse as the option's values do.
     Value(ParseError),
+    /// A value of the right kind that the key does not take, and why.
+    Says(&'static str),
 }
 
 impl From<ParseError> for Problem {
@@ -262,6 +267,7 @@ pub fn read_book_file(path: &Path, given: impl Fn(Opt) -> bool) -> Result<BookFi
                     value.type_str()
                 )));
             }
+            Err(Problem::Says(why)) => return Err(invalid(format!("{key}: {why}"))),
             Err(Problem::Value(e)) => {
                 return Err(Error::BookFile {
                     path: path.to_owned(),
@@ -409,6 +415,11 @@ mod tests {
         assert!(m.contains("'output' belongs on the command line"), "{m}");
         let m = message("pages = true");
         assert!(m.contains("pages: expected a number of plain leaves"), "{m}");
+        let m = message("pages = []");
+        assert!(
+            m.contains("pages: the list is empty: list the page images"),
+            "{m}"
+        );
         let m = message("cover = [1]");
         assert!(m.contains("cover: expected a string or a number"), "{m}");
         let m = message("cover = \"hard\"\ncover = \"soft\"");

@@ -65,7 +65,8 @@ pub fn images_and_folders(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
 
 /// The PNG and JPEG files of `folder` (by their extension; hidden files and sub-folders left
 /// out, and anything else with such a name kept, to be refused when read if it is not a
-/// regular file), in [`natural_order`] of their names: a book's pages, page 1 first.
+/// regular file), in [`natural_order`] of their names (names that are not UTF-8 and read
+/// alike in it, in the order of their bytes): a book's pages, page 1 first.
 ///
 /// Errors: [`Error::InvalidInput`] when `folder` is missing or holds no image,
 /// [`Error::Io`] when it cannot be read.
@@ -100,7 +101,9 @@ pub fn images_in(folder: &Path) -> Result<Vec<PathBuf>> {
             message: "holds no PNG or JPEG image (.png, .jpg, .jpeg) to make pages of".into(),
         });
     }
-    names.sort_by(|a, b| natural_order(&a.0, &b.0));
+    // Names that are not UTF-8 can read alike (each bad byte shown as U+FFFD): they then
+    // keep the order of their bytes, so the pages never follow how the folder lists them.
+    names.sort_by(|a, b| natural_order(&a.0, &b.0).then_with(|| a.1.as_os_str().cmp(b.1.as_os_str())));
     Ok(names.into_iter().map(|(_, p)| p).collect())
 }
 
@@ -152,5 +155,25 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn names_that_are_not_utf8_keep_the_order_of_their_bytes() {
+        use std::os::unix::ffi::OsStrExt as _;
+        let dir = tempfile::tempdir().unwrap();
+        // Eight names that read alike (`\u{fffd}.png`) once their bad byte is replaced, made
+        // out of order: the folder lists them in an order of its own.
+        let firsts = [0xff_u8, 0x80, 0xfe, 0x81, 0xc0, 0xf8, 0x9f, 0xa0];
+        for b in firsts {
+            let name = [b, b'.', b'p', b'n', b'g'];
+            std::fs::write(dir.path().join(std::ffi::OsStr::from_bytes(&name)), b"").unwrap();
+        }
+        let got: Vec<u8> = (images_in(dir.path()).unwrap().iter())
+            .map(|p| p.file_name().unwrap().as_bytes()[0])
+            .collect();
+        let mut want = firsts.to_vec();
+        want.sort_unstable();
+        assert_eq!(got, want);
     }
 }
