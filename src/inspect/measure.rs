@@ -18,14 +18,19 @@ const FRAME_BYTES: u64 = 256;
 /// [`crate::limits::INSPECT_MEMORY_BYTES`]. Called with the counts a file declares, before
 /// anything of that size is allocated.
 pub(super) fn check_memory(vertices: u64, triangles: u64, frames: u64) -> Result<(), InspectError> {
-    let need = vertices
-        .saturating_mul(VERTEX_BYTES)
-        .saturating_add(triangles.saturating_mul(TRIANGLE_BYTES))
-        .saturating_add(frames.saturating_mul(FRAME_BYTES));
     check_bytes(
-        need,
+        memory(vertices, triangles, frames),
         &format!("{vertices} vertices, {triangles} triangles and {frames} frames"),
     )
+}
+
+/// The working memory of rebuilding and measuring a mesh of `vertices` vertices (normals
+/// included), `triangles` triangles and `frames` frames, bytes.
+pub(super) fn memory(vertices: u64, triangles: u64, frames: u64) -> u64 {
+    vertices
+        .saturating_mul(VERTEX_BYTES)
+        .saturating_add(triangles.saturating_mul(TRIANGLE_BYTES))
+        .saturating_add(frames.saturating_mul(FRAME_BYTES))
 }
 
 /// Refuses `bytes` of working memory for `what` when they are over

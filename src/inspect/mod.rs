@@ -42,27 +42,62 @@
 //!
 //! # What is refused, and what is only reported
 //!
-//! Anything that stops the frames from being rebuilt exactly is refused. A file that is
+//! Anything that stops the frames from being rebuilt exactly is refused, and so is what the
+//! Khronos glTF validator calls an error and would change what a figure means. A file that is
 //! missing, not a regular file (a FIFO, a device, a folder) or larger than its kind allows is
 //! an [`Error::InvalidInput`] (every file is opened as [`crate::input`] says; a file that
 //! exists but cannot be read is an [`Error::Io`]). The rest is an [`Error::Inspect`] naming
-//! the file and, as an [`InspectError`], what is wrong: counts that would need more than
-//! [`crate::limits::INSPECT_MEMORY_BYTES`] of working memory
-//! ([`InspectError::OverBudget`], checked before the memory is allocated, naming the accessor
-//! or the counts), and as [`InspectError::Invalid`]: a buffer URI leading out of the asset's folder,
-//! truncated or malformed headers and chunks (checked against the file's length before
-//! anything is allocated), bad JSON, references to objects that do not exist, accessors or
-//! buffer views that reach past their data, wrong accessor types, indices out of range,
-//! counts that disagree (targets and base, frames of a sequence, a cache and its OBJ),
-//! primitive modes other than TRIANGLES, unsupported compression extensions, URIs other than
-//! `data:` and relative paths.
+//! the file and, as an [`InspectError`], what is wrong, naming the object (node, mesh,
+//! animation, channel, sampler, accessor) and, for a validator error, its issue code:
+//!
+//! - [`InspectError::OverBudget`]: what would need more than
+//!   [`crate::limits::INSPECT_MEMORY_BYTES`] of working memory, checked before the memory is
+//!   allocated and counted with everything held so far (for glTF: the parsed JSON, the values
+//!   of every accessor the animations use, each read once however many channels and clips
+//!   share it, the mesh as rebuilt, the targets' deltas kept to play the animation and a
+//!   book's leaf shapes), naming the accessor, the samplers or the counts;
+//! - [`InspectError::Invalid`]: a buffer URI leading out of the asset's folder, truncated or
+//!   malformed headers and chunks (checked against the file's length before anything is
+//!   allocated), bad JSON, references to objects that do not exist, accessors or buffer views
+//!   that reach past their data, wrong accessor types, indices out of range, counts that
+//!   disagree (targets and base, frames of a sequence, a cache and its OBJ, an animation's
+//!   output and its keys), primitive modes other than TRIANGLES, unsupported compression
+//!   extensions, URIs other than `data:` and relative paths; and in the scene and its
+//!   animations, a node loop (a node its own child among them), a node with two parents, a
+//!   scene node that is not a root, a channel, child, mesh or scene node that does not exist,
+//!   a matrix beside TRS or animated, non-unit rotations, weights that do not match the morph
+//!   targets (or drive a mesh that has none: a leaf made to show a cover), two channels on one
+//!   target, key times that are NaN, infinite, negative or not each after the one before,
+//!   NaN or infinite output values, and rotation keys that are not unit quaternions (a zero
+//!   one among them). The glTF reader's `scene` module lists them with the validator's codes.
+//!
+//! # Bounds on time
+//!
+//! What is measured grows with the mesh, never with the seconds, and only up to a bound with
+//! the keys, the clips and a book's leaves; where a bound acts, a note says so and the
+//! report's counts are what was measured.
+//!
+//! - **Playing an animation** ([`Report::playback`], [`Report::clips`]): at 240 Hz and
+//!   halfway between keys, but at most 1024 instants in one key interval (evenly spread in
+//!   it, rather than at 240 Hz: between two keys the shape is a cubic in the fraction of the
+//!   way, however long the interval lasts) and at most 65536 instants in all (evenly spread).
+//!   Clips that share a sampler are played once.
+//! - **A book's leaf gap** ([`Report::leaf_gap`]): at most 24 of the clips that move leaves,
+//!   32 pairs of consecutive leaves a clip and 2048 instants a clip (keys and midpoints),
+//!   each evenly spread, and about 67 million vertex visits for all clips together, shared
+//!   out so that light clips are measured in full and heavy ones at fewer instants (never
+//!   fewer than their first and last); leaves of more than 262144 vertices a face are not
+//!   measured. pagecurl's own books of up to 10000 leaves at the default grid, and riffles of
+//!   up to 16 leaves, are measured at every key of the clips measured and halfway between; a
+//!   turn from a keyframe file of many keys at several hundred instants a clip.
 //!
 //! The report's text ([`Report`]'s `Display`) escapes control characters in everything that
 //! came from the file (names, labels, notes; see [`crate::input::printable`]); its JSON is
 //! escaped by the serialiser.
 //!
 //! Reported, not refused, because they are what an inspection is for: non-finite positions
-//! and normals (counted per frame and left out of the measures), degenerate edges, keyframes
+//! and normals (counted per frame and left out of the measures, where an animation's
+//! non-finite values, which drive every frame it shows, are refused), degenerate edges, keyframes
 //! that are not one-hot, glTF rule violations that do not stop reading, leftover bytes, and
 //! curl parameters that are malformed or do not match the frames (then left out).
 

@@ -155,7 +155,8 @@ pub struct PlaybackReport {
     pub interpolation: &'static str,
     /// Instants played a second, over the keys' span.
     pub rate_hz: f64,
-    /// Instants played in all (the rate's and one halfway between every two keys).
+    /// Instants played in all: the rate's and one halfway between every two keys, within the
+    /// bounds the [inspect docs](super) give (at most 1024 in a key interval, 65536 in all).
     pub instants: usize,
     /// Whether `stretch` is the paper's (the mid-surface of a page in pagecurl's layout) or
     /// every edge's.

@@ -14,6 +14,7 @@ mod durability;
 mod features;
 mod gltf;
 mod hostile_input;
+mod hostile_inspect;
 mod hostile_output;
 mod inspect;
 mod inspect_cli;

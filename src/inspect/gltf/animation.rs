@@ -1,6 +1,7 @@
 //! The animation on the mesh's morph weights: which keyframes are one-hot and when each
 //! target is shown.
 
+use super::scene::{Clip, Property};
 use super::*;
 
 /// One clip's weights on the inspected mesh's targets: its name, the node its channel drives,
@@ -29,6 +30,7 @@ impl Asset<'_> {
         &self,
         mesh: usize,
         targets: usize,
+        clips: &[Clip],
     ) -> Fallible<(Option<AnimationReport>, FrameTimes)> {
         let mut times = FrameTimes {
             base: None,
@@ -44,22 +46,16 @@ impl Asset<'_> {
                 .get(node)
                 .is_some_and(|n| n.mesh.is_some_and(|m| m.value() == mesh))
         };
-        let found = self.root.animations.iter().enumerate().find_map(|(ai, a)| {
-            a.channels.iter().enumerate().find_map(|(ci, c)| {
-                (c.target.path == Valid(json::animation::Property::MorphTargetWeights)
-                    && holds(c.target.node.value()))
-                .then_some((ai, a, ci, c))
-            })
+        let found = clips.iter().enumerate().find_map(|(ai, clip)| {
+            clip.channels
+                .iter()
+                .find_map(|(_, c)| (c.property == Property::Weights && holds(c.node)).then_some((ai, c)))
         });
-        let Some((ai, anim, ci, channel)) = found else {
+        let Some((ai, channel)) = found else {
             return Ok((None, times));
         };
-        let what = format!("animation {ai} channel {ci}");
-        let sampler = anim
-            .samplers
-            .get(channel.sampler.value())
-            .ok_or_else(|| format!("{what}: sampler {} does not exist", channel.sampler.value()))?;
-        let (interpolation, per_key, inputs, outputs) = self.read_sampler(sampler, targets, &what)?;
+        let anim = &self.root.animations[ai];
+        let (inputs, outputs, per_key) = (&channel.times, &channel.outputs, channel.per_key);
         let keys = inputs.len();
         // In order: key k shows target k, or (the base being the first key's shape) the base
         // at key 0 and target k − 1 at key k.
@@ -92,19 +88,20 @@ impl Asset<'_> {
             }
         }
         times.sampler = Some(super::playback::Sampler {
+            accessors: channel.accessors,
             times: inputs.clone(),
-            outputs,
+            outputs: outputs.clone(),
             per_key,
-            interpolation,
+            interpolation: channel.interpolation,
         });
-        let node = channel.target.node.value();
+        let node = channel.node;
         Ok((
             Some(AnimationReport {
                 index: ai,
                 name: anim.name.clone(),
                 node,
                 node_name: self.root.nodes.get(node).and_then(|n| n.name.clone()),
-                interpolation,
+                interpolation: channel.interpolation,
                 keyframes: keys,
                 duration: inputs.last().copied(),
                 one_hot,
@@ -118,53 +115,17 @@ impl Asset<'_> {
         ))
     }
 
-    /// A weights sampler's interpolation, values a key (3 for CUBICSPLINE), input and output,
-    /// the output's count checked against the keys and `targets` before it is read.
-    fn read_sampler(
-        &self,
-        sampler: &json::animation::Sampler,
-        targets: usize,
-        what: &str,
-    ) -> Fallible<(&'static str, usize, Vec<f64>, Vec<f64>)> {
-        let (interpolation, per_key) = match sampler.interpolation {
-            Valid(json::animation::Interpolation::Linear) => ("LINEAR", 1),
-            Valid(json::animation::Interpolation::Step) => ("STEP", 1),
-            Valid(json::animation::Interpolation::CubicSpline) => ("CUBICSPLINE", 3),
-            Checked::Invalid => return Err(format!("{what}: unknown interpolation").into()),
-        };
-        let inputs = self.read(
-            sampler.input.value(),
-            Type::Scalar,
-            &format!("{what} input"),
-            false,
-        )?;
-        let keys = inputs.len();
-        // The output's count is compared before it is read: then it is fixed by the
-        // keyframes and the targets.
-        let output = sampler.output.value();
-        let declared = self.accessor(output, &format!("{what} output"))?.count.0;
-        let expected = keys.checked_mul(targets).and_then(|n| n.checked_mul(per_key));
-        if expected.map(|n| n as u64) != Some(declared) {
-            return Err(format!(
-                "{what}: the output has {declared} values, expected {keys} keyframes × {targets} targets{}",
-                if per_key == 3 { " × 3 (CUBICSPLINE)" } else { "" }
-            )
-            .into());
-        }
-        let outputs = self.read(output, Type::Scalar, &format!("{what} output"), true)?;
-        Ok((interpolation, per_key, inputs, outputs))
-    }
-
     /// For a file with several animations (a book's clips): each one's weights sampler on a
-    /// node whose mesh reads the morph targets of mesh `mesh` (the same accessors), read once
-    /// for every distinct sampler, and how many channels move nodes rigidly.
+    /// node whose mesh reads the morph targets of mesh `mesh` (the same accessors), one for
+    /// every distinct sampler, and how many channels move nodes rigidly.
     pub(super) fn clip_samplers(
         &self,
         mesh: usize,
         targets: usize,
-    ) -> Fallible<(Vec<ClipSampler>, Vec<super::playback::Sampler>)> {
+        clips: &[Clip],
+    ) -> (Vec<ClipSampler>, Vec<super::playback::Sampler>) {
         if self.root.animations.len() < 2 || targets == 0 {
-            return Ok((Vec::new(), Vec::new()));
+            return (Vec::new(), Vec::new());
         }
         let first_target = |m: usize| {
             let p = self.root.meshes.get(m)?.primitives.first()?;
@@ -181,66 +142,49 @@ impl Asset<'_> {
         };
         let mut read: Vec<((usize, usize, &'static str), usize)> = Vec::new();
         let mut samplers = Vec::new();
-        let mut clips = Vec::new();
-        for (ai, a) in self.root.animations.iter().enumerate() {
-            let name = a.name.clone().unwrap_or_else(|| ai.to_string());
-            let weights = a.channels.iter().enumerate().find(|(_, c)| {
-                c.target.path == Valid(json::animation::Property::MorphTargetWeights)
-                    && shows_ours(c.target.node.value())
+        let mut out = Vec::new();
+        for (clip, a) in clips.iter().zip(&self.root.animations) {
+            let weights = clip.channels.iter().find(|(_, c)| {
+                c.property == Property::Weights && shows_ours(c.node) && c.width == targets
             });
             let rigid = a
                 .channels
                 .iter()
                 .filter(|c| c.target.path != Valid(json::animation::Property::MorphTargetWeights))
                 .count();
-            let mut clip = ClipSampler {
-                name,
+            let mut played = ClipSampler {
+                name: clip.name.clone(),
                 node: None,
                 rigid,
                 sampler: None,
             };
-            if let Some((ci, c)) = weights {
-                let what = format!("animation {ai} channel {ci}");
-                let s = a
-                    .samplers
-                    .get(c.sampler.value())
-                    .ok_or_else(|| format!("{what}: sampler {} does not exist", c.sampler.value()))?;
-                let key = (
-                    s.input.value(),
-                    s.output.value(),
-                    match s.interpolation {
-                        Valid(json::animation::Interpolation::Linear) => "LINEAR",
-                        Valid(json::animation::Interpolation::Step) => "STEP",
-                        _ => "CUBICSPLINE",
-                    },
-                );
+            if let Some((_, c)) = weights {
+                let key = (c.accessors.0, c.accessors.1, c.interpolation);
                 let index = match read.iter().find(|(k, _)| *k == key) {
                     Some(&(_, i)) => i,
                     None => {
-                        let (interpolation, per_key, times, outputs) =
-                            self.read_sampler(s, targets, &what)?;
                         samplers.push(super::playback::Sampler {
-                            times,
-                            outputs,
-                            per_key,
-                            interpolation,
+                            accessors: c.accessors,
+                            times: c.times.clone(),
+                            outputs: c.outputs.clone(),
+                            per_key: c.per_key,
+                            interpolation: c.interpolation,
                         });
                         read.push((key, samplers.len() - 1));
                         samplers.len() - 1
                     }
                 };
-                let node = c.target.node.value();
-                clip.node = Some(
+                played.node = Some(
                     self.root
                         .nodes
-                        .get(node)
+                        .get(c.node)
                         .and_then(|n| n.name.clone())
-                        .unwrap_or_else(|| node.to_string()),
+                        .unwrap_or_else(|| c.node.to_string()),
                 );
-                clip.sampler = Some(index);
+                played.sampler = Some(index);
             }
-            clips.push(clip);
+            out.push(played);
         }
-        Ok((clips, samplers))
+        (out, samplers)
     }
 }

@@ -14,8 +14,9 @@ pub(super) const JSON_BYTE_COST: u64 = 48;
 pub(super) const JSON_OBJECT_COST: u64 = 320;
 
 /// Refuses glTF JSON that is larger than [`crate::limits::INSPECT_JSON_MAX_BYTES`] or whose
-/// objects and arrays would need more than inspect's memory budget once parsed.
-pub(super) fn check_json(json: &[u8]) -> Fallible<()> {
+/// objects and arrays would need more than inspect's memory budget once parsed; else the
+/// working memory it is counted for.
+pub(super) fn check_json(json: &[u8]) -> Fallible<u64> {
     let limit = crate::limits::INSPECT_JSON_MAX_BYTES;
     let len = json.len() as u64;
     if len > limit {
@@ -28,11 +29,14 @@ pub(super) fn check_json(json: &[u8]) -> Fallible<()> {
     // Every object or array starts with one of these bytes (so do some bytes in strings:
     // the count is an upper bound).
     let objects = json.iter().filter(|b| matches!(b, b'{' | b'[')).count() as u64;
+    let bytes = len
+        .saturating_mul(JSON_BYTE_COST)
+        .saturating_add(objects.saturating_mul(JSON_OBJECT_COST));
     measure::check_bytes(
-        len.saturating_mul(JSON_BYTE_COST)
-            .saturating_add(objects.saturating_mul(JSON_OBJECT_COST)),
+        bytes,
         &format!("the glTF JSON ({objects} objects and arrays in {len} bytes)"),
-    )
+    )?;
+    Ok(bytes)
 }
 
 pub(super) fn le_u32(bytes: &[u8], at: usize) -> Option<u32> {

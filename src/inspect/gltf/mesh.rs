@@ -114,6 +114,10 @@ impl Asset<'_> {
             return Err(format!("the file requires {e}, which inspect cannot decode").into());
         }
         self.validate(&mut notes)?;
+        // What the validator calls an error in the hierarchy and the animations is refused
+        // before anything is measured; the channels' data is read here, once.
+        let parent = self.check_nodes()?;
+        let clips = self.clips()?;
         if root.meshes.is_empty() {
             return Err("the file has no meshes".into());
         }
@@ -169,6 +173,11 @@ impl Asset<'_> {
             return Err(format!("{} has no vertices", mesh_name(mi, mesh)).into());
         }
         let targets = g.target_count.unwrap_or(0);
+        // Checked primitive by primitive before each was read; held from here on.
+        self.charge(
+            measure::memory(g.total as u64, g.triangles.len() as u64, targets as u64 + 1),
+            || format!("{}: the mesh", mesh_name(mi, mesh)),
+        )?;
 
         let has_normals = g.sets.iter().any(|s| s.normal.is_some());
         if g.sets
@@ -195,7 +204,7 @@ impl Asset<'_> {
                     .collect::<Option<Vec<_>>>()
             })
             .filter(|n| n.len() == targets);
-        let (animation, times) = self.animation(mi, targets)?;
+        let (animation, times) = self.animation(mi, targets, &clips)?;
 
         // An animation that shows one target per keyframe, in order, is a frame sequence: its
         // frames are the targets, and the base shape (never shown alone) is only the
@@ -220,11 +229,12 @@ impl Asset<'_> {
         // Playing the animation keeps every target's deltas: within the working memory, or
         // not played.
         let keep = times.sampler.is_some()
-            && measure::check_bytes(
-                (targets as u64).saturating_mul(g.total as u64).saturating_mul(24),
-                "the morph targets' deltas, to play the animation",
-            )
-            .is_ok();
+            && self
+                .charge(
+                    (targets as u64).saturating_mul(g.total as u64).saturating_mul(24),
+                    || "the morph targets' deltas, to play the animation".into(),
+                )
+                .is_ok();
         let mut deltas: Vec<Vec<DVec3>> = Vec::new();
         let normals = |n: &[DVec3]| if has_normals { Some(n.to_vec()) } else { None };
         frames.push(
@@ -245,49 +255,45 @@ impl Asset<'_> {
                 deltas.push(positions.iter().zip(&g.base).map(|(p, b)| *p - *b).collect());
             }
         }
+        // The animation's sampler and a book's clips' (each one's weights sampler on this
+        // mesh's targets), each distinct sampler played once.
+        let (sampled, samplers) = if keep {
+            self.clip_samplers(mi, targets, &clips)
+        } else {
+            (Vec::new(), Vec::new())
+        };
+        let main = times.sampler.as_ref().filter(|_| keep);
+        let (main_play, clips_played) =
+            super::playback::play_all(main, &samplers, &g.base, &deltas, new_frames, &mut notes);
         let playback = match (&times.sampler, keep) {
-            (Some(sampler), true) => {
-                super::playback::play(sampler, &g.base, &deltas, new_frames()).map(|mut p| {
-                    p.claimed = extras
-                        .as_ref()
-                        .and_then(|e| e.pointer("/pagecurl/playback"))
-                        .map(|c| crate::inspect::report::ClaimedPlayback {
-                            stretch: c.get("stretch").and_then(serde_json::Value::as_f64),
-                            position: c.get("position").and_then(serde_json::Value::as_f64),
-                            max_error: c.get("max_error").and_then(serde_json::Value::as_f64),
-                        });
-                    p
-                })
-            }
+            (Some(_), true) => main_play.map(|mut p| {
+                p.claimed = extras
+                    .as_ref()
+                    .and_then(|e| e.pointer("/pagecurl/playback"))
+                    .map(|c| crate::inspect::report::ClaimedPlayback {
+                        stretch: c.get("stretch").and_then(serde_json::Value::as_f64),
+                        position: c.get("position").and_then(serde_json::Value::as_f64),
+                        max_error: c.get("max_error").and_then(serde_json::Value::as_f64),
+                    });
+                p
+            }),
             (Some(_), false) => {
                 notes.push("the animation is not played between its keys: its targets' deltas do not fit the working memory".into());
                 None
             }
             _ => None,
         };
+        let clip_playback: Vec<crate::inspect::report::ClipPlayback> = sampled
+            .into_iter()
+            .map(|c| crate::inspect::report::ClipPlayback {
+                name: c.name,
+                node: c.node,
+                rigid_channels: c.rigid,
+                playback: c.sampler.and_then(|i| clips_played[i].clone()),
+            })
+            .collect();
 
-        // A book's clips: each one's weights sampler on this mesh's targets, played once for
-        // every distinct sampler.
-        let clips = if keep {
-            let (clips, samplers) = self.clip_samplers(mi, targets)?;
-            let played: Vec<Option<crate::inspect::report::PlaybackReport>> = samplers
-                .iter()
-                .map(|s| super::playback::play(s, &g.base, &deltas, new_frames()))
-                .collect();
-            clips
-                .into_iter()
-                .map(|c| crate::inspect::report::ClipPlayback {
-                    name: c.name,
-                    node: c.node,
-                    rigid_channels: c.rigid,
-                    playback: c.sampler.and_then(|i| played[i].clone()),
-                })
-                .collect()
-        } else {
-            Vec::new()
-        };
-
-        let leaf_gap = self.leaf_gap(&mut notes)?;
+        let leaf_gap = self.leaf_gap(&clips, &parent, &mut notes)?;
 
         let source = source_line(
             &mesh_name(mi, mesh),
@@ -320,7 +326,7 @@ impl Asset<'_> {
             time_unit: animation.as_ref().map(|_| "seconds"),
             animation,
             playback,
-            clips,
+            clips: clip_playback,
             leaf_gap,
             curl: curl.as_ref().map(|c| c.report.clone()),
             notes,
@@ -402,12 +408,11 @@ impl Asset<'_> {
             Some(i) => self.accessor(i.value(), what)?.count.0 / 3,
             None => declared / 3,
         };
-        measure::check_memory(
-            vertices,
-            (g.triangles.len() as u64).saturating_add(new_triangles),
-            set.targets.len() as u64 + 1,
-        )
-        .map_err(|m| format!("{what} POSITION: accessor {position}: the mesh's {m}"))?;
+        let triangles = (g.triangles.len() as u64).saturating_add(new_triangles);
+        let frames = set.targets.len() as u64 + 1;
+        self.fits(measure::memory(vertices, triangles, frames), || {
+            format!("{what} POSITION: accessor {position}: the mesh's {vertices} vertices, {triangles} triangles and {frames} frames")
+        })?;
         let (offset, count) = match existing.and_then(|i| g.sets.get(i)) {
             Some(s) => (s.offset, s.count),
             None => {

@@ -20,8 +20,15 @@
 //! Buffers in files of their own are read only from the asset's folder or below, unless
 //! [`InspectOptions::allow_outside`] says otherwise.
 //!
+//! Memory is counted as it is committed ([`Asset::charge`]): the parsed JSON, the values of
+//! every accessor the animations use (each read once, however many channels share it), the
+//! mesh as rebuilt, the targets' deltas kept to play the animation and the leaves' shapes,
+//! all together against the one budget.
+//!
 //! The rooms: [`container`] (GLB chunks, the JSON's budget), [`buffers`], [`accessors`],
-//! [`mesh`] (primitives, triangles, the report) and [`animation`].
+//! [`scene`] (the nodes and the animations' channels, checked as the validator does, and
+//! read), [`mesh`] (primitives, triangles, the report), [`animation`] (the weights on the
+//! mesh), [`playback`] (what a sampler shows between keys) and [`leaves`] (a book's leaf gap).
 
 mod accessors;
 mod animation;
@@ -30,6 +37,7 @@ mod container;
 mod leaves;
 mod mesh;
 mod playback;
+mod scene;
 
 use accessors::size;
 use container::{check_json, split_glb};
@@ -44,8 +52,10 @@ use gltf::json;
 use json::accessor::{ComponentType, Type};
 use json::validation::Checked::{self, Valid};
 use std::cell::{Cell, OnceCell, RefCell};
+use std::collections::HashMap;
 use std::io::Read as _;
 use std::path::{Component, Path};
+use std::sync::Arc;
 
 /// Sparse accessors without a buffer view start from zeros, backed by no data. Where no
 /// other count fixes their size (a base POSITION, indices, an animation's times), all of
@@ -57,6 +67,32 @@ const COMPRESSION: &[&str] = &["KHR_draco_mesh_compression", "EXT_meshopt_compre
 
 type Fallible<T> = std::result::Result<T, InspectError>;
 
+/// `n` of `items`, evenly spread, the first and the last among them (all if there are no
+/// more than `n`; at least 2).
+pub(super) fn spread<T: Copy>(items: &[T], n: usize) -> Vec<T> {
+    let len = items.len();
+    let n = n.max(2);
+    if len <= n {
+        return items.to_vec();
+    }
+    (0..n).map(|k| items[k * (len - 1) / (n - 1)]).collect()
+}
+
+/// `budget` shared out among tasks that would take `costs`: a task that needs less than an
+/// even share of what is left takes what it needs, the others an even share of the rest.
+pub(super) fn share(costs: &[u64], budget: u64) -> Vec<u64> {
+    let mut order: Vec<usize> = (0..costs.len()).collect();
+    order.sort_by_key(|&i| costs[i]);
+    let mut shares = vec![0; costs.len()];
+    let mut left = budget;
+    for (rank, &i) in order.iter().enumerate() {
+        let even = left / (costs.len() - rank) as u64;
+        shares[i] = costs[i].min(even);
+        left -= shares[i];
+    }
+    shares
+}
+
 /// Inspects a glTF asset whose bytes are `bytes`: GLB if they start with the GLB magic, glTF
 /// JSON otherwise.
 pub(super) fn inspect(path: &Path, bytes: &[u8], options: &InspectOptions) -> Result<Report> {
@@ -67,7 +103,7 @@ pub(super) fn inspect(path: &Path, bytes: &[u8], options: &InspectOptions) -> Re
     } else {
         (bytes, None)
     };
-    check_json(json_bytes).map_err(|m| invalid(path, m))?;
+    let json_memory = check_json(json_bytes).map_err(|m| invalid(path, m))?;
     let root: json::Root = json::deserialize::from_slice(json_bytes)
         .map_err(|e| invalid(path, format!("bad glTF JSON: {e}")))?;
     let asset = Asset {
@@ -80,6 +116,8 @@ pub(super) fn inspect(path: &Path, bytes: &[u8], options: &InspectOptions) -> Re
         loaded: Cell::new(bin.map_or(0, |b| b.len() as u64)),
         zero_filled: Cell::new(0),
         io_error: RefCell::new(None),
+        values: RefCell::new(HashMap::new()),
+        used: Cell::new(json_memory),
     };
     let kind = if glb { FileKind::Glb } else { FileKind::Gltf };
     asset
@@ -105,4 +143,36 @@ pub(super) struct Asset<'a> {
     /// A buffer file that exists but could not be read: an I/O error, reported as such
     /// rather than as a problem of the asset.
     io_error: RefCell<Option<Error>>,
+    /// The values of the accessors the animations use, read once each.
+    values: RefCell<HashMap<usize, Arc<Vec<f64>>>>,
+    /// Working memory committed so far, bytes (see [`Asset::charge`]).
+    used: Cell<u64>,
+}
+
+impl Asset<'_> {
+    /// Counts `bytes` of working memory for `what` against inspect's budget
+    /// ([`crate::limits::INSPECT_MEMORY_BYTES`]) with everything committed so far, before
+    /// they are allocated: refused ([`InspectError::OverBudget`]) when the total would pass it.
+    pub(super) fn charge(&self, bytes: u64, what: impl FnOnce() -> String) -> Fallible<()> {
+        self.fits(bytes, what)?;
+        self.used.set(self.used.get().saturating_add(bytes));
+        Ok(())
+    }
+
+    /// [`Asset::charge`]'s check alone: whether `bytes` more fit beside what is committed,
+    /// for memory that is given back before the next is taken.
+    pub(super) fn fits(&self, bytes: u64, what: impl FnOnce() -> String) -> Fallible<()> {
+        let held = self.used.get();
+        measure::check_bytes(held.saturating_add(bytes), &{
+            let what = what();
+            if held > 0 {
+                format!(
+                    "{what}, with the {} already held,",
+                    crate::limits::human_bytes(held)
+                )
+            } else {
+                what
+            }
+        })
+    }
 }
