@@ -20,6 +20,12 @@
 //! Buffers in files of their own are read only from the asset's folder or below, unless
 //! [`InspectOptions::allow_outside`] says otherwise.
 //!
+//! This reader is the inspector's own, apart from the writers' glTF layer
+//! ([`crate::gltf`]) on purpose: it measures what a file holds, whoever wrote it, and so
+//! shares none of the code whose mistakes it is there to find (a writer's wrong offset or
+//! sampler would otherwise be read back as right). What it shares with the writers is the
+//! contract alone: the names a book's objects take ([`crate::format::names`]).
+//!
 //! Memory is counted as it is committed ([`Asset::charge`]): the parsed JSON, the values of
 //! every accessor the animations use (each read once, however many channels share it), the
 //! mesh as rebuilt, the targets' deltas kept to play the animation and the leaves' shapes,

@@ -3,6 +3,12 @@
 //! The stages below take the plain values they need ([`Page`], [`Turn`], [`Placement`]);
 //! only the entry points ([`crate::export()`], [`crate::preview`]) take [`Options`] whole.
 
+pub(crate) mod opt;
+mod timing;
+pub mod values;
+
+pub use timing::Timing;
+
 use crate::Result;
 use crate::model::mesh::{self, Direction, MeshLayout, Orientation, Placement};
 use crate::motion::sample::Animation;
@@ -207,26 +213,18 @@ impl Options {
         let (size, reverse) = (page.size(), self.reverse);
         let turn = &self.turn;
         let params = move |u: f64| turn.params(if reverse { 1.0 - u } else { u }, size);
-        let bound = match max_error {
-            Some(e) => crate::keying::Bound {
-                stretch: e,
-                position: e,
-            },
-            None => {
-                let default = crate::keying::Bound::default();
-                let floor = crate::keying::floor(&page, params, self.duration());
-                crate::keying::Bound {
-                    stretch: default.stretch.max(1.5 * crate::keying::least_bound(floor)),
-                    ..default
-                }
-            }
-        };
-        let max_error = bound.stretch;
         let blend = self.interpolation.blend();
-        let keys = crate::keying::place(&page, params, self.duration(), blend, bound, max_targets + 1)
-            .map_err(|e| fit_error(&e, max_error, max_targets))?;
-        let animation =
-            Animation::keyed(page, &self.turn, &keys, self.duration(), self.reverse)?.placed_for(max_error);
+        let (keys, bound) = crate::keying::fit(
+            &page,
+            params,
+            self.duration(),
+            blend,
+            max_error,
+            max_targets,
+            crate::keying::Fitted::Page,
+        )?;
+        let animation = Animation::keyed(page, &self.turn, &keys, self.duration(), self.reverse)?
+            .placed_for(bound.stretch);
         self.check_thickness(&animation)?;
         Ok(animation)
     }
@@ -288,37 +286,18 @@ pub(crate) fn check_fit(max_error: Option<f64>, max_targets: usize) -> Result<()
             short_number(*MAX_ERROR.start()),
             short_number(*MAX_ERROR.end())
         );
-        return Err(crate::Error::invalid("max-error", short_number(max_error), range));
+        return Err(crate::Error::invalid(
+            crate::Opt::MaxError,
+            short_number(max_error),
+            range,
+        ));
     }
     if !TARGETS.contains(&max_targets) {
         return Err(crate::Error::invalid(
-            "max-targets",
+            crate::Opt::MaxTargets,
             max_targets,
             describe_range(&TARGETS, ""),
         ));
     }
     Ok(())
-}
-
-/// The refusal of a bound that keys cannot meet, naming what would be met.
-pub(crate) fn fit_error(e: &crate::keying::KeyingError, max_error: f64, max_targets: usize) -> crate::Error {
-    use crate::keying::KeyingError;
-    match e {
-        KeyingError::BelowFloor { floor } => crate::Error::InvalidOption {
-            option: "max-error",
-            message: format!(
-                "{max_error:e} is not above what the keyframes themselves have: flat triangles on the curled page change its edges by up to {floor:.2e} on this grid (their chord error), whatever the keys; give --max-error {:.1e} or more, or a finer --grid",
-                crate::keying::least_bound(*floor)
-            ),
-        },
-        KeyingError::TooManyKeys { reached, .. } => crate::Error::InvalidOption {
-            option: "max-targets",
-            message: format!(
-                "{max_targets} morph targets do not keep playback within {max_error:e}: the keys placed reach a stretch of {:.2e} and a position error of {:.2e} page heights; give --max-error {:.1e} or more, more --max-targets, or --frames N for evenly spaced keys",
-                reached.stretch,
-                reached.position,
-                crate::keying::least_bound(reached.stretch.max(reached.position))
-            ),
-        },
-    }
 }
