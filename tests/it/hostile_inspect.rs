@@ -7,7 +7,7 @@
 //! Every file is made here from a small book this build writes, edited as JSON and bytes.
 //! Every run is a child with an address-space limit ([`MEMORY`], the target) and a
 //! wall-clock limit ([`PATIENCE`]) after which it is killed and the test fails: a hang guard,
-//! not a measure of speed (figures are in notes/BENCHMARKS.md). `PAGECURL_INSPECT_BIN` names
+//! not a measure of speed (figures are in BENCHMARKS.md). `PAGECURL_INSPECT_BIN` names
 //! another binary to inspect with (the books are still written by this build's), so that the
 //! cases can be tried on a build from before a fix.
 #![cfg(unix)]
@@ -325,28 +325,28 @@ fn samplers_over_the_memory_budget_are_refused_before_they_are_read() {
     }
 }
 
-/// Refused with exit 3, one line on stderr naming the file and saying each of `parts`,
-/// nothing on stdout.
-#[track_caller]
-fn refused(dir: &Path, name: &str, parts: &[&str]) {
+/// Why `inspect NAME` in `dir` was not refused with exit 3, one line on stderr naming the
+/// file and saying each of `parts`, nothing on stdout; `None` if it was.
+fn not_refused(dir: &Path, name: &str, parts: &[&str]) -> Option<String> {
     let out = inspect(&[name], dir);
-    assert_eq!(
-        out.status.code(),
-        Some(3),
-        "{name}: {}\n{}",
-        out.stderr,
-        out.stdout.lines().find(|l| l.starts_with("leaf gap")).unwrap_or("")
-    );
-    assert!(out.stdout.is_empty(), "{name}: {}", out.stdout);
-    assert_eq!(out.stderr.lines().count(), 1, "{name}: {}", out.stderr);
-    assert!(
-        out.stderr.starts_with(&format!("error: {name}: ")),
-        "{name}: {}",
-        out.stderr
-    );
-    for part in parts {
-        assert!(out.stderr.contains(part), "{name}: {:?} lacks {part:?}", out.stderr);
-    }
+    let code = out.status.code();
+    let gap = out
+        .stdout
+        .lines()
+        .find(|l| l.starts_with("leaf gap"))
+        .unwrap_or("");
+    let why = if code != Some(3) {
+        format!("exit {code:?}, not 3 (stderr {:?}; {gap})", out.stderr.trim_end())
+    } else if !out.stdout.is_empty() {
+        format!("a report on stdout: {:?}", out.stdout)
+    } else if out.stderr.lines().count() != 1 || !out.stderr.starts_with(&format!("error: {name}: ")) {
+        format!("not one line naming the file: {:?}", out.stderr)
+    } else if let Some(part) = parts.iter().find(|p| !out.stderr.contains(*p)) {
+        format!("{:?} lacks {part:?}", out.stderr.trim_end())
+    } else {
+        return None;
+    };
+    Some(format!("{name}: {why}"))
 }
 
 #[test]
@@ -371,19 +371,34 @@ fn what_the_validator_calls_an_error_is_refused_naming_the_object() {
     let cases: Vec<(&str, Edit, Vec<String>)> = vec![
         (
             "loop",
-            Box::new(move |b| b.root["nodes"][sheet]["children"].as_array_mut().unwrap().push(json!(top))),
+            Box::new(move |b| {
+                b.root["nodes"][sheet]["children"]
+                    .as_array_mut()
+                    .unwrap()
+                    .push(json!(top))
+            }),
             vec![format!(
                 "node {sheet} \"sheet_0001\" is part of a node loop (child to parent: {sheet} → {leaf} → {block} → {top} → {sheet}; the validator's NODE_LOOP)"
             )],
         ),
         (
             "own-child",
-            Box::new(move |b| b.root["nodes"][sheet]["children"].as_array_mut().unwrap().push(json!(sheet))),
+            Box::new(move |b| {
+                b.root["nodes"][sheet]["children"]
+                    .as_array_mut()
+                    .unwrap()
+                    .push(json!(sheet))
+            }),
             vec![format!("node {sheet} \"sheet_0001\" is its own child")],
         ),
         (
             "two-parents",
-            Box::new(move |b| b.root["nodes"][second]["children"].as_array_mut().unwrap().push(json!(front))),
+            Box::new(move |b| {
+                b.root["nodes"][second]["children"]
+                    .as_array_mut()
+                    .unwrap()
+                    .push(json!(front))
+            }),
             vec![format!(
                 "node {front} \"sheet_0001 front\" has two parents, node {sheet} and node {second} (the validator's NODE_PARENT_OVERRIDE)"
             )],
@@ -397,8 +412,45 @@ fn what_the_validator_calls_an_error_is_refused_naming_the_object() {
         ),
         (
             "dangling-child",
-            Box::new(move |b| b.root["nodes"][sheet]["children"].as_array_mut().unwrap().push(json!(999_999))),
-            vec![format!("node {sheet} \"sheet_0001\": child 999999 does not exist")],
+            Box::new(move |b| {
+                b.root["nodes"][sheet]["children"]
+                    .as_array_mut()
+                    .unwrap()
+                    .push(json!(999_999))
+            }),
+            vec![format!(
+                "node {sheet} \"sheet_0001\": child 999999 does not exist"
+            )],
+        ),
+        (
+            "child-twice",
+            Box::new(move |b| {
+                b.root["nodes"][sheet]["children"]
+                    .as_array_mut()
+                    .unwrap()
+                    .push(json!(front))
+            }),
+            vec![format!(
+                "node {sheet} \"sheet_0001\" lists node {front} \"sheet_0001 front\" among its children twice (the validator's DUPLICATE_ELEMENTS)"
+            )],
+        ),
+        (
+            "dangling-sampler",
+            Box::new(move |b| b.root["animations"][turn]["channels"][0]["sampler"] = json!(999_999)),
+            vec![format!(
+                "animation {turn} channel 0: sampler 999999 does not exist (the animation has"
+            )],
+        ),
+        (
+            "duplicate-target",
+            Box::new(move |b| {
+                let channel = b.root["animations"][turn]["channels"][0].clone();
+                b.root["animations"][turn]["channels"]
+                    .as_array_mut()
+                    .unwrap()
+                    .push(channel)
+            }),
+            vec!["as channel 0 does (the validator's ANIMATION_DUPLICATE_TARGETS)".into()],
         ),
         (
             "unordered-times",
@@ -423,7 +475,10 @@ fn what_the_validator_calls_an_error_is_refused_naming_the_object() {
         (
             "infinite-time",
             Box::new(move |b| b.set(times, keys - 1, f32::INFINITY)),
-            vec![format!("input accessor {times}: key {}'s time is infinite", keys - 1)],
+            vec![format!(
+                "input accessor {times}: key {}'s time is infinite",
+                keys - 1
+            )],
         ),
         (
             "negative-time",
@@ -455,6 +510,7 @@ fn what_the_validator_calls_an_error_is_refused_naming_the_object() {
             )],
         ),
     ];
+    let mut failed = Vec::new();
     for (name, edit, parts) in &cases {
         let mut edited = Book {
             root: book.root.clone(),
@@ -464,8 +520,16 @@ fn what_the_validator_calls_an_error_is_refused_naming_the_object() {
         let file = format!("{name}.glb");
         edited.write(&dir.path().join(&file));
         let parts: Vec<&str> = parts.iter().map(String::as_str).collect();
-        refused(dir.path(), &file, &parts);
+        failed.extend(not_refused(dir.path(), &file, &parts));
     }
+    // Every case is tried, and every one that was not refused as it should be is told.
+    assert!(
+        failed.is_empty(),
+        "{} of {} cases not refused as they should be:\n{}",
+        failed.len(),
+        cases.len(),
+        failed.join("\n")
+    );
     // The book itself is fine: the edits are what is refused.
     let mut same = Book {
         root: book.root.clone(),
@@ -478,11 +542,39 @@ fn what_the_validator_calls_an_error_is_refused_naming_the_object() {
 }
 
 #[test]
+fn a_leaf_without_its_faces_is_left_out_and_said_so() {
+    // A valid book whose leaf 2 has lost its front's name: the leaf gap cannot place it. It
+    // was left out without a word (leaf 1 then measured against leaf 3 as if next to it).
+    let dir = temp_dir();
+    let mut book = Book::new(dir.path(), "3", "2x2");
+    let front = book.node("sheet_0002 front");
+    book.root["nodes"][front]["name"] = json!("renamed");
+    book.write(&dir.path().join("faceless.glb"));
+    let out = inspect(&["--json", "faceless.glb"], dir.path());
+    assert_eq!(out.status.code(), Some(0), "{}", out.stderr);
+    let report: Value = serde_json::from_str(&out.stdout).expect("a JSON report");
+    let notes = report["notes"].to_string();
+    assert!(
+        notes.contains("leaf gap: sheet_0002 has no front and back child showing a mesh; left out"),
+        "{notes}"
+    );
+}
+
+#[test]
 fn pagecurl_s_largest_book_is_inspected_within_bounds() {
     // 10000 leaves, 20002 clips: 11 MB written in a second or two; inspecting it took 230 s.
     let dir = temp_dir();
     pagecurl(
-        &["book", "-o", "big.glb", "--pages", "10000", "--thickness", "0.01", "-q"],
+        &[
+            "book",
+            "-o",
+            "big.glb",
+            "--pages",
+            "10000",
+            "--thickness",
+            "0.01",
+            "-q",
+        ],
         dir.path(),
     );
     let out = inspect(&["--json", "big.glb"], dir.path());
@@ -508,7 +600,10 @@ fn turns_of_ten_million_seconds_are_played_at_a_bounded_number_of_instants() {
     let mut cubic = std::collections::BTreeSet::new();
     for a in book.root["animations"].as_array().unwrap() {
         for s in a["samplers"].as_array().unwrap() {
-            let (i, o) = (s["input"].as_u64().unwrap() as usize, s["output"].as_u64().unwrap() as usize);
+            let (i, o) = (
+                s["input"].as_u64().unwrap() as usize,
+                s["output"].as_u64().unwrap() as usize,
+            );
             inputs.insert(i);
             if s["interpolation"] == "CUBICSPLINE" {
                 cubic.insert((i, o));
@@ -565,7 +660,16 @@ fn sigterm_and_ctrl_c_end_inspect_at_once_while_it_measures() {
     // 130 and no report, whichever signal and whenever it comes.
     let dir = temp_dir();
     pagecurl(
-        &["book", "-o", "riffle.glb", "--pages", "40", "--riffle", "16", "-q"],
+        &[
+            "book",
+            "-o",
+            "riffle.glb",
+            "--pages",
+            "40",
+            "--riffle",
+            "16",
+            "-q",
+        ],
         dir.path(),
     );
     for (signal, after) in [

@@ -144,9 +144,10 @@ impl Asset<'_> {
         let mut samplers = Vec::new();
         let mut out = Vec::new();
         for (clip, a) in clips.iter().zip(&self.root.animations) {
-            let weights = clip.channels.iter().find(|(_, c)| {
-                c.property == Property::Weights && shows_ours(c.node) && c.width == targets
-            });
+            let weights = clip
+                .channels
+                .iter()
+                .find(|(_, c)| c.property == Property::Weights && shows_ours(c.node) && c.width == targets);
             let rigid = a
                 .channels
                 .iter()

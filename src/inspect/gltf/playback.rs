@@ -278,7 +278,9 @@ impl<'a> Schedule<'a> {
         let (lo, hi) = self.span(k);
         let mut out: Vec<f64> = if hi - lo > PER_INTERVAL as u64 {
             let own = PER_INTERVAL + usize::from(k + 1 == intervals);
-            (0..own).map(|j| a + (b - a) * j as f64 / PER_INTERVAL as f64).collect()
+            (0..own)
+                .map(|j| a + (b - a) * j as f64 / PER_INTERVAL as f64)
+                .collect()
         } else {
             (lo..hi).map(|i| self.grid(i)).collect()
         };
@@ -391,7 +393,9 @@ pub(super) fn play_all(
     let vertices = (base.len() as u64).max(1);
     let schedules: Vec<Option<Schedule<'_>>> = plays.iter().map(|s| s.schedule()).collect();
     // Every play's first and last instants must fit: else fewer plays (main's the first).
-    let most = usize::try_from(PLAY_WORK / (2 * vertices)).unwrap_or(usize::MAX).max(1);
+    let most = usize::try_from(PLAY_WORK / (2 * vertices))
+        .unwrap_or(usize::MAX)
+        .max(1);
     let kept: Vec<usize> = super::spread(&(0..plays.len()).collect::<Vec<_>>(), most);
     let costs: Vec<u64> = kept
         .iter()
@@ -429,6 +433,9 @@ pub(super) fn play_all(
     }
     (
         main_report.map(|(p, _)| p),
-        play_of.iter().map(|&i| reports[i].as_ref().map(|r| r.0.clone())).collect(),
+        play_of
+            .iter()
+            .map(|&i| reports[i].as_ref().map(|r| r.0.clone()))
+            .collect(),
     )
 }

@@ -6,11 +6,12 @@
 //! object (and the validator's issue code):
 //!
 //! - **nodes**: a child, mesh or scene node that does not exist (`UNRESOLVED_REFERENCE`), a
-//!   node that is its own child or part of a loop (`NODE_LOOP`), a node with two parents
-//!   (`NODE_PARENT_OVERRIDE`), a scene node that is not a root (`SCENE_NON_ROOT_NODE`), a
+//!   node that is its own child or part of a loop (`NODE_LOOP`), a child listed twice
+//!   (`DUPLICATE_ELEMENTS`), a node with two parents (`NODE_PARENT_OVERRIDE`), a scene node that is not a root (`SCENE_NON_ROOT_NODE`), a
 //!   matrix beside a translation, rotation or scale (`NODE_MATRIX_TRS`), a rotation that is
 //!   not a unit quaternion (`ROTATION_NON_UNIT`), weights on a node or mesh that do not match
-//!   its morph targets (`NODE_WEIGHTS_INVALID`, `MESH_INVALID_WEIGHTS_COUNT`);
+//!   its morph targets (`NODE_WEIGHTS_INVALID`, `MESH_INVALID_WEIGHTS_COUNT`) or on a node
+//!   without a mesh (`UNSATISFIED_DEPENDENCY`);
 //! - **channels**: a sampler or node that does not exist (`UNRESOLVED_REFERENCE`), the
 //!   rotation, translation or scale of a node with a matrix
 //!   (`ANIMATION_CHANNEL_TARGET_NODE_MATRIX`), the weights of a node whose mesh has no morph
@@ -145,6 +146,14 @@ impl Asset<'_> {
                 if c == i {
                     return Err(format!("{} is its own child (the validator's NODE_LOOP)", what()).into());
                 }
+                if parent[c] == Some(i) {
+                    return Err(format!(
+                        "{} lists {} among its children twice (the validator's DUPLICATE_ELEMENTS)",
+                        what(),
+                        self.node_name(c)
+                    )
+                    .into());
+                }
                 if let Some(p) = parent[c] {
                     return Err(format!(
                         "{} has two parents, node {p} and node {i} (the validator's NODE_PARENT_OVERRIDE)",
@@ -176,7 +185,11 @@ impl Asset<'_> {
                     .into());
                 }
             } else if node.weights.is_some() {
-                return Err(format!("{} has weights but no mesh (the validator's UNSATISFIED_DEPENDENCY)", what()).into());
+                return Err(format!(
+                    "{} has weights but no mesh (the validator's UNSATISFIED_DEPENDENCY)",
+                    what()
+                )
+                .into());
             }
             if node.matrix.is_some()
                 && (node.translation.is_some() || node.rotation.is_some() || node.scale.is_some())
@@ -284,7 +297,12 @@ impl Asset<'_> {
                 let s = a
                     .samplers
                     .get(si)
-                    .ok_or_else(|| format!("{what}: sampler {si} does not exist"))?;
+                    .ok_or_else(|| {
+                        format!(
+                            "{what}: sampler {si} does not exist (the animation has {} samplers; the validator's UNRESOLVED_REFERENCE)",
+                            a.samplers.len()
+                        )
+                    })?;
                 let node = c.target.node.value();
                 if node >= nodes {
                     return Err(format!(
@@ -351,7 +369,7 @@ impl Asset<'_> {
                         String::new()
                     };
                     return Err(format!(
-                        "{what}: the output has {declared} values, expected {keys} keyframes{per}{}",
+                        "{what}: the output has {declared} values, expected {keys} keyframes{per}{} (the validator's ANIMATION_SAMPLER_OUTPUT_ACCESSOR_INVALID_COUNT)",
                         if per_key == 3 { " × 3 (CUBICSPLINE)" } else { "" }
                     )
                     .into());
