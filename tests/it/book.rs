@@ -1605,28 +1605,49 @@ fn inspect_lists_a_books_clips() {
         }
     }
     assert_eq!(curling(&report).len(), 24);
-    // A clip whose weights drive a board instead of its leaf's parts curls nothing here.
+    // A clip without weights on its leaf's parts curls nothing here.
     let gltf = dir.path().join("listed.gltf");
     pagecurl::export_book(&gltf, &book).unwrap();
-    let mut root: serde_json::Value = serde_json::from_slice(&std::fs::read(&gltf).unwrap()).unwrap();
+    let root: serde_json::Value = serde_json::from_slice(&std::fs::read(&gltf).unwrap()).unwrap();
     let board = (root["nodes"].as_array().unwrap().iter())
         .position(|n| n["name"] == "back cover")
         .unwrap();
-    let clip = (root["animations"].as_array_mut().unwrap().iter_mut())
-        .find(|a| a["name"] == "back_0005")
-        .unwrap();
-    for c in clip["channels"].as_array_mut().unwrap() {
-        if c["target"]["path"] == "weights" {
-            c["target"]["node"] = board.into();
+    let edited = |weights: &dyn Fn(&mut serde_json::Value, &mut Vec<serde_json::Value>)| {
+        let mut root = root.clone();
+        let clip = (root["animations"].as_array_mut().unwrap().iter_mut())
+            .find(|a| a["name"] == "back_0005")
+            .unwrap();
+        let channels = clip["channels"].as_array_mut().unwrap();
+        let mut kept = Vec::new();
+        for mut c in channels.drain(..) {
+            if c["target"]["path"] == "weights" {
+                weights(&mut c, &mut kept);
+            } else {
+                kept.push(c);
+            }
         }
-    }
-    std::fs::write(&gltf, serde_json::to_vec(&root).unwrap()).unwrap();
+        *channels = kept;
+        std::fs::write(&gltf, serde_json::to_vec(&root).unwrap()).unwrap();
+    };
+    edited(&|_, _| {});
     let (status, json, stderr) = common::run(&["inspect", "--json", gltf.to_str().unwrap()], dir.path());
     assert!(status.success(), "{stderr}");
     let report: serde_json::Value = serde_json::from_str(&json).unwrap();
     let left = curling(&report);
     assert_eq!(left.len(), 23);
     assert!(!left.iter().any(|n| n == "back_0005"), "{left:?}");
+    // Weights driving a board, whose mesh has no morph targets, are what the validator calls
+    // an error: refused, not read as a clip that curls nothing.
+    edited(&|c, kept| {
+        c["target"]["node"] = board.into();
+        kept.push(c.clone());
+    });
+    let (status, _, stderr) = common::run(&["inspect", gltf.to_str().unwrap()], dir.path());
+    assert_eq!(status.code(), Some(3), "{stderr}");
+    assert!(
+        stderr.contains("\"back cover\", whose mesh") && stderr.contains("has no morph targets"),
+        "{stderr}"
+    );
 }
 
 #[test]

@@ -837,7 +837,17 @@ fn broken_gltf_is_refused_with_a_reason() {
                     .remove("POSITION");
             }),
         ),
-        ("the file has no meshes", Box::new(|r, _| r["meshes"] = json!([]))),
+        (
+            "the file has no meshes",
+            Box::new(|r, _| {
+                r["meshes"] = json!([]);
+                r["nodes"][0].as_object_mut().unwrap().remove("mesh");
+            }),
+        ),
+        (
+            "node 0 \"n\": mesh 0 does not exist (the file has 0 meshes; the validator's UNRESOLVED_REFERENCE)",
+            Box::new(|r, _| r["meshes"] = json!([])),
+        ),
     ];
     for (expected, breakage) in &cases {
         let (mut root, mut bin) = triangle(Deltas::Dense, false);
