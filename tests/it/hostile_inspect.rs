@@ -5,9 +5,9 @@
 //! million seconds, and an interrupt in the middle of the measures.
 //!
 //! Every file is made here from a small book this build writes, edited as JSON and bytes.
-//! Every run is a child with an address-space limit ([`MEMORY`], the target) and a
-//! wall-clock limit ([`PATIENCE`]) after which it is killed and the test fails: a hang guard,
-//! not a measure of speed (figures are in BENCHMARKS.md). `PAGECURL_INSPECT_BIN` names
+//! Every run is a child with an address-space limit ([`MEMORY`], the target) and
+//! limits of processor time ([`CPU_SECONDS`]) and wall-clock time ([`PATIENCE`]) past which
+//! it ends and the test fails: a hang guard, not a measure of speed (figures are in BENCHMARKS.md). `PAGECURL_INSPECT_BIN` names
 //! another binary to inspect with (the books are still written by this build's), so that the
 //! cases can be tried on a build from before a fix.
 #![cfg(unix)]
@@ -23,10 +23,16 @@ use std::time::{Duration, Instant};
 /// The address space an inspect may take: 1.5 GiB, the target for every case.
 const MEMORY: u64 = 3 << 29;
 
-/// How long an inspect may run before it counts as unbounded: far more than any case takes
-/// once bounded on a loaded two-core machine (under 10 s), far less than the unbounded ones
-/// took there (60 s to hours).
-const PATIENCE: Duration = Duration::from_secs(120);
+/// The processor time an inspect may take before the system ends it (SIGXCPU): far more
+/// than any case takes once bounded in a debug build (under a minute), less than the
+/// unbounded ones took in a release build (the 10000-leaf book 197 s, turns of 1e7 s 89 s).
+/// Processor time, not wall-clock time: a loaded machine (a whole `cargo test` on two cores)
+/// made the debug build's bounded runs pass 120 s of wall-clock time.
+const CPU_SECONDS: u64 = 300;
+
+/// How long an inspect may run, in wall-clock time, before it counts as hung and is killed:
+/// a guard for a run that waits rather than works, which [`CPU_SECONDS`] does not catch.
+const PATIENCE: Duration = Duration::from_secs(900);
 
 /// What a run gave.
 struct Outcome {
@@ -62,6 +68,13 @@ fn spawn(args: &[&str], cwd: &Path) -> std::process::Child {
                 rlim_max: MEMORY as libc::rlim_t,
             };
             if libc::setrlimit(libc::RLIMIT_AS, &limit) != 0 {
+                return Err(std::io::Error::last_os_error());
+            }
+            let cpu = libc::rlimit {
+                rlim_cur: CPU_SECONDS as libc::rlim_t,
+                rlim_max: CPU_SECONDS as libc::rlim_t + 10,
+            };
+            if libc::setrlimit(libc::RLIMIT_CPU, &cpu) != 0 {
                 return Err(std::io::Error::last_os_error());
             }
             Ok(())
