@@ -200,7 +200,7 @@ fn a_file_whose_rounding_is_coarser_than_the_step_is_caught() {
 }
 
 #[test]
-fn a_compressed_export_is_a_fifth_of_the_plain_one_and_cubic_is_smaller_than_gltfpack_makes_the_former_default() {
+fn compressed_is_a_fifth_of_plain_and_cubic_beats_gltfpack_of_the_former_default() {
     // gltfpack 1.3.0 -cc of `--frames 31 --interpolation linear` (the former default): 185952
     // bytes, measured by scripts/compress_bench (BENCHMARKS.md).
     const GLTFPACK_CC: u64 = 185_952;
