@@ -163,6 +163,8 @@ pub(super) struct KeyFaces {
     times: Vec<f64>,
     /// Per key: the front face's grid vertices, then the back's.
     faces: Vec<Vec<DVec3>>,
+    /// How the file's sampler blends them.
+    blend: Blend,
 }
 
 impl KeyFaces {
@@ -188,15 +190,18 @@ impl KeyFaces {
         KeyFaces {
             times: keys.iter().map(|u| u * book.duration).collect(),
             faces,
+            blend: book.interpolation.blend(),
         }
     }
 
     /// The faces as a file stores them: `faces[k]`, key k's front then back grid vertices
-    /// (the leaf's own frame), at turn times `keys` over `duration` seconds.
-    pub(super) fn decoded(keys: &[f64], duration: f64, faces: Vec<Vec<DVec3>>) -> KeyFaces {
+    /// (the leaf's own frame), at turn times `keys` over `duration` seconds, blended by
+    /// `blend`.
+    pub(super) fn decoded(keys: &[f64], duration: f64, blend: Blend, faces: Vec<Vec<DVec3>>) -> KeyFaces {
         KeyFaces {
             times: keys.iter().map(|u| u * duration).collect(),
             faces,
+            blend,
         }
     }
 
@@ -213,13 +218,14 @@ impl KeyFaces {
         KeyFaces {
             times: self.times.clone(),
             faces,
+            blend: self.blend,
         }
     }
 
     /// The faces playback shows at `time`: the keys blended as the file's sampler does.
     fn shown(&self, time: f64) -> Vec<DVec3> {
         let mut out = vec![DVec3::ZERO; self.faces[0].len()];
-        for (k, w) in crate::playback::weights(&self.times, Blend::Cubic, time) {
+        for (k, w) in crate::playback::weights(&self.times, self.blend, time) {
             for (o, p) in out.iter_mut().zip(&self.faces[k]) {
                 *o += w * *p;
             }

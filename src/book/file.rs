@@ -132,6 +132,9 @@ const KEYS: &[(Opt, Read)] = &[
     (Opt::MaxTargets, |r, v| {
         set(&mut r.book.max_targets, values::max_targets(&word(v)?)?)
     }),
+    (Opt::Interpolation, |r, v| {
+        set(&mut r.book.interpolation, parsed(v)?)
+    }),
     (Opt::Compress, |r, v| match v {
         toml::Value::Boolean(b) => set(&mut r.book.compress, *b),
         _ => Err(Problem::Kind("true or false")),

@@ -34,7 +34,8 @@
 //!
 //! # The asset
 //!
-//! - Scene `book`; node `leaf_0001` … (the pivot on the axle, rotated by the turn) each with
+//! - Scene `book scene`, its root node `book` (not one name for both: Godot would rename the
+//!   node `book 2`); node `leaf_0001` … (the pivot on the axle, rotated by the turn) each with
 //!   a child `sheet_0001` … offset to the leaf's place, whose children `sheet_0001 front`,
 //!   `sheet_0001 back` and `sheet_0001 rim` show the leaf's parts, a mesh of one primitive
 //!   each (three.js binds a clip's weights by the names of a mesh's primitives, which a mesh
@@ -88,6 +89,7 @@ use crate::format::Format;
 use crate::gltf::write::{Companions, write_files};
 use crate::model::frame::FrameMetrics;
 use crate::model::mesh::{Direction, Orientation};
+use crate::options::Interpolation;
 use crate::page::{Grid, PageSize};
 use crate::playback::PlaybackError;
 use crate::turn::Turn;
@@ -245,6 +247,14 @@ pub struct Book {
     /// meshopt package), not by Blender 3.4 or Godot. The figures the summary and the
     /// file's extras state are the compressed file's, as decoded. Default: false.
     pub compress: bool,
+    /// How every clip's samplers blend the keys (the curl's weights, the leaves' and the
+    /// covers' rotations), which the keys are placed for and the book is played by in its
+    /// checks: [`Interpolation::Linear`] (glTF `LINEAR`: weights blended straight, rotations
+    /// by slerp), which every importer tried plays as written, or [`Interpolation::Cubic`]
+    /// (`CUBICSPLINE`), which takes fewer keys but which Godot 3, Blender's own importer
+    /// and assimp play wrong; [`Interpolation::Step`] is refused (a leaf would jump from key
+    /// to key). Default: `Linear`.
+    pub interpolation: Interpolation,
     /// A deliberate mistake, for the test suite (the `test-hooks` feature).
     #[cfg(feature = "test-hooks")]
     #[doc(hidden)]
@@ -271,6 +281,7 @@ impl Default for Book {
             max_targets: 240,
             riffle: 0,
             compress: false,
+            interpolation: Interpolation::Linear,
             #[cfg(feature = "test-hooks")]
             flaw: None,
         }

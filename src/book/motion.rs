@@ -4,13 +4,15 @@
 //! A leaf's motion is split in two, and each half is stored once for the whole book:
 //!
 //! - the *curl*, the page's cone bend with the rotation left out, as morph targets: keys
-//!   placed where the curl needs them ([`crate::keying::place`] on the curl alone), blended
-//!   by a `CUBICSPLINE` sampler with tangents from the neighbouring keys
+//!   placed where the curl needs them ([`crate::keying::place`] on the curl alone) for the
+//!   book's sampler ([`super::Book::interpolation`]): `LINEAR` (dense one-hot weights,
+//!   blended straight), or `CUBICSPLINE` with tangents from the neighbouring keys
 //!   ([`crate::playback::tangent`]); the first and last keys are the flat page, the base
 //!   shape, so only the keys between have targets;
-//! - the *rotation* ρ(t) about the axle, as a quaternion on the leaf's pivot node, at the
-//!   same key times, with the exact rate as its tangents (glTF normalises the blended
-//!   quaternion, so it stays a rotation: the paper is not stretched by it).
+//! - the *rotation* ρ(t) about the axle, as a quaternion on the leaf's pivot node, at keys
+//!   of its own: `LINEAR`, a slerp between keys (the angle runs straight from key to key);
+//!   `CUBICSPLINE`, with the exact rate as its tangents (glTF normalises the blended
+//!   quaternion). Either way it stays a rotation: the paper is not stretched by it.
 
 use super::layout::Layout;
 use crate::curl::CurlParams;
@@ -18,7 +20,7 @@ use crate::model::mesh::Orientation;
 use crate::page::{Page, PageSize};
 use crate::playback::{self, Blend, Bracket, Keyed, PlaybackError, RATE_HZ};
 use crate::turn::{Turn, smootherstep};
-use glam::{DVec3, DVec4};
+use glam::{DQuat, DVec3, DVec4};
 use std::f64::consts::FRAC_PI_2;
 
 /// The curl of `turn` at turn time `u` on a page of `size`, without its rotation.
@@ -76,27 +78,35 @@ impl Spin {
     }
 }
 
-/// Rotation keys: a quaternion and its rate at every key time, both in seconds.
+/// Rotation keys: a quaternion and its rate at every key time, both in seconds, and how the
+/// sampler blends them.
 pub(crate) struct SpinKeys {
     /// Key times, seconds.
     pub(crate) times: Vec<f64>,
     /// The quaternion at each key.
     pub(crate) values: Vec<DVec4>,
-    /// Its rate at each key (the in- and out-tangent alike), per second.
+    /// Its rate at each key (the in- and out-tangent alike of a `CUBICSPLINE` sampler), per
+    /// second.
     pub(crate) rates: Vec<DVec4>,
+    /// The sampler's blend: [`Blend::Linear`] (glTF's `LINEAR` rotation, a slerp of
+    /// neighbouring keys), [`Blend::Cubic`] (the Hermite curve through the keys with the
+    /// rates as tangents, normalised) or [`Blend::Step`].
+    pub(crate) blend: Blend,
 }
 
 impl SpinKeys {
     /// The keys of `angle(u)` (page frame, turn time u) at turn times `keys` over
-    /// `duration` seconds; `rate(u)` is dangle/du.
+    /// `duration` seconds, blended by `blend`; `rate(u)` is dangle/du.
     pub(crate) fn new(
         spin: &Spin,
         keys: &[f64],
         duration: f64,
         angle: impl Fn(f64) -> f64,
         rate: impl Fn(f64) -> f64,
+        blend: Blend,
     ) -> SpinKeys {
         SpinKeys {
+            blend,
             times: keys.iter().map(|u| u * duration).collect(),
             values: keys.iter().map(|&u| spin.quaternion(angle(u))).collect(),
             rates: keys
@@ -106,21 +116,46 @@ impl SpinKeys {
         }
     }
 
-    /// What glTF's sampler shows at `time` seconds: the blend of the keys as stored (`f32`),
-    /// normalised.
+    /// What glTF's sampler shows at `time` seconds, from the keys as stored (`f32`): for
+    /// `LINEAR`, the slerp of the two keys either side (the specification's rule for
+    /// rotations); for `CUBICSPLINE`, the Hermite blend of values and tangents, normalised.
     pub(crate) fn shown(&self, time: f64) -> DVec4 {
         let f = |v: DVec4| v.as_vec4().as_dvec4();
         let q = match playback::bracket(&self.times, time) {
             Bracket::Held(k) => f(self.values[k]),
-            Bracket::Inside { key: k, dt, s } => {
-                let [h00, h10, h01, h11] = playback::hermite(s);
-                h00 * f(self.values[k])
-                    + dt * h10 * f(self.rates[k])
-                    + h01 * f(self.values[k + 1])
-                    + dt * h11 * f(self.rates[k + 1])
-            }
+            Bracket::Inside { key: k, dt, s } => match self.blend {
+                Blend::Step => f(self.values[k]),
+                Blend::Linear => {
+                    let q = |v: DVec4| DQuat::from_vec4(f(v)).normalize();
+                    DVec4::from(q(self.values[k]).slerp(q(self.values[k + 1]), s))
+                }
+                Blend::Cubic => {
+                    let [h00, h10, h01, h11] = playback::hermite(s);
+                    h00 * f(self.values[k])
+                        + dt * h10 * f(self.rates[k])
+                        + h01 * f(self.values[k + 1])
+                        + dt * h11 * f(self.rates[k + 1])
+                }
+            },
         };
         q.normalize()
+    }
+
+    /// The keys as a sampler's output stores them (`f32` x, y, z, w): for `CUBICSPLINE`
+    /// in-tangent, value and out-tangent of each key, else the values alone.
+    pub(crate) fn output(&self) -> Vec<f32> {
+        let f = |q: &DVec4| q.to_array().map(|c| c as f32);
+        if self.blend == Blend::Cubic {
+            let mut out = Vec::with_capacity(12 * self.times.len());
+            for (v, r) in self.values.iter().zip(&self.rates) {
+                for q in [r, v, r] {
+                    out.extend(f(q));
+                }
+            }
+            out
+        } else {
+            self.values.iter().flat_map(f).collect()
+        }
     }
 
     /// The largest error of the angle shown against `angle(u)`, at the playback's
@@ -137,13 +172,19 @@ impl SpinKeys {
 /// leaf from the axle: the rest is the curl's.
 pub(crate) const ROTATION_SHARE: f64 = 0.02;
 
-/// Evenly spaced keys of `angle(u)` (page frame, turn time u; `rate` its derivative in u),
-/// 9, 17, 33, … of them: the first whose angle error in playback `good` takes (at most 1025).
+/// [`ROTATION_SHARE`] for a `LINEAR` sampler, whose chords take more keys: the curl's keys
+/// aim at [`crate::keying::MARGIN`] of the bound, which leaves the rotation this much.
+pub(crate) const LINEAR_ROTATION_SHARE: f64 = 0.05;
+
+/// Evenly spaced keys of `angle(u)` (page frame, turn time u; `rate` its derivative in u)
+/// blended by `blend`, 9, 17, 33, … of them: the first whose angle error in playback `good`
+/// takes (at most 1025).
 pub(crate) fn even_keys(
     spin: &Spin,
     duration: f64,
     angle: impl Fn(f64) -> f64 + Copy,
     rate: impl Fn(f64) -> f64 + Copy,
+    blend: Blend,
     good: impl Fn(f64) -> bool,
 ) -> SpinKeys {
     let mut count = 9;
@@ -152,7 +193,7 @@ pub(crate) fn even_keys(
         let keys: Vec<f64> = (0..count)
             .map(|k| f64::from((duration * k as f64 / (count - 1) as f64) as f32) / duration)
             .collect();
-        let keys = SpinKeys::new(spin, &keys, duration, angle, rate);
+        let keys = SpinKeys::new(spin, &keys, duration, angle, rate, blend);
         if count >= 1025 || good(keys.angle_error(spin, duration, angle)) {
             return keys;
         }
@@ -160,25 +201,95 @@ pub(crate) fn even_keys(
     }
 }
 
-/// [`even_keys`] for the turn's rotation.
+/// The largest distance of `angle` from its chord over turn times `a` to `b`: what a
+/// `LINEAR` (slerp) sampler with keys at both ends shows against it, radians (at 64
+/// instants inside, many more than a smooth angle's one bulge between keys needs).
+pub(crate) fn chord_error(angle: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
+    let (ya, yb) = (angle(a), angle(b));
+    (1..64)
+        .map(|i| {
+            let s = f64::from(i) / 64.0;
+            (angle(a + (b - a) * s) - (ya + s * (yb - ya))).abs()
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Key times (turn time, 0 to 1, each an `f32` second over `duration`) placed by a forward
+/// reach: from each key, the next as far on as `fits(from, to)` allows (bisection; the
+/// interval's error grows with its length), so that keys go where the motion bends.
+pub(crate) fn reach_keys(duration: f64, fits: impl Fn(f64, f64) -> bool) -> Vec<f64> {
+    let stored = |u: f64| f64::from((duration * u) as f32) / duration;
+    let mut keys = vec![0.0];
+    let mut a = 0.0;
+    while a < 1.0 {
+        if fits(a, 1.0) {
+            keys.push(1.0);
+            break;
+        }
+        let (mut lo, mut hi) = (a, 1.0);
+        for _ in 0..30 {
+            let mid = 0.5 * (lo + hi);
+            if fits(a, mid) { lo = mid } else { hi = mid }
+        }
+        // The time as stored, and past the key before (a step of an `f32` at least).
+        let next = [stored(lo), stored(hi)]
+            .into_iter()
+            .find(|&u| u > a)
+            .unwrap_or(1.0);
+        keys.push(next);
+        a = next;
+    }
+    keys
+}
+
+/// The rotation's keys for `blend`: for `CUBICSPLINE`, [`even_keys`]; for `LINEAR`, placed
+/// by [`reach_keys`] where the angle bends, on a chord error that `good` takes (tightened
+/// until the error measured in playback is one `good` takes, too).
 pub(crate) fn spin_keys(
     spin: &Spin,
     turn: &Turn,
     size: PageSize,
     duration: f64,
+    blend: Blend,
     good: impl Fn(f64) -> bool,
 ) -> SpinKeys {
-    even_keys(
-        spin,
-        duration,
-        |u| rotation_at(turn, size, u),
-        |u| rotation_rate(turn, size, u),
-        good,
-    )
+    let angle = |u: f64| rotation_at(turn, size, u);
+    let rate = |u: f64| rotation_rate(turn, size, u);
+    if blend == Blend::Cubic {
+        return even_keys(spin, duration, angle, rate, blend, good);
+    }
+    // The angle at many even instants, for the chords' errors (the turn is costly to
+    // evaluate, and the reach tries many chords).
+    const TABLE: usize = 8192;
+    let table: Vec<f64> = (0..=TABLE).map(|i| angle(i as f64 / TABLE as f64)).collect();
+    let chord = |a: f64, b: f64| {
+        let (ya, yb) = (angle(a), angle(b));
+        let line = |u: f64| ya + (u - a) / (b - a) * (yb - ya);
+        let (lo, hi) = (
+            (a * TABLE as f64).floor() as usize + 1,
+            (b * TABLE as f64).ceil() as usize,
+        );
+        let mid = 0.5 * (a + b);
+        (lo..hi.min(TABLE + 1))
+            .map(|i| (i as f64 / TABLE as f64, table[i]))
+            .filter(|&(u, _)| u > a && u < b)
+            .chain([(mid, angle(mid))])
+            .map(|(u, y)| (y - line(u)).abs())
+            .fold(0.0, f64::max)
+    };
+    let mut share = 1.0;
+    loop {
+        let keys = reach_keys(duration, |a, b| good(chord(a, b) / share));
+        let keys = SpinKeys::new(spin, &keys, duration, angle, rate, blend);
+        if good(keys.angle_error(spin, duration, angle)) || share < 0.1 {
+            return keys;
+        }
+        share *= 0.8;
+    }
 }
 
 /// Adds keys to the curl's `keys` (turn times) until the leaf shown in playback (the curl's
-/// morph blend turned by the rotation's blend) never dips more than `tol` metres below the
+/// morph blend, `blend`, turned by the rotation's blend) never dips more than `tol` metres below the
 /// plane through its binding edge (`shown_angle(time)` is the rotation's blend), as the exact
 /// turn never does (rule 4 of [`crate::turn`]).
 /// The exact turn's margin vanishes as it lands (the leaf settles onto the stack), and so
@@ -189,6 +300,7 @@ pub(crate) fn keep_above(
     turn: &Turn,
     duration: f64,
     keys: &[f64],
+    blend: Blend,
     shown_angle: impl Fn(f64) -> f64 + Sync,
     tol: f64,
     max_keys: usize,
@@ -210,7 +322,7 @@ pub(crate) fn keep_above(
                         let angle = shown_angle(time);
                         let (s, c) = angle.sin_cos();
                         let depth = keyed
-                            .shown(Blend::Cubic, time)
+                            .shown(blend, time)
                             .iter()
                             .map(|p| -(p.x * s + p.z * c))
                             .fold(f64::NEG_INFINITY, f64::max);
@@ -238,20 +350,21 @@ pub(crate) fn keep_above(
 }
 
 /// What playback of the leaves shows against the exact motion: the curl's morph blend
-/// (stretch, and position in page heights) and, on top of its position error, the rotation's
+/// `blend` (stretch, and position in page heights) and, on top of its position error, the rotation's
 /// angle error times the farthest any point of a leaf is from the axle.
 pub(crate) fn leaf_playback(
     page: &Page,
     turn: &Turn,
     keys: &[f64],
     duration: f64,
+    blend: Blend,
     spin: &Spin,
     spin_keys: &SpinKeys,
     reach: f64,
 ) -> (PlaybackError, f64) {
     let size = page.size();
     let curl = |u: f64| curl_at(turn, size, u);
-    let morph = Keyed::new(page, curl, duration, keys).playback_error(Blend::Cubic);
+    let morph = Keyed::new(page, curl, duration, keys).playback_error(blend);
     let angle = spin_keys.angle_error(spin, duration, |u| rotation_at(turn, size, u));
     let position = morph.position + angle * reach / size.height;
     (PlaybackError { position, ..morph }, angle)

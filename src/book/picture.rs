@@ -8,7 +8,6 @@ use super::layout::Layout;
 use super::{Book, Pages, Plan, motion};
 use crate::format::palette;
 use crate::model::mesh::Part;
-use crate::playback::Blend;
 use crate::preview::camera::{Camera, Vertices};
 use crate::preview::{Picture, Texture, View};
 use crate::{Error, Opt, Result};
@@ -187,7 +186,7 @@ pub fn draw_book(book: &Book, picture: &BookPicture) -> Result<Picture> {
         let (shape, angle) = if let Some(forward) = shown_at(leaf) {
             let mut p = vec![Vec3::ZERO; mesh.vertex_count()];
             let mut n = p.clone();
-            for (k, w) in crate::playback::weights(&keys, Blend::Cubic, forward) {
+            for (k, w) in crate::playback::weights(&keys, plan.book.interpolation.blend(), forward) {
                 for (i, (a, b)) in plan.shapes[k].0.iter().zip(&plan.shapes[k].1).enumerate() {
                     p[i] += w as f32 * *a;
                     n[i] += w as f32 * *b;

@@ -17,6 +17,7 @@ use crate::keying::{self, Bound};
 use crate::model::frame::{FrameBuf, FrameMetrics};
 use crate::model::mesh::{self, Direction, MeshLayout, MeshSize, Part, Placement};
 use crate::motion::sample::Animation;
+use crate::options::Interpolation;
 use crate::options::opt::message;
 use crate::page::Page;
 use crate::playback::{Blend, PlaybackError};
@@ -148,6 +149,12 @@ impl Book {
                 ),
             ));
         }
+        if self.interpolation == Interpolation::Step {
+            return Err(Error::option(
+                Opt::Interpolation,
+                "must be linear or cubic for a book (got step: its leaves would jump from key to key)",
+            ));
+        }
         let page = Page::new(self.size, self.grid)?;
         // The thickness's own range (and the curl's radius, later) as for a page.
         mesh::check_thickness(&self.turn, self.size, std::iter::empty(), self.thickness)?;
@@ -217,7 +224,7 @@ impl Book {
         Ok((page, layout))
     }
 
-    /// The leaf's key times: placed where the curl needs them for a `CUBICSPLINE` blend.
+    /// The leaf's key times: placed where the curl needs them for the book's blend.
     fn place_keys(&self, page: &Page) -> Result<Vec<f64>> {
         crate::options::check_fit(self.max_error, self.max_targets)?;
         crate::turn::check(&self.turn, page)?;
@@ -227,7 +234,7 @@ impl Book {
             page,
             curl,
             duration,
-            Blend::Cubic,
+            self.interpolation.blend(),
             self.max_error,
             self.max_targets,
             keying::Fitted::Leaf,
@@ -263,10 +270,20 @@ impl Book {
         let spin = Spin::new(self.orientation, sign);
         let reach = motion::leaf_reach(&layout);
         let bound = self.max_error.unwrap_or(Bound::default().position);
-        // The rotation's keys keep its angle well within the bound, and within a fraction of
-        // the tolerance at the leaf's far edge, where a leaf settles onto a stack.
-        let spin_keys = motion::spin_keys(&spin, &self.turn, size, self.duration, |angle| {
-            angle * reach <= (motion::ROTATION_SHARE * bound * size.height).min(0.25 * OVERLAP_TOLERANCE_M)
+        // The rotation's keys keep its angle well within the bound; blended cubically, also
+        // within a fraction of the tolerance at the leaf's far edge, where a leaf settles onto
+        // a stack (a cubic errs either way; a chord of the angle, which speeds up from the
+        // stack it leaves and slows onto the one it lands on, lags behind it there, away from
+        // both: the checks below play it).
+        let blend = self.interpolation.blend();
+        let spin_keys = motion::spin_keys(&spin, &self.turn, size, self.duration, blend, |angle| {
+            let far = angle * reach;
+            match blend {
+                Blend::Cubic => {
+                    far <= (motion::ROTATION_SHARE * bound * size.height).min(0.25 * OVERLAP_TOLERANCE_M)
+                }
+                _ => far <= motion::LINEAR_ROTATION_SHARE * bound * size.height,
+            }
         });
         let placed = self.place_keys(&page)?;
         let keys = motion::keep_above(
@@ -274,6 +291,7 @@ impl Book {
             &self.turn,
             self.duration,
             &placed,
+            blend,
             |time| spin.angle(spin_keys.shown(time)),
             0.5 * OVERLAP_TOLERANCE_M,
             self.max_targets + 2,
@@ -341,8 +359,16 @@ impl Book {
                 (p, q)
             })
             .collect::<Vec<_>>();
-        let (mut playback, angle_error) =
-            motion::leaf_playback(&page, &self.turn, &keys, self.duration, &spin, &spin_keys, reach);
+        let (mut playback, angle_error) = motion::leaf_playback(
+            &page,
+            &self.turn,
+            &keys,
+            self.duration,
+            blend,
+            &spin,
+            &spin_keys,
+            reach,
+        );
         let mut metrics = metrics.expect("two keys at least");
         // Compressed, every figure is the file's as decoded: the keyframes' metrics, the
         // playback (its keys moved to where the file has them) and the leaves' clearance.
@@ -355,12 +381,12 @@ impl Book {
             for (k, error) in decoded.paper_errors.iter().enumerate() {
                 keyed.shift(k, error);
             }
-            let morph = keyed.playback_error(crate::playback::Blend::Cubic);
+            let morph = keyed.playback_error(blend);
             playback = PlaybackError {
                 position: morph.position + angle_error * reach / size.height,
                 ..morph
             };
-            let faces = KeyFaces::decoded(&keys, self.duration, decoded.faces);
+            let faces = KeyFaces::decoded(&keys, self.duration, blend, decoded.faces);
             let mid = (self.riffle > 0).then(|| faces.mid());
             (faces, mid, Some(packed))
         } else {
@@ -392,18 +418,37 @@ impl Book {
         })
     }
 
-    /// The board's closing keys: evenly spaced, as many as keep its far edge within the
-    /// rotation's share of the bound.
+    /// The board's closing keys, as many as keep its far edge within the rotation's share of
+    /// the bound: cubic, evenly spaced; linear, placed where the hinges bend (the spine's
+    /// and the board's errors together, as the board hangs from the spine).
     fn cover_keys(&self, layout: &Layout, spin: &Spin) -> SpinKeys {
         let (w, _) = layout.board_size();
         let reach = layout.gap + w;
         let bound = self.max_error.unwrap_or(Bound::default().position);
+        let blend = self.interpolation.blend();
+        if blend != Blend::Cubic {
+            let share = motion::LINEAR_ROTATION_SHARE * bound * self.size.height;
+            let keys = motion::reach_keys(self.duration, |a, b| {
+                let spine = motion::chord_error(|u| motion::hinges(u).0, a, b);
+                let board = motion::chord_error(|u| motion::hinges(u).1, a, b);
+                (spine + board) * reach <= share
+            });
+            return SpinKeys::new(
+                spin,
+                &keys,
+                self.duration,
+                |u| motion::hinges(u).1,
+                |u| motion::hinge_rates(u).1,
+                blend,
+            );
+        }
         let good = |e: f64| e * reach / self.size.height <= motion::ROTATION_SHARE * bound;
         motion::even_keys(
             spin,
             self.duration,
             |u| motion::hinges(u).1,
             |u| motion::hinge_rates(u).1,
+            self.interpolation.blend(),
             good,
         )
     }

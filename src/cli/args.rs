@@ -290,12 +290,8 @@ pub(crate) struct PageTurnArgs {
     #[arg(long, value_name = "IMAGE")]
     back: Option<PathBuf>,
 
-    /// How glTF playback blends between keys [default: cubic]. cubic: a smooth curve
-    /// through the key shapes (CUBICSPLINE); linear: straight chords, along which the page's
-    /// edges shrink; step: each key held until the next (evenly spaced frames). glTF output
-    /// only: OBJ sequences and point caches hold frames, not playback.
-    #[arg(long, value_enum)]
-    pub(crate) interpolation: Option<InterpolationArg>,
+    #[command(flatten)]
+    pub(crate) interpolation: InterpolationArgs,
 
     #[command(flatten)]
     pub(crate) turn: TurnArg,
@@ -321,8 +317,28 @@ impl PageTurnArgs {
         };
         put(&mut options.size, self.page.size());
         put(&mut options.grid, self.page.grid);
-        put(&mut options.interpolation, self.interpolation.map(Into::into));
+        put(&mut options.interpolation, self.interpolation.get());
         Ok(options)
+    }
+}
+
+/// How glTF playback blends between keys: `export`'s, `preview`'s and `book`'s.
+#[derive(Args)]
+pub(crate) struct InterpolationArgs {
+    /// How glTF playback blends between keys [default: cubic for export and preview, linear
+    /// for book]. cubic: a smooth curve through the key shapes (CUBICSPLINE; fewer keys, but
+    /// Godot 3, Blender's own importer and assimp play it wrong); linear: straight chords
+    /// (LINEAR; a book's rotations by slerp), along which a page's edges shrink, so it takes
+    /// more keys; step: each key held until the next (evenly spaced frames; not for a book).
+    /// glTF output only: OBJ sequences and point caches hold frames, not playback.
+    #[arg(long, value_enum)]
+    pub(crate) interpolation: Option<InterpolationArg>,
+}
+
+impl InterpolationArgs {
+    /// The interpolation given, if one was.
+    pub(crate) fn get(&self) -> Option<Interpolation> {
+        self.interpolation.map(Into::into)
     }
 }
 
@@ -332,7 +348,7 @@ pub(crate) enum InterpolationArg {
     Cubic,
     /// Blend linearly between neighbouring keys (glTF LINEAR).
     Linear,
-    /// Hold each frame until the next (glTF STEP).
+    /// Hold each frame until the next (glTF STEP; not for a book).
     Step,
 }
 

@@ -1,8 +1,8 @@
 //! `pagecurl book`: a whole book as one glTF asset, or a picture of it.
 
 use super::args::{
-    CompressArg, DurationArg, KeysArgs, Output, PageArgs, PictureArgs, PlacementArgs, Quiet, TurnArg, given,
-    name_the_file, put,
+    CompressArg, DurationArg, InterpolationArgs, KeysArgs, Output, PageArgs, PictureArgs, PlacementArgs,
+    Quiet, TurnArg, given, name_the_file, put,
 };
 use super::report::{self, report, report_book, usage_error};
 use super::signals::interrupt_flag;
@@ -91,6 +91,9 @@ pub(crate) struct BookArgs {
 
     #[command(flatten)]
     keys: KeysArgs,
+
+    #[command(flatten)]
+    interpolation: InterpolationArgs,
 
     #[command(flatten)]
     compress: CompressArg,
@@ -223,6 +226,7 @@ impl BookArgs {
         }
         put(&mut book.max_error, self.keys.max_error.map(Some));
         put(&mut book.max_targets, self.keys.max_targets);
+        put(&mut book.interpolation, self.interpolation.get());
         book.compress |= self.compress.compress;
         Ok(book)
     }

@@ -28,7 +28,7 @@ pub(crate) struct ExportArgs {
 pub(crate) fn run(args: &ExportArgs) -> ExitCode {
     let output = args.output.path();
     let playback_only = [
-        (Opt::Interpolation, args.turn.interpolation.is_some()),
+        (Opt::Interpolation, args.turn.interpolation.get().is_some()),
         (Opt::MaxError, args.keys.max_error.is_some()),
         (Opt::MaxTargets, args.keys.max_targets.is_some()),
     ];

@@ -244,7 +244,7 @@ pub(crate) fn book_line(book: &pagecurl::Book, s: &pagecurl::BookSummary) -> Str
     // A compressed book's figures are measured on its leaf as a reader decodes it.
     let decoded = if book.compress { ", as decoded" } else { "" };
     format!(
-        " ({}): {} leaves ({} pages){cover}, {} clips, {} keys ({} morph targets, shared by every leaf), {} vertices a leaf, {} bytes; at keyframes{decoded}: paper edge error {}, face edge error {}; in playback (cubic, at {} Hz and between keys{decoded}): paper stretch {}, position error {} page heights; leaves overlap by {} m{riffle}",
+        " ({}): {} leaves ({} pages){cover}, {} clips, {} keys ({} morph targets, shared by every leaf), {} vertices a leaf, {} bytes; at keyframes{decoded}: paper edge error {}, face edge error {}; in playback ({}, at {} Hz and between keys{decoded}): paper stretch {}, position error {} page heights; leaves overlap by {} m{riffle}",
         s.format.name(),
         s.leaves,
         s.pages,
@@ -255,6 +255,7 @@ pub(crate) fn book_line(book: &pagecurl::Book, s: &pagecurl::BookSummary) -> Str
         s.bytes,
         short_sci(s.metrics.max_edge_error),
         short_sci(s.metrics.max_face_edge_error),
+        book.interpolation.name(),
         pagecurl::playback::RATE_HZ,
         short_sci(s.playback.stretch),
         short_sci(s.playback.position),

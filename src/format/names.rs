@@ -14,7 +14,8 @@
 //! `paper back`, `paper rim`; a print's image and texture `page front` (`page back`); the
 //! morph targets `key_0002` … (key 1 is the base shape), in `mesh.extras.targetNames`.
 //!
-//! A book: scene `book`, root node `book`, node `text block` holding a pivot `leaf_0001` …
+//! A book: scene `book scene`, root node `book` (a scene and a node of one name are one
+//! name too many for Godot, which renames the node `book 2`), node `text block` holding a pivot `leaf_0001` …
 //! per leaf, each with a child `sheet_0001` … whose children `sheet_0001 front`, `sheet_0001
 //! back` and `sheet_0001 rim` show the leaf's parts; `back cover`, `spine hinge` with
 //! `spine`, and `front cover hinge` with `front cover`. Clips `turn_0001` … and `back_0001`
@@ -27,8 +28,11 @@
 use crate::files::names::frame_label;
 use crate::model::mesh::Part;
 
-/// The scene of every asset, and a book's root node.
+/// The scene of a page's asset, and a book's root node.
 pub(crate) const SCENE: &str = "book";
+/// A book's scene: not its root node's name, which an importer that names a scene's root
+/// after the scene (Godot) would otherwise rename.
+pub(crate) const BOOK_SCENE: &str = "book scene";
 /// A page's node and mesh.
 pub(crate) const PAGE: &str = "page";
 /// A page's one clip.

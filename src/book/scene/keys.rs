@@ -1,11 +1,12 @@
-//! The clips' keys as the file stores them (`f32`): the curl's times and `CUBICSPLINE`
-//! weights, forwards and back; the rotation's times and quaternions, forwards and back; the
+//! The clips' keys as the file stores them (`f32`): the curl's times and weights (dense;
+//! `CUBICSPLINE`'s with their tangents), forwards and back; the rotation's times and quaternions, forwards and back; the
 //! covers' hinges opening and closing; and the riffle's times, each leaf's the turn's
 //! shifted. Every clip's samplers read these few outputs.
 
 use super::super::motion::{self, SpinKeys};
 use super::super::plan::Plan;
 use super::views::{View, Way};
+use crate::playback::Blend;
 
 /// Every key output of the book.
 pub(crate) struct Keys {
@@ -13,20 +14,31 @@ pub(crate) struct Keys {
     curl_times: [Vec<f64>; 2],
     /// Their weights outputs (none without targets).
     weights: [Vec<f32>; 2],
-    /// The rotation's key times.
-    spin_times: Vec<f32>,
+    /// The rotation's key times, forwards and back (evenly spaced cubic keys: the same).
+    spin_times: [Vec<f32>; 2],
     /// Its outputs, forwards and back.
     spin: [Vec<f32>; 2],
-    /// The covers' key times, and the hinges' outputs (`[closing][board]`).
-    cover_times: Vec<f32>,
+    /// The covers' key times (`[closing]`: evenly spaced cubic keys, the same), and the
+    /// hinges' outputs (`[closing][board]`).
+    cover_times: [Vec<f32>; 2],
     hinges: [[Vec<f32>; 2]; 2],
     /// Each riffle leaf's times: its rotation's, its curl's.
     riffle: Vec<(Vec<f32>, Vec<f32>)>,
 }
 
-/// The `CUBICSPLINE` output of one-hot weights for keys at `times` whose shapes are `shape[k]`
-/// (`None`: the base shape, no weight), over `targets` targets.
-fn weights_output(times: &[f64], shape: &[Option<usize>], targets: usize) -> Vec<f32> {
+/// The output of one-hot weights for keys at `times` whose shapes are `shape[k]` (`None`:
+/// the base shape, no weight), over `targets` targets: every weight of every key (dense),
+/// for `CUBICSPLINE` with its in- and out-tangents.
+fn weights_output(times: &[f64], shape: &[Option<usize>], targets: usize, blend: Blend) -> Vec<f32> {
+    if blend != Blend::Cubic {
+        let mut out = vec![0.0f32; times.len() * targets];
+        for (k, j) in shape.iter().enumerate() {
+            if let Some(j) = j {
+                out[k * targets + j] = 1.0;
+            }
+        }
+        return out;
+    }
     let mut out = vec![0.0f32; 3 * times.len() * targets];
     for k in 0..times.len() {
         let block = |b: usize| 3 * k * targets + b * targets;
@@ -45,15 +57,15 @@ fn weights_output(times: &[f64], shape: &[Option<usize>], targets: usize) -> Vec
     out
 }
 
-/// The `CUBICSPLINE` output of rotation keys: in-tangent, value, out-tangent for each.
-fn rotation_output(keys: &SpinKeys) -> Vec<f32> {
-    let mut out = Vec::with_capacity(12 * keys.times.len());
-    for (v, r) in keys.values.iter().zip(&keys.rates) {
-        for q in [r, v, r] {
-            out.extend(q.to_array().map(|c| c as f32));
-        }
+/// Turn times `keys` played backwards over `duration`: 1 − each, last first, as `f32`
+/// seconds (evenly spaced cubic keys are their own mirror image, and keep their times).
+fn mirrored(keys: &[f64], duration: f64, blend: Blend) -> Vec<f64> {
+    if blend == Blend::Cubic {
+        return keys.to_vec();
     }
-    out
+    (keys.iter().rev())
+        .map(|&u| f64::from((duration - f64::from((u * duration) as f32)) as f32) / duration)
+        .collect()
 }
 
 /// `times` as `f32` seconds.
@@ -66,6 +78,7 @@ impl Keys {
     pub(crate) fn new(plan: &Plan) -> Keys {
         let book = plan.book;
         let (turn, size, duration) = (&book.turn, book.size, book.duration);
+        let blend = book.interpolation.blend();
         let n = plan.keys.len();
         let targets = n - 2;
         let times: Vec<f64> = (plan.keys.iter())
@@ -79,40 +92,45 @@ impl Keys {
         let back_shapes: Vec<Option<usize>> = (0..n).map(|k| shape_of(n - 1 - k)).collect();
         let weights = if targets > 0 {
             [
-                weights_output(&times, &turn_shapes, targets),
-                weights_output(&back_times, &back_shapes, targets),
+                weights_output(&times, &turn_shapes, targets, blend),
+                weights_output(&back_times, &back_shapes, targets, blend),
             ]
         } else {
             [Vec::new(), Vec::new()]
         };
-        // The rotation's keys are evenly spaced: backwards they fall at the same times.
+        // Backwards, the rotation's keys fall at the mirror images of its times.
         let spin_keys: Vec<f64> = plan.spin_keys.times.iter().map(|t| t / duration).collect();
         let back_spin = SpinKeys::new(
             &plan.spin,
-            &spin_keys,
+            &mirrored(&spin_keys, duration, blend),
             duration,
             |u| motion::rotation_at(turn, size, 1.0 - u),
             |u| -motion::rotation_rate(turn, size, 1.0 - u),
+            plan.spin_keys.blend,
         );
-        let spin = [rotation_output(&plan.spin_keys), rotation_output(&back_spin)];
+        let spin = [plan.spin_keys.output(), back_spin.output()];
         // Closing: the board lifts, the spine follows; opening is closing backwards.
-        let (mut cover_times, mut hinges) = (Vec::new(), <[[Vec<f32>; 2]; 2]>::default());
+        let (mut cover_times, mut hinges) = (<[Vec<f32>; 2]>::default(), <[[Vec<f32>; 2]; 2]>::default());
         if let Some(board_close) = &plan.cover_keys {
-            let keys: Vec<f64> = board_close.times.iter().map(|t| t / duration).collect();
-            cover_times = to_f32(board_close.times.iter().copied());
+            let closing_keys: Vec<f64> = board_close.times.iter().map(|t| t / duration).collect();
+            let opening_keys = mirrored(&closing_keys, duration, blend);
             for (closing, out) in [false, true].into_iter().zip(&mut hinges) {
+                let keys = if closing { &closing_keys } else { &opening_keys };
+                cover_times[usize::from(closing)] = to_f32(keys.iter().map(|u| u * duration));
                 let at = move |u: f64| if closing { u } else { 1.0 - u };
                 let dir = if closing { 1.0 } else { -1.0 };
                 // The spine's hinge (0 of the pair) or the board's (1).
                 let pick = |pair: (f64, f64), board: bool| if board { pair.1 } else { pair.0 };
                 *out = [false, true].map(|board| {
-                    rotation_output(&SpinKeys::new(
+                    SpinKeys::new(
                         &plan.spin,
-                        &keys,
+                        keys,
                         duration,
                         |u| pick(motion::hinges(at(u)), board),
                         |u| dir * pick(motion::hinge_rates(at(u)), board),
-                    ))
+                        board_close.blend,
+                    )
+                    .output()
                 });
             }
         }
@@ -131,7 +149,10 @@ impl Keys {
         Keys {
             curl_times: [times, back_times],
             weights,
-            spin_times: to_f32(plan.spin_keys.times.iter().copied()),
+            spin_times: [
+                to_f32(plan.spin_keys.times.iter().copied()),
+                to_f32(back_spin.times.iter().copied()),
+            ],
             spin,
             cover_times,
             hinges,
@@ -149,9 +170,9 @@ impl Keys {
         match view {
             View::CurlTimes(w) => to_f32(self.curl_times[way(w)].iter().copied()),
             View::CurlWeights(w) => self.weights[way(w)].clone(),
-            View::SpinTimes => self.spin_times.clone(),
+            View::SpinTimes(w) => self.spin_times[way(w)].clone(),
             View::Spin(w) => self.spin[way(w)].clone(),
-            View::CoverTimes => self.cover_times.clone(),
+            View::CoverTimes { closing } => self.cover_times[usize::from(closing)].clone(),
             View::Hinge { closing, board } => self.hinges[usize::from(closing)][usize::from(board)].clone(),
             View::RiffleSpin(j) => self.riffle[j].0.clone(),
             View::RiffleCurl(j) => self.riffle[j].1.clone(),

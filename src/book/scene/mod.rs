@@ -196,8 +196,8 @@ impl Scene<'_> {
             }
             View::Image(_) => return None,
             View::CurlTimes(_)
-            | View::SpinTimes
-            | View::CoverTimes
+            | View::SpinTimes(_)
+            | View::CoverTimes { .. }
             | View::RiffleSpin(_)
             | View::RiffleCurl(_) => keys(root, T::Scalar, true),
             View::CurlWeights(_) => keys(root, T::Scalar, false),

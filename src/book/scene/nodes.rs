@@ -14,7 +14,6 @@ use crate::gltf::json::extras;
 use crate::gltf::material::{PAPER_ROUGHNESS, Textures, material};
 use crate::gltf::write::{Companions, ImageCopy};
 use crate::model::mesh::Part;
-use crate::options::Interpolation;
 use gj::animation::Property::{MorphTargetWeights as Weights, Rotation};
 use gj::validation::Checked::Valid;
 use glam::{DVec3, DVec4, Vec3};
@@ -229,7 +228,7 @@ pub(super) fn root<'p>(scene: &Scene<'p>, companions: Option<&Companions>) -> (g
         ..node(names::SCENE)
     });
     let scene_index = b.root.push(gj::Scene {
-        name: Some(names::SCENE.into()),
+        name: Some(names::BOOK_SCENE.into()),
         nodes: vec![root_node],
         extensions: None,
         extras: Some(extras(&scene_extras(plan))),
@@ -323,14 +322,16 @@ fn leaves(
     let plan = b.plan;
     let (layout, leaves) = (&plan.layout, plan.layout.leaves);
     let weights = |way| b.views.get(&View::CurlWeights(way)).and_then(|v| v.1);
+    // A way's own rotation times, or the turn's where both are the same.
+    let spin_times = |way| b.views.get(&View::SpinTimes(way)).and_then(|v| v.1);
     let outputs = [Way::Turn, Way::Back].map(|way| {
         (
             at(&b.views, View::CurlTimes(way)),
+            spin_times(way).unwrap_or_else(|| at(&b.views, View::SpinTimes(Way::Turn))),
             at(&b.views, View::Spin(way)),
             weights(way),
         )
     });
-    let spin_input = at(&b.views, View::SpinTimes);
     let mut pivots = Vec::with_capacity(leaves);
     let mut leaf_parts = Vec::with_capacity(leaves);
     for (i, meshes) in (1..=leaves).zip(leaf_meshes) {
@@ -355,11 +356,11 @@ fn leaves(
             ..node(names::leaf(i, leaves))
         });
         pivots.push(pivot);
-        for (name, (input, rotation, weights)) in [names::turn(i, leaves), names::back(i, leaves)]
+        for (name, (input, spin_input, rotation, weights)) in [names::turn(i, leaves), names::back(i, leaves)]
             .into_iter()
             .zip(outputs)
         {
-            let mut clip = Clip::new(name, Interpolation::Cubic);
+            let mut clip = Clip::new(name, plan.book.interpolation);
             clip.channel(pivot, Rotation, spin_input, rotation);
             if let Some(w) = weights {
                 for &part in &parts {
@@ -464,9 +465,10 @@ fn covers(b: &mut Builder, clips: &mut Vec<Clip>) -> [gj::Index<gj::Node>; 2] {
         vec![spine, front_hinge],
     );
     // Closing: the board lifts, the spine follows; opening is closing backwards.
-    let input = at(&b.views, View::CoverTimes);
+    let opening = at(&b.views, View::CoverTimes { closing: false });
     for (name, closing) in [(names::OPEN, false), (names::CLOSE, true)] {
-        let mut clip = Clip::new(name.into(), Interpolation::Cubic);
+        let input = (b.views.get(&View::CoverTimes { closing }).and_then(|v| v.1)).unwrap_or(opening);
+        let mut clip = Clip::new(name.into(), book.interpolation);
         let hinge = |board| at(&b.views, View::Hinge { closing, board });
         clip.channel(spine_hinge, Rotation, input, hinge(false));
         clip.channel(front_hinge, Rotation, input, hinge(true));
@@ -481,7 +483,7 @@ fn riffle(b: &Builder, pivots: &[gj::Index<gj::Node>], leaf_parts: &[Vec<gj::Ind
     let book = b.plan.book;
     let rotation = at(&b.views, View::Spin(Way::Turn));
     let weights = b.views.get(&View::CurlWeights(Way::Turn)).and_then(|v| v.1);
-    let mut clip = Clip::new(names::RIFFLE.into(), Interpolation::Cubic);
+    let mut clip = Clip::new(names::RIFFLE.into(), book.interpolation);
     for (j, leaf) in book.riffle_leaves().enumerate() {
         clip.channel(
             pivots[leaf - 1],
@@ -520,7 +522,7 @@ fn scene_extras(plan: &Plan) -> SceneExtras {
             duration: book.duration,
             keys: plan.keys.len(),
             playback: PlaybackExtras {
-                interpolation: "CUBICSPLINE",
+                interpolation: book.interpolation.gltf_name(),
                 rate_hz: crate::playback::RATE_HZ,
                 stretch: plan.playback.stretch,
                 position: plan.playback.position,

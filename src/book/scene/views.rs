@@ -55,20 +55,24 @@ pub(crate) enum View {
     Image(usize),
     /// A turn's curl keys' times, forwards or back (`f32` seconds).
     CurlTimes(Way),
-    /// Their `CUBICSPLINE` weights: in-tangent, value and out-tangent of every target at
-    /// every key.
+    /// Their weights: every target's at every key (`CUBICSPLINE`: in-tangent, value and
+    /// out-tangent of each).
     CurlWeights(Way),
-    /// The rotation's keys' times (the same forwards and back).
-    SpinTimes,
-    /// Its `CUBICSPLINE` quaternions, forwards or back.
+    /// The rotation's keys' times, forwards or back (evenly spaced cubic keys: one view, the
+    /// turn's, for both).
+    SpinTimes(Way),
+    /// Its quaternions, forwards or back (`CUBICSPLINE`: with their tangents).
     Spin(Way),
     /// A board's positions, normals and UVs, and a part's triangles.
     BoardPositions(Board),
     BoardNormals(Board),
     BoardUvs(Board),
     BoardIndices(Board, usize),
-    /// The covers' keys' times.
-    CoverTimes,
+    /// The covers' keys' times, opening or closing (evenly spaced cubic keys: one view, the
+    /// opening's, for both).
+    CoverTimes {
+        closing: bool,
+    },
     /// A hinge's quaternions: the spine's or the board's, opening or closing.
     Hinge {
         closing: bool,
@@ -100,6 +104,10 @@ pub(crate) struct Counts {
     pub(crate) prints: Vec<u64>,
     /// Whether the prints are embedded (a `.glb`) or copied beside (a `.gltf`).
     pub(crate) embed: bool,
+    /// Values a key of every sampler output: 3 for `CUBICSPLINE` (in-tangent, value,
+    /// out-tangent), else 1 (and then keys placed unevenly, so that a clip played backwards
+    /// has times of its own).
+    pub(crate) per_key: usize,
     /// Whether these are the least counts the options allow (before the keys are placed):
     /// then a compressed view counts no bytes, so that the estimate stays below any book
     /// they make.
@@ -131,6 +139,7 @@ impl Counts {
             printed_pages,
             prints,
             embed: true,
+            per_key: per_key(book),
             least: true,
         }
     }
@@ -159,6 +168,7 @@ impl Counts {
             printed_pages: page_images.iter().flatten().count(),
             prints: prints.map(|i| i.bytes.len() as u64).collect(),
             embed,
+            per_key: per_key(book),
             least: false,
         }
     }
@@ -181,7 +191,11 @@ impl Counts {
         if targets > 0 {
             views.extend([View::CurlWeights(Way::Turn), View::CurlWeights(Way::Back)]);
         }
-        views.extend([View::SpinTimes, View::Spin(Way::Turn), View::Spin(Way::Back)]);
+        views.push(View::SpinTimes(Way::Turn));
+        if self.per_key == 1 {
+            views.push(View::SpinTimes(Way::Back));
+        }
+        views.extend([View::Spin(Way::Turn), View::Spin(Way::Back)]);
         if self.cover_keys.is_some() {
             views.extend(images(self.printed_pages..self.prints.len()));
             for board in [Board::BackCover, Board::Spine, Board::FrontCover] {
@@ -192,7 +206,10 @@ impl Counts {
                 ]);
                 views.extend((0..PARTS.len()).map(|part| View::BoardIndices(board, part)));
             }
-            views.push(View::CoverTimes);
+            views.push(View::CoverTimes { closing: false });
+            if self.per_key == 1 {
+                views.push(View::CoverTimes { closing: true });
+            }
             for closing in [false, true] {
                 views.extend([false, true].map(|board| View::Hinge { closing, board }));
             }
@@ -219,7 +236,7 @@ impl Counts {
     fn spec(&self, view: View) -> ViewSpec<View> {
         let (verts, n, targets) = (self.leaf.vertices, self.keys, self.targets());
         let index = if wide_indices(verts) { 4 } else { 2 };
-        let (s, c) = (self.spin_keys, self.cover_keys.unwrap_or(0));
+        let (s, c, p) = (self.spin_keys, self.cover_keys.unwrap_or(0), self.per_key);
         let layout = |mode, filter, count, stride| {
             Some(Layout {
                 mode,
@@ -247,9 +264,9 @@ impl Counts {
             View::LeafUvs => (floats(2 * verts), exact(verts, 4), Some(Target::ArrayBuffer)),
             View::Image(i) => (self.prints[i], None, None),
             View::CurlTimes(_) | View::RiffleCurl(_) => (floats(n), exact(n, 4), None),
-            View::CurlWeights(_) => (floats(3 * n * targets), exact(3 * n * targets, 4), None),
-            View::SpinTimes | View::RiffleSpin(_) => (floats(s), exact(s, 4), None),
-            View::Spin(_) => (floats(12 * s), exact(3 * s, 16), None),
+            View::CurlWeights(_) => (floats(p * n * targets), exact(p * n * targets, 4), None),
+            View::SpinTimes(_) | View::RiffleSpin(_) => (floats(s), exact(s, 4), None),
+            View::Spin(_) => (floats(4 * p * s), exact(p * s, 16), None),
             View::BoardPositions(_) | View::BoardNormals(_) => (
                 floats(3 * BOARD_VERTICES),
                 exact(BOARD_VERTICES, 12),
@@ -264,8 +281,8 @@ impl Counts {
                 let t = BOARD_TRIANGLES[part];
                 (6 * t as u64, triangles(t, 2), Some(Target::ElementArrayBuffer))
             }
-            View::CoverTimes => (floats(c), exact(c, 4), None),
-            View::Hinge { .. } => (floats(12 * c), exact(3 * c, 16), None),
+            View::CoverTimes { .. } => (floats(c), exact(c, 4), None),
+            View::Hinge { .. } => (floats(4 * p * c), exact(p * c, 16), None),
         };
         let spec = ViewSpec::new(view, bytes, packed);
         match target {
@@ -287,6 +304,15 @@ impl Counts {
             + 1024 * self.prints.len() as u64
             + 96 * targets * meshes
             + 1024 * self.riffle as u64
+    }
+}
+
+/// Values a key of `book`'s sampler outputs ([`Counts::per_key`]).
+fn per_key(book: &super::super::Book) -> usize {
+    if book.interpolation == crate::options::Interpolation::Cubic {
+        3
+    } else {
+        1
     }
 }
 
