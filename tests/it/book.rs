@@ -17,26 +17,46 @@ use std::path::Path;
 /// Penetration allowed for touching surfaces, metres: `f32` rounding of positions.
 const TOUCH: f64 = 2e-6;
 
-/// One channel of a clip: a node's rotation or weights, and its CUBICSPLINE keys.
+/// One channel of a clip: a node's rotation or weights, and its LINEAR or CUBICSPLINE keys.
 #[derive(Clone, Debug)]
 struct Channel {
     node: usize,
     rotation: bool,
+    /// CUBICSPLINE (else LINEAR).
+    cubic: bool,
     times: Vec<f64>,
-    /// Per key: in-tangent, value, out-tangent, `width` floats each.
+    /// Per key, `width` floats each: CUBICSPLINE's in-tangent, value, out-tangent; LINEAR's
+    /// value.
     values: Vec<f64>,
     width: usize,
 }
 
 impl Channel {
-    /// The value at `time`, as glTF's CUBICSPLINE sampler gives it (rotations normalised).
+    /// The value at `time`, as glTF's sampler gives it: LINEAR, a straight blend of the keys
+    /// either side (rotations: their slerp); CUBICSPLINE, the Hermite blend (rotations
+    /// normalised).
     fn at(&self, time: f64) -> Vec<f64> {
         let (n, w) = (self.times.len(), self.width);
-        let value = |k: usize, part: usize| &self.values[(3 * k + part) * w..(3 * k + part + 1) * w];
+        let per = if self.cubic { 3 } else { 1 };
+        let value = |k: usize, part: usize| &self.values[(per * k + part) * w..(per * k + part + 1) * w];
+        let mid = per / 2;
         let out: Vec<f64> = if time <= self.times[0] {
-            value(0, 1).to_vec()
+            value(0, mid).to_vec()
         } else if time >= self.times[n - 1] {
-            value(n - 1, 1).to_vec()
+            value(n - 1, mid).to_vec()
+        } else if !self.cubic {
+            let k = self.times.partition_point(|&t| t <= time) - 1;
+            let s = (time - self.times[k]) / (self.times[k + 1] - self.times[k]);
+            if self.rotation {
+                let q = |k: usize| {
+                    let v = value(k, 0);
+                    DQuat::from_xyzw(v[0], v[1], v[2], v[3]).normalize()
+                };
+                return q(k).slerp(q(k + 1), s).to_array().to_vec();
+            }
+            (0..w)
+                .map(|j| (1.0 - s) * value(k, 0)[j] + s * value(k + 1, 0)[j])
+                .collect()
         } else {
             let k = self.times.partition_point(|&t| t <= time) - 1;
             let dt = self.times[k + 1] - self.times[k];
@@ -195,10 +215,12 @@ fn load(path: &Path) -> Scene {
         let channels = a
             .channels()
             .map(|c| {
-                assert_eq!(
-                    c.sampler().interpolation(),
-                    gltf::animation::Interpolation::CubicSpline
-                );
+                let cubic = match c.sampler().interpolation() {
+                    gltf::animation::Interpolation::CubicSpline => true,
+                    gltf::animation::Interpolation::Linear => false,
+                    other => panic!("{name}: a {other:?} sampler"),
+                };
+                let per = if cubic { 3 } else { 1 };
                 let r = c.reader(|b| Some(&buffers[b.index()]));
                 let times: Vec<f64> = r.read_inputs().unwrap().map(f64::from).collect();
                 let (values, width, rotation) = match r.read_outputs().unwrap() {
@@ -207,15 +229,16 @@ fn load(path: &Path) -> Scene {
                     }
                     gltf::animation::util::ReadOutputs::MorphTargetWeights(w) => {
                         let v: Vec<f64> = w.into_f32().map(f64::from).collect();
-                        let width = v.len() / (3 * times.len());
+                        let width = v.len() / (per * times.len());
                         (v, width, false)
                     }
                     _ => panic!("{name}: only rotations and weights are animated"),
                 };
-                assert_eq!(values.len(), 3 * times.len() * width);
+                assert_eq!(values.len(), per * times.len() * width);
                 Channel {
                     node: c.target().node().index(),
                     rotation,
+                    cubic,
                     times,
                     values,
                     width,
@@ -897,13 +920,13 @@ fn exact_mid(book: &Book, leaf: usize, time: f64, back: bool) -> Vec<DVec3> {
         .collect()
 }
 
-#[test]
-fn a_turn_plays_within_the_bound_of_the_exact_turn_and_its_back_too() {
-    let book = Book {
-        pages: Pages::Plain(9),
-        ..Book::default()
-    };
-    let (_dir, path) = write(&book, "book.glb");
+/// Plays the turns of leaves 1 and 9 and the turn back of leaf 4 of a 9-leaf `book` by the
+/// glTF specification's rules for its samplers (LINEAR: straight weights and slerped
+/// rotations; CUBICSPLINE: Hermite), at 480 instants and halfway between every two keys of
+/// every channel, against the exact turn: the largest distance of a leaf's mid-surface from
+/// where the exact turn has it, in page heights. Every sampler must be `cubic`'s kind.
+fn worst_playback(book: &Book, cubic: bool) -> f64 {
+    let (_dir, path) = write(book, "book.glb");
     let scene = load(&path);
     let g = ((book.grid.cols + 1) * (book.grid.rows + 1)) as usize;
     let sheets = scene.sheets();
@@ -911,9 +934,13 @@ fn a_turn_plays_within_the_bound_of_the_exact_turn_and_its_back_too() {
     for (leaf, back) in [(1, false), (9, false), (4, true)] {
         let clip = format!("{}_{}", if back { "back" } else { "turn" }, label(leaf, 9));
         let channels = &scene.clips[&clip];
+        assert!(channels.iter().all(|c| c.cubic == cubic), "{clip}: cubic {cubic}");
         let end = channels[0].end();
-        for k in 0..=480 {
-            let time = end * f64::from(k) / 480.0;
+        let mut instants: Vec<f64> = (0..=480).map(|k| end * f64::from(k) / 480.0).collect();
+        for c in channels {
+            instants.extend(c.times.windows(2).map(|w| 0.5 * (w[0] + w[1])));
+        }
+        for time in instants {
             let mut pose = scene.before(&clip);
             pose.apply(channels, time);
             let v = scene.vertices(sheets[leaf - 1], &pose);
@@ -924,8 +951,73 @@ fn a_turn_plays_within_the_bound_of_the_exact_turn_and_its_back_too() {
             }
         }
     }
-    assert!(worst <= 1e-3, "position error {worst:e} page heights");
-    assert!(worst > 1e-6, "measured something: {worst:e}");
+    worst
+}
+
+#[test]
+fn a_turn_plays_within_the_bound_of_the_exact_turn_and_its_back_too() {
+    // The default, LINEAR, and the CUBICSPLINE a book may ask for.
+    for (interpolation, cubic) in [
+        (pagecurl::Interpolation::Linear, false),
+        (pagecurl::Interpolation::Cubic, true),
+    ] {
+        let book = Book {
+            pages: Pages::Plain(9),
+            interpolation,
+            ..Book::default()
+        };
+        let worst = worst_playback(&book, cubic);
+        assert!(
+            worst <= 1e-3,
+            "{interpolation:?}: position error {worst:e} page heights"
+        );
+        assert!(worst > 1e-6, "{interpolation:?}: measured something: {worst:e}");
+    }
+}
+
+#[test]
+fn the_default_book_has_no_cubicspline_sampler_dense_weights_and_no_name_twice() {
+    let (_dir, path) = write(&small(3), "book.glb");
+    let (doc, _, _) = gltf::import(&path).unwrap();
+    let mut weights = 0;
+    for a in doc.animations() {
+        for c in a.channels() {
+            let sampler = c.sampler();
+            assert_eq!(
+                sampler.interpolation(),
+                gltf::animation::Interpolation::Linear,
+                "{}: every sampler LINEAR",
+                a.name().unwrap()
+            );
+            let (input, output) = (sampler.input(), sampler.output());
+            assert!(
+                output.sparse().is_none() && output.view().is_some(),
+                "dense outputs"
+            );
+            if c.target().property() == gltf::animation::Property::MorphTargetWeights {
+                let targets = c
+                    .target()
+                    .node()
+                    .mesh()
+                    .unwrap()
+                    .primitives()
+                    .next()
+                    .unwrap()
+                    .morph_targets()
+                    .len();
+                assert_eq!(output.count(), input.count() * targets, "a weight a target a key");
+                weights += 1;
+            }
+        }
+    }
+    assert!(weights > 0, "the leaves curl");
+    // No node takes the scene's name (Godot would rename it).
+    let scene = doc.default_scene().unwrap();
+    let name = scene.name().unwrap();
+    assert!(
+        doc.nodes().all(|n| n.name() != Some(name)),
+        "a node named {name:?}"
+    );
 }
 
 #[test]
@@ -943,8 +1035,14 @@ fn the_motion_is_stored_once_and_a_300_leaf_book_is_about_a_page() {
         assert_eq!(&scene.meshes[scene.nodes[s].mesh.unwrap()].accessors, first);
     }
     assert_eq!(scene.clips.len(), 602);
+    // Against a page's turn blended as the book's is (LINEAR): the whole motion as morph
+    // targets.
     let page = dir.path().join("page.glb");
-    pagecurl::export(&page, &pagecurl::Options::default()).unwrap();
+    let options = pagecurl::Options {
+        interpolation: book.interpolation,
+        ..pagecurl::Options::default()
+    };
+    pagecurl::export(&page, &options).unwrap();
     let (b, p) = (
         std::fs::metadata(&path).unwrap().len(),
         std::fs::metadata(&page).unwrap().len(),
@@ -976,10 +1074,14 @@ fn a_thousand_leaf_book_stays_within_the_size_limit() {
     let summary = pagecurl::export_book(&path, &book).unwrap();
     assert_eq!(summary.clips.len(), 2002);
     let page = dir.path().join("page.glb");
-    pagecurl::export(&page, &pagecurl::Options::default()).unwrap();
+    let options = pagecurl::Options {
+        interpolation: book.interpolation,
+        ..pagecurl::Options::default()
+    };
+    pagecurl::export(&page, &options).unwrap();
     let p = std::fs::metadata(&page).unwrap().len();
-    // The JSON names five nodes and two clips a leaf (about 1 KB): 1000 leaves take about
-    // 1.8 times the page, far inside the 4 GiB a .glb can hold.
+    // The JSON names five nodes and two clips a leaf (about 1 KB): 1000 leaves take less
+    // than twice a page blended as the book is, far inside the 4 GiB a .glb can hold.
     assert!(
         summary.bytes as f64 <= 2.0 * p as f64,
         "book {}, page {p}",
