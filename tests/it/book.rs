@@ -1707,28 +1707,49 @@ fn inspect_lists_a_books_clips() {
         }
     }
     assert_eq!(curling(&report).len(), 24);
-    // A clip whose weights drive a board instead of its leaf's parts curls nothing here.
+    // A clip without weights on its leaf's parts curls nothing here.
     let gltf = dir.path().join("listed.gltf");
     pagecurl::export_book(&gltf, &book).unwrap();
-    let mut root: serde_json::Value = serde_json::from_slice(&std::fs::read(&gltf).unwrap()).unwrap();
+    let root: serde_json::Value = serde_json::from_slice(&std::fs::read(&gltf).unwrap()).unwrap();
     let board = (root["nodes"].as_array().unwrap().iter())
         .position(|n| n["name"] == "back cover")
         .unwrap();
-    let clip = (root["animations"].as_array_mut().unwrap().iter_mut())
-        .find(|a| a["name"] == "back_0005")
-        .unwrap();
-    for c in clip["channels"].as_array_mut().unwrap() {
-        if c["target"]["path"] == "weights" {
-            c["target"]["node"] = board.into();
+    let edited = |weights: &dyn Fn(&mut serde_json::Value, &mut Vec<serde_json::Value>)| {
+        let mut root = root.clone();
+        let clip = (root["animations"].as_array_mut().unwrap().iter_mut())
+            .find(|a| a["name"] == "back_0005")
+            .unwrap();
+        let channels = clip["channels"].as_array_mut().unwrap();
+        let mut kept = Vec::new();
+        for mut c in channels.drain(..) {
+            if c["target"]["path"] == "weights" {
+                weights(&mut c, &mut kept);
+            } else {
+                kept.push(c);
+            }
         }
-    }
-    std::fs::write(&gltf, serde_json::to_vec(&root).unwrap()).unwrap();
+        *channels = kept;
+        std::fs::write(&gltf, serde_json::to_vec(&root).unwrap()).unwrap();
+    };
+    edited(&|_, _| {});
     let (status, json, stderr) = common::run(&["inspect", "--json", gltf.to_str().unwrap()], dir.path());
     assert!(status.success(), "{stderr}");
     let report: serde_json::Value = serde_json::from_str(&json).unwrap();
     let left = curling(&report);
     assert_eq!(left.len(), 23);
     assert!(!left.iter().any(|n| n == "back_0005"), "{left:?}");
+    // Weights driving a board, whose mesh has no morph targets, are what the validator calls
+    // an error: refused, not read as a clip that curls nothing.
+    edited(&|c, kept| {
+        c["target"]["node"] = board.into();
+        kept.push(c.clone());
+    });
+    let (status, _, stderr) = common::run(&["inspect", gltf.to_str().unwrap()], dir.path());
+    assert_eq!(status.code(), Some(3), "{stderr}");
+    assert!(
+        stderr.contains("\"back cover\", whose mesh") && stderr.contains("has no morph targets"),
+        "{stderr}"
+    );
 }
 
 #[test]
@@ -1803,4 +1824,33 @@ fn a_book_file_gives_the_pages_and_options_and_the_command_line_overrides_them()
         "{:?}",
         scene.clip_order
     );
+}
+
+#[test]
+fn no_key_time_is_negative_or_out_of_order_at_durations_that_round_badly() {
+    // A back_ clip's keys mirror the turn's: at 0.1 s the turn's last key, stored as an f32, is
+    // 0.1000000015 s, and a back_ clip that started at 0.1 − that began 1.5e-9 s before 0.
+    let mut bad = Vec::new();
+    for duration in [0.001, 0.002, 0.003, 0.01, 0.1, 0.2, 0.3, 0.7, 1.1, 3.3, 12.345] {
+        let book = Book {
+            duration,
+            riffle: 2,
+            ..small(3)
+        };
+        let (_dir, path) = write(&book, "book.glb");
+        let scene = load(&path);
+        for (clip, channels) in &scene.clips {
+            for c in channels {
+                let first = c.times[0];
+                let unordered = c.times.windows(2).position(|w| w[1] <= w[0]);
+                if first < 0.0 || unordered.is_some() {
+                    bad.push(format!(
+                        "--duration {duration}, {clip} (node {}): first key at {first:e} s, keys out of order at {unordered:?}",
+                        c.node
+                    ));
+                }
+            }
+        }
+    }
+    assert!(bad.is_empty(), "{}", bad.join("\n"));
 }
