@@ -295,6 +295,7 @@ pub(crate) fn spin_keys(
 /// The exact turn's margin vanishes as it lands (the leaf settles onto the stack), and so
 /// does the blend's error, but not as fast: keys go where the blend would cut into the
 /// stack. At most `max_keys`; `Err` with the depth reached if they do not do.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn keep_above(
     page: &Page,
     turn: &Turn,
@@ -352,6 +353,7 @@ pub(crate) fn keep_above(
 /// What playback of the leaves shows against the exact motion: the curl's morph blend
 /// `blend` (stretch, and position in page heights) and, on top of its position error, the rotation's
 /// angle error times the farthest any point of a leaf is from the axle.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn leaf_playback(
     page: &Page,
     turn: &Turn,

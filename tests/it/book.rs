@@ -944,7 +944,7 @@ fn worst_playback(book: &Book, cubic: bool) -> f64 {
             let mut pose = scene.before(&clip);
             pose.apply(channels, time);
             let v = scene.vertices(sheets[leaf - 1], &pose);
-            let exact = exact_mid(&book, leaf, time, back);
+            let exact = exact_mid(book, leaf, time, back);
             for (i, e) in exact.iter().enumerate() {
                 let mid = 0.5 * (v[i] + v[g + i]);
                 worst = worst.max(mid.distance(*e) / book.size.height);
