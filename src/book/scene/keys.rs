@@ -64,7 +64,8 @@ fn mirrored(keys: &[f64], duration: f64, blend: Blend) -> Vec<f64> {
         return keys.to_vec();
     }
     (keys.iter().rev())
-        .map(|&u| f64::from((duration - f64::from((u * duration) as f32)) as f32) / duration)
+        // From the turn times, as the curl's back times are: never before 0.
+        .map(|&u| f64::from(((1.0 - u) * duration) as f32) / duration)
         .collect()
 }
 
