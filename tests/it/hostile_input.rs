@@ -17,9 +17,10 @@ use std::path::Path;
 use std::process::{Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
 
-/// How long a run may take before it counts as hung. Every case here ends in well under a
-/// second; this only has to tell "ended" from "never ends".
-const PATIENCE: Duration = Duration::from_secs(10);
+/// How long a run may take before it counts as hung. The slowest case here, a default
+/// export, takes about a second of CPU time, many times that on a loaded machine; this only
+/// has to tell "ended" from "never ends".
+const PATIENCE: Duration = Duration::from_secs(120);
 
 /// What a run of the binary gave.
 struct Outcome {
