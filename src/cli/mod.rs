@@ -21,6 +21,7 @@ mod shader;
 mod signals;
 
 use clap::{Arg, CommandFactory, FromArgMatches, Parser, Subcommand};
+use pagecurl::input::printable;
 use std::process::ExitCode;
 
 #[derive(Parser)]
@@ -89,12 +90,18 @@ enum Command {
 pub(crate) fn run() -> ExitCode {
     let mut command = Cli::command();
     command.build();
-    let matches = command.clone().get_matches();
-    let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
+    let matches = match command.clone().try_get_matches() {
+        Ok(matches) => matches,
+        Err(e) => return report::parse_error(&e),
+    };
+    let cli = match Cli::from_arg_matches(&matches) {
+        Ok(cli) => cli,
+        Err(e) => return report::parse_error(&e.with_cmd(&command)),
+    };
     // The library would take another path than the one asked for; a command refuses instead,
     // as it refuses a bad option.
     if let Err(e) = pagecurl::kernel::requested() {
-        report::say(format_args!("error: {e}"));
+        report::say(format_args!("error: {}", printable(&e.to_string())));
         return ExitCode::from(report::EXIT_USAGE);
     }
     match &cli.command {

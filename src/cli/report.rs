@@ -123,6 +123,35 @@ pub(crate) fn report_book(
     ExitCode::from(EXIT_INPUT)
 }
 
+/// Prints clap's refusal of the command line (or its help, or the version) and returns its
+/// exit status. A refusal quotes what was typed, so it is printed as text: each value clap
+/// quotes escaped as [`printable`] escapes it, then every control character left but the
+/// newlines of clap's own layout (its colours too: the message is printed plain).
+pub(crate) fn parse_error(e: &clap::Error) -> ExitCode {
+    use clap::error::ContextValue;
+    if !e.use_stderr() {
+        e.exit();
+    }
+    let mut text = e.render().to_string();
+    for (_, value) in e.context() {
+        let values = match value {
+            ContextValue::String(v) => std::slice::from_ref(v),
+            ContextValue::Strings(v) => v.as_slice(),
+            _ => &[],
+        };
+        for v in values.iter().filter(|v| printable(v) != v.as_str()) {
+            text = text.replace(v.as_str(), &printable(v));
+        }
+    }
+    let text: String = text
+        .split('\n')
+        .map(|line| printable(line).into_owned())
+        .collect::<Vec<_>>()
+        .join("\n");
+    let _ = write!(std::io::stderr().lock(), "{text}");
+    ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(EXIT_USAGE))
+}
+
 /// Writes one line to stderr. Should stderr itself fail there is nowhere left to report it,
 /// so the failure is ignored (where `eprintln!` would panic).
 pub(crate) fn say(message: std::fmt::Arguments<'_>) {

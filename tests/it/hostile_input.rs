@@ -543,6 +543,42 @@ fn text_from_files_reaches_the_terminal_escaped() {
     }
 }
 
+/// A CSI and a carriage return, which would clear the screen and rewrite the line.
+const CSI_CR: &str = "ha\u{9b}2J\rX";
+
+#[test]
+fn the_argument_parsers_messages_reach_the_terminal_escaped() {
+    let dir = temp_dir();
+    let d = dir.path();
+    let escaped = "ha\\u{9b}2J\\x0dX";
+    let unknown = format!("--{CSI_CR}");
+    let frames = format!("3{CSI_CR}");
+    let cases: [&[&str]; 4] = [
+        // A value not in the list, a value that is not a number, an unknown argument.
+        &["book", "-o", "out.glb", "--cover", CSI_CR],
+        &["export", "-o", "out.glb", "--frames", &frames],
+        &["export", "-o", "out.glb", &unknown],
+        // The same value from a book file.
+        &["book", "-o", "out.glb", "book.toml"],
+    ];
+    std::fs::write(d.join("book.toml"), "cover = \"ha\\u009b2J\\rX\"\n").unwrap();
+    for args in cases {
+        let out = run(args, d);
+        assert!(
+            matches!(out.status.code(), Some(2 | 3)),
+            "{args:?}: {}",
+            out.stderr
+        );
+        assert!(
+            !has_controls(out.stderr.as_bytes()),
+            "{args:?}: {}",
+            out.stderr.escape_debug()
+        );
+        assert!(out.stderr.contains(escaped), "{args:?}: {}", out.stderr);
+        assert!(!d.join("out.glb").exists(), "{args:?}");
+    }
+}
+
 /// A pipe whose reading end is already closed: writing to it fails with EPIPE.
 fn closed_pipe() -> Stdio {
     use std::os::fd::{FromRawFd as _, OwnedFd};
