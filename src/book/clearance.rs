@@ -109,7 +109,7 @@ impl Book {
     /// How deep the leaves that turn farthest from the axle (the first and the last) and the
     /// middle one go, as playback shows them (the curl's morph blend of `keys`, turned by the
     /// rotation's blend of `spin_keys`), into the stacks, the boards, the spine or the surface
-    /// below: at [`crate::playback::RATE_HZ`] instants a second, halfway between keys and at
+    /// below: at [`crate::playback::rate_hz`] instants a second, halfway between keys and at
     /// eight instants inside every key interval. A book for which any does is refused.
     pub(super) fn check_clearance(
         &self,

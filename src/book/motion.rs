@@ -16,7 +16,7 @@ use super::layout::Layout;
 use crate::curl::CurlParams;
 use crate::model::mesh::Orientation;
 use crate::page::{Page, PageSize};
-use crate::playback::{self, Blend, Bracket, Keyed, PlaybackError, RATE_HZ};
+use crate::playback::{self, Blend, Bracket, Keyed, PlaybackError};
 use crate::turn::{Turn, smootherstep};
 use glam::{DVec3, DVec4};
 use std::f64::consts::FRAC_PI_2;
@@ -203,7 +203,7 @@ pub(crate) fn keep_above(
             .into_par_iter()
             .map(|k| {
                 let (a, b) = (times[k], times[k + 1]);
-                let n = ((4.0 * RATE_HZ * (b - a)).ceil() as usize).max(24);
+                let n = playback::spread(b - a, duration, 4.0, 24);
                 (1..n)
                     .map(|i| {
                         let time = a + (b - a) * i as f64 / n as f64;

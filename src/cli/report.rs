@@ -212,6 +212,17 @@ pub(crate) fn finish<T>(
     ))
 }
 
+/// The instants a playback of `duration` seconds was measured at, as a summary line says
+/// them: `240 Hz`, or for a turn too long for that, `2400 instants` spread over it.
+fn rate(duration: f64) -> String {
+    use pagecurl::playback::{MOST_INSTANTS, RATE_HZ, rate_hz};
+    if rate_hz(duration) < RATE_HZ {
+        format!("{MOST_INSTANTS} instants")
+    } else {
+        format!("{RATE_HZ} Hz")
+    }
+}
+
 /// A figure in scientific notation with three significant digits (`1.52e-4`), 0 as `0`.
 pub(crate) fn short_sci(x: f64) -> String {
     if x == 0.0 { "0".into() } else { format!("{x:.2e}") }
@@ -239,9 +250,9 @@ pub(crate) fn export_line(options: &pagecurl::Options, summary: &pagecurl::Summa
     let decoded = if options.compress { ", as decoded" } else { "" };
     let playback = summary.playback.map_or(String::new(), |p| {
         format!(
-            "; in playback ({}, at {} Hz and between keys{decoded}): paper stretch {}, position error {} page heights",
+            "; in playback ({}, at {} and between keys{decoded}): paper stretch {}, position error {} page heights",
             options.interpolation.name(),
-            pagecurl::playback::RATE_HZ,
+            rate(options.duration()),
             short_sci(p.stretch),
             short_sci(p.position)
         )
@@ -273,7 +284,7 @@ pub(crate) fn book_line(book: &pagecurl::Book, s: &pagecurl::BookSummary) -> Str
     // A compressed book's figures are measured on its leaf as a reader decodes it.
     let decoded = if book.compress { ", as decoded" } else { "" };
     format!(
-        " ({}): {} leaves ({} pages){cover}, {} clips, {} keys ({} morph targets, shared by every leaf), {} vertices a leaf, {} bytes; at keyframes{decoded}: paper edge error {}, face edge error {}; in playback (cubic, at {} Hz and between keys{decoded}): paper stretch {}, position error {} page heights; leaves overlap by {} m{riffle}",
+        " ({}): {} leaves ({} pages){cover}, {} clips, {} keys ({} morph targets, shared by every leaf), {} vertices a leaf, {} bytes; at keyframes{decoded}: paper edge error {}, face edge error {}; in playback (cubic, at {} and between keys{decoded}): paper stretch {}, position error {} page heights; leaves overlap by {} m{riffle}",
         s.format.name(),
         s.leaves,
         s.pages,
@@ -284,7 +295,7 @@ pub(crate) fn book_line(book: &pagecurl::Book, s: &pagecurl::BookSummary) -> Str
         s.bytes,
         short_sci(s.metrics.max_edge_error),
         short_sci(s.metrics.max_face_edge_error),
-        pagecurl::playback::RATE_HZ,
+        rate(book.duration),
         short_sci(s.playback.stretch),
         short_sci(s.playback.position),
         short_sci(s.overlap),

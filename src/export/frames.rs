@@ -132,7 +132,7 @@ pub(crate) fn sidecar(
         playback: Lenient(playback.map(|p| PlaybackBlock {
             interpolation: options.interpolation.gltf_name().to_owned().into(),
             max_error: Lenient(source.animation.bound()),
-            rate_hz: crate::playback::RATE_HZ.into(),
+            rate_hz: crate::playback::rate_hz(options.duration()).into(),
             stretch: p.stretch.into(),
             position: p.position.into(),
             stretch_at: p.stretch_at.into(),

@@ -83,10 +83,11 @@ fn excess(e: &PlaybackError, bound: &Bound) -> f64 {
 }
 
 /// The keyframe (chord) error of the page's grid over the turn `params`, the floor under any
-/// stretch bound: its largest value over 1 + `RATE_HZ` × `duration` instants (at least 241).
+/// stretch bound: its largest value over 1 + `RATE_HZ` × `duration` instants (at least 241,
+/// at most 1 + [`crate::playback::MOST_INSTANTS`]).
 #[must_use]
 pub fn floor(page: &Page, params: impl Fn(f64) -> CurlParams, duration: f64) -> f64 {
-    let n = ((RATE_HZ * duration).ceil() as usize).max(240);
+    let n = crate::playback::spread(duration, duration, 1.0, 240);
     let keyed = Keyed::new(page, params, duration, &[0.0, 1.0]);
     keyed
         .error_at(Blend::Step, (0..=n).map(|i| duration * i as f64 / n as f64))
@@ -324,11 +325,13 @@ fn prune<F: Fn(f64) -> CurlParams + Sync>(
     }
 }
 
-/// The instants checked inside the key interval starting at key `k`: at least [`RATE_HZ`] a
-/// second and [`SAMPLES`] in all.
+/// The instants checked inside the key interval starting at key `k`: at least
+/// [`crate::playback::rate_hz`] a second and [`SAMPLES`] in all.
 fn interval<F: Fn(f64) -> CurlParams>(keyed: &Keyed<F>, blend: Blend, k: usize) -> PlaybackError {
-    let span = keyed.times()[k + 1] - keyed.times()[k];
-    keyed.interval_error(blend, k, ((RATE_HZ * span).ceil() as usize).max(SAMPLES))
+    let times = keyed.times();
+    let span = times[k + 1] - times[k];
+    let duration = times[times.len() - 1];
+    keyed.interval_error(blend, k, crate::playback::spread(span, duration, 1.0, SAMPLES))
 }
 
 /// Measures again, in parallel, the intervals whose playback a change of key `changed`
@@ -364,6 +367,32 @@ mod tests {
         stretch: 5e-3,
         position: 1e-3,
     };
+
+    #[test]
+    fn a_long_turn_is_checked_at_no_more_instants_than_a_ten_second_one() {
+        use std::sync::atomic::{AtomicUsize, Ordering};
+        let page = page();
+        let turn = Turn::default();
+        let size = page.size();
+        let run = |duration: f64| {
+            let calls = AtomicUsize::new(0);
+            let (count, turn) = (&calls, &turn);
+            let params = move |u: f64| {
+                count.fetch_add(1, Ordering::Relaxed);
+                turn.params(u, size)
+            };
+            let keys = place(&page, params, duration, Blend::Cubic, BOUND, 200).unwrap();
+            (keys.len(), calls.into_inner())
+        };
+        let (keys_ten, calls_ten) = run(10.0);
+        let (keys_long, calls_long) = run(1000.0);
+        // The same motion slowed down: as many keys, and no more work.
+        assert_eq!(keys_long, keys_ten);
+        assert!(
+            calls_long as f64 <= 1.05 * calls_ten as f64,
+            "{calls_long} evaluations of the turn for 1000 s, {calls_ten} for 10 s"
+        );
+    }
 
     /// Figures for the notes: `cargo test --release --lib keying::tests::figures -- --ignored --nocapture`.
     #[test]

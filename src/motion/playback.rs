@@ -28,6 +28,27 @@ use crate::curl::{self, CurlParams};
 
 /// Instants a second [`Keyed::playback_error`] measures: a fast display's rate.
 pub const RATE_HZ: f64 = 240.0;
+
+/// The most instants a playback is measured at evenly over its length: [`RATE_HZ`] a second
+/// of a turn up to 10 s long. A longer turn is the same motion slowed down (its keys stand at
+/// the same shares of it, with the same shapes), so it is measured at as many instants, at
+/// the same shares of it ([`rate_hz`]), and the work does not grow with its length.
+pub const MOST_INSTANTS: usize = 2400;
+
+/// Instants a second a playback of `duration` seconds is measured at: [`RATE_HZ`], or fewer
+/// for a turn so long that they would be more than [`MOST_INSTANTS`].
+#[must_use]
+pub fn rate_hz(duration: f64) -> f64 {
+    RATE_HZ.min(MOST_INSTANTS as f64 / duration)
+}
+
+/// How many intervals [`rate_hz`] cuts `span` seconds of a playback of `duration` into (at
+/// least `least`): `factor` × its instants over that span, rounded up.
+#[must_use]
+pub fn spread(span: f64, duration: f64, factor: f64, least: usize) -> usize {
+    let n = (factor * (span / duration) * (rate_hz(duration) * duration).min(MOST_INSTANTS as f64)).ceil();
+    (n as usize).max(least)
+}
 use crate::page::Page;
 use glam::{DVec2, DVec3};
 
@@ -127,10 +148,11 @@ pub fn weights(times: &[f64], blend: Blend, time: f64) -> Vec<(usize, f64)> {
 }
 
 /// The instants a playback of keys at `times` is measured at, over `duration` seconds:
-/// [`RATE_HZ`] a second (the first and last included), then halfway between every two keys.
+/// [`rate_hz`] a second (the first and last included; at most [`MOST_INSTANTS`] intervals),
+/// then halfway between every two keys.
 #[must_use]
 pub fn instants(times: &[f64], duration: f64) -> Vec<f64> {
-    let n = ((RATE_HZ * duration).ceil() as usize).max(1);
+    let n = spread(duration, duration, 1.0, 1);
     let mut out: Vec<f64> = (0..=n).map(|i| duration * i as f64 / n as f64).collect();
     out.extend(times.windows(2).map(|w| 0.5 * (w[0] + w[1])));
     out
@@ -457,6 +479,25 @@ fn stretch_of(points: &[DVec3], edges: &[Edge]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_long_playback_is_measured_at_a_bounded_number_of_instants() {
+        let u = [0.0, 0.25, 0.5, 1.0];
+        let at = |duration: f64| {
+            let times: Vec<f64> = u.iter().map(|u| u * duration).collect();
+            instants(&times, duration)
+        };
+        assert_eq!(at(1.0).len(), 241 + 3);
+        let ten = at(10.0);
+        for duration in [20.0, 1e3, 1e5] {
+            let long = at(duration);
+            assert_eq!(long.len(), ten.len(), "{duration} s");
+            // The same instants of the turn, slowed down.
+            for (a, b) in ten.iter().zip(&long) {
+                assert!((a / 10.0 - b / duration).abs() < 1e-12, "{duration} s");
+            }
+        }
+    }
 
     #[test]
     fn the_weights_are_those_of_the_gltf_rules_and_sum_to_one() {

@@ -247,7 +247,7 @@ impl Options {
     /// What glTF playback of `animation`'s frames as keys shows with these options'
     /// interpolation, against the exact turn (see [`crate::playback`]): the paper's (the
     /// mid-surface's) edge stretch and the distance from the exact turn in page heights, at
-    /// [`crate::playback::RATE_HZ`] instants a second and halfway between keys.
+    /// [`crate::playback::rate_hz`] instants a second and halfway between keys.
     #[must_use]
     pub fn playback_error(&self, animation: &Animation) -> crate::playback::PlaybackError {
         self.keyed(animation).playback_error(self.interpolation.blend())

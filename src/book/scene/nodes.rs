@@ -521,7 +521,7 @@ fn scene_extras(plan: &Plan) -> SceneExtras {
             keys: plan.keys.len(),
             playback: PlaybackExtras {
                 interpolation: "CUBICSPLINE",
-                rate_hz: crate::playback::RATE_HZ,
+                rate_hz: crate::playback::rate_hz(book.duration),
                 stretch: plan.playback.stretch,
                 position: plan.playback.position,
                 angle: plan.angle_error,
