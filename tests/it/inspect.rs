@@ -110,7 +110,7 @@ fn own_exports_agree_with_the_exporters_metrics() {
             assert_eq!(a.keyframes, summary.frames);
             assert_eq!(a.one_hot, summary.frames - 1);
             assert!(a.in_order && a.not_one_hot.is_empty());
-            assert_eq!(a.interpolation, "CUBICSPLINE");
+            assert_eq!(a.interpolation, "LINEAR");
             assert_eq!(report.per_frame[0].label, "base");
             assert_eq!(report.per_frame[1].label, "key_0002");
             assert!(
@@ -837,7 +837,17 @@ fn broken_gltf_is_refused_with_a_reason() {
                     .remove("POSITION");
             }),
         ),
-        ("the file has no meshes", Box::new(|r, _| r["meshes"] = json!([]))),
+        (
+            "the file has no meshes",
+            Box::new(|r, _| {
+                r["meshes"] = json!([]);
+                r["nodes"][0].as_object_mut().unwrap().remove("mesh");
+            }),
+        ),
+        (
+            "node 0 \"n\": mesh 0 does not exist (the file has 0 meshes; the validator's UNRESOLVED_REFERENCE)",
+            Box::new(|r, _| r["meshes"] = json!([])),
+        ),
     ];
     for (expected, breakage) in &cases {
         let (mut root, mut bin) = triangle(Deltas::Dense, false);

@@ -15,6 +15,7 @@ mod durability;
 mod features;
 mod gltf;
 mod hostile_input;
+mod hostile_inspect;
 mod hostile_output;
 mod hostile_outputs;
 mod inspect;
