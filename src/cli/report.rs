@@ -123,6 +123,35 @@ pub(crate) fn report_book(
     ExitCode::from(EXIT_INPUT)
 }
 
+/// Prints clap's refusal of the command line (or its help, or the version) and returns its
+/// exit status. A refusal quotes what was typed, so it is printed as text: each value clap
+/// quotes escaped as [`printable`] escapes it, then every control character left but the
+/// newlines of clap's own layout (its colours too: the message is printed plain).
+pub(crate) fn parse_error(e: &clap::Error) -> ExitCode {
+    use clap::error::ContextValue;
+    if !e.use_stderr() {
+        e.exit();
+    }
+    let mut text = e.render().to_string();
+    for (_, value) in e.context() {
+        let values = match value {
+            ContextValue::String(v) => std::slice::from_ref(v),
+            ContextValue::Strings(v) => v.as_slice(),
+            _ => &[],
+        };
+        for v in values.iter().filter(|v| printable(v) != v.as_str()) {
+            text = text.replace(v.as_str(), &printable(v));
+        }
+    }
+    let text: String = text
+        .split('\n')
+        .map(|line| printable(line).into_owned())
+        .collect::<Vec<_>>()
+        .join("\n");
+    let _ = write!(std::io::stderr().lock(), "{text}");
+    ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(EXIT_USAGE))
+}
+
 /// Writes one line to stderr. Should stderr itself fail there is nowhere left to report it,
 /// so the failure is ignored (where `eprintln!` would panic).
 pub(crate) fn say(message: std::fmt::Arguments<'_>) {
@@ -183,6 +212,17 @@ pub(crate) fn finish<T>(
     ))
 }
 
+/// The instants a playback of `duration` seconds was measured at, as a summary line says
+/// them: `240 Hz`, or for a turn too long for that, `2400 instants` spread over it.
+fn rate(duration: f64) -> String {
+    use pagecurl::playback::{MOST_INSTANTS, RATE_HZ, rate_hz};
+    if rate_hz(duration) < RATE_HZ {
+        format!("{MOST_INSTANTS} instants")
+    } else {
+        format!("{RATE_HZ} Hz")
+    }
+}
+
 /// A figure in scientific notation with three significant digits (`1.52e-4`), 0 as `0`.
 pub(crate) fn short_sci(x: f64) -> String {
     if x == 0.0 { "0".into() } else { format!("{x:.2e}") }
@@ -210,9 +250,9 @@ pub(crate) fn export_line(options: &pagecurl::Options, summary: &pagecurl::Summa
     let decoded = if options.compress { ", as decoded" } else { "" };
     let playback = summary.playback.map_or(String::new(), |p| {
         format!(
-            "; in playback ({}, at {} Hz and between keys{decoded}): paper stretch {}, position error {} page heights",
+            "; in playback ({}, at {} and between keys{decoded}): paper stretch {}, position error {} page heights",
             options.interpolation.name(),
-            pagecurl::playback::RATE_HZ,
+            rate(options.duration()),
             short_sci(p.stretch),
             short_sci(p.position)
         )
@@ -244,7 +284,7 @@ pub(crate) fn book_line(book: &pagecurl::Book, s: &pagecurl::BookSummary) -> Str
     // A compressed book's figures are measured on its leaf as a reader decodes it.
     let decoded = if book.compress { ", as decoded" } else { "" };
     format!(
-        " ({}): {} leaves ({} pages){cover}, {} clips, {} keys ({} morph targets, shared by every leaf), {} vertices a leaf, {} bytes; at keyframes{decoded}: paper edge error {}, face edge error {}; in playback ({}, at {} Hz and between keys{decoded}): paper stretch {}, position error {} page heights; leaves overlap by {} m{riffle}",
+        " ({}): {} leaves ({} pages){cover}, {} clips, {} keys ({} morph targets, shared by every leaf), {} vertices a leaf, {} bytes; at keyframes{decoded}: paper edge error {}, face edge error {}; in playback ({}, at {} and between keys{decoded}): paper stretch {}, position error {} page heights; leaves overlap by {} m{riffle}",
         s.format.name(),
         s.leaves,
         s.pages,
@@ -256,7 +296,7 @@ pub(crate) fn book_line(book: &pagecurl::Book, s: &pagecurl::BookSummary) -> Str
         short_sci(s.metrics.max_edge_error),
         short_sci(s.metrics.max_face_edge_error),
         book.interpolation.name(),
-        pagecurl::playback::RATE_HZ,
+        rate(book.duration),
         short_sci(s.playback.stretch),
         short_sci(s.playback.position),
         short_sci(s.overlap),
