@@ -509,8 +509,8 @@ fn what_the_validator_calls_an_error_is_refused_naming_the_object() {
         ),
         (
             "zero-quaternion",
-            // CUBICSPLINE: in-tangent, value, out-tangent a key; key 1's value.
-            Box::new(move |b| (16..20).for_each(|k| b.set(rotations, k, 0.0))),
+            // LINEAR, the book's default: a quaternion a key; key 1's.
+            Box::new(move |b| (4..8).for_each(|k| b.set(rotations, k, 0.0))),
             vec![format!(
                 "animation {turn} sampler {rotation}: output accessor {rotations}: key 1's rotation has length 0, not 1"
             )],
