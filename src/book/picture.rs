@@ -10,7 +10,7 @@ use crate::format::palette;
 use crate::model::mesh::Part;
 use crate::preview::camera::{Camera, Vertices};
 use crate::preview::{Picture, Texture, View};
-use crate::{Error, Opt, Result};
+use crate::{Error, Opt, Result, limits};
 use glam::{DVec3, Vec2, Vec3};
 use std::path::Path;
 
@@ -88,7 +88,11 @@ fn pick(plan: &Plan, picture: &BookPicture) -> Result<(String, f64)> {
     if !(time.is_finite() && (0.0..=duration).contains(&time)) {
         return Err(Error::option(
             Opt::Show,
-            format!("{time} s is not within the clip: give 0 to {duration} s"),
+            format!(
+                "{} s is not within the clip: give 0 to {} s",
+                limits::short_number(time),
+                limits::short_number(duration)
+            ),
         ));
     }
     Ok((clip, time))

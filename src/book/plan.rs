@@ -166,7 +166,7 @@ impl Book {
         if !(self.duration.is_finite() && duration_range.contains(&self.duration)) {
             return Err(Error::invalid(
                 Opt::Duration,
-                self.duration,
+                limits::short_number(self.duration),
                 limits::describe_range(duration_range, "s"),
             ));
         }

@@ -139,6 +139,10 @@ struct FromFile {
 
 /// `pagecurl book`, with `matches` and `command` those of its command line.
 pub(crate) fn run(args: &BookArgs, matches: &ArgMatches, command: &clap::Command) -> ExitCode {
+    let is_picture = args.output.path().extension().is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    if !is_picture && let Some(code) = picture_options_for_gltf(|opt| given(command, matches, opt)) {
+        return code;
+    }
     let (base, from_file) = match args.book_file() {
         Ok(None) => (Book::default(), None),
         Ok(Some(path)) => match read_book_file(path, |opt| given(command, matches, opt)) {
@@ -163,7 +167,7 @@ pub(crate) fn run(args: &BookArgs, matches: &ArgMatches, command: &clap::Command
         Err(e) => return report(&e),
     };
     let output = args.output.path();
-    if output.extension().is_some_and(|e| e.eq_ignore_ascii_case("png")) {
+    if is_picture {
         return picture(args, &book);
     }
     let turn_file = match &args.turn.turn {
@@ -177,6 +181,17 @@ pub(crate) fn run(args: &BookArgs, matches: &ArgMatches, command: &clap::Command
     let result = pagecurl::export_book_with(output, &book, &control).map_err(|e| name_the_file(e, turn_file));
     report::finish(result, output, args.quiet.quiet, |s| report::book_line(&book, s))
         .unwrap_or_else(|e| report(&e))
+}
+
+/// A usage error if the command line gives a picture's option (`--show`, `--view`, `--cell`)
+/// for a glTF book, rather than ignoring it; `given` tells whether an option is on the command
+/// line. (The library refuses the converse, `--compress` for a picture.)
+fn picture_options_for_gltf(given: impl Fn(Opt) -> bool) -> Option<ExitCode> {
+    let opt = [Opt::Show, Opt::View, Opt::Cell].into_iter().find(|&o| given(o))?;
+    Some(usage_error(format_args!(
+        "--{}: applies to a picture only (-o NAME.png); a glTF book has every clip and no camera",
+        opt.name()
+    )))
 }
 
 impl BookArgs {

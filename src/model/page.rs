@@ -303,8 +303,9 @@ impl Page {
                 return Err(Error::option(
                     Opt::Size,
                     format!(
-                        "page {side} must be {} (got {value} m)",
-                        limits::describe_range(&limits::PAGE_SIDE_M, "m")
+                        "page {side} must be {} (got {} m)",
+                        limits::describe_range(&limits::PAGE_SIDE_M, "m"),
+                        limits::short_number(value)
                     ),
                 ));
             }

@@ -231,7 +231,7 @@ pub fn check_sampling(frames: usize, fps: f64) -> Result<()> {
     if !(fps.is_finite() && limits::FPS.contains(&fps)) {
         return Err(Error::invalid(
             Opt::Fps,
-            fps,
+            limits::short_number(fps),
             limits::describe_range(&limits::FPS, ""),
         ));
     }

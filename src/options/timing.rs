@@ -2,6 +2,7 @@
 //! the turn's length, from which the rest follows.
 
 use crate::options::opt::message;
+use crate::limits::short_number;
 use crate::{Error, Opt, Result, limits};
 
 /// How many evenly spaced frames a turn has and how fast they play, from what is given of
@@ -63,6 +64,7 @@ impl Timing {
             (Some(n), Some(f), Some(d)) => {
                 let lasts = (n - 1) as f64 / f;
                 if (lasts - d).abs() > 1e-9 * d {
+                    let (f, lasts, d) = (short_number(f), short_number(lasts), short_number(d));
                     return Err(Error::InvalidOption {
                         option: Opt::Duration,
                         message: message![
@@ -84,6 +86,7 @@ impl Timing {
                 let exact = f * d;
                 let whole = exact.round();
                 if (exact - whole).abs() > 1e-6 * whole.max(1.0) || whole < 1.0 {
+                    let (f, d, exact) = (short_number(f), short_number(d), short_number(exact));
                     return Err(Error::InvalidOption {
                         option: Opt::Fps,
                         message: message![
@@ -137,9 +140,10 @@ fn check_given(frames: Option<usize>, fps: Option<f64>, duration: Option<f64>) -
         return Err(Error::option(
             Opt::Duration,
             format!(
-                "must be a number of seconds from {} to {} (got {d})",
+                "must be a number of seconds from {} to {} (got {})",
                 duration_range.start(),
-                duration_range.end()
+                duration_range.end(),
+                short_number(d)
             ),
         ));
     }
@@ -158,7 +162,7 @@ fn check_given(frames: Option<usize>, fps: Option<f64>, duration: Option<f64>) -
     {
         return Err(Error::invalid(
             Opt::Fps,
-            f,
+            short_number(f),
             format!("{} to {}", fps_range.start(), fps_range.end()),
         ));
     }
