@@ -11,6 +11,13 @@ use crate::page::Page;
 use crate::playback::Blend;
 use crate::{Error, Opt, Result, limits};
 use glam::DVec3;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Whether `stop` is raised: the checks then stop short, and their caller throws their
+/// figures away.
+fn stopped(stop: Option<&AtomicBool>) -> bool {
+    stop.is_some_and(|s| s.load(Ordering::Relaxed))
+}
 
 impl Book {
     /// The riffle's leaves in playback: the first, middle and last two consecutive ones'
@@ -25,6 +32,7 @@ impl Book {
         mid: Option<&KeyFaces>,
         spin: &Spin,
         spin_keys: &SpinKeys,
+        stop: Option<&AtomicBool>,
     ) -> Result<Option<f64>> {
         use rayon::prelude::*;
         let Some(mid) = mid.filter(|_| self.riffle > 0) else {
@@ -71,6 +79,9 @@ impl Book {
                 let mut sides = [None, None];
                 let mut closest = f64::INFINITY;
                 for &t in &instants {
+                    if stopped(stop) {
+                        break;
+                    }
                     let ahead =
                         crate::model::surface::Placed::new(placed(pair[0], t), &surface, 2.0 * layout.paper);
                     let behind = crate::model::surface::Placed::new(
@@ -118,6 +129,7 @@ impl Book {
         faces: &KeyFaces,
         spin: &Spin,
         spin_keys: &SpinKeys,
+        stop: Option<&AtomicBool>,
     ) -> Result<f64> {
         use rayon::prelude::*;
         let n = layout.leaves;
@@ -130,6 +142,9 @@ impl Book {
         let deepest = instants
             .par_iter()
             .map(|&time| {
+                if stopped(stop) {
+                    return (0.0, 0, 0.0);
+                }
                 let shown = faces.shown(time);
                 let angle = spin.angle(spin_keys.shown(time));
                 leaves

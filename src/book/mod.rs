@@ -382,7 +382,7 @@ pub fn export_book_with(path: impl AsRef<Path>, book: &Book, control: &Control) 
         let files = crate::gltf::write::destinations(path, format, &copies);
         crate::files::names::check_outputs(path, &files, &inputs)
     };
-    let plan = book.plan_to_write(&images_read)?;
+    let plan = book.plan_to_write(&images_read, control.cancel)?;
     control.check().map_err(|e| crate::files::io_error(path, e))?;
     let scene = scene::build(&plan, companions.as_ref());
     let (bytes, files) = write_files(path, format, &scene.json, &scene, &scene.copies, control)?;
@@ -392,7 +392,7 @@ pub fn export_book_with(path: impl AsRef<Path>, book: &Book, control: &Control) 
 /// Writes `book` as a `.glb` into `writer` (no files involved; [`BookSummary::files`] is
 /// empty).
 pub fn write_book_glb(writer: &mut impl std::io::Write, book: &Book) -> Result<BookSummary> {
-    let plan = book.plan_to_write(&|_, _, _| Ok(()))?;
+    let plan = book.plan_to_write(&|_, _, _| Ok(()), None)?;
     let scene = scene::build(&plan, None);
     let bytes = crate::gltf::write::write_glb(writer, &scene.json, &scene, &Control::default())?;
     Ok(plan.summary(Format::Glb, bytes, Vec::new()))

@@ -22,6 +22,7 @@ use crate::playback::{self, Blend, Bracket, Keyed, PlaybackError};
 use crate::turn::{Turn, smootherstep};
 use glam::{DQuat, DVec3, DVec4};
 use std::f64::consts::FRAC_PI_2;
+use std::sync::atomic::AtomicBool;
 
 /// The curl of `turn` at turn time `u` on a page of `size`, without its rotation.
 pub(crate) fn curl_at(turn: &Turn, size: PageSize, u: f64) -> CurlParams {
@@ -305,12 +306,17 @@ pub(crate) fn keep_above(
     shown_angle: impl Fn(f64) -> f64 + Sync,
     tol: f64,
     max_keys: usize,
+    stop: Option<&AtomicBool>,
 ) -> Result<Vec<f64>, f64> {
     use rayon::prelude::*;
     let size = page.size();
     let curl = |u: f64| curl_at(turn, size, u);
-    let mut keyed = Keyed::new(page, curl, duration, keys);
+    let mut keyed = Keyed::new(page, curl, duration, keys).stopping_on(stop);
     loop {
+        if keyed.stopped() {
+            // The caller, seeing the flag, throws these away.
+            return Ok(keyed.keys().to_vec());
+        }
         let times = keyed.times().to_vec();
         let worst = (0..times.len() - 1)
             .into_par_iter()
@@ -363,10 +369,13 @@ pub(crate) fn leaf_playback(
     spin: &Spin,
     spin_keys: &SpinKeys,
     reach: f64,
+    stop: Option<&AtomicBool>,
 ) -> (PlaybackError, f64) {
     let size = page.size();
     let curl = |u: f64| curl_at(turn, size, u);
-    let morph = Keyed::new(page, curl, duration, keys).playback_error(blend);
+    let morph = Keyed::new(page, curl, duration, keys)
+        .stopping_on(stop)
+        .playback_error(blend);
     let angle = spin_keys.angle_error(spin, duration, |u| rotation_at(turn, size, u));
     let position = morph.position + angle * reach / size.height;
     (PlaybackError { position, ..morph }, angle)

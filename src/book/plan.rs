@@ -24,6 +24,7 @@ use crate::playback::{Blend, PlaybackError};
 use crate::{Error, Opt, Result, limits};
 use glam::{DVec3, Vec2, Vec3};
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// A book, checked and computed: what the writer writes.
 pub(crate) struct Plan<'a> {
@@ -229,7 +230,7 @@ impl Book {
     }
 
     /// The leaf's key times: placed where the curl needs them for the book's blend.
-    fn place_keys(&self, page: &Page) -> Result<Vec<f64>> {
+    fn place_keys(&self, page: &Page, stop: Option<&AtomicBool>) -> Result<Vec<f64>> {
         crate::options::check_fit(self.max_error, self.max_targets)?;
         crate::turn::check(&self.turn, page)?;
         let (turn, size, duration) = (&self.turn, page.size(), self.duration);
@@ -242,13 +243,14 @@ impl Book {
             self.max_error,
             self.max_targets,
             keying::Fitted::Leaf,
+            stop,
         )?;
         Ok(keys)
     }
 
     /// Checks the book and computes everything a picture of it needs.
     pub(crate) fn plan(&self) -> Result<Plan<'_>> {
-        self.plan_with(None)
+        self.plan_with(None, None)
     }
 
     /// Checks the book and computes everything the writer needs: a book too large for its
@@ -258,11 +260,25 @@ impl Book {
     /// beside a `.gltf`), with the pages' and the covers' images and the number of leaves,
     /// before any shape or key is computed: there the files the writer will put in place are
     /// checked.
-    pub(crate) fn plan_to_write(&self, images_read: &ImagesRead) -> Result<Plan<'_>> {
-        self.plan_with(Some(images_read))
+    /// Once `stop` is raised, the planning ends with [`Error::Cancelled`] within a few
+    /// measures.
+    pub(crate) fn plan_to_write(
+        &self,
+        images_read: &ImagesRead,
+        stop: Option<&AtomicBool>,
+    ) -> Result<Plan<'_>> {
+        self.plan_with(Some(images_read), stop)
     }
 
-    fn plan_with(&self, write: Option<&ImagesRead>) -> Result<Plan<'_>> {
+    fn plan_with(&self, write: Option<&ImagesRead>, stop: Option<&AtomicBool>) -> Result<Plan<'_>> {
+        // The measures below stop short once `stop` is raised; their figures are then of no use.
+        let go_on = || {
+            if stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
+                Err(Error::Cancelled)
+            } else {
+                Ok(())
+            }
+        };
         let (page, layout) = self.check_options()?;
         let leaf = MeshSize::of(&page, self.thickness);
         if write.is_some() {
@@ -296,7 +312,7 @@ impl Book {
                 _ => far <= motion::LINEAR_ROTATION_SHARE * bound * size.height,
             }
         });
-        let placed = self.place_keys(&page)?;
+        let placed = self.place_keys(&page, stop)?;
         let keys = motion::keep_above(
             &page,
             &self.turn,
@@ -306,6 +322,7 @@ impl Book {
             |time| spin.angle(spin_keys.shown(time)),
             0.5 * OVERLAP_TOLERANCE_M,
             self.max_targets + 2,
+            stop,
         )
         .map_err(|depth| {
             let targets = self.max_targets;
@@ -317,6 +334,7 @@ impl Book {
                 ],
             }
         })?;
+        go_on()?;
         // The turn's rules at the keys, and the thickness against the curl's radius.
         let animation = Animation::keyed(page, &self.turn, &keys, self.duration, false)?;
         let key_times = animation.frames().iter().map(|f| f.t);
@@ -379,7 +397,9 @@ impl Book {
             &spin,
             &spin_keys,
             reach,
+            stop,
         );
+        go_on()?;
         let mut metrics = metrics.expect("two keys at least");
         // Compressed, every figure is the file's as decoded: the keyframes' metrics, the
         // playback (its keys moved to where the file has them) and the leaves' clearance.
@@ -388,7 +408,8 @@ impl Book {
             metrics = decoded.metrics;
             let turn = &self.turn;
             let mut keyed =
-                crate::playback::Keyed::new(&page, |u| motion::curl_at(turn, size, u), self.duration, &keys);
+                crate::playback::Keyed::new(&page, |u| motion::curl_at(turn, size, u), self.duration, &keys)
+                    .stopping_on(stop);
             for (k, error) in decoded.paper_errors.iter().enumerate() {
                 keyed.shift(k, error);
             }
@@ -405,8 +426,13 @@ impl Book {
             let mid = (self.riffle > 0).then(|| KeyFaces::new(self, &page, &keys, 0.0));
             (faces, mid, None)
         };
-        let overlap = self.check_clearance(&page, &layout, &faces, &spin, &spin_keys)?;
-        let riffle_gap = self.check_riffle(&page, &layout, mid.as_ref(), &spin, &spin_keys)?;
+        go_on()?;
+        let overlap = self.check_clearance(&page, &layout, &faces, &spin, &spin_keys, stop);
+        go_on()?;
+        let overlap = overlap?;
+        let riffle_gap = self.check_riffle(&page, &layout, mid.as_ref(), &spin, &spin_keys, stop);
+        go_on()?;
+        let riffle_gap = riffle_gap?;
         Ok(Plan {
             book: self,
             layout,

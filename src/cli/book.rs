@@ -139,7 +139,11 @@ struct FromFile {
 
 /// `pagecurl book`, with `matches` and `command` those of its command line.
 pub(crate) fn run(args: &BookArgs, matches: &ArgMatches, command: &clap::Command) -> ExitCode {
-    let is_picture = args.output.path().extension().is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    let is_picture = args
+        .output
+        .path()
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
     if !is_picture && let Some(code) = picture_options_for_gltf(|opt| given(command, matches, opt)) {
         return code;
     }
@@ -187,7 +191,9 @@ pub(crate) fn run(args: &BookArgs, matches: &ArgMatches, command: &clap::Command
 /// for a glTF book, rather than ignoring it; `given` tells whether an option is on the command
 /// line. (The library refuses the converse, `--compress` for a picture.)
 fn picture_options_for_gltf(given: impl Fn(Opt) -> bool) -> Option<ExitCode> {
-    let opt = [Opt::Show, Opt::View, Opt::Cell].into_iter().find(|&o| given(o))?;
+    let opt = [Opt::Show, Opt::View, Opt::Cell]
+        .into_iter()
+        .find(|&o| given(o))?;
     Some(usage_error(format_args!(
         "--{}: applies to a picture only (-o NAME.png); a glTF book has every clip and no camera",
         opt.name()

@@ -162,7 +162,7 @@ fn start<'a>(
         control.check().map_err(cancelled)?;
     }
     let animation = if placed {
-        options.keyed_animation()?
+        options.keyed_animation_stopping(control.cancel)?
     } else {
         options.animation()?
     };

@@ -17,6 +17,7 @@
 use crate::curl::CurlParams;
 use crate::page::Page;
 use crate::playback::{Blend, Keyed, PlaybackError, TANGENT_REACH};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Playback instants checked per second, at least: a fast display's rate.
 pub use crate::playback::RATE_HZ;
@@ -89,8 +90,18 @@ fn excess(e: &PlaybackError, bound: &Bound) -> f64 {
 /// at most 1 + [`crate::playback::MOST_INSTANTS`]).
 #[must_use]
 pub fn floor(page: &Page, params: impl Fn(f64) -> CurlParams, duration: f64) -> f64 {
+    floor_stopping(page, params, duration, None)
+}
+
+/// [`floor`], stopping short once `stop` is raised.
+fn floor_stopping(
+    page: &Page,
+    params: impl Fn(f64) -> CurlParams,
+    duration: f64,
+    stop: Option<&AtomicBool>,
+) -> f64 {
     let n = crate::playback::spread(duration, duration, 1.0, 240);
-    let keyed = Keyed::new(page, params, duration, &[0.0, 1.0]);
+    let keyed = Keyed::new(page, params, duration, &[0.0, 1.0]).stopping_on(stop);
     keyed
         .error_at(Blend::Step, (0..=n).map(|i| duration * i as f64 / n as f64))
         .keyframe
@@ -120,6 +131,17 @@ pub fn bound_for(
     duration: f64,
     max_error: Option<f64>,
 ) -> Bound {
+    bound_stopping(page, params, duration, max_error, None)
+}
+
+/// [`bound_for`], its floor stopping short once `stop` is raised.
+fn bound_stopping(
+    page: &Page,
+    params: impl Fn(f64) -> CurlParams,
+    duration: f64,
+    max_error: Option<f64>,
+    stop: Option<&AtomicBool>,
+) -> Bound {
     match max_error {
         Some(e) => Bound {
             stretch: e,
@@ -130,7 +152,7 @@ pub fn bound_for(
             Bound {
                 stretch: default
                     .stretch
-                    .max(1.5 * least_bound(floor(page, params, duration))),
+                    .max(1.5 * least_bound(floor_stopping(page, params, duration, stop))),
                 ..default
             }
         }
@@ -148,10 +170,13 @@ pub(crate) enum Fitted {
 }
 
 /// [`place`] within the bound `max_error` asks for ([`bound_for`]), with at most
-/// `max_targets` morph targets for `what`: the key times, and the bound they keep.
+/// `max_targets` morph targets for `what`: the key times, and the bound they keep. Once
+/// `stop` is raised, the placing ends within a few measures.
 ///
 /// # Errors
-/// [`crate::Error::InvalidOption`] naming what would be met, if no keys meet the bound.
+/// [`crate::Error::InvalidOption`] naming what would be met, if no keys meet the bound;
+/// [`crate::Error::Cancelled`] once `stop` is raised.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn fit(
     page: &Page,
     params: impl Fn(f64) -> CurlParams + Copy + Sync,
@@ -160,13 +185,26 @@ pub(crate) fn fit(
     max_error: Option<f64>,
     max_targets: usize,
     what: Fitted,
+    stop: Option<&AtomicBool>,
 ) -> crate::Result<(Vec<f64>, Bound)> {
-    let bound = bound_for(page, params, duration, max_error);
+    let bound = bound_stopping(page, params, duration, max_error, stop);
     let base_keys = match what {
         Fitted::Page => 1,
         Fitted::Leaf => 2,
     };
-    match place(page, params, duration, blend, bound, max_targets + base_keys) {
+    let placed = place_stopping(
+        page,
+        params,
+        duration,
+        blend,
+        bound,
+        max_targets + base_keys,
+        stop,
+    );
+    if stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
+        return Err(crate::Error::Cancelled);
+    }
+    match placed {
         Ok(keys) => Ok((keys, bound)),
         Err(e) => Err(fit_error(&e, bound.stretch, max_targets, what)),
     }
@@ -232,7 +270,21 @@ pub fn place(
     bound: Bound,
     max_keys: usize,
 ) -> Result<Vec<f64>, KeyingError> {
-    let floor = floor(page, params, duration);
+    place_stopping(page, params, duration, blend, bound, max_keys, None)
+}
+
+/// [`place`], its measures stopping short once `stop` is raised (the keys it then returns
+/// are of no use: its caller sees the flag).
+fn place_stopping(
+    page: &Page,
+    params: impl Fn(f64) -> CurlParams + Copy + Sync,
+    duration: f64,
+    blend: Blend,
+    bound: Bound,
+    max_keys: usize,
+    stop: Option<&AtomicBool>,
+) -> Result<Vec<f64>, KeyingError> {
+    let floor = floor_stopping(page, params, duration, stop);
     if bound.stretch <= floor / MARGIN {
         return Err(KeyingError::BelowFloor { floor });
     }
@@ -242,7 +294,7 @@ pub fn place(
     };
     // Keys are placed on a few probes first, then checked on all of them and added to where
     // that is needed (the errors are smooth over the page: the probes see nearly the same).
-    let mut keyed = Keyed::probing(page, params, duration, &[0.0, 1.0], PLACING_PROBES);
+    let mut keyed = Keyed::probing(page, params, duration, &[0.0, 1.0], PLACING_PROBES).stopping_on(stop);
     if blend == Blend::Linear {
         reach(&mut keyed, aim, max_keys)?;
     } else {
@@ -250,7 +302,7 @@ pub fn place(
         grow(&mut keyed, &mut errors, blend, aim, max_keys)?;
         prune(&mut keyed, &mut errors, blend, aim);
     }
-    let mut full = Keyed::new(page, params, duration, keyed.keys());
+    let mut full = Keyed::new(page, params, duration, keyed.keys()).stopping_on(stop);
     let mut errors = measure_all(&full, blend);
     grow(&mut full, &mut errors, blend, aim, max_keys)?;
     Ok(full.keys().to_vec())

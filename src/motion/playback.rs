@@ -51,6 +51,7 @@ pub fn spread(span: f64, duration: f64, factor: f64, least: usize) -> usize {
 }
 use crate::page::Page;
 use glam::{DVec2, DVec3};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// How a sampler blends neighbouring keys (glTF's interpolation modes, one-hot keys).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -268,6 +269,8 @@ pub struct Keyed<'a, F: Fn(f64) -> CurlParams> {
     grid: Vec<u32>,
     /// Edges between probed vertices, by index into `rest`.
     edges: Vec<Edge>,
+    /// Once this is raised, measures stop short ([`Keyed::stopping_on`]).
+    stop: Option<&'a AtomicBool>,
 }
 
 /// An edge between two probed vertices: `(a, b, rest length)`.
@@ -297,11 +300,26 @@ impl<'a, F: Fn(f64) -> CurlParams> Keyed<'a, F> {
             rest,
             grid,
             edges,
+            stop: None,
         };
         for &u in keys {
             keyed.insert(keyed.keys.len(), u);
         }
         keyed
+    }
+
+    /// These keys, whose measures stop short once `stop` is raised (a cancellation): they
+    /// then report no more than the instants measured so far, so the work that uses them
+    /// ends soon, and its caller, seeing the flag, throws the result away.
+    #[must_use]
+    pub(crate) fn stopping_on(mut self, stop: Option<&'a AtomicBool>) -> Keyed<'a, F> {
+        self.stop = stop;
+        self
+    }
+
+    /// Whether the flag of [`Keyed::stopping_on`] is raised.
+    pub(crate) fn stopped(&self) -> bool {
+        self.stop.is_some_and(|s| s.load(Ordering::Relaxed))
     }
 
     /// Puts a key at turn time `u` in place `index` (between its neighbours).
@@ -366,6 +384,9 @@ impl<'a, F: Fn(f64) -> CurlParams> Keyed<'a, F> {
         let height = self.page.size().height;
         let mut worst = PlaybackError::default();
         for time in times {
+            if self.stopped() {
+                break;
+            }
             let exact = shape(&self.rest, (self.params)(time / self.duration));
             let shown = self.shown(blend, time);
             let position = shown

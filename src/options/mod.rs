@@ -215,6 +215,15 @@ impl Options {
     /// Validates the options and samples the turn they describe at the keys a glTF export
     /// writes: placed as [`Options::keys`] says for the interpolation, or evenly spaced.
     pub fn keyed_animation(&self) -> Result<Animation> {
+        self.keyed_animation_stopping(None)
+    }
+
+    /// [`Options::keyed_animation`], ending with [`crate::Error::Cancelled`] soon after `stop`
+    /// is raised.
+    pub(crate) fn keyed_animation_stopping(
+        &self,
+        stop: Option<&std::sync::atomic::AtomicBool>,
+    ) -> Result<Animation> {
         let Keys::Fit {
             max_error,
             max_targets,
@@ -242,6 +251,7 @@ impl Options {
             max_error,
             max_targets,
             crate::keying::Fitted::Page,
+            stop,
         )?;
         let animation = Animation::keyed(page, &self.turn, &keys, self.duration(), self.reverse)?
             .placed_for(bound.stretch);

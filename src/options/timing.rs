@@ -1,8 +1,8 @@
 //! A turn's timing as people give it: any of a number of evenly spaced frames, their rate and
 //! the turn's length, from which the rest follows.
 
-use crate::options::opt::message;
 use crate::limits::short_number;
+use crate::options::opt::message;
 use crate::{Error, Opt, Result, limits};
 
 /// How many evenly spaced frames a turn has and how fast they play, from what is given of

@@ -540,3 +540,56 @@ fn a_cancel_during_the_preparation_of_a_large_export_is_acted_on_promptly() {
         );
     }
 }
+
+#[test]
+fn a_cancel_while_keys_are_placed_and_playback_checked_is_acted_on_promptly() {
+    // A long turn's key placing and its playback checks (the book's clearance too) are
+    // measures of the exact turn at thousands of instants, seconds of work in a test build
+    // before any file is opened. A cancel from another thread part-way must end each well
+    // before that work would.
+    let page = Options {
+        frames: 61,
+        fps: 1.0,
+        ..Options::default()
+    };
+    let book = pagecurl::Book {
+        duration: 60.0,
+        ..pagecurl::Book::default()
+    };
+    for (name, wait_ms) in [
+        ("page.glb", 100),
+        ("page.glb", 1500),
+        ("book.glb", 100),
+        ("book.glb", 1500),
+    ] {
+        let dir = temp_dir();
+        let cancel = AtomicBool::new(false);
+        let cancelled_at = Mutex::new(None);
+        let control = Control {
+            progress: None,
+            cancel: Some(&cancel),
+        };
+        let path = dir.path().join(name);
+        let result = std::thread::scope(|scope| {
+            scope.spawn(|| {
+                std::thread::sleep(std::time::Duration::from_millis(wait_ms));
+                *cancelled_at.lock().unwrap() = Some(std::time::Instant::now());
+                cancel.store(true, Ordering::Relaxed);
+            });
+            if name == "book.glb" {
+                pagecurl::export_book_with(&path, &book, &control).map(|_| ())
+            } else {
+                pagecurl::export_with(&path, &page, &control).map(|_| ())
+            }
+        });
+        let waited = cancelled_at.lock().unwrap().expect("cancelled").elapsed();
+        assert!(matches!(result, Err(Error::Cancelled)), "{name}: {result:?}");
+        assert!(snapshot(dir.path()).is_empty(), "{name}: files left");
+        // A loaded machine's measure takes a few tenths of a second; the whole placing or
+        // check, many seconds.
+        assert!(
+            waited < std::time::Duration::from_secs(3),
+            "{name}: went on for {waited:?} after a cancel at {wait_ms} ms"
+        );
+    }
+}

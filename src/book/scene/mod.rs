@@ -393,7 +393,7 @@ mod tests {
                     compress,
                     ..plain.clone()
                 };
-                let plan = book.plan_to_write(&|_, _, _| Ok(())).unwrap();
+                let plan = book.plan_to_write(&|_, _, _| Ok(()), None).unwrap();
                 let scene = build(&plan, None);
                 let mut written = Vec::new();
                 crate::gltf::glb::write(&scene.json, &scene, &mut written, &Control::default()).unwrap();

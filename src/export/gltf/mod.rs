@@ -263,7 +263,7 @@ fn prepare<'a>(scene: &'a Scene, companions: Option<&Companions>, control: &Cont
         let exponent = pack::position_exponent(page, options.thickness, bound);
         Packer::new(&source.layout, shared_face, exponent, &base)
     });
-    let mut keyed = options.keyed(animation);
+    let mut keyed = options.keyed(animation).stopping_on(control.cancel);
     let pass = first_pass(
         &source,
         &base,
@@ -273,6 +273,8 @@ fn prepare<'a>(scene: &'a Scene, companions: Option<&Companions>, control: &Cont
         &mut keyed,
     )?;
     let playback = keyed.playback_error(options.interpolation.blend());
+    // Cut short by a cancellation, the figure is of no use.
+    control.check().map_err(|e| io_error_at(None, e))?;
     let (packed, base_bounds) = match packer {
         Some((packer, packed_base)) => {
             let bounds = packed_base.bounds.clone();
