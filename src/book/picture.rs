@@ -121,6 +121,10 @@ pub fn draw_book(book: &Book, picture: &BookPicture) -> Result<Picture> {
             ));
         }
     }
+    let (w, h) = picture.cell;
+    crate::preview::check_memory(picture.cell, 3 * u64::from(w) * u64::from(h), false, || {
+        format!("a {w}x{h} picture")
+    })?;
     let plan = book.plan()?;
     let (clip, time) = pick(&plan, picture)?;
     let layout = &plan.layout;
@@ -358,7 +362,10 @@ pub fn picture_book(path: impl AsRef<Path>, book: &Book, picture: &BookPicture) 
     crate::files::names::check_outputs(path, &[path.to_owned()], &book.inputs())?;
     let drawn = draw_book(book, picture)?;
     let mut staging = crate::files::staging::Staging::default();
-    let bytes = staging.write(path, |w| crate::preview::write_png(w, &[drawn], None))?;
+    let size = (drawn.width, drawn.height);
+    let bytes = staging.write(path, |w| {
+        crate::preview::write_png(w, size, 1, std::iter::once(drawn), None)
+    })?;
     staging.commit()?;
     Ok(bytes)
 }

@@ -171,6 +171,57 @@ pub struct PreviewSummary {
 /// Pictures rendered at this many times their size in each direction, then filtered down.
 pub(crate) const SUPERSAMPLE: u32 = 2;
 
+/// Bytes a canvas holds for each of its samples: linear colour (three `f32`) and depth.
+const CANVAS_SAMPLE_BYTES: u64 = 16;
+
+/// Pixels between the pictures of a contact sheet, and around them.
+const SHEET_GAP: u32 = 4;
+
+/// A contact sheet's width and height in pixels, and its columns.
+fn sheet_size(preview: &Preview) -> (u32, u32, usize) {
+    let shots = preview.shots;
+    let columns = preview
+        .columns
+        .unwrap_or_else(|| (shots as f64).sqrt().ceil() as usize);
+    let rows = shots.div_ceil(columns);
+    let (w, h) = preview.cell;
+    (
+        columns as u32 * (w + SHEET_GAP) + SHEET_GAP,
+        rows as u32 * (h + SHEET_GAP) + SHEET_GAP,
+        columns,
+    )
+}
+
+/// The memory drawing a picture of `cell` pixels takes (its canvas and the picture), with
+/// `written` more bytes of the image written (a contact sheet, which its encoder filters
+/// into a copy of itself, or for an animation the frame being encoded), checked against
+/// [`crate::limits::MEMORY_BUDGET`] before anything is drawn; `what` says what is drawn, and
+/// `sheet` whether fewer shots would help.
+pub(crate) fn check_memory(
+    cell: (u32, u32),
+    written: u64,
+    sheet: bool,
+    what: impl FnOnce() -> String,
+) -> Result<()> {
+    let pixels = u64::from(cell.0) * u64::from(cell.1);
+    let canvas = pixels * u64::from(SUPERSAMPLE * SUPERSAMPLE) * CANVAS_SAMPLE_BYTES;
+    let needed = canvas + 3 * pixels + 2 * written;
+    let budget = crate::limits::MEMORY_BUDGET;
+    if needed > budget {
+        return Err(Error::option(
+            Opt::Cell,
+            format!(
+                "{}: drawing it needs {} of memory, over the {} memory budget; give a smaller --cell{}",
+                what(),
+                crate::limits::human_bytes(needed),
+                crate::limits::human_bytes(budget),
+                if sheet { " or fewer --shots" } else { "" }
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Draws the turn `options` describe as `preview` says and writes it to `path` (a `.png`;
 /// with [`Preview::animate`] an animated PNG, `.png` or `.apng`). Written under a temporary
 /// name and renamed into place, as exports are.
@@ -193,15 +244,26 @@ pub fn preview(path: impl AsRef<Path>, options: &Options, preview: &Preview) -> 
     }
     crate::files::names::check_destination_dir(path)?;
     crate::files::names::check_outputs(path, &[path.to_owned()], &options.inputs())?;
-    let (pictures, delay) = if animate {
-        (render_frames(options, preview)?, Some(options.fps))
-    } else {
-        (vec![contact_sheet(options, preview)?], None)
-    };
-    let size = (pictures[0].width, pictures[0].height);
-    let count = if animate { pictures.len() } else { preview.shots };
     let mut staging = crate::files::staging::Staging::default();
-    let bytes = staging.write(path, |w| write_png(w, &pictures, delay))?;
+    let (size, count, bytes) = if animate {
+        let (w, h) = preview.cell;
+        check_memory(preview.cell, 3 * u64::from(w) * u64::from(h), false, || {
+            format!("{w}x{h} frames")
+        })?;
+        // Drawn as they are written: one frame at a time, however many.
+        let renderer = Renderer::new(options, preview)?;
+        let count = renderer.frames();
+        let frames = (0..count).map(|k| renderer.draw(k));
+        let bytes = staging.write(path, |w| {
+            write_png(w, preview.cell, count, frames, Some(options.fps))
+        })?;
+        (preview.cell, count, bytes)
+    } else {
+        let sheet = contact_sheet(options, preview)?;
+        let size = (sheet.width, sheet.height);
+        let bytes = staging.write(path, |w| write_png(w, size, 1, std::iter::once(sheet), None))?;
+        (size, preview.shots, bytes)
+    };
     staging.commit()?;
     Ok(PreviewSummary {
         path: path.to_owned(),
@@ -246,31 +308,38 @@ fn check(preview: &Preview) -> Result<()> {
 /// `preview.shots` frames of the turn, evenly spread, on one sheet.
 pub fn contact_sheet(options: &Options, preview: &Preview) -> Result<Picture> {
     check(preview)?;
+    let (width, height, _) = sheet_size(preview);
+    check_memory(
+        preview.cell,
+        3 * u64::from(width) * u64::from(height),
+        true,
+        || {
+            let (w, h) = preview.cell;
+            format!(
+                "{w}x{h} with {} shots: the contact sheet is {width} × {height} pixels",
+                preview.shots
+            )
+        },
+    )?;
     let shots = Options {
         frames: preview.shots.max(2),
         ..options.clone()
     };
-    let mut frames = render_frames(&shots, preview)?;
-    if preview.shots == 1 {
-        frames.truncate(1);
-    }
+    let renderer = Renderer::new(&shots, preview)?;
+    let count = preview.shots.min(renderer.frames());
     // Shot k of S is at k / (S − 1) of the turn, which lasts (frames − 1) / fps seconds.
     let duration = (options.frames - 1) as f64 / options.fps;
     let time = |k: usize| k as f64 / (shots.frames - 1) as f64 * duration;
-    let columns = preview
-        .columns
-        .unwrap_or_else(|| (frames.len() as f64).sqrt().ceil() as usize);
-    let rows = frames.len().div_ceil(columns);
+    let (width, height, columns) = sheet_size(preview);
     let (w, h) = preview.cell;
-    let gap = 4;
-    let width = columns as u32 * (w + gap) + gap;
-    let height = rows as u32 * (h + gap) + gap;
+    let gap = SHEET_GAP;
     let mut sheet = Picture {
         width,
         height,
-        rgb: vec![255; (width * height * 3) as usize],
+        rgb: vec![255; (width as usize) * (height as usize) * 3],
     };
-    for (k, frame) in frames.iter().enumerate() {
+    for k in 0..count {
+        let frame = renderer.draw(k);
         let (x0, y0) = (
             gap + (k % columns) as u32 * (w + gap),
             gap + (k / columns) as u32 * (h + gap),
@@ -296,29 +365,63 @@ pub fn contact_sheet(options: &Options, preview: &Preview) -> Result<Picture> {
 /// Every frame of the export `options` describe, drawn as `preview` says (its `shots` and
 /// `columns` aside).
 pub fn render_frames(options: &Options, preview: &Preview) -> Result<Vec<Picture>> {
-    check(preview)?;
-    let animation = options.animation()?;
-    let layout = options.layout(&animation);
-    let prints = Prints::load(options)?;
-    let uvs: Vec<Vec2> = layout.uvs().into_iter().map(Vec2::from).collect();
-    let size = animation.page().size();
-    let page = (size.width as f32, size.height as f32);
-    // The turn sweeps a half cylinder over the binding: x in [−W, W], y in [0, H],
-    // z in [0, W]. The camera keeps all of that box in view in every frame.
-    let camera = Camera::fit(
-        preview.view,
-        preview.cell,
-        Vec3::new(-page.0, 0.0, 0.0),
-        Vec3::new(page.0, page.1, page.0),
-    );
-    let n = layout.vertex_count();
-    let (mut positions, mut normals) = (vec![Vec3::ZERO; n], vec![Vec3::ZERO; n]);
-    let mut frame = FrameBuf::default();
-    let mut pictures = Vec::with_capacity(animation.frames().len());
-    for k in 0..animation.frames().len() {
-        animation.sample_into(k, &mut frame);
-        layout.fill(&frame, &mut positions, &mut normals);
-        let to_page = |v: Vec3| options.orientation.unmap(v);
+    let renderer = Renderer::new(options, preview)?;
+    Ok((0..renderer.frames()).map(|k| renderer.draw(k)).collect())
+}
+
+/// Draws the frames of an export one at a time, so that a preview holds one frame (and its
+/// canvas) at once, however many it draws.
+struct Renderer<'a> {
+    options: &'a Options,
+    animation: crate::Animation,
+    layout: MeshLayout,
+    prints: Prints,
+    uvs: Vec<Vec2>,
+    page: (f32, f32),
+    camera: Camera,
+}
+
+impl<'a> Renderer<'a> {
+    fn new(options: &'a Options, preview: &Preview) -> Result<Renderer<'a>> {
+        check(preview)?;
+        let animation = options.animation()?;
+        let layout = options.layout(&animation);
+        let prints = Prints::load(options)?;
+        let uvs: Vec<Vec2> = layout.uvs().into_iter().map(Vec2::from).collect();
+        let size = animation.page().size();
+        let page = (size.width as f32, size.height as f32);
+        // The turn sweeps a half cylinder over the binding: x in [−W, W], y in [0, H],
+        // z in [0, W]. The camera keeps all of that box in view in every frame.
+        let camera = Camera::fit(
+            preview.view,
+            preview.cell,
+            Vec3::new(-page.0, 0.0, 0.0),
+            Vec3::new(page.0, page.1, page.0),
+        );
+        Ok(Renderer {
+            options,
+            animation,
+            layout,
+            prints,
+            uvs,
+            page,
+            camera,
+        })
+    }
+
+    /// The number of frames.
+    fn frames(&self) -> usize {
+        self.animation.frames().len()
+    }
+
+    /// Frame `k`, drawn.
+    fn draw(&self, k: usize) -> Picture {
+        let n = self.layout.vertex_count();
+        let (mut positions, mut normals) = (vec![Vec3::ZERO; n], vec![Vec3::ZERO; n]);
+        let mut frame = FrameBuf::default();
+        self.animation.sample_into(k, &mut frame);
+        self.layout.fill(&frame, &mut positions, &mut normals);
+        let to_page = |v: Vec3| self.options.orientation.unmap(v);
         for (p, nrm) in positions.iter_mut().zip(normals.iter_mut()) {
             *p = to_page(*p);
             *nrm = to_page(*nrm);
@@ -326,11 +429,10 @@ pub fn render_frames(options: &Options, preview: &Preview) -> Result<Vec<Picture
         let vertices = Vertices {
             positions: &positions,
             normals: &normals,
-            uvs: &uvs,
+            uvs: &self.uvs,
         };
-        pictures.push(draw(&camera, page, &layout, &vertices, &prints));
+        draw(&self.camera, self.page, &self.layout, &vertices, &self.prints)
     }
-    Ok(pictures)
 }
 
 /// The decoded prints, by part.
@@ -456,14 +558,16 @@ fn draw(
     camera.picture(&canvas)
 }
 
-/// Writes `pictures` as one PNG, or as an animated PNG at `fps` when `fps` is given.
+/// Writes `count` pictures of `size` pixels, as they come from `pictures`: one as a PNG, or
+/// as an animated PNG at `fps` when `fps` is given.
 pub(crate) fn write_png(
     w: &mut dyn std::io::Write,
-    pictures: &[Picture],
+    size: (u32, u32),
+    count: usize,
+    pictures: impl Iterator<Item = Picture>,
     fps: Option<f64>,
 ) -> std::io::Result<()> {
-    let first = &pictures[0];
-    let mut encoder = png::Encoder::new(w, first.width, first.height);
+    let mut encoder = png::Encoder::new(w, size.0, size.1);
     encoder.set_color(png::ColorType::Rgb);
     encoder.set_depth(png::BitDepth::Eight);
     encoder.set_compression(png::Compression::High);
@@ -472,13 +576,14 @@ pub(crate) fn write_png(
         e => std::io::Error::other(e),
     };
     if let Some(fps) = fps {
-        encoder.set_animated(pictures.len() as u32, 0).map_err(to_io)?;
+        encoder.set_animated(count as u32, 0).map_err(to_io)?;
         // The frame delay as a fraction: milliseconds over 1000, which every player reads.
         let ms = (1000.0 / fps).round().clamp(1.0, f64::from(u16::MAX)) as u16;
         encoder.set_frame_delay(ms, 1000).map_err(to_io)?;
     }
     let mut writer = encoder.write_header().map_err(to_io)?;
     for picture in pictures {
+        debug_assert_eq!((picture.width, picture.height), size);
         writer.write_image_data(&picture.rgb).map_err(to_io)?;
     }
     writer.finish().map_err(to_io)

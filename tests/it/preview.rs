@@ -183,6 +183,25 @@ fn previews_are_refused_with_the_option_and_its_range() {
             "expected one of reader, above, below, spine or AZIMUTH,ELEVATION",
         ),
         (vec!["-o", "p.png", "--view", "10,95"], "elevation -90 to 90"),
+        // Refused before anything is drawn: the sheet alone would be 4.7 GiB, a 4096 × 4096
+        // canvas 1 GiB.
+        (
+            vec!["-o", "p.png", "--cell", "4096x4096", "--shots", "100"],
+            "--cell: 4096x4096 with 100 shots: the contact sheet is 41004 × 41004 pixels: drawing it needs 10.4 GiB of memory, over the 1.0 GiB memory budget; give a smaller --cell or fewer --shots",
+        ),
+        (
+            vec![
+                "-o",
+                "p.apng",
+                "--cell",
+                "4096x4096",
+                "--frames",
+                "10000",
+                "--fps",
+                "1000",
+            ],
+            "--cell: 4096x4096 frames: drawing it needs 1.1 GiB of memory, over the 1.0 GiB memory budget",
+        ),
     ] {
         let mut full = vec!["preview"];
         full.extend(&args);
@@ -235,6 +254,24 @@ fn an_animated_preview_has_a_frame_per_exported_frame_at_the_export_rate() {
     assert_eq!(control.num_plays, 0, "loops forever");
     let frame = info.frame_control().expect("frame control");
     assert_eq!((frame.delay_num, frame.delay_den), (50, 1000), "1 / 20 s a frame");
+    // Drawn as it is written, frame by frame: the frames are those drawn all at once.
+    let options = Options {
+        frames: 7,
+        fps: 20.0,
+        grid: Grid { cols: 4, rows: 6 },
+        ..Options::default()
+    };
+    let view = Preview {
+        cell: (64, 48),
+        ..Default::default()
+    };
+    let drawn = preview::render_frames(&options, &view).unwrap();
+    let mut reader = reader;
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    for (k, want) in drawn.iter().enumerate() {
+        let out = reader.next_frame(&mut buf).unwrap();
+        assert_eq!(&buf[..out.buffer_size()], &want.rgb[..], "frame {k}");
+    }
 }
 
 /// The documentation's pictures, each after a `<!-- preview: ARGS -->` line naming the command
