@@ -14,7 +14,10 @@
 //! turn = "flick"                          # or a keyframe file
 //! ```
 //!
-//! Paths (pages, cover prints, a keyframe file) are taken from the book file's folder. The
+//! Paths (pages, cover prints, a keyframe file) are taken from the book file's folder, and
+//! must lie in it or below unless the caller allows otherwise (an absolute path, `..` above
+//! it or a symbolic link out of it is refused: a book file from elsewhere cannot embed the
+//! reader's other files). The
 //! keys of a single run (`output`, `show`, `view`, `cell`, `quiet`) are not book content and
 //! are refused; so is any key that is not one of the book's options. A value is parsed as the
 //! option's own text is ([`crate::values`]), and checked, with the rest of the book, where
@@ -56,7 +59,7 @@ const KEYS: &[(Opt, Read)] = &[
             Ok(())
         }
         toml::Value::String(p) => {
-            r.pages = Some(vec![r.beside(p)]);
+            r.pages = Some(vec![r.beside(p)?]);
             Ok(())
         }
         toml::Value::Array(list) if list.is_empty() => Err(Problem::Says(
@@ -64,7 +67,7 @@ const KEYS: &[(Opt, Read)] = &[
         )),
         toml::Value::Array(list) => {
             let paths = list.iter().map(|item| match item {
-                toml::Value::String(p) => Ok(r.beside(p)),
+                toml::Value::String(p) => r.beside(p),
                 _ => Err(Problem::Kind("a list of page images and folders (strings)")),
             });
             r.pages = Some(paths.collect::<std::result::Result<_, _>>()?);
@@ -82,16 +85,20 @@ const KEYS: &[(Opt, Read)] = &[
         set(&mut r.book.margin, Some(values::length(&word(v)?)?))
     }),
     (Opt::FrontCover, |r, v| {
-        set(&mut r.book.cover_images.front, Some(image(r.folder, v)?))
+        let image = image(r, v)?;
+        set(&mut r.book.cover_images.front, Some(image))
     }),
     (Opt::InsideFrontCover, |r, v| {
-        set(&mut r.book.cover_images.inside_front, Some(image(r.folder, v)?))
+        let image = image(r, v)?;
+        set(&mut r.book.cover_images.inside_front, Some(image))
     }),
     (Opt::InsideBackCover, |r, v| {
-        set(&mut r.book.cover_images.inside_back, Some(image(r.folder, v)?))
+        let image = image(r, v)?;
+        set(&mut r.book.cover_images.inside_back, Some(image))
     }),
     (Opt::BackCover, |r, v| {
-        set(&mut r.book.cover_images.back, Some(image(r.folder, v)?))
+        let image = image(r, v)?;
+        set(&mut r.book.cover_images.back, Some(image))
     }),
     (Opt::OpenAt, |r, v| {
         set(&mut r.book.open_at, values::whole(&word(v)?)?)
@@ -121,7 +128,7 @@ const KEYS: &[(Opt, Read)] = &[
         toml::Value::String(t) => {
             r.turn = Some(match Turn::built_in(t) {
                 Some(_) => t.clone(),
-                None => r.beside(t).to_string_lossy().into_owned(),
+                None => r.beside(t)?.to_string_lossy().into_owned(),
             });
             Ok(())
         }
@@ -155,6 +162,8 @@ enum Problem {
     Value(ParseError),
     /// A value of the right kind that the key does not take, and why.
     Says(&'static str),
+    /// A path that leads out of the book file's folder, and how.
+    Outside(String, crate::files::input::Outside),
 }
 
 impl From<ParseError> for Problem {
@@ -169,21 +178,30 @@ struct Reading<'a> {
     folder: &'a Path,
     /// Page images and folders, to expand once every key is read.
     pages: Option<Vec<PathBuf>>,
+    /// Whether paths may lead out of the file's folder.
+    allow_outside: bool,
     /// A built-in turn's name or a keyframe file's path, to read once every key is.
     turn: Option<String>,
 }
 
 impl Reading<'_> {
-    /// `path` as the book file gives it, taken from the file's folder.
-    fn beside(&self, path: &str) -> PathBuf {
-        self.folder.join(path)
+    /// `path` as the book file gives it, taken from the file's folder: refused if it leads
+    /// out of it, unless that is allowed.
+    fn beside(&self, path: &str) -> std::result::Result<PathBuf, Problem> {
+        let file = self.folder.join(path);
+        if !self.allow_outside
+            && let Some(how) = crate::files::input::outside(self.folder, Path::new(path), &file)
+        {
+            return Err(Problem::Outside(path.to_owned(), how));
+        }
+        Ok(file)
     }
 }
 
-/// An image's path, taken from the book file's `folder`.
-fn image(folder: &Path, v: &toml::Value) -> std::result::Result<PathBuf, Problem> {
+/// An image's path, taken from the book file's folder.
+fn image(r: &Reading, v: &toml::Value) -> std::result::Result<PathBuf, Problem> {
     match v {
-        toml::Value::String(p) => Ok(folder.join(p)),
+        toml::Value::String(p) => r.beside(p),
         _ => Err(Problem::Kind("an image's path (a string)")),
     }
 }
@@ -236,9 +254,10 @@ pub fn is_book_file(path: &Path) -> bool {
 /// [`Error::InvalidInput`] for a file that is missing, not a regular file, too large, not
 /// TOML, or holds a key that is not a book option or a value of the wrong TOML type;
 /// [`Error::BookFile`] for a value its option does not take, or two keys that do not go
-/// together (`size` and `paper`); what reading a folder of pages ([`super::images_in`]) or
+/// together (`size` and `paper`), or a path that leads out of the file's folder when
+/// `allow_outside` is false; what reading a folder of pages ([`super::images_in`]) or
 /// a turn ([`Turn::from_arg`]) gives; [`Error::Io`] when the file exists but cannot be read.
-pub fn read_book_file(path: &Path, given: impl Fn(Opt) -> bool) -> Result<BookFile> {
+pub fn read_book_file(path: &Path, given: impl Fn(Opt) -> bool, allow_outside: bool) -> Result<BookFile> {
     let table = read_table(path)?;
     let invalid = |message: String| Error::InvalidInput {
         path: path.to_owned(),
@@ -248,6 +267,7 @@ pub fn read_book_file(path: &Path, given: impl Fn(Opt) -> bool) -> Result<BookFi
         book: Book::default(),
         folder: path.parent().unwrap_or(Path::new("")),
         pages: None,
+        allow_outside,
         turn: None,
     };
     let mut keys = Vec::new();
@@ -271,6 +291,26 @@ pub fn read_book_file(path: &Path, given: impl Fn(Opt) -> bool) -> Result<BookFi
                 )));
             }
             Err(Problem::Says(why)) => return Err(invalid(format!("{key}: {why}"))),
+            Err(Problem::Outside(named, how)) => {
+                use crate::files::input::Outside;
+                let how = match how {
+                    Outside::Absolute => "is an absolute path",
+                    Outside::Up => "leads out of the book file's folder",
+                    Outside::Link => "leads out of the book file's folder through a symbolic link",
+                };
+                return Err(Error::BookFile {
+                    path: path.to_owned(),
+                    problem: BookFileError::Value {
+                        option,
+                        value: named,
+                        message: crate::options::opt::message![
+                            "it {how}; a book file reads only files in its folder or below (",
+                            AllowOutside,
+                            " reads it)"
+                        ],
+                    },
+                });
+            }
             Err(Problem::Value(e)) => {
                 return Err(Error::BookFile {
                     path: path.to_owned(),
@@ -305,7 +345,18 @@ pub fn read_book_file(path: &Path, given: impl Fn(Opt) -> bool) -> Result<BookFi
     if let Some(listed) = pages
         && !given(Opt::Pages)
     {
-        book.pages = Pages::Images(pages::images_and_folders(&listed)?);
+        let images = pages::images_and_folders(&listed)?;
+        let leaves = images.len().div_ceil(2);
+        if !crate::limits::BOOK_LEAVES.contains(&leaves) {
+            // The file's list, named with the file (the command line's is checked with the
+            // book's other counts).
+            return Err(invalid(format!(
+                "pages: must be {} (got {} images, {leaves} leaves)",
+                crate::limits::describe_range(&crate::limits::BOOK_LEAVES, "leaves"),
+                images.len()
+            )));
+        }
+        book.pages = Pages::Images(images);
     }
     let mut turn_file = None;
     if let Some(turn) = turn
@@ -350,7 +401,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("book.toml");
         std::fs::write(&path, text).unwrap();
-        let read = read_book_file(&path, |o| given.contains(&o));
+        let read = read_book_file(&path, |o| given.contains(&o), false);
         (dir, read)
     }
 
@@ -421,6 +472,54 @@ mod tests {
         let m = message("pages = []");
         assert!(
             m.contains("pages: the list is empty: list the page images"),
+            "{m}"
+        );
+        // A list longer than a book holds is refused as the file's, the file named.
+        // Paths leading out of the file's folder are refused unless allowed, naming the key.
+        for (text, how) in [
+            ("pages = [\"../a.png\"]", "leads out of the book file's folder"),
+            (
+                "pages = \"sub/../../scans/\"",
+                "leads out of the book file's folder",
+            ),
+            ("back-cover = \"/etc/a.png\"", "is an absolute path"),
+            ("turn = \"../turn.toml\"", "leads out of the book file's folder"),
+        ] {
+            let (_dir, read_back) = read(text, &[]);
+            let m = read_back.unwrap_err().to_string();
+            assert!(
+                m.contains(&format!(
+                    "it {how}; a book file reads only files in its folder or below"
+                )),
+                "{text}: {m}"
+            );
+        }
+        let outside = tempfile::tempdir().unwrap();
+        let (dir, _) = read("", &[]);
+        std::os::unix::fs::symlink(outside.path(), dir.path().join("link")).unwrap();
+        std::fs::write(outside.path().join("a.png"), b"").unwrap();
+        std::fs::write(
+            dir.path().join("book.toml"),
+            "pages = [\"link/a.png\", \"link/a.png\"]",
+        )
+        .unwrap();
+        let path = dir.path().join("book.toml");
+        let m = read_book_file(&path, |_| false, false).unwrap_err().to_string();
+        assert!(
+            m.contains("it leads out of the book file's folder through a symbolic link"),
+            "{m}"
+        );
+        let allowed = read_book_file(&path, |_| false, true).unwrap();
+        assert_eq!(
+            allowed.book.pages,
+            Pages::Images(vec![dir.path().join("link/a.png"); 2])
+        );
+        let long = format!("pages = [{}]", vec!["\"a.png\""; 20_001].join(", "));
+        let e = read(&long, &[]).1.unwrap_err();
+        assert!(matches!(e, Error::InvalidInput { .. }), "{e:?}");
+        let m = e.to_string();
+        assert!(
+            m.contains("book.toml: pages: must be 1 to 10000 leaves (got 20001 images, 10001 leaves)"),
             "{m}"
         );
         let m = message("cover = [1]");

@@ -50,6 +50,16 @@ impl Output {
     }
 }
 
+/// Whether files may be read from outside the folder of the file that names them.
+#[derive(Args)]
+pub(crate) struct AllowOutside {
+    /// Read files that a glTF or a book file names by an absolute path or a path leading out
+    /// of its folder (with `..` or a symbolic link); without it they are refused, and only
+    /// files in that file's folder or below are read.
+    #[arg(long)]
+    pub(crate) allow_outside: bool,
+}
+
 /// What a command prints when all goes well.
 #[derive(Args)]
 pub(crate) struct Quiet {

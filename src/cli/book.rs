@@ -1,8 +1,8 @@
 //! `pagecurl book`: a whole book as one glTF asset, or a picture of it.
 
 use super::args::{
-    CompressArg, DurationArg, InterpolationArgs, KeysArgs, Output, PageArgs, PictureArgs, PlacementArgs,
-    Quiet, TurnArg, given, name_the_file, put,
+    AllowOutside, CompressArg, DurationArg, InterpolationArgs, KeysArgs, Output, PageArgs, PictureArgs,
+    PlacementArgs, Quiet, TurnArg, given, name_the_file, put,
 };
 use super::report::{self, report, report_book, usage_error};
 use super::signals::interrupt_flag;
@@ -107,6 +107,9 @@ pub(crate) struct BookArgs {
     picture: PictureArgs,
 
     #[command(flatten)]
+    outside: AllowOutside,
+
+    #[command(flatten)]
     quiet: Quiet,
 }
 
@@ -149,7 +152,11 @@ pub(crate) fn run(args: &BookArgs, matches: &ArgMatches, command: &clap::Command
     }
     let (base, from_file) = match args.book_file() {
         Ok(None) => (Book::default(), None),
-        Ok(Some(path)) => match read_book_file(path, |opt| given(command, matches, opt)) {
+        Ok(Some(path)) => match read_book_file(
+            path,
+            |opt| given(command, matches, opt),
+            args.outside.allow_outside,
+        ) {
             Ok(read) => {
                 let from_file = FromFile {
                     path: path.to_owned(),

@@ -1,6 +1,6 @@
 //! `pagecurl inspect`: what an animated mesh holds, measured.
 
-use super::args::Json;
+use super::args::{AllowOutside, Json};
 use super::report::{self, flag, report};
 use super::signals::exit_on_interrupt;
 use clap::Args;
@@ -16,11 +16,8 @@ pub(crate) struct InspectArgs {
     #[command(flatten)]
     json: Json,
 
-    /// Read buffers a glTF names by an absolute path or a path leading out of its folder
-    /// (with `..`); without it they are refused, and only files in the asset's folder or
-    /// below are read.
-    #[arg(long)]
-    allow_outside: bool,
+    #[command(flatten)]
+    outside: AllowOutside,
 }
 
 pub(crate) fn run(args: &InspectArgs) -> ExitCode {
@@ -28,7 +25,7 @@ pub(crate) fn run(args: &InspectArgs) -> ExitCode {
     // gives.
     exit_on_interrupt();
     let options = pagecurl::inspect::InspectOptions {
-        allow_outside: args.allow_outside,
+        allow_outside: args.outside.allow_outside,
     };
     match pagecurl::inspect::inspect_with(&args.file, &options) {
         Ok(inspected) => {

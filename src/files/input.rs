@@ -236,6 +236,45 @@ fn cannot_read(path: &Path, what: &str, e: io::Error) -> Error {
     }
 }
 
+/// How a path a file names leads out of the folder it is taken from ([`outside`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Outside {
+    /// An absolute path.
+    Absolute,
+    /// `..` climbs above the folder.
+    Up,
+    /// Within the folder by name, but a symbolic link on the way leads out of it.
+    Link,
+}
+
+/// Whether `name` (a path as a file gives it, taken from the folder `dir`, where it is
+/// `file`) leads out of `dir`, and how. A file that does not exist is left to its read to
+/// report.
+pub(crate) fn outside(dir: &Path, name: &Path, file: &Path) -> Option<Outside> {
+    use std::path::Component;
+    let mut depth = 0usize;
+    for part in name.components() {
+        match part {
+            Component::Prefix(_) | Component::RootDir => return Some(Outside::Absolute),
+            Component::CurDir => {}
+            Component::ParentDir => match depth.checked_sub(1) {
+                Some(d) => depth = d,
+                None => return Some(Outside::Up),
+            },
+            Component::Normal(_) => depth += 1,
+        }
+    }
+    let dir = if dir.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        dir
+    };
+    match (dir.canonicalize(), file.canonicalize()) {
+        (Ok(dir), Ok(target)) if !target.starts_with(&dir) => Some(Outside::Link),
+        _ => None,
+    }
+}
+
 /// Whether `e` says that a path names no file (it, or a folder on the way, does not exist).
 pub(crate) fn is_missing(e: &io::Error) -> bool {
     matches!(e.kind(), io::ErrorKind::NotFound | io::ErrorKind::NotADirectory)

@@ -114,30 +114,13 @@ impl Asset<'_> {
     /// asset's folder or below, if it is not: an absolute path, `..` leading out of the
     /// folder, or a symbolic link on the way that leads out of it.
     pub(super) fn check_inside(&self, name: &str, file: &Path) -> std::result::Result<(), &'static str> {
-        let mut depth = 0usize;
-        for part in Path::new(name).components() {
-            match part {
-                Component::Prefix(_) | Component::RootDir => return Err("is an absolute path"),
-                Component::CurDir => {}
-                Component::ParentDir => {
-                    depth = depth.checked_sub(1).ok_or("leads out of the asset's folder")?;
-                }
-                Component::Normal(_) => depth += 1,
-            }
+        use crate::files::input::Outside;
+        match crate::files::input::outside(self.dir, Path::new(name), file) {
+            None => Ok(()),
+            Some(Outside::Absolute) => Err("is an absolute path"),
+            Some(Outside::Up) => Err("leads out of the asset's folder"),
+            Some(Outside::Link) => Err("leads out of the asset's folder through a symbolic link"),
         }
-        // Within the folder by name; a link may still lead elsewhere. (A file that does not
-        // exist is left to the read to report.)
-        let dir = if self.dir.as_os_str().is_empty() {
-            Path::new(".")
-        } else {
-            self.dir
-        };
-        if let (Ok(dir), Ok(target)) = (dir.canonicalize(), file.canonicalize())
-            && !target.starts_with(&dir)
-        {
-            return Err("leads out of the asset's folder through a symbolic link");
-        }
-        Ok(())
     }
 
     /// A buffer file that cannot be read, as a message; an I/O error is also kept, to be

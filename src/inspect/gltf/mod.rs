@@ -60,7 +60,7 @@ use json::validation::Checked::{self, Valid};
 use std::cell::{Cell, OnceCell, RefCell};
 use std::collections::HashMap;
 use std::io::Read as _;
-use std::path::{Component, Path};
+use std::path::Path;
 use std::sync::Arc;
 
 /// Sparse accessors without a buffer view start from zeros, backed by no data. Where no
