@@ -284,9 +284,10 @@ pub(crate) fn book_line(book: &pagecurl::Book, s: &pagecurl::BookSummary) -> Str
     // A compressed book's figures are measured on its leaf as a reader decodes it.
     let decoded = if book.compress { ", as decoded" } else { "" };
     format!(
-        " ({}): {} leaves ({} pages){cover}, {} clips, {} keys ({} morph targets, shared by every leaf), {} vertices a leaf, {} bytes; at keyframes{decoded}: paper edge error {}, face edge error {}; in playback ({}, at {} and between keys{decoded}): paper stretch {}, position error {} page heights; leaves overlap by {} m{riffle}",
+        " ({}): {} {} ({} pages){cover}, {} clips, {} keys ({} morph targets, shared by every leaf), {} vertices a leaf, {} bytes; at keyframes{decoded}: paper edge error {}, face edge error {}; in playback ({}, at {} and between keys{decoded}): paper stretch {}, position error {} page heights; leaves overlap by {} m{riffle}",
         s.format.name(),
         s.leaves,
+        if s.leaves == 1 { "leaf" } else { "leaves" },
         s.pages,
         s.clips.len(),
         s.keys,
