@@ -192,7 +192,7 @@ pub(crate) fn fit(
         Fitted::Page => 1,
         Fitted::Leaf => 2,
     };
-    let placed = place_stopping(
+    let placed = place(
         page,
         params,
         duration,
@@ -257,25 +257,15 @@ fn fit_error(e: &KeyingError, max_error: f64, max_targets: usize, what: Fitted) 
 
 /// Key times (turn time, 0 to 1, both included) for the turn `params` on `page`, played over
 /// `duration` seconds with `blend`, such that playback stays within `bound` at every instant
-/// checked; at most `max_keys` (at least 2) of them.
+/// checked; at most `max_keys` (at least 2) of them. Once `stop` is raised (a cancellation),
+/// its measures stop short and the keys it returns are of no use: the caller, seeing the
+/// flag, throws them away.
 ///
 /// # Errors
 /// [`KeyingError::BelowFloor`] if the stretch bound is not above the grid's own chord error,
 /// [`KeyingError::TooManyKeys`] if `max_keys` keys do not meet it.
+#[allow(clippy::too_many_arguments)]
 pub fn place(
-    page: &Page,
-    params: impl Fn(f64) -> CurlParams + Copy + Sync,
-    duration: f64,
-    blend: Blend,
-    bound: Bound,
-    max_keys: usize,
-) -> Result<Vec<f64>, KeyingError> {
-    place_stopping(page, params, duration, blend, bound, max_keys, None)
-}
-
-/// [`place`], its measures stopping short once `stop` is raised (the keys it then returns
-/// are of no use: its caller sees the flag).
-fn place_stopping(
     page: &Page,
     params: impl Fn(f64) -> CurlParams + Copy + Sync,
     duration: f64,
@@ -484,7 +474,7 @@ mod tests {
                 count.fetch_add(1, Ordering::Relaxed);
                 turn.params(u, size)
             };
-            let keys = place(&page, params, duration, Blend::Cubic, BOUND, 200).unwrap();
+            let keys = place(&page, params, duration, Blend::Cubic, BOUND, 200, None).unwrap();
             (keys.len(), calls.into_inner())
         };
         let (keys_ten, calls_ten) = run(10.0);
@@ -522,7 +512,7 @@ mod tests {
                     e.keyframe
                 );
             }
-            let placed = place(&page, &params, 1.0, Blend::Cubic, Bound::default(), 200).unwrap();
+            let placed = place(&page, &params, 1.0, Blend::Cubic, Bound::default(), 200, None).unwrap();
             let keyed = Keyed::new(&page, &params, 1.0, &placed);
             let e = keyed.error_at(Blend::Cubic, (0..=2400).map(|i| i as f64 / 2400.0));
             eprintln!(
@@ -542,7 +532,7 @@ mod tests {
         for turn in [Turn::Default, Turn::Flick, Turn::Lazy] {
             let size = page.size();
             let params = |t| turn.params(t, size);
-            let keys = place(&page, params, 1.0, Blend::Cubic, BOUND, 100).unwrap();
+            let keys = place(&page, params, 1.0, Blend::Cubic, BOUND, 100, None).unwrap();
             assert_eq!((keys[0], keys[keys.len() - 1]), (0.0, 1.0));
             assert!(keys.windows(2).all(|w| w[0] < w[1]), "{keys:?}");
             // Checked ten times more densely than the keys were placed.
@@ -574,7 +564,7 @@ mod tests {
     fn too_few_keys_are_refused_with_what_they_reach() {
         let page = page();
         let params = |t| Turn::Flick.params(t, page.size());
-        match place(&page, params, 1.0, Blend::Cubic, BOUND, 5) {
+        match place(&page, params, 1.0, Blend::Cubic, BOUND, 5, None) {
             Err(KeyingError::TooManyKeys { limit: 5, reached }) => {
                 assert!(
                     reached.stretch > BOUND.stretch || reached.position > BOUND.position,
@@ -595,7 +585,7 @@ mod tests {
             stretch: floor / 2.0,
             position: 1.0,
         };
-        match place(&page, params, 1.0, Blend::Cubic, bound, 100) {
+        match place(&page, params, 1.0, Blend::Cubic, bound, 100, None) {
             Err(KeyingError::BelowFloor { floor: f }) => assert_eq!(f, floor),
             other => panic!("{other:?}"),
         }

@@ -500,6 +500,27 @@ fn cancelling_at_any_report_of_any_phase_stops_the_export_and_changes_nothing() 
     }
 }
 
+/// What `work` gives when another thread cancels it after `ms` milliseconds, and how long it
+/// went on after the cancel.
+fn cancelled_after<T: Send>(ms: u64, work: impl FnOnce(&Control) -> T + Send) -> (T, std::time::Duration) {
+    let cancel = AtomicBool::new(false);
+    let cancelled_at = Mutex::new(None);
+    let control = Control {
+        progress: None,
+        cancel: Some(&cancel),
+    };
+    let result = std::thread::scope(|scope| {
+        scope.spawn(|| {
+            std::thread::sleep(std::time::Duration::from_millis(ms));
+            *cancelled_at.lock().unwrap() = Some(std::time::Instant::now());
+            cancel.store(true, Ordering::Relaxed);
+        });
+        work(&control)
+    });
+    let waited = cancelled_at.lock().unwrap().expect("cancelled").elapsed();
+    (result, waited)
+}
+
 #[test]
 fn a_cancel_during_the_preparation_of_a_large_export_is_acted_on_promptly() {
     // The largest grid an OBJ sequence or a point cache fits in the memory budget, whose
@@ -516,21 +537,9 @@ fn a_cancel_during_the_preparation_of_a_large_export_is_acted_on_promptly() {
             keys: pagecurl::Keys::Even,
             ..Options::default()
         };
-        let cancel = AtomicBool::new(false);
-        let cancelled_at = Mutex::new(None);
-        let control = Control {
-            progress: None,
-            cancel: Some(&cancel),
-        };
-        let result = std::thread::scope(|scope| {
-            scope.spawn(|| {
-                std::thread::sleep(std::time::Duration::from_millis(500));
-                *cancelled_at.lock().unwrap() = Some(std::time::Instant::now());
-                cancel.store(true, Ordering::Relaxed);
-            });
-            pagecurl::export_with(dir.path().join(name), &options, &control)
+        let (result, waited) = cancelled_after(500, |control| {
+            pagecurl::export_with(dir.path().join(name), &options, control)
         });
-        let waited = cancelled_at.lock().unwrap().expect("cancelled").elapsed();
         assert!(matches!(result, Err(Error::Cancelled)), "{name}: {result:?}");
         assert!(snapshot(dir.path()).is_empty(), "{name}: files left");
         // Only catches a cancel that waits for a whole phase: the checks are far more often.
@@ -563,26 +572,14 @@ fn a_cancel_while_keys_are_placed_and_playback_checked_is_acted_on_promptly() {
         ("book.glb", 1500),
     ] {
         let dir = temp_dir();
-        let cancel = AtomicBool::new(false);
-        let cancelled_at = Mutex::new(None);
-        let control = Control {
-            progress: None,
-            cancel: Some(&cancel),
-        };
         let path = dir.path().join(name);
-        let result = std::thread::scope(|scope| {
-            scope.spawn(|| {
-                std::thread::sleep(std::time::Duration::from_millis(wait_ms));
-                *cancelled_at.lock().unwrap() = Some(std::time::Instant::now());
-                cancel.store(true, Ordering::Relaxed);
-            });
+        let (result, waited) = cancelled_after(wait_ms, |control| {
             if name == "book.glb" {
-                pagecurl::export_book_with(&path, &book, &control).map(|_| ())
+                pagecurl::export_book_with(&path, &book, control).map(|_| ())
             } else {
-                pagecurl::export_with(&path, &page, &control).map(|_| ())
+                pagecurl::export_with(&path, &page, control).map(|_| ())
             }
         });
-        let waited = cancelled_at.lock().unwrap().expect("cancelled").elapsed();
         assert!(matches!(result, Err(Error::Cancelled)), "{name}: {result:?}");
         assert!(snapshot(dir.path()).is_empty(), "{name}: files left");
         // A loaded machine's measure takes a few tenths of a second; the whole placing or
