@@ -82,7 +82,7 @@ pub use flaw::Flaw;
 #[cfg(not(feature = "test-hooks"))]
 use flaw::Flaw;
 pub use pages::{images_and_folders, images_in, natural_order};
-pub use picture::{BookPicture, draw_book, picture_book};
+pub use picture::{BookPicture, draw_book, picture_book, picture_book_with};
 
 use crate::files::Control;
 use crate::files::images::Image;

@@ -111,6 +111,15 @@ fn clip_duration(plan: &Plan, clip: &str) -> f64 {
 
 /// The book at `picture`'s instant, drawn.
 pub fn draw_book(book: &Book, picture: &BookPicture) -> Result<Picture> {
+    draw_stopping(book, picture, None)
+}
+
+/// [`draw_book`], ending with [`Error::Cancelled`] soon after `stop` is raised.
+fn draw_stopping(
+    book: &Book,
+    picture: &BookPicture,
+    stop: Option<&std::sync::atomic::AtomicBool>,
+) -> Result<Picture> {
     let side = &crate::limits::PREVIEW_SIDE;
     for value in [picture.cell.0, picture.cell.1] {
         if !side.contains(&value) {
@@ -125,7 +134,7 @@ pub fn draw_book(book: &Book, picture: &BookPicture) -> Result<Picture> {
     crate::preview::check_memory(picture.cell, 3 * u64::from(w) * u64::from(h), false, || {
         format!("a {w}x{h} picture")
     })?;
-    let plan = book.plan()?;
+    let plan = book.plan(stop)?;
     let (clip, time) = pick(&plan, picture)?;
     let layout = &plan.layout;
     let (sign, duration) = (plan.sign, book.duration);
@@ -351,6 +360,17 @@ fn render(items: &[Item], picture: &BookPicture) -> Picture {
 /// Draws `book` as `picture` says and writes it to `path` (a `.png`), put in place as
 /// exports are.
 pub fn picture_book(path: impl AsRef<Path>, book: &Book, picture: &BookPicture) -> Result<u64> {
+    picture_book_with(path, book, picture, &crate::Control::default())
+}
+
+/// [`picture_book`] with cancellation: once [`crate::Control::cancel`] is raised it stops
+/// within a few measures, writes nothing and returns [`Error::Cancelled`].
+pub fn picture_book_with(
+    path: impl AsRef<Path>,
+    book: &Book,
+    picture: &BookPicture,
+    control: &crate::Control,
+) -> Result<u64> {
     let path = path.as_ref();
     if book.compress {
         return Err(Error::option(
@@ -360,11 +380,12 @@ pub fn picture_book(path: impl AsRef<Path>, book: &Book, picture: &BookPicture) 
     }
     crate::files::names::check_destination_dir(path)?;
     crate::files::names::check_outputs(path, &[path.to_owned()], &book.inputs())?;
-    let drawn = draw_book(book, picture)?;
+    let drawn = draw_stopping(book, picture, control.cancel)?;
+    control.check().map_err(|e| crate::files::io_error(path, e))?;
     let mut staging = crate::files::staging::Staging::default();
     let size = (drawn.width, drawn.height);
     let bytes = staging.write(path, |w| {
-        crate::preview::write_png(w, size, 1, std::iter::once(drawn), None)
+        crate::preview::write_png(w, size, 1, std::iter::once(Ok(drawn)), None)
     })?;
     staging.commit()?;
     Ok(bytes)

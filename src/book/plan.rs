@@ -248,9 +248,10 @@ impl Book {
         Ok(keys)
     }
 
-    /// Checks the book and computes everything a picture of it needs.
-    pub(crate) fn plan(&self) -> Result<Plan<'_>> {
-        self.plan_with(None, None)
+    /// Checks the book and computes everything a picture of it needs; once `stop` is raised,
+    /// it ends with [`Error::Cancelled`] within a few measures.
+    pub(crate) fn plan(&self, stop: Option<&AtomicBool>) -> Result<Plan<'_>> {
+        self.plan_with(None, stop)
     }
 
     /// Checks the book and computes everything the writer needs: a book too large for its

@@ -286,7 +286,11 @@ fn picture(args: &BookArgs, book: &Book) -> ExitCode {
     put(&mut picture.view, args.picture.view);
     put(&mut picture.cell, args.picture.cell);
     let output = args.output.path();
-    let result = pagecurl::book::picture_book(output, book, &picture);
+    let control = Control {
+        progress: None,
+        cancel: Some(interrupt_flag()),
+    };
+    let result = pagecurl::book::picture_book_with(output, book, &picture, &control);
     report::finish(result, output, args.quiet.quiet, |&bytes| {
         report::book_picture_line(picture.cell, bytes)
     })

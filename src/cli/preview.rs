@@ -2,6 +2,7 @@
 
 use super::args::{Output, PageTurnArgs, PictureArgs, Quiet, put};
 use super::report::{self, report};
+use super::signals::interrupt_flag;
 use clap::Args;
 use pagecurl::preview::Preview;
 use std::process::ExitCode;
@@ -52,7 +53,11 @@ pub(crate) fn run(args: &PreviewArgs) -> ExitCode {
     put(&mut preview.cell, args.picture.cell);
     put(&mut preview.shots, args.shots);
     let output = args.output.path();
-    let result = pagecurl::preview::preview(output, &options, &preview);
+    let control = pagecurl::Control {
+        progress: None,
+        cancel: Some(interrupt_flag()),
+    };
+    let result = pagecurl::preview::preview_with(output, &options, &preview, &control);
     report::finish(result, output, args.quiet.quiet, report::preview_line)
         .unwrap_or_else(|e| report(&args.turn.turn.name_the_file(e)))
 }

@@ -18,6 +18,7 @@ pub(crate) mod camera;
 mod font;
 pub(crate) mod raster;
 
+use crate::files::Control;
 use crate::model::frame::FrameBuf;
 use crate::model::mesh::{MeshLayout, Part};
 use crate::options::Options;
@@ -226,6 +227,17 @@ pub(crate) fn check_memory(
 /// with [`Preview::animate`] an animated PNG, `.png` or `.apng`). Written under a temporary
 /// name and renamed into place, as exports are.
 pub fn preview(path: impl AsRef<Path>, options: &Options, preview: &Preview) -> Result<PreviewSummary> {
+    preview_with(path, options, preview, &Control::default())
+}
+
+/// [`preview`] with cancellation: once [`Control::cancel`] is raised it stops before the next
+/// picture, removes its temporary file and returns [`Error::Cancelled`].
+pub fn preview_with(
+    path: impl AsRef<Path>,
+    options: &Options,
+    preview: &Preview,
+    control: &Control,
+) -> Result<PreviewSummary> {
     let path = path.as_ref();
     check(preview)?;
     let ext = path
@@ -253,15 +265,15 @@ pub fn preview(path: impl AsRef<Path>, options: &Options, preview: &Preview) -> 
         // Drawn as they are written: one frame at a time, however many.
         let renderer = Renderer::new(options, preview)?;
         let count = renderer.frames();
-        let frames = (0..count).map(|k| renderer.draw(k));
+        let frames = (0..count).map(|k| control.check().map(|()| renderer.draw(k)));
         let bytes = staging.write(path, |w| {
             write_png(w, preview.cell, count, frames, Some(options.fps))
         })?;
         (preview.cell, count, bytes)
     } else {
-        let sheet = contact_sheet(options, preview)?;
+        let sheet = sheet_with(options, preview, control)?;
         let size = (sheet.width, sheet.height);
-        let bytes = staging.write(path, |w| write_png(w, size, 1, std::iter::once(sheet), None))?;
+        let bytes = staging.write(path, |w| write_png(w, size, 1, std::iter::once(Ok(sheet)), None))?;
         (size, preview.shots, bytes)
     };
     staging.commit()?;
@@ -307,6 +319,12 @@ fn check(preview: &Preview) -> Result<()> {
 
 /// `preview.shots` frames of the turn, evenly spread, on one sheet.
 pub fn contact_sheet(options: &Options, preview: &Preview) -> Result<Picture> {
+    sheet_with(options, preview, &Control::default())
+}
+
+/// [`contact_sheet`], stopping with [`Error::Cancelled`] before the next shot once `control`
+/// is cancelled.
+fn sheet_with(options: &Options, preview: &Preview, control: &Control) -> Result<Picture> {
     check(preview)?;
     let (width, height, _) = sheet_size(preview);
     check_memory(
@@ -339,6 +357,7 @@ pub fn contact_sheet(options: &Options, preview: &Preview) -> Result<Picture> {
         rgb: vec![255; (width as usize) * (height as usize) * 3],
     };
     for k in 0..count {
+        control.check().map_err(|e| crate::files::io_error_at(None, e))?;
         let frame = renderer.draw(k);
         let (x0, y0) = (
             gap + (k % columns) as u32 * (w + gap),
@@ -558,13 +577,13 @@ fn draw(
     camera.picture(&canvas)
 }
 
-/// Writes `count` pictures of `size` pixels, as they come from `pictures`: one as a PNG, or
-/// as an animated PNG at `fps` when `fps` is given.
+/// Writes `count` pictures of `size` pixels, as they come from `pictures` (which may fail,
+/// when cancelled): one as a PNG, or as an animated PNG at `fps` when `fps` is given.
 pub(crate) fn write_png(
     w: &mut dyn std::io::Write,
     size: (u32, u32),
     count: usize,
-    pictures: impl Iterator<Item = Picture>,
+    pictures: impl Iterator<Item = std::io::Result<Picture>>,
     fps: Option<f64>,
 ) -> std::io::Result<()> {
     let mut encoder = png::Encoder::new(w, size.0, size.1);
@@ -583,6 +602,7 @@ pub(crate) fn write_png(
     }
     let mut writer = encoder.write_header().map_err(to_io)?;
     for picture in pictures {
+        let picture = picture?;
         debug_assert_eq!((picture.width, picture.height), size);
         writer.write_image_data(&picture.rgb).map_err(to_io)?;
     }

@@ -709,3 +709,50 @@ fn an_obj_index_too_large_is_quoted_as_the_file_has_it() {
         out.stderr
     );
 }
+
+#[test]
+fn sigterm_ends_a_preview_and_a_book_picture_with_130_and_no_file() {
+    // An animated preview draws and writes a frame at a time; a book's picture places the
+    // book's keys first (seconds in a test build). A SIGTERM part-way must end either within
+    // a moment, with the status the docs give and no temporary file left.
+    for args in [
+        &[
+            "preview",
+            "-o",
+            "turn.apng",
+            "--frames",
+            "240",
+            "--cell",
+            "256x256",
+        ][..],
+        &["book", "-o", "book.png", "--pages", "300", "--duration", "60"][..],
+    ] {
+        let dir = temp_dir();
+        let mut child = Command::new(env!("CARGO_BIN_EXE_pagecurl"))
+            .args(args)
+            .current_dir(dir.path())
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(800));
+        // SAFETY: kill(2) on the child's own process id.
+        assert_eq!(unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGTERM) }, 0);
+        let start = Instant::now();
+        let status = loop {
+            if let Some(status) = child.try_wait().unwrap() {
+                break status;
+            }
+            assert!(start.elapsed() < PATIENCE, "{args:?} did not end");
+            std::thread::sleep(Duration::from_millis(5));
+        };
+        let waited = start.elapsed();
+        assert_eq!(status.code(), Some(130), "{args:?}: {status:?}");
+        assert!(waited < Duration::from_secs(3), "{args:?} went on for {waited:?}");
+        let left: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert!(left.is_empty(), "{args:?} left {left:?}");
+    }
+}
