@@ -418,10 +418,11 @@ def run(args, checks):
         if not meshes_in:
             checks.record(f"{os.path.basename(path)} imports a mesh", False)
         elif k == to_import[0]:
-            # The same parts as material groups (names with '_'), and the
-            # prints through map_Kd; checked on the first file only, because
-            # later imports reuse or suffix the materials already loaded.
-            pc.check_slots_and_images(checks, meshes_in[0], [m.replace(" ", "_") for m in material_names],
+            # The same parts as material groups (the parts' names with '_', without
+            # the glTF's print fingerprint), and the prints through map_Kd; checked on
+            # the first file only, because later imports reuse or suffix the materials
+            # already loaded.
+            pc.check_slots_and_images(checks, meshes_in[0], [p.replace(" ", "_") for p in parts],
                                       args.expect_prints, os.path.basename(path))
         # Leave the scene as it was for the next file.
         for o in objs:

@@ -57,7 +57,7 @@ What it checks:
      of every object the clip moves (each of the leaf's parts; the depsgraph's copy, in
      world space, turned back to glTF axes) is
        a. what the file says there: each morph target's weight from the glTF
-          CUBICSPLINE sampler times its target plus the base, through the node
+          sampler (LINEAR or CUBICSPLINE, as glTF defines it) times its target plus the base, through the node
           hierarchy's transforms with the clip's rotations, computed here from the JSON
           and the binary chunk with numpy (glTF 2.0's rules, not Blender's); and
        b. for a leaf (its three parts together), the exact turn: the --reference export at
@@ -74,9 +74,9 @@ What it checks:
      rotation likewise, each at its own keys. At the rotation's keys (evenly spaced, most between
      the curl's; one in four of them), each turning pivot's world rotation is the
      file's key, within 1e-6 rad. Between the
-     curl's keys Blender's importer drops the CUBICSPLINE tangents (README: In Blender),
-     so there the mesh is not the file's; the largest difference at the rotation's keys
-     is printed, not checked.
+     curl's keys Blender's importer blends LINEAR keys as glTF does but drops CUBICSPLINE
+     tangents (README: In Blender), so there the mesh of a cubic book is not the file's;
+     the largest difference at the rotation's keys is printed, not checked.
 
 Options:
   --glb PATH          the book (.glb or .gltf)
@@ -97,7 +97,7 @@ sys.path[:0] = [HERE, os.path.dirname(HERE), os.path.join(os.path.dirname(HERE),
 import pagecurl_check as pc  # noqa: E402  (what the Blender checks share; the numpy.bool shim)
 import pagecurl_blender  # noqa: E402  (its glTF reader, which needs no Blender)
 # The glTF sampler and the exact turn, shared with the client judge (scripts/clients/).
-from gltf_spec import cubic_spline, quaternion_matrix  # noqa: E402
+from gltf_spec import Channel, quaternion_matrix  # noqa: E402
 from exact_turn import REFERENCE_RATE, Exact  # noqa: E402
 
 import bpy  # noqa: E402  (only exists inside Blender)
@@ -114,24 +114,6 @@ PARTS = ("front", "back", "rim")
 # --------------------------------------------------------------------------
 # What the file says, read without Blender (glTF 2.0's rules)
 # --------------------------------------------------------------------------
-
-
-class Channel:
-    def __init__(self, gltf, animation, channel):
-        self.sampler = channel["sampler"]
-        sampler = animation["samplers"][self.sampler]
-        self.node = channel["target"]["node"]
-        self.path = channel["target"]["path"]
-        self.interpolation = sampler.get("interpolation", "LINEAR")
-        self.times = gltf.accessor(sampler["input"])[:, 0]
-        flat = gltf.accessor(sampler["output"])
-        if self.interpolation != "CUBICSPLINE":
-            raise pagecurl_blender.TurnError(f"{animation.get('name')}: a {self.interpolation} sampler; "
-                                             "pagecurl writes CUBICSPLINE")
-        self.output = flat.reshape(len(self.times), 3, -1)
-
-    def at(self, t):
-        return cubic_spline(self.times, self.output, t)
 
 
 class Book:
@@ -482,7 +464,7 @@ def run(args, checks):
         def owns(entry, t, times):
             """Whether t is one of the leaf's own keys (of `times`) or outside them, where
             Blender holds its end keys: with several leaves (a riffle), one leaf's key falls
-            between another's, where Blender drops the CUBICSPLINE tangents."""
+            between another's, where Blender drops a CUBICSPLINE sampler's tangents."""
             if len(entries) <= 1 or not times:
                 return True
             return t <= times[0] or t >= times[-1] or any(abs(t - x) <= 1e-7 for x in times)
@@ -597,7 +579,7 @@ def run(args, checks):
                 checks.record(f"{clip}: at the rotation's keys every turning pivot is the file's key (within 1e-6 rad)",
                               angle <= 1e-6, f"{len(spin_times)} of {len(rotations[0].times)} keys, worst {angle:.1e} rad")
             say(f"note {clip}: at the rotation's keys, between the curl's, Blender shows the leaf {between:.2e} m from "
-                "glTF's sampler (its importer drops CUBICSPLINE tangents; not checked)")
+                "glTF's sampler (LINEAR: blended as glTF does; CUBICSPLINE: its importer drops the tangents; not checked)")
 
 
 def ancestors(book, node):
