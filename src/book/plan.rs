@@ -497,6 +497,25 @@ impl Book {
         let needs = views::Estimate::of(counts, self.compress);
         crate::gltf::write::check_size(Format::Glb, needs.bytes)?;
         if needs.memory > limits::MEMORY_BUDGET {
+            // The images the book embeds or copies may be what does not fit: then they are
+            // named, not the grid.
+            let plain = Counts {
+                prints: vec![0; counts.prints.len()],
+                ..counts.clone()
+            };
+            if views::Estimate::of(&plain, self.compress).memory <= limits::MEMORY_BUDGET {
+                const MIB: f64 = (1u64 << 20) as f64;
+                let images: u64 = counts.prints.iter().sum();
+                return Err(Error::option(
+                    Opt::Pages,
+                    format!(
+                        "the book's images ({:.1} MiB in their files) with its meshes need at least {:.1} MiB of memory, over the {:.1} MiB memory budget; use smaller or fewer images",
+                        images as f64 / MIB,
+                        needs.memory as f64 / MIB,
+                        limits::MEMORY_BUDGET as f64 / MIB
+                    ),
+                ));
+            }
             return Err(Error::MemoryBudget {
                 format: Format::Glb.name(),
                 grid: self.grid,

@@ -10,7 +10,7 @@ use crate::common;
 use common::temp_dir;
 use glam::{DMat4, DQuat, DVec3};
 use pagecurl::book::Flaw;
-use pagecurl::{Book, Cover, Direction, Grid, Orientation, Pages, Turn};
+use pagecurl::{Book, Cover, Direction, Grid, Opt, Orientation, Pages, Turn};
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -1598,6 +1598,28 @@ fn a_book_too_large_is_refused_before_its_images_are_read_or_its_keys_placed() {
         };
         match pagecurl::export_book(dir.path().join(name), &book) {
             Err(Error::TooLarge { bytes, limit, .. }) => assert!(bytes > limit, "{bytes}"),
+            other => panic!("{name}: {other:?}"),
+        }
+    }
+    // Images a glTF may hold whose bytes with the book's meshes are more than the memory
+    // budget (4 of 256 MiB): refused before one is read, naming the images, not the grid.
+    for name in ["book.glb", "book.gltf"] {
+        let book = Book {
+            pages: Pages::Images(images[..4].to_vec()),
+            ..Book::default()
+        };
+        match pagecurl::export_book(dir.path().join(name), &book) {
+            Err(
+                e @ Error::InvalidOption {
+                    option: Opt::Pages, ..
+                },
+            ) => {
+                let m = e.to_string();
+                assert!(
+                    m.contains("the book's images (1024.0 MiB in their files) with its meshes need"),
+                    "{m}"
+                );
+            }
             other => panic!("{name}: {other:?}"),
         }
     }
