@@ -390,8 +390,27 @@ fn reach<F: Fn(f64) -> CurlParams>(
         keyed.insert(k + 1, at);
         k += 1;
     }
+    // The last reach may fall just short of the end, leaving a sliver: a key a fraction of a
+    // millisecond before the last, which some importers merge with it (Blender 5 took the
+    // keyframed example turn's keys 0.32 ms apart as one). Then the last two intervals
+    // share their span evenly, if both still fit.
+    let n = keyed.keys().len();
+    if n >= 3 {
+        let (a, b, end) = (keyed.keys()[n - 3], keyed.keys()[n - 2], keyed.keys()[n - 1]);
+        if end - b < SLIVER * (b - a) {
+            let taken = keyed.take(n - 2);
+            keyed.insert(n - 2, 0.5 * (a + end));
+            if !(fits(keyed, n - 3) && fits(keyed, n - 2)) {
+                keyed.take(n - 2);
+                keyed.put(n - 2, taken);
+            }
+        }
+    }
     Ok(())
 }
+
+/// A last interval shorter than this share of the one before is a sliver ([`reach`]).
+const SLIVER: f64 = 0.25;
 
 /// Halvings of the interval [`reach`] searches: the reach to within 2⁻²⁰ of the turn.
 const REACH_STEPS: usize = 20;

@@ -45,6 +45,14 @@ fn the_default_export_plays_within_the_bound_for_every_built_in_turn_and_the_exa
             "{}: {shown:?}",
             turn.label()
         );
+        // No key a sliver before the next: Blender 5's importer took keys 0.32 ms apart (the
+        // example's last two, at 24 fps a hundredth of a frame) as one.
+        let closest = asset
+            .times
+            .windows(2)
+            .map(|w| f64::from(w[1] - w[0]))
+            .fold(f64::INFINITY, f64::min);
+        assert!(closest >= 2e-3, "{}: keys {closest:.2e} s apart", turn.label());
     }
 }
 
