@@ -84,22 +84,10 @@ const KEYS: &[(Opt, Read)] = &[
     (Opt::Margin, |r, v| {
         set(&mut r.book.margin, Some(values::length(&word(v)?)?))
     }),
-    (Opt::FrontCover, |r, v| {
-        let image = image(r, v)?;
-        set(&mut r.book.cover_images.front, Some(image))
-    }),
-    (Opt::InsideFrontCover, |r, v| {
-        let image = image(r, v)?;
-        set(&mut r.book.cover_images.inside_front, Some(image))
-    }),
-    (Opt::InsideBackCover, |r, v| {
-        let image = image(r, v)?;
-        set(&mut r.book.cover_images.inside_back, Some(image))
-    }),
-    (Opt::BackCover, |r, v| {
-        let image = image(r, v)?;
-        set(&mut r.book.cover_images.back, Some(image))
-    }),
+    (Opt::FrontCover, |r, v| cover(r, v, |c| &mut c.front)),
+    (Opt::InsideFrontCover, |r, v| cover(r, v, |c| &mut c.inside_front)),
+    (Opt::InsideBackCover, |r, v| cover(r, v, |c| &mut c.inside_back)),
+    (Opt::BackCover, |r, v| cover(r, v, |c| &mut c.back)),
     (Opt::OpenAt, |r, v| {
         set(&mut r.book.open_at, values::whole(&word(v)?)?)
     }),
@@ -196,6 +184,16 @@ impl Reading<'_> {
         }
         Ok(file)
     }
+}
+
+/// A cover print's path, taken from the book file's folder, into the slot `slot` picks.
+fn cover(
+    r: &mut Reading,
+    v: &toml::Value,
+    slot: fn(&mut super::CoverImages) -> &mut Option<PathBuf>,
+) -> std::result::Result<(), Problem> {
+    let image = image(r, v)?;
+    set(slot(&mut r.book.cover_images), Some(image))
 }
 
 /// An image's path, taken from the book file's folder.
