@@ -285,7 +285,7 @@ impl Book {
         if write.is_some() {
             self.check_budget(&Counts::least(self, leaf, layout.covers))?;
         }
-        let page_images = self.load_page_images()?;
+        let page_images = self.load_page_images(&go_on)?;
         let cover_images = self.load_cover_images()?;
         if let Some(images_read) = write {
             images_read(&page_images, &cover_images, layout.leaves)?;
@@ -542,13 +542,15 @@ impl Book {
         first..=first + self.riffle - 1
     }
 
-    fn load_page_images(&self) -> Result<Vec<Option<Image>>> {
+    /// The pages' images, read in order; `go_on` is asked before each (a cancellation).
+    fn load_page_images(&self, go_on: &dyn Fn() -> Result<()>) -> Result<Vec<Option<Image>>> {
         let Pages::Images(paths) = &self.pages else {
             return Ok(Vec::new());
         };
         let mut total = 0u64;
         let mut out = Vec::with_capacity(paths.len());
         for (k, path) in paths.iter().enumerate() {
+            go_on()?;
             let part = if k % 2 == 0 { Part::Front } else { Part::Back };
             let image = images::read_as(part, path, &format!("the image of page {}", k + 1))?;
             total += image.bytes.len() as u64;
