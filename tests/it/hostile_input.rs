@@ -640,6 +640,25 @@ fn a_closed_or_full_stdout_ends_the_program_without_a_panic() {
     assert!(d.join("full.glb").is_file());
 }
 
+/// Sends `signal` to `child` and waits for it to end (failing the test after [`PATIENCE`]):
+/// its status, and how long it took after the signal. `what` names it in a failure.
+fn signal_and_wait(
+    child: &mut std::process::Child,
+    signal: libc::c_int,
+    what: &str,
+) -> (std::process::ExitStatus, Duration) {
+    // SAFETY: kill(2) on the child's own process id.
+    assert_eq!(unsafe { libc::kill(child.id() as libc::pid_t, signal) }, 0);
+    let start = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            return (status, start.elapsed());
+        }
+        assert!(start.elapsed() < PATIENCE, "{what} did not end");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
 #[test]
 fn inspect_ends_with_130_on_sigterm_sighup_and_sigint() {
     let dir = temp_dir();
@@ -663,16 +682,7 @@ fn inspect_ends_with_130_on_sigterm_sighup_and_sigint() {
         let mut stdout = child.stdout.take().unwrap();
         let mut first = [0u8; 1];
         stdout.read_exact(&mut first).unwrap();
-        // SAFETY: kill(2) on the child's own process id.
-        assert_eq!(unsafe { libc::kill(child.id() as libc::pid_t, signal) }, 0);
-        let start = Instant::now();
-        let status = loop {
-            if let Some(status) = child.try_wait().unwrap() {
-                break status;
-            }
-            assert!(start.elapsed() < PATIENCE, "signal {signal}: inspect did not end");
-            std::thread::sleep(Duration::from_millis(5));
-        };
+        let (status, _) = signal_and_wait(&mut child, signal, &format!("signal {signal}: inspect"));
         assert_eq!(status.code(), Some(130), "signal {signal}: {status:?}");
     }
 }
@@ -736,17 +746,7 @@ fn sigterm_ends_a_preview_and_a_book_picture_with_130_and_no_file() {
             .spawn()
             .unwrap();
         std::thread::sleep(Duration::from_millis(800));
-        // SAFETY: kill(2) on the child's own process id.
-        assert_eq!(unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGTERM) }, 0);
-        let start = Instant::now();
-        let status = loop {
-            if let Some(status) = child.try_wait().unwrap() {
-                break status;
-            }
-            assert!(start.elapsed() < PATIENCE, "{args:?} did not end");
-            std::thread::sleep(Duration::from_millis(5));
-        };
-        let waited = start.elapsed();
+        let (status, waited) = signal_and_wait(&mut child, libc::SIGTERM, &format!("{args:?}"));
         assert_eq!(status.code(), Some(130), "{args:?}: {status:?}");
         assert!(waited < Duration::from_secs(3), "{args:?} went on for {waited:?}");
         let left: Vec<_> = std::fs::read_dir(dir.path())

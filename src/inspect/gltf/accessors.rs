@@ -157,14 +157,9 @@ impl Asset<'_> {
     /// [`Asset::locate`]'s checks and the memory budget's.
     pub(super) fn read(&self, i: usize, want: Type, what: &str, fixed: bool) -> Fallible<Vec<f64>> {
         let fail = |m: InspectError| m.within(format_args!("{what}: accessor {i}"));
-        let Located {
-            acc,
-            ct,
-            dims,
-            count,
-            source,
-            zero_filled,
-        } = self.locate(i, want, what, fixed)?;
+        let located = self.locate(i, want, what, fixed)?;
+        let (acc, ct, dims, count) = (located.acc, located.ct, located.dims, located.count);
+        let (source, zero_filled) = (located.source, located.zero_filled);
         // The values, as `f64`, before they are allocated: a byte of data may become 8.
         measure::check_bytes(
             (count as u64).saturating_mul(dims as u64).saturating_mul(8),
