@@ -41,27 +41,9 @@ fn run_with(args: &[&str], cwd: &Path, stdout: Option<Stdio>) -> Outcome {
         .stderr(Stdio::piped())
         .spawn()
         .expect("run pagecurl");
-    let drain = |mut pipe: Box<dyn std::io::Read + Send>| {
-        std::thread::spawn(move || {
-            let mut bytes = Vec::new();
-            let _ = pipe.read_to_end(&mut bytes);
-            bytes
-        })
-    };
-    let out = capture.then(|| drain(Box::new(child.stdout.take().unwrap())));
-    let err = drain(Box::new(child.stderr.take().unwrap()));
-    let start = Instant::now();
-    let status = loop {
-        if let Some(status) = child.try_wait().unwrap() {
-            break status;
-        }
-        if start.elapsed() > PATIENCE {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!("pagecurl {args:?} had not ended after {PATIENCE:?}: killed");
-        }
-        std::thread::sleep(Duration::from_millis(5));
-    };
+    let out = capture.then(|| common::drain(child.stdout.take().unwrap()));
+    let err = common::drain(child.stderr.take().unwrap());
+    let status = common::wait_bounded(&mut child, PATIENCE, &format_args!("pagecurl {args:?}"));
     Outcome {
         status,
         stdout: out.map(|t| t.join().unwrap()).unwrap_or_default(),
@@ -650,13 +632,8 @@ fn signal_and_wait(
     // SAFETY: kill(2) on the child's own process id.
     assert_eq!(unsafe { libc::kill(child.id() as libc::pid_t, signal) }, 0);
     let start = Instant::now();
-    loop {
-        if let Some(status) = child.try_wait().unwrap() {
-            return (status, start.elapsed());
-        }
-        assert!(start.elapsed() < PATIENCE, "{what} did not end");
-        std::thread::sleep(Duration::from_millis(5));
-    }
+    let status = common::wait_bounded(child, PATIENCE, &what);
+    (status, start.elapsed())
 }
 
 #[test]

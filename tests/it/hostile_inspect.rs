@@ -14,11 +14,10 @@
 
 use crate::common::temp_dir;
 use serde_json::{Value, json};
-use std::io::Read as _;
 use std::os::unix::process::CommandExt as _;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitStatus, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 /// The address space an inspect may take: 1.5 GiB, the target for every case.
 const MEMORY: u64 = 3 << 29;
@@ -85,31 +84,16 @@ fn spawn(args: &[&str], cwd: &Path) -> std::process::Child {
 
 /// Waits for `child` (killing it and failing after [`PATIENCE`]) and collects what it printed.
 fn finish(mut child: std::process::Child, what: &str) -> Outcome {
-    let drain = |mut pipe: Box<dyn std::io::Read + Send>| {
-        std::thread::spawn(move || {
-            let mut bytes = Vec::new();
-            let _ = pipe.read_to_end(&mut bytes);
-            String::from_utf8_lossy(&bytes).into_owned()
-        })
-    };
-    let out = drain(Box::new(child.stdout.take().expect("stdout")));
-    let err = drain(Box::new(child.stderr.take().expect("stderr")));
-    let start = Instant::now();
-    let status = loop {
-        if let Some(status) = child.try_wait().expect("wait") {
-            break status;
-        }
-        if start.elapsed() > PATIENCE {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!("inspect {what} had not ended after {PATIENCE:?}: killed");
-        }
-        std::thread::sleep(Duration::from_millis(10));
+    let out = crate::common::drain(child.stdout.take().expect("stdout"));
+    let err = crate::common::drain(child.stderr.take().expect("stderr"));
+    let status = crate::common::wait_bounded(&mut child, PATIENCE, &format_args!("inspect {what}"));
+    let text = |t: std::thread::JoinHandle<Vec<u8>>| {
+        String::from_utf8_lossy(&t.join().expect("output")).into_owned()
     };
     Outcome {
         status,
-        stdout: out.join().expect("stdout"),
-        stderr: err.join().expect("stderr"),
+        stdout: text(out),
+        stderr: text(err),
     }
 }
 

@@ -859,7 +859,6 @@ pub fn run_bounded(
     cwd: &Path,
     patience: std::time::Duration,
 ) -> (std::process::ExitStatus, String, String) {
-    use std::io::Read as _;
     use std::process::Stdio;
     let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_pagecurl"))
         .args(args)
@@ -869,28 +868,42 @@ pub fn run_bounded(
         .stderr(Stdio::piped())
         .spawn()
         .expect("run pagecurl");
-    let drain = |mut pipe: Box<dyn std::io::Read + Send>| {
-        std::thread::spawn(move || {
-            let mut bytes = Vec::new();
-            let _ = pipe.read_to_end(&mut bytes);
-            String::from_utf8_lossy(&bytes).into_owned()
-        })
-    };
-    let out = drain(Box::new(child.stdout.take().unwrap()));
-    let err = drain(Box::new(child.stderr.take().unwrap()));
+    let out = drain(child.stdout.take().unwrap());
+    let err = drain(child.stderr.take().unwrap());
+    let status = wait_bounded(&mut child, patience, &format_args!("pagecurl {args:?}"));
+    let text = |t: std::thread::JoinHandle<Vec<u8>>| String::from_utf8_lossy(&t.join().unwrap()).into_owned();
+    (status, text(out), text(err))
+}
+
+/// Reads `pipe` to its end on a thread of its own (so that a child filling one pipe never
+/// waits on the other): its bytes, once joined.
+pub fn drain(mut pipe: impl std::io::Read + Send + 'static) -> std::thread::JoinHandle<Vec<u8>> {
+    std::thread::spawn(move || {
+        let mut bytes = Vec::new();
+        let _ = pipe.read_to_end(&mut bytes);
+        bytes
+    })
+}
+
+/// Waits for `child` to end: its status. If it has not ended after `patience`, it is killed
+/// and the test fails, naming it `what`.
+pub fn wait_bounded(
+    child: &mut std::process::Child,
+    patience: std::time::Duration,
+    what: &dyn std::fmt::Display,
+) -> std::process::ExitStatus {
     let start = std::time::Instant::now();
-    let status = loop {
+    loop {
         if let Some(status) = child.try_wait().unwrap() {
-            break status;
+            return status;
         }
         if start.elapsed() > patience {
             let _ = child.kill();
             let _ = child.wait();
-            panic!("pagecurl {args:?} had not ended after {patience:?}: killed");
+            panic!("{what} had not ended after {patience:?}: killed");
         }
         std::thread::sleep(std::time::Duration::from_millis(5));
-    };
-    (status, out.join().unwrap(), err.join().unwrap())
+    }
 }
 
 // ---------------------------------------------------------------------------------------------
