@@ -242,22 +242,7 @@ impl Book {
             self.bin.push(0);
         }
         self.root["buffers"][0]["byteLength"] = json!(self.bin.len());
-        let mut json = serde_json::to_vec(&self.root).unwrap();
-        while !json.len().is_multiple_of(4) {
-            json.push(b' ');
-        }
-        let total = 12 + 8 + json.len() + 8 + self.bin.len();
-        let mut out = Vec::with_capacity(total);
-        out.extend_from_slice(b"glTF");
-        out.extend_from_slice(&2u32.to_le_bytes());
-        out.extend_from_slice(&(total as u32).to_le_bytes());
-        out.extend_from_slice(&(json.len() as u32).to_le_bytes());
-        out.extend_from_slice(b"JSON");
-        out.extend_from_slice(&json);
-        out.extend_from_slice(&(self.bin.len() as u32).to_le_bytes());
-        out.extend_from_slice(b"BIN\0");
-        out.extend_from_slice(&self.bin);
-        std::fs::write(path, out).unwrap();
+        std::fs::write(path, crate::common::glb_bytes(&self.root, &self.bin)).unwrap();
     }
 }
 

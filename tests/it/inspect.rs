@@ -4,7 +4,7 @@
 use crate::common;
 
 use base64::Engine as _;
-use common::{Rng, mutate, sheet, temp_dir};
+use common::{Rng, glb_bytes, glb_raw, mutate, sheet, temp_dir};
 use pagecurl::inspect::{Report, inspect};
 use pagecurl::{Error, Options};
 use serde_json::{Value, json};
@@ -261,35 +261,6 @@ fn write_gltf(path: &Path, mut root: Value, bin: &[u8]) {
     let data = base64::engine::general_purpose::STANDARD.encode(bin);
     root["buffers"][0]["uri"] = json!(format!("data:application/octet-stream;base64,{data}"));
     std::fs::write(path, serde_json::to_vec_pretty(&root).unwrap()).unwrap();
-}
-
-/// GLB bytes: header, JSON chunk (space-padded), BIN chunk (zero-padded).
-fn glb_bytes(root: &Value, bin: &[u8]) -> Vec<u8> {
-    glb_raw(&serde_json::to_vec(root).unwrap(), bin)
-}
-
-/// GLB bytes around any JSON text.
-fn glb_raw(json: &[u8], bin: &[u8]) -> Vec<u8> {
-    let mut json = json.to_vec();
-    while !json.len().is_multiple_of(4) {
-        json.push(b' ');
-    }
-    let mut bin = bin.to_vec();
-    while !bin.len().is_multiple_of(4) {
-        bin.push(0);
-    }
-    let total = 12 + 8 + json.len() + 8 + bin.len();
-    let mut out = Vec::with_capacity(total);
-    out.extend_from_slice(b"glTF");
-    out.extend_from_slice(&2u32.to_le_bytes());
-    out.extend_from_slice(&(total as u32).to_le_bytes());
-    out.extend_from_slice(&(json.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"JSON");
-    out.extend_from_slice(&json);
-    out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"BIN\0");
-    out.extend_from_slice(&bin);
-    out
 }
 
 /// How target 0's POSITION delta (vertex 1 moves by +1 in x) and target 1's (vertex 2 moves
