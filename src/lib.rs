@@ -75,6 +75,6 @@ pub use crate::model::frame::{FrameBuf, FrameMetrics};
 pub use crate::model::mesh::{Direction, MeshLayout, MeshSize, Orientation, Part, Placement};
 pub use crate::motion::sample::{Animation, FrameInfo};
 pub use crate::options::opt::{Message, Names, Opt};
-pub use crate::options::{DEFAULT_THICKNESS_M, Interpolation, Keys, Options, Timing};
+pub use crate::options::{DEFAULT_THICKNESS_M, Interpolation, Keys, Options, Targets, Timing};
 pub use crate::page::{Grid, PAPERS, Page, PageSize, Paper};
 pub use crate::turn::Turn;

@@ -258,6 +258,35 @@ pub(crate) struct CompressArg {
     pub(crate) compress: bool,
 }
 
+/// How a page's glTF keys are stored as morph targets.
+#[derive(Args)]
+pub(crate) struct TargetsArg {
+    /// How glTF keys are stored as morph targets [default: basis]. basis: a few targets
+    /// (the keys' principal directions, each key a mix of them, weights in 0 to 1), for LINEAR
+    /// keys placed for the bound, uncompressed (elsewhere, and where no basis of at most 48
+    /// targets keeps within the bound, one target a key); keys: one target a key, key k
+    /// showing target k alone (one-hot weights). glTF output only.
+    #[arg(long, value_enum)]
+    pub(crate) targets: Option<TargetsValue>,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+pub(crate) enum TargetsValue {
+    /// A few targets, each key a mix of them.
+    Basis,
+    /// One target a key, one-hot weights.
+    Keys,
+}
+
+impl From<TargetsValue> for pagecurl::Targets {
+    fn from(arg: TargetsValue) -> Self {
+        match arg {
+            TargetsValue::Basis => pagecurl::Targets::Basis,
+            TargetsValue::Keys => pagecurl::Targets::Keys,
+        }
+    }
+}
+
 /// A picture's camera and size.
 #[derive(Args)]
 pub(crate) struct PictureArgs {
@@ -426,6 +455,9 @@ mod tests {
         }
         for (name, value) in names::<OrientationArg, _>(From::from) {
             assert_eq!(name.parse::<pagecurl::Orientation>(), Ok(value), "{name}");
+            assert_eq!(value.name(), name);
+        }
+        for (name, value) in names::<TargetsValue, pagecurl::Targets>(From::from) {
             assert_eq!(value.name(), name);
         }
         for (name, value) in names::<InterpolationArg, Interpolation>(From::from) {

@@ -1,6 +1,6 @@
 //! `pagecurl export`: one page's turn as glTF, an OBJ sequence or a point cache.
 
-use super::args::{CompressArg, KeysArgs, Output, PageTurnArgs, Quiet};
+use super::args::{CompressArg, KeysArgs, Output, PageTurnArgs, Quiet, TargetsArg};
 use super::report::{self, report};
 use super::signals::{Progress, interrupt_flag};
 use clap::Args;
@@ -22,6 +22,9 @@ pub(crate) struct ExportArgs {
     compress: CompressArg,
 
     #[command(flatten)]
+    targets: TargetsArg,
+
+    #[command(flatten)]
     quiet: Quiet,
 }
 
@@ -31,6 +34,7 @@ pub(crate) fn run(args: &ExportArgs) -> ExitCode {
         (Opt::Interpolation, args.turn.interpolation.get().is_some()),
         (Opt::MaxError, args.keys.max_error.is_some()),
         (Opt::MaxTargets, args.keys.max_targets.is_some()),
+        (Opt::Targets, args.targets.targets.is_some()),
     ];
     if let Ok(format) = Format::from_path(output)
         && !format.plays()
@@ -70,6 +74,9 @@ impl ExportArgs {
     fn options(&self) -> Result<Options, Error> {
         let mut options = self.turn.options()?;
         options.compress = self.compress.compress;
+        if let Some(targets) = self.targets.targets {
+            options.targets = targets.into();
+        }
         let even = self.turn.timing.timing().is_even();
         let fit = [
             (Opt::MaxError, self.keys.max_error.is_some()),

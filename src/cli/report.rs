@@ -243,7 +243,13 @@ pub(crate) fn export_line(options: &pagecurl::Options, summary: &pagecurl::Summa
         format!("edge error {}", short_sci(m.max_edge_error))
     };
     let counts = match summary.playback {
-        Some(_) => format!("{} keys ({} morph targets)", summary.frames, summary.frames - 1),
+        Some(_) => {
+            let targets = summary.targets.unwrap_or(summary.frames - 1);
+            match summary.basis {
+                true => format!("{} keys on {targets} morph targets (a basis)", summary.frames),
+                false => format!("{} keys ({targets} morph targets)", summary.frames),
+            }
+        }
         None => format!("{} frames", summary.frames),
     };
     // A compressed file's figures are measured on its positions as a reader decodes them.

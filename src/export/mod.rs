@@ -50,6 +50,12 @@ pub struct Summary {
     /// What glTF playback shows between keys, with the file's interpolation, against the
     /// exact turn (see [`Options::playback_error`]); none for formats without playback.
     pub playback: Option<crate::playback::PlaybackError>,
+    /// The morph targets of a glTF export: one a key but the first, or fewer on a basis
+    /// ([`Summary::basis`]); none for other formats.
+    pub targets: Option<usize>,
+    /// Whether the glTF export stores its keys on a basis of targets
+    /// ([`crate::Targets::Basis`]), each key a mix of them, rather than one target a key.
+    pub basis: bool,
 }
 
 impl Summary {
@@ -74,6 +80,8 @@ impl Summary {
                 .reduce(FrameMetrics::worst)
                 .expect("at least two frames"),
             playback: None,
+            targets: None,
+            basis: false,
         }
     }
 }
@@ -112,6 +120,8 @@ pub(crate) struct Scene<'a> {
     pub(crate) images: Vec<images::Image>,
     /// How frames are batched within the memory budget.
     pub(crate) batches: memory::Plan,
+    /// The keys' basis of morph targets, for a glTF export that stores them so.
+    pub(crate) basis: Option<gltf::basis::Basis>,
 }
 
 impl Scene<'_> {
@@ -161,7 +171,16 @@ fn start<'a>(
         check_outputs(path, &files, &options.inputs())?;
         control.check().map_err(cancelled)?;
     }
-    let animation = if placed {
+    let mut basis = None;
+    let animation = if placed && options.basis_applies() {
+        match fit_basis(options, &size, control)? {
+            Some((animation, fitted)) => {
+                basis = Some(fitted);
+                animation
+            }
+            None => options.keyed_animation_stopping(control.cancel)?,
+        }
+    } else if placed {
         options.keyed_animation_stopping(control.cancel)?
     } else {
         options.animation()?
@@ -178,7 +197,43 @@ fn start<'a>(
         options,
         images,
         batches,
+        basis,
     })
+}
+
+/// Keys placed closer than the bound and the basis of targets that carries them within it
+/// ([`gltf::basis`]), or `None` where there are none (one target a key then).
+fn fit_basis(
+    options: &Options,
+    size: &MeshSize,
+    control: &Control,
+) -> Result<Option<(crate::Animation, gltf::basis::Basis)>> {
+    use gltf::basis::{KEY_SHARE, MOST_KEYS, fit, fits};
+    let Some(animation) = options.basis_animation(control.cancel, KEY_SHARE, MOST_KEYS)? else {
+        return Ok(None);
+    };
+    if !fits(animation.frames().len(), size.vertices) {
+        return Ok(None);
+    }
+    let crate::Keys::Fit {
+        max_error,
+        max_targets,
+    } = options.keys
+    else {
+        return Ok(None);
+    };
+    let stretch = animation.bound().expect("keys placed for a bound");
+    let bound = crate::keying::Bound {
+        stretch,
+        position: max_error.unwrap_or(crate::keying::Bound::default().position),
+    };
+    let source = frames::Source::new(&animation, options);
+    let fitted = fit(&source, bound, control)?;
+    // A basis that needs more targets than allowed leaves the keys to one target each (and
+    // so to the refusal that names what the most targets reach).
+    Ok(fitted
+        .filter(|b| b.targets.len() <= max_targets)
+        .map(|b| (animation, b)))
 }
 
 /// Every file an export of `format` to `path` writes (`frames` evenly spaced frames, for an

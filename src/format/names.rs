@@ -37,6 +37,9 @@ pub(crate) const BOOK_SCENE: &str = "book scene";
 pub(crate) const PAGE: &str = "page";
 /// A page's one clip.
 pub(crate) const PAGE_CLIP: &str = "turn";
+/// The prefix of a basis target's name (`basis_01`, `basis_01_neg`, …): a direction of the
+/// keys' shapes rather than one key.
+pub(crate) const BASIS: &str = "basis_";
 /// The book's node at the axle, holding the leaves' pivots.
 pub(crate) const TEXT_BLOCK: &str = "text block";
 /// The covers' plain material: `cloth cover` for hard boards, `card cover` for soft card

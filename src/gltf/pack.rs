@@ -321,7 +321,11 @@ pub(crate) fn exact(data: &[u8], mode: Mode, stride: usize) -> Compressed {
 /// The keyframe metrics of the decoded positions `shown` (mesh order, output coordinates),
 /// at curl parameters `params`: measured as the exact frame's are
 /// ([`crate::export::frames`]), in the page frame.
-fn decoded_metrics(layout: &MeshLayout, shown: &[Vec3], params: crate::curl::CurlParams) -> FrameMetrics {
+pub(crate) fn decoded_metrics(
+    layout: &MeshLayout,
+    shown: &[Vec3],
+    params: crate::curl::CurlParams,
+) -> FrameMetrics {
     let page = layout.page();
     let g = page.grid_vertex_count();
     let thick = layout.half_thickness() > 0.0;

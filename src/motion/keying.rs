@@ -210,6 +210,31 @@ pub(crate) fn fit(
     }
 }
 
+/// Keys within `share` of the bound `max_error` gives (see [`fit`]), at most `max_keys` of
+/// them, and that bound; `None` where none are (the bound so cut is at or below the grid's
+/// chord error, or needs more keys), or once `stop` is raised. For a file whose keys are
+/// stored with an error of their own, which takes the rest of the bound.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn fit_within_share(
+    page: &Page,
+    params: impl Fn(f64) -> CurlParams + Copy + Sync,
+    duration: f64,
+    blend: Blend,
+    max_error: Option<f64>,
+    share: f64,
+    max_keys: usize,
+    stop: Option<&AtomicBool>,
+) -> Option<(Vec<f64>, Bound)> {
+    let bound = bound_stopping(page, params, duration, max_error, stop);
+    let closer = Bound {
+        stretch: share * bound.stretch,
+        position: share * bound.position,
+    };
+    let keys = place(page, params, duration, blend, closer, max_keys, stop).ok()?;
+    let stopped = stop.is_some_and(|s| s.load(Ordering::Relaxed));
+    (!stopped).then_some((keys, bound))
+}
+
 /// The refusal of a bound that keys cannot meet, naming what would be met.
 fn fit_error(e: &KeyingError, max_error: f64, max_targets: usize, what: Fitted) -> crate::Error {
     use crate::Opt;

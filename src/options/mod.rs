@@ -102,6 +102,32 @@ impl Default for Keys {
     }
 }
 
+/// How a glTF export stores its keys as morph targets.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Targets {
+    /// A few targets for all the keys where that applies (the keys' principal directions,
+    /// each key a mix of them; see [`Options::basis_applies`]), one target a key elsewhere.
+    /// The default: the default page takes 18 targets and 1.2 MB instead of 85 and 4.9 MB,
+    /// within the same playback bound.
+    #[default]
+    Basis,
+    /// One target a key, whose weights are one-hot: at key k, target k alone, with weight 1
+    /// (none at the first key, the base shape).
+    Keys,
+}
+
+impl Targets {
+    /// The name `--targets` takes: basis or keys.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Targets::Basis => "basis",
+            Targets::Keys => "keys",
+        }
+    }
+}
+
 /// The default page thickness in metres: 0.1 mm, common 80 g/m² office and book paper.
 pub const DEFAULT_THICKNESS_M: f64 = 1e-4;
 
@@ -151,6 +177,8 @@ pub struct Options {
     /// reported is that of the file as decoded. glTF only: other formats refuse it. Default:
     /// false.
     pub compress: bool,
+    /// How a glTF export stores its keys as morph targets. Default: [`Targets::Basis`].
+    pub targets: Targets,
 }
 
 impl Default for Options {
@@ -170,6 +198,7 @@ impl Default for Options {
             front_image: None,
             back_image: None,
             compress: false,
+            targets: Targets::default(),
         }
     }
 }
@@ -212,6 +241,18 @@ impl Options {
         matches!(self.keys, Keys::Fit { .. }) && self.interpolation != Interpolation::Step
     }
 
+    /// Whether a glTF export with these options stores its keys on a basis of a few
+    /// targets ([`Targets::Basis`]): with keys placed for `LINEAR` playback, uncompressed.
+    /// (It then takes one target a key if no basis of at most 48 targets keeps within the
+    /// bound, or if the keys are too many to fit one to.)
+    #[must_use]
+    pub fn basis_applies(&self) -> bool {
+        self.targets == Targets::Basis
+            && self.interpolation == Interpolation::Linear
+            && !self.compress
+            && self.places_keys()
+    }
+
     /// Validates the options and samples the turn they describe at the keys a glTF export
     /// writes: placed as [`Options::keys`] says for the interpolation, or evenly spaced.
     pub fn keyed_animation(&self) -> Result<Animation> {
@@ -224,15 +265,38 @@ impl Options {
         &self,
         stop: Option<&std::sync::atomic::AtomicBool>,
     ) -> Result<Animation> {
+        Ok(self
+            .placed_animation(stop, None)?
+            .expect("keys placed for the whole bound"))
+    }
+
+    /// The keys of a file that stores them on a basis ([`Options::basis_applies`]): placed
+    /// within `share` of the bound, at most `max_keys`, recorded as placed for the whole
+    /// bound; `None` if no keys that many meet it.
+    pub(crate) fn basis_animation(
+        &self,
+        stop: Option<&std::sync::atomic::AtomicBool>,
+        share: f64,
+        max_keys: usize,
+    ) -> Result<Option<Animation>> {
+        self.placed_animation(stop, Some((share, max_keys)))
+    }
+
+    /// [`Options::keyed_animation_stopping`], or with `closer`, [`Options::basis_animation`].
+    fn placed_animation(
+        &self,
+        stop: Option<&std::sync::atomic::AtomicBool>,
+        closer: Option<(f64, usize)>,
+    ) -> Result<Option<Animation>> {
         let Keys::Fit {
             max_error,
             max_targets,
         } = self.keys
         else {
-            return self.animation();
+            return self.animation().map(Some);
         };
         if !self.places_keys() {
-            return self.animation();
+            return self.animation().map(Some);
         }
         check_fit(max_error, max_targets)?;
         let page = Page::new(self.size, self.grid)?;
@@ -243,6 +307,22 @@ impl Options {
         let turn = &self.turn;
         let params = move |u: f64| turn.params(if reverse { 1.0 - u } else { u }, size);
         let blend = self.interpolation.blend();
+        if let Some((share, max_keys)) = closer {
+            let duration = self.duration();
+            let placed = crate::keying::fit_within_share(
+                &page, params, duration, blend, max_error, share, max_keys, stop,
+            );
+            if stop.is_some_and(|s| s.load(std::sync::atomic::Ordering::Relaxed)) {
+                return Err(crate::Error::Cancelled);
+            }
+            let Some((keys, bound)) = placed else {
+                return Ok(None);
+            };
+            let animation =
+                Animation::keyed(page, &self.turn, &keys, duration, self.reverse)?.placed_for(bound.stretch);
+            self.check_thickness(&animation)?;
+            return Ok(Some(animation));
+        }
         let (keys, bound) = crate::keying::fit(
             &page,
             params,
@@ -256,7 +336,7 @@ impl Options {
         let animation = Animation::keyed(page, &self.turn, &keys, self.duration(), self.reverse)?
             .placed_for(bound.stretch);
         self.check_thickness(&animation)?;
-        Ok(animation)
+        Ok(Some(animation))
     }
 
     /// What glTF playback of `animation`'s frames as keys shows with these options'

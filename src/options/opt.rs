@@ -79,6 +79,8 @@ options! {
     MaxTargets = "max-targets",
     /// Compressed glTF ([`crate::Options::compress`]).
     Compress = "compress",
+    /// How glTF keys are stored as morph targets ([`crate::Options::targets`]).
+    Targets = "targets",
     /// A picture's camera ([`crate::preview::View`]).
     View = "view",
     /// Pictures on a contact sheet ([`crate::preview::Preview::shots`]).

@@ -57,14 +57,39 @@ impl Buffer for Prepared<'_> {
             // Stored as they are, every target is in this one view (see
             // [`super::views::targets_per_view`]).
             Content::Targets { first, count } => {
-                debug_assert_eq!((first, count), (0, self.plan.frames - 1));
-                self.write_targets(w, control)
+                debug_assert_eq!((first, count), (0, self.plan.targets));
+                match self.basis {
+                    Some(basis) => self.write_basis(&basis.targets, w, control),
+                    None => self.write_targets(w, control),
+                }
             }
         }
     }
 }
 
 impl Prepared<'_> {
+    /// A basis's targets (each POSITION then NORMAL deltas for every vertex), as stored.
+    fn write_basis(&self, targets: &[Vec<Vec3>], w: &mut dyn Write, control: &Control) -> io::Result<()> {
+        for target in targets {
+            control.check()?;
+            self.write_target(target, w)?;
+        }
+        Ok(())
+    }
+
+    /// One target's deltas (POSITION for every vertex, then NORMAL) as the view stores them.
+    fn write_target(&self, target: &[Vec3], w: &mut dyn Write) -> io::Result<()> {
+        let verts = self.plan.vertices;
+        match self.plan.shared_face {
+            // The front face's position deltas alone, then every normal delta.
+            Some(g) => {
+                write_vec3s(w, &target[..g])?;
+                write_vec3s(w, &target[verts..])
+            }
+            None => write_vec3s(w, target),
+        }
+    }
+
     /// Every morph target, POSITION then NORMAL deltas from the base, key after key (the
     /// first key is the base: it has none): the second pass over the frames.
     fn write_targets(&self, w: &mut dyn Write, control: &Control) -> io::Result<()> {
@@ -96,14 +121,7 @@ impl Prepared<'_> {
             },
             |_, target| {
                 control.tick(&done, 2 * frames as u64)?;
-                match self.plan.shared_face {
-                    // The front face's position deltas alone, then every normal delta.
-                    Some(g) => {
-                        write_vec3s(w, &target[..g])?;
-                        write_vec3s(w, &target[verts..])?;
-                    }
-                    None => write_vec3s(w, &target)?,
-                }
+                self.write_target(&target, w)?;
                 pool.lock().unwrap_or_else(|e| e.into_inner()).push(target);
                 Ok(())
             },

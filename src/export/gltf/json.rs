@@ -210,7 +210,7 @@ fn root(plan: &PagePlan, d: Described) -> json::Root {
     let mesh = root.push(json::Mesh {
         name: Some(names::PAGE.into()),
         primitives,
-        weights: Some(vec![0.0; frames - 1]),
+        weights: Some(vec![0.0; plan.targets]),
         extensions: None,
         extras: Some(crate::gltf::json::extras(&d.extras)),
     });

@@ -25,6 +25,7 @@
 //! runs the first pass, packs the views under `--compress` and puts the files in place
 //! through the layer.
 
+pub(crate) mod basis;
 mod bin;
 mod json;
 mod views;
@@ -74,7 +75,7 @@ pub(crate) fn estimated_bytes(size: &MeshSize, frames: usize, compress: bool) ->
     let weights = Stored::at_most(frames);
     let bound = |_, layout: meshopt::Layout| layout.bound();
     let compressed = compress.then_some(&bound as views::CompressedLen);
-    let bin = PagePlan::new(size, frames, weights, &[], compressed).len();
+    let bin = PagePlan::new(size, frames, frames - 1, weights, &[], compressed).len();
     crate::gltf::glb::len((64 << 10) + JSON_PER_FRAME * frames as u64, bin)
 }
 
@@ -100,7 +101,7 @@ pub(crate) fn needs(size: &MeshSize, frames: usize, compress: bool) -> Needs {
     }
     let weights = Stored::at_most(frames);
     let bound = |_, layout: meshopt::Layout| layout.bound();
-    let held = PagePlan::new(size, frames, weights, &[], Some(&bound)).len();
+    let held = PagePlan::new(size, frames, frames - 1, weights, &[], Some(&bound)).len();
     // The targets of one view, gathered before they are packed.
     let points = views::shared_face(size).unwrap_or(size.vertices);
     let gathered = views::target_bytes(points, size.vertices).max(views::TARGET_VIEW_BYTES);
@@ -129,6 +130,8 @@ pub(crate) struct Prepared<'a> {
     batches: Plan,
     /// Under `--compress`, every view's bitstream.
     packed: Option<Packed>,
+    /// The targets, when the keys are stored on a basis of them (else one a key).
+    basis: Option<&'a basis::Basis>,
 }
 
 /// What the first pass over the frames finds.
@@ -252,10 +255,14 @@ fn prepare<'a>(scene: &'a Scene, companions: Option<&Companions>, control: &Cont
         .iter()
         .map(|f| f64::from(key_time(f.time)))
         .collect();
-    let weights = Weights::new(&times, options.interpolation);
+    let weights = match &scene.basis {
+        Some(b) => Weights::of_keys(&b.weights),
+        None => Weights::new(&times, options.interpolation),
+    };
+    let targets = scene.basis.as_ref().map_or(frames - 1, |b| b.targets.len());
     let size = source.layout.size();
     let shared_face = views::shared_face(&size);
-    let packer = options.compress.then(|| {
+    let packer = (options.compress && scene.basis.is_none()).then(|| {
         let page = animation.page();
         let bound = animation
             .bound()
@@ -263,16 +270,29 @@ fn prepare<'a>(scene: &'a Scene, companions: Option<&Companions>, control: &Cont
         let exponent = pack::position_exponent(page, options.thickness, bound);
         Packer::new(&source.layout, shared_face, exponent, &base)
     });
-    let mut keyed = options.keyed(animation).stopping_on(control.cancel);
-    let pass = first_pass(
-        &source,
-        &base,
-        batches,
-        control,
-        packer.as_ref().map(|p| &p.0),
-        &mut keyed,
-    )?;
-    let playback = keyed.playback_error(options.interpolation.blend());
+    let (pass, playback) = match &scene.basis {
+        // The basis measured its keys as stored, and their playback.
+        Some(b) => (
+            FirstPass {
+                metrics: b.metrics.clone(),
+                target_bounds: b.bounds.clone(),
+                targets: Vec::new(),
+            },
+            b.playback,
+        ),
+        None => {
+            let mut keyed = options.keyed(animation).stopping_on(control.cancel);
+            let pass = first_pass(
+                &source,
+                &base,
+                batches,
+                control,
+                packer.as_ref().map(|p| &p.0),
+                &mut keyed,
+            )?;
+            (pass, keyed.playback_error(options.interpolation.blend()))
+        }
+    };
     // Cut short by a cancellation, the figure is of no use.
     control.check().map_err(|e| io_error_at(None, e))?;
     let (packed, base_bounds) = match packer {
@@ -292,7 +312,11 @@ fn prepare<'a>(scene: &'a Scene, companions: Option<&Companions>, control: &Cont
         c.bytes.len() as u64
     };
     let compressed = packed.is_some().then_some(&stored as views::CompressedLen);
-    let plan = PagePlan::new(&size, frames, weights.stored(), &embedded, compressed);
+    let plan = PagePlan::new(&size, frames, targets, weights.stored(), &embedded, compressed);
+    let target_names = match &scene.basis {
+        Some(b) => b.names.clone(),
+        None => names::target_names(frames - 1, frames),
+    };
     let described = Described {
         base_bounds,
         target_bounds: pass.target_bounds,
@@ -302,7 +326,7 @@ fn prepare<'a>(scene: &'a Scene, companions: Option<&Companions>, control: &Cont
         last_time: key_time(animation.frames().last().expect("frames").time),
         interpolation: options.interpolation,
         extras: MeshExtras {
-            target_names: names::target_names(frames - 1, frames),
+            target_names,
             pagecurl: sidecar(&source, &pass.metrics, None, Some(&playback)),
         },
     };
@@ -318,6 +342,7 @@ fn prepare<'a>(scene: &'a Scene, companions: Option<&Companions>, control: &Cont
         weights,
         batches,
         packed,
+        basis: scene.basis.as_ref(),
     })
 }
 
@@ -385,6 +410,8 @@ impl Prepared<'_> {
     fn summary(&self, format: Format, bytes: u64, files: Vec<std::path::PathBuf>) -> Summary {
         let mut summary = Summary::new(format, &self.source, bytes, files, &self.metrics);
         summary.playback = Some(self.playback);
+        summary.targets = Some(self.plan.targets);
+        summary.basis = self.basis.is_some();
         summary
     }
 

@@ -180,6 +180,8 @@ pub(super) struct PagePlan {
     pub(super) vertices: usize,
     /// Keys: the base shape and one morph target for each of the others.
     pub(super) frames: usize,
+    /// Morph targets: one a key but the first, or those of a basis.
+    pub(super) targets: usize,
     /// For a bare sheet, whose two faces lie at the same places: the vertices of one face.
     /// Then positions and position deltas are stored for the front face only, and the back
     /// face's primitive shares them (its normals and UVs are its own, in the second half of
@@ -188,13 +190,15 @@ pub(super) struct PagePlan {
 }
 
 impl PagePlan {
-    /// The layout for a mesh of `size` over `frames` keys whose weights are stored as
+    /// The layout for a mesh of `size` over `frames` keys and `targets` morph targets (one a
+    /// key but the first, or a basis's) whose weights are stored as
     /// `weights` says, with images of `images` bytes embedded after the UVs (none for a `.gltf`,
     /// whose images are files of their own); under `--compress`, with every other view
     /// compressed to the bytes `compressed` gives.
     pub(super) fn new(
         size: &MeshSize,
         frames: usize,
+        targets: usize,
         weights: Stored,
         images: &[u64],
         compressed: Option<CompressedLen>,
@@ -220,7 +224,6 @@ impl PagePlan {
             Stored::Dense { .. } => contents.push(Content::Weights),
             Stored::Sparse { .. } => contents.extend([Content::WeightIndices, Content::WeightValues]),
         }
-        let targets = frames - 1;
         let per_view = targets_per_view(
             targets,
             target_bytes(counts.points, counts.vertices),
@@ -263,6 +266,7 @@ impl PagePlan {
             wide_indices: wide,
             vertices: size.vertices,
             frames,
+            targets,
             shared_face,
         }
     }
@@ -308,7 +312,7 @@ mod tests {
     #[test]
     fn dense_weights_take_one_view_and_sparse_ones_two() {
         let views = |weights| {
-            let plan = PagePlan::new(&size(3, 5, 1e-4), 4, weights, &[], None);
+            let plan = PagePlan::new(&size(3, 5, 1e-4), 4, 3, weights, &[], None);
             plan.views()
                 .iter()
                 .filter(|v| {
@@ -338,7 +342,7 @@ mod tests {
             (size(3, 5, 1e-4), vec![5, 8]),
             (size(200, 200, 0.0), vec![1]),
         ] {
-            let plan = PagePlan::new(&size, 4, WEIGHTS, &images, None);
+            let plan = PagePlan::new(&size, 4, 3, WEIGHTS, &images, None);
             let mut end = 0;
             for view in plan.views() {
                 assert_eq!(view.offset, end, "{view:?}");
@@ -364,20 +368,20 @@ mod tests {
     #[test]
     fn indices_widen_past_65535_vertices() {
         // 200 × 200 quads: 2 × 201² = 80802 vertices.
-        let plan = PagePlan::new(&size(200, 200, 0.0), 2, WEIGHTS, &[], None);
+        let plan = PagePlan::new(&size(200, 200, 0.0), 2, 1, WEIGHTS, &[], None);
         assert!(plan.wide_indices);
         let Content::Indices { triangles, .. } = plan.views()[0].content else {
             panic!("indices first")
         };
         assert_eq!(plan.views()[0].bytes, 12 * triangles as u64);
-        assert!(!PagePlan::new(&size(24, 36, 0.0), 2, WEIGHTS, &[], None).wide_indices);
+        assert!(!PagePlan::new(&size(24, 36, 0.0), 2, 1, WEIGHTS, &[], None).wide_indices);
     }
 
     #[test]
     fn compressed_views_have_a_place_in_the_fallback_buffer_and_images_stay_as_they_are() {
         for size in [size(3, 5, 1e-4), size(24, 36, 0.0)] {
             // Every view compresses to 5 bytes but the images (7 and 9 bytes).
-            let plan = PagePlan::new(&size, 4, WEIGHTS, &[7, 9], Some(&|_, _| 5));
+            let plan = PagePlan::new(&size, 4, 3, WEIGHTS, &[7, 9], Some(&|_, _| 5));
             let (mut end, mut fallback) = (0, 0);
             for view in plan.views() {
                 assert_eq!(view.offset, end, "{view:?}");
@@ -412,7 +416,7 @@ mod tests {
             (size(24, 36, 1e-4), 18),
             (size(512, 720, 0.0), 5),
         ] {
-            let plan = PagePlan::new(&size, frames, WEIGHTS, &[], Some(&|_, _| 5));
+            let plan = PagePlan::new(&size, frames, frames - 1, WEIGHTS, &[], Some(&|_, _| 5));
             let points = plan.shared_face.unwrap_or(size.vertices);
             let per_target = target_bytes(points, size.vertices);
             let mut next = 0;

@@ -109,6 +109,19 @@ impl Weights {
         }
     }
 
+    /// The `LINEAR` output of keys whose weights are `rows` (a row a key, a weight a target).
+    pub(super) fn of_keys(rows: &[Vec<f32>]) -> Weights {
+        let targets = rows.first().map_or(0, Vec::len);
+        let entries = (rows.iter().flatten().enumerate())
+            .filter(|(_, w)| **w != 0.0)
+            .map(|(i, &w)| (u32::try_from(i).expect("output fits u32"), w))
+            .collect();
+        Weights {
+            count: rows.len() * targets,
+            entries,
+        }
+    }
+
     /// Whether the indices need 32 bits.
     pub(super) fn wide(&self) -> bool {
         self.count > usize::from(u16::MAX)

@@ -212,7 +212,20 @@ impl Asset<'_> {
         let sequence = animation
             .as_ref()
             .is_some_and(|a| targets > 0 && a.in_order && a.not_one_hot.is_empty() && a.keyframes == targets);
-        let frame_count = if sequence { targets } else { targets + 1 };
+        // An animation most of whose keyframes mix several targets (a basis of targets, as
+        // pagecurl writes by default) shows its keyframes' shapes: its frames are those, each
+        // the base plus the targets its weights give there.
+        let mixed = !sequence
+            && times.sampler.is_some()
+            && animation
+                .as_ref()
+                .is_some_and(|a| targets > 0 && 2 * a.not_one_hot.len() > a.keyframes);
+        let keyframes = times.sampler.as_ref().map_or(0, |s| s.times.len());
+        let frame_count = match (sequence, mixed) {
+            (true, _) => targets,
+            (false, true) => keyframes,
+            (false, false) => targets + 1,
+        };
         let curl = extras
             .as_ref()
             .and_then(|e| e.get("pagecurl"))
@@ -237,13 +250,51 @@ impl Asset<'_> {
                 .is_ok();
         let mut deltas: Vec<Vec<DVec3>> = Vec::new();
         let normals = |n: &[DVec3]| if has_normals { Some(n.to_vec()) } else { None };
-        frames.push(
-            "base".into(),
-            times.base,
-            &g.base,
-            normals(&g.base_normals).as_deref(),
-        );
-        for k in 0..targets {
+        if mixed && keep {
+            let sampler = times.sampler.as_ref().expect("a sampler");
+            self.charge(
+                (targets as u64).saturating_mul(g.total as u64).saturating_mul(24),
+                || "the morph targets' NORMAL deltas, to show the keyframes".into(),
+            )?;
+            let mut normal_deltas: Vec<Vec<DVec3>> = Vec::with_capacity(targets);
+            for k in 0..targets {
+                let (positions, normals) = self.target_frame(&g, k)?;
+                deltas.push(positions.iter().zip(&g.base).map(|(p, b)| *p - *b).collect());
+                normal_deltas.push(
+                    normals
+                        .iter()
+                        .zip(&g.base_normals)
+                        .map(|(p, b)| *p - *b)
+                        .collect(),
+                );
+            }
+            for (k, &time) in sampler.times.iter().enumerate() {
+                let (mut positions, mut normals) = (g.base.clone(), g.base_normals.clone());
+                for (j, w) in sampler.weights(targets, time) {
+                    for (p, d) in positions.iter_mut().zip(&deltas[j]) {
+                        *p += w * *d;
+                    }
+                    for (n, d) in normals.iter_mut().zip(&normal_deltas[j]) {
+                        *n += w * *d;
+                    }
+                }
+                let label = format!("key {k}");
+                frames.push(
+                    label,
+                    Some(time),
+                    &positions,
+                    has_normals.then_some(normals.as_slice()),
+                );
+            }
+        } else {
+            frames.push(
+                "base".into(),
+                times.base,
+                &g.base,
+                normals(&g.base_normals).as_deref(),
+            );
+        }
+        for k in (0..targets).filter(|_| !(mixed && keep)) {
             let (positions, normals) = self.target_frame(&g, k)?;
             let label = match &target_names {
                 Some(names) => names.get(k).cloned().unwrap_or_default(),
@@ -301,6 +352,7 @@ impl Asset<'_> {
             g.sets.len(),
             targets,
             sequence,
+            mixed && keep,
             animation
                 .as_ref()
                 .is_some_and(|a| a.in_order && a.not_one_hot.is_empty() && a.keyframes == targets + 1),
@@ -334,7 +386,7 @@ impl Asset<'_> {
         let curl_frames = curl.map(|c| c.frames).unwrap_or_default();
         // Parameters for every frame (a sequence's, or one per key with the base the first
         // key's) start at frame 0; for the targets alone, at frame 1.
-        let first = usize::from(!sequence && curl_frames.len() != targets + 1);
+        let first = usize::from(!sequence && !(mixed && keep) && curl_frames.len() != targets + 1);
         Ok(parts.finish(path, first, &curl_frames, sequence))
     }
 
@@ -515,6 +567,7 @@ fn source_line(
     sets: usize,
     targets: usize,
     sequence: bool,
+    mixed: bool,
     base_keyed: bool,
 ) -> String {
     let mut source = format!(
@@ -527,7 +580,11 @@ fn source_line(
             if sets == 1 { "" } else { "s" }
         ));
     }
-    if sequence {
+    if mixed {
+        source.push_str(&format!(
+            ", {targets} morph targets mixed by every keyframe (a basis): frame k is keyframe k, the base shape plus the targets its weights give; edge errors are against the base shape"
+        ));
+    } else if sequence {
         source.push_str(&format!(
             ", {targets} morph targets played one per keyframe: frame k is target k; edge errors are against the base shape"
         ));

@@ -58,7 +58,7 @@ impl Sampler {
 
     /// The non-zero weights `(target, weight)` the sampler gives at `time`, for `targets`
     /// targets.
-    fn weights(&self, targets: usize, time: f64) -> Vec<(usize, f64)> {
+    pub(super) fn weights(&self, targets: usize, time: f64) -> Vec<(usize, f64)> {
         blend(
             &self.times,
             &self.outputs,

@@ -1,0 +1,365 @@
+//! A few morph targets for many keys: the key shapes' principal directions.
+//!
+//! With one target a key, a `LINEAR` file of the default page needs 85 targets (4.9 MB): the
+//! chords between neighbouring key shapes shrink the paper, so the keys stand close. But
+//! the shapes of one turn span few directions: the deltas of 120 keys from the flat page are
+//! within a few millimetres of a space of ten. So [`fit`] stores, instead of one target a
+//! key, a *basis* of a few directions, and each key as weights on them:
+//!
+//! 1. The first direction is the last key's delta (the page landed), so that the turn ends
+//!    exactly where the exact turn does; its weight at key k is the share of key k's delta
+//!    along it.
+//! 2. The rest are the principal directions of what remains of the keys' deltas (their
+//!    singular vectors, from the eigenvectors of the keys' Gram matrix, [`symmetric_eigen`]),
+//!    strongest first; key k's weights are its coordinates on them (the least-squares fit,
+//!    as the directions are orthogonal). The first key, the flat page, has none: it is the
+//!    base shape, all weights 0.
+//! 3. Normal deltas take the same combinations of the keys' normal deltas as the position
+//!    deltas take of theirs, so a key's normals follow its shape.
+//! 4. Each direction is stored as one or two targets whose weights stay in [0, 1], which is
+//!    what every importer plays as it is (Blender's shape-key sliders, Unity's blend shapes and
+//!    Godot's are clamped to it, or treated differently outside it): the direction scaled
+//!    by its largest weight, with the positive weights divided by it, and where its weights
+//!    go negative, the direction scaled by the most negative one, taking the negative
+//!    weights. As `LINEAR` blends weights the way it blends shapes, a key's two weights on
+//!    one direction blend to exactly the weight that direction has between keys.
+//!
+//! What is shown between keys is then the `LINEAR` blend of the key shapes as stored (each
+//! within a small distance of the exact key), so playback is measured by
+//! [`crate::playback::Keyed`] on those shapes, and the fewest directions whose playback keeps
+//! within [`MARGIN`] of the bound are taken. The keys are placed closer than for one-hot
+//! targets (within [`KEY_SHARE`] of the bound), leaving the rest of it to the basis.
+//!
+//! The positions and normals of every key are held at once, so a basis is fitted only to
+//! [`MOST_KEYS`] keys and [`MOST_VERTEX_KEYS`] vertices × keys at most; past either, and where no
+//! basis of at most [`MOST_DIRECTIONS`] directions keeps within the bound, the file takes one
+//! target a key.
+
+use super::super::frames::Source;
+use crate::export::Control;
+use crate::gltf::json::{Bounds, bounds_of};
+use crate::keying::{Bound, MARGIN};
+use crate::model::frame::FrameMetrics;
+use crate::playback::{Blend, PlaybackError};
+use glam::{DVec3, Vec3};
+
+/// The share of the bound keys are placed within when a basis carries them: the basis's own
+/// error takes the rest.
+pub(crate) const KEY_SHARE: f64 = 0.6;
+
+/// The most directions a basis has: at most twice as many targets.
+pub(crate) const MOST_DIRECTIONS: usize = 24;
+
+/// The most keys a basis is fitted to (its Gram matrix is keys × keys).
+pub(crate) const MOST_KEYS: usize = 400;
+
+/// The most vertices × keys a basis is fitted to: every key's positions (`f64`) and normals
+/// are held at once, 36 bytes a vertex a key (72 MiB at this many).
+pub(crate) const MOST_VERTEX_KEYS: usize = 1 << 21;
+
+/// A basis of morph targets and the keys' weights on it.
+pub(crate) struct Basis {
+    /// Each target's deltas from the base: POSITION for every vertex, then NORMAL.
+    pub(crate) targets: Vec<Vec<Vec3>>,
+    /// Each key's weight of each target, in [0, 1].
+    pub(crate) weights: Vec<Vec<f32>>,
+    /// Each target's name: `basis_01` for the first direction, `basis_01_neg` for its
+    /// negative side, and so on.
+    pub(crate) names: Vec<String>,
+    /// The exact bounds of each target's POSITION deltas.
+    pub(crate) bounds: Vec<Bounds>,
+    /// Each key's metrics, of the shape the file stores there.
+    pub(crate) metrics: Vec<FrameMetrics>,
+    /// What `LINEAR` playback shows, against the exact turn.
+    pub(crate) playback: PlaybackError,
+}
+
+/// Whether a basis may be fitted to `keys` keys of a mesh of `vertices` vertices.
+pub(crate) fn fits(keys: usize, vertices: usize) -> bool {
+    keys <= MOST_KEYS && keys.saturating_mul(vertices) <= MOST_VERTEX_KEYS
+}
+
+/// The fewest directions whose `LINEAR` playback of `source`'s keys stays within
+/// [`MARGIN`] × `bound`, or `None` if [`MOST_DIRECTIONS`] do not (or the keys are too many,
+/// [`fits`]).
+///
+/// # Errors
+/// [`crate::Error::Cancelled`] once the control's flag is raised.
+pub(crate) fn fit(source: &Source, bound: Bound, control: &Control) -> crate::Result<Option<Basis>> {
+    let n = source.frames();
+    let v = source.layout.vertex_count();
+    if n < 3 || !fits(n, v) {
+        return Ok(None);
+    }
+    let cancelled = |e| crate::files::io_error_at(None, e);
+    // Every key's shape, as deltas from the base (key 0).
+    let mut s = source.scratch();
+    let mut positions: Vec<Vec<DVec3>> = Vec::with_capacity(n);
+    let mut normals: Vec<Vec<Vec3>> = Vec::with_capacity(n);
+    for k in 0..n {
+        control.check().map_err(cancelled)?;
+        source.frame(k, &mut s);
+        positions.push(s.positions.iter().map(|p| p.as_dvec3()).collect());
+        normals.push(s.normals.clone());
+    }
+    let (base_p, base_n) = (positions[0].clone(), normals[0].clone());
+    let deltas: Vec<Vec<DVec3>> = (positions.iter())
+        .map(|p| p.iter().zip(&base_p).map(|(a, b)| *a - *b).collect())
+        .collect();
+    let normal_deltas: Vec<Vec<DVec3>> = (normals.iter())
+        .map(|m| m.iter().zip(&base_n).map(|(a, b)| (*a - *b).as_dvec3()).collect())
+        .collect();
+    // 1. The landed page's direction, and each key's share along it.
+    let last = &deltas[n - 1];
+    let last_n = &normal_deltas[n - 1];
+    let ll = dot(last, last);
+    if ll == 0.0 {
+        return Ok(None);
+    }
+    let along: Vec<f64> = deltas.iter().map(|d| dot(d, last) / ll).collect();
+    let residual: Vec<Vec<DVec3>> = (deltas.iter().zip(&along))
+        .map(|(d, &a)| d.iter().zip(last).map(|(x, l)| *x - a * *l).collect())
+        .collect();
+    let residual_n: Vec<Vec<DVec3>> = (normal_deltas.iter().zip(&along))
+        .map(|(d, &a)| d.iter().zip(last_n).map(|(x, l)| *x - a * *l).collect())
+        .collect();
+    // 2. The residuals' principal directions, from their Gram matrix.
+    let mut gram = vec![0.0; n * n];
+    for i in 0..n {
+        control.check().map_err(cancelled)?;
+        for j in i..n {
+            let g = dot(&residual[i], &residual[j]);
+            gram[i * n + j] = g;
+            gram[j * n + i] = g;
+        }
+    }
+    let (values, vectors) = symmetric_eigen(gram, n);
+    let strongest = values[0].max(0.0);
+    let usable = values
+        .iter()
+        .take_while(|&&l| l > strongest * 1e-20 && l > 0.0)
+        .count()
+        .min(MOST_DIRECTIONS - 1);
+    // Direction j (after the first): Σ_i u_ij r_i / σ_j, key k's coordinate u_kj σ_j.
+    let mut directions: Vec<(Vec<DVec3>, Vec<DVec3>, Vec<f64>)> = vec![(last.clone(), last_n.clone(), along)];
+    let combine = |rows: &[Vec<DVec3>], u: &[f64], scale: f64| -> Vec<DVec3> {
+        let mut out = vec![DVec3::ZERO; v];
+        for (row, &c) in rows.iter().zip(u) {
+            if c != 0.0 {
+                for (o, x) in out.iter_mut().zip(row) {
+                    *o += (c * scale) * *x;
+                }
+            }
+        }
+        out
+    };
+    for added in 0..=usable {
+        if added > 0 {
+            let j = added - 1;
+            let sigma = values[j].sqrt();
+            let u: Vec<f64> = (0..n).map(|k| vectors[k * n + j]).collect();
+            let coords: Vec<f64> = u.iter().map(|x| x * sigma).collect();
+            directions.push((
+                combine(&residual, &u, 1.0 / sigma),
+                combine(&residual_n, &u, 1.0 / sigma),
+                coords,
+            ));
+        }
+        control.check().map_err(cancelled)?;
+        let basis = store(source, &directions, &base_p);
+        if basis.playback.stretch <= MARGIN * bound.stretch
+            && basis.playback.position <= MARGIN * bound.position
+        {
+            return Ok(Some(basis));
+        }
+    }
+    Ok(None)
+}
+
+/// The targets and weights of `directions` (each its position and normal deltas and every
+/// key's coordinate on it), with the metrics and playback of the keys as stored.
+fn store(source: &Source, directions: &[(Vec<DVec3>, Vec<DVec3>, Vec<f64>)], base: &[DVec3]) -> Basis {
+    let n = source.frames();
+    let v = source.layout.vertex_count();
+    let mut targets: Vec<Vec<Vec3>> = Vec::new();
+    // For each target, each key's weight.
+    let mut columns: Vec<Vec<f32>> = Vec::new();
+    let mut names = Vec::new();
+    for (d, (p, m, coords)) in directions.iter().enumerate() {
+        let most = coords.iter().copied().fold(0.0, f64::max);
+        let least = coords.iter().copied().fold(0.0, f64::min);
+        let reach = most.max(-least);
+        for scale in [most, least] {
+            // A side no key reaches (to rounding) takes no target.
+            if scale == 0.0 || scale.abs() <= 1e-9 * reach {
+                continue;
+            }
+            let mut target: Vec<Vec3> = p.iter().map(|d| (scale * *d).as_vec3()).collect();
+            target.extend(m.iter().map(|d| (scale * *d).as_vec3()));
+            targets.push(target);
+            let side = if scale > 0.0 { "" } else { "_neg" };
+            names.push(format!("{}{:02}{side}", crate::format::names::BASIS, d + 1));
+            columns.push(
+                (coords.iter())
+                    .map(|&c| {
+                        let w = c / scale;
+                        if w > 0.0 { w.min(1.0) as f32 } else { 0.0 }
+                    })
+                    .collect(),
+            );
+        }
+    }
+    // Key 0 is the base: its shape is stored exactly, with no weight.
+    for column in &mut columns {
+        column[0] = 0.0;
+    }
+    let weights: Vec<Vec<f32>> = (0..n).map(|k| columns.iter().map(|c| c[k]).collect()).collect();
+    // Each key as a client shows it: the base plus its weighted targets, in `f32`.
+    let base32: Vec<Vec3> = base.iter().map(|p| p.as_vec3()).collect();
+    let layout = &source.layout;
+    let g = layout.page().grid_vertex_count();
+    let thick = layout.half_thickness() > 0.0;
+    let mut keyed = source.options.keyed(source.animation);
+    let mut metrics = Vec::with_capacity(n);
+    let mut s = source.scratch();
+    for (k, w) in weights.iter().enumerate() {
+        let mut shown = base32.clone();
+        for (target, &wt) in targets.iter().zip(w) {
+            if wt != 0.0 {
+                for (o, d) in shown.iter_mut().zip(&target[..v]) {
+                    *o += wt * *d;
+                }
+            }
+        }
+        source.frame(k, &mut s);
+        let params = source.animation.frames()[k].params;
+        metrics.push(crate::gltf::pack::decoded_metrics(layout, &shown, params));
+        // How far the paper as stored lies from the exact key, at every grid vertex.
+        let error = |i: usize| shown[i] - s.positions[i];
+        let paper_error: Vec<Vec3> = (0..g)
+            .map(|i| {
+                layout.unmap(if thick {
+                    0.5 * (error(i) + error(g + i))
+                } else {
+                    error(i)
+                })
+            })
+            .collect();
+        keyed.shift(k, &paper_error);
+    }
+    let playback = keyed.playback_error(Blend::Linear);
+    let bounds = targets
+        .iter()
+        .map(|t| bounds_of(t[..v].iter().copied()))
+        .collect();
+    Basis {
+        targets,
+        weights,
+        names,
+        bounds,
+        metrics,
+        playback,
+    }
+}
+
+/// The dot product of two fields of vectors.
+fn dot(a: &[DVec3], b: &[DVec3]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x.dot(*y)).sum()
+}
+
+/// The eigenvalues (largest first) and eigenvectors of the symmetric `n` × `n` matrix `a`
+/// (row-major), by cyclic Jacobi rotations: the vectors are the columns of the second
+/// result (row-major, column j for value j), orthonormal.
+pub(crate) fn symmetric_eigen(mut a: Vec<f64>, n: usize) -> (Vec<f64>, Vec<f64>) {
+    let mut q = vec![0.0; n * n];
+    for i in 0..n {
+        q[i * n + i] = 1.0;
+    }
+    let norm: f64 = a.iter().map(|x| x * x).sum::<f64>().sqrt();
+    for _sweep in 0..64 {
+        let off: f64 = (0..n)
+            .flat_map(|i| (0..n).filter(move |&j| j != i).map(move |j| (i, j)))
+            .map(|(i, j)| a[i * n + j] * a[i * n + j])
+            .sum::<f64>()
+            .sqrt();
+        if off <= 1e-15 * norm {
+            break;
+        }
+        for p in 0..n {
+            for r in p + 1..n {
+                let apr = a[p * n + r];
+                if apr.abs() <= 1e-300 {
+                    continue;
+                }
+                let (app, arr) = (a[p * n + p], a[r * n + r]);
+                // The rotation that zeroes a[p][r].
+                let theta = (arr - app) / (2.0 * apr);
+                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+                let t = if theta == 0.0 { 1.0 } else { t };
+                let c = 1.0 / (t * t + 1.0).sqrt();
+                let s = t * c;
+                for k in 0..n {
+                    let (akp, akr) = (a[k * n + p], a[k * n + r]);
+                    a[k * n + p] = c * akp - s * akr;
+                    a[k * n + r] = s * akp + c * akr;
+                }
+                for k in 0..n {
+                    let (apk, ark) = (a[p * n + k], a[r * n + k]);
+                    a[p * n + k] = c * apk - s * ark;
+                    a[r * n + k] = s * apk + c * ark;
+                }
+                for k in 0..n {
+                    let (qkp, qkr) = (q[k * n + p], q[k * n + r]);
+                    q[k * n + p] = c * qkp - s * qkr;
+                    q[k * n + r] = s * qkp + c * qkr;
+                }
+            }
+        }
+    }
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&i, &j| a[j * n + j].total_cmp(&a[i * n + i]));
+    let values = order.iter().map(|&i| a[i * n + i]).collect();
+    let mut vectors = vec![0.0; n * n];
+    for (col, &i) in order.iter().enumerate() {
+        for k in 0..n {
+            vectors[k * n + col] = q[k * n + i];
+        }
+    }
+    (values, vectors)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn jacobi_finds_the_eigenpairs_of_a_symmetric_matrix() {
+        // A = Q diag(5, 2, 0.5, 0) Qᵀ for an orthonormal Q (a rotation about a skew axis and
+        // a swap), and a matrix with a repeated value.
+        let n = 4;
+        let (c, s) = (0.6f64, 0.8f64);
+        let qm = [c, -s, 0.0, 0.0, s, c, 0.0, 0.0, 0.0, 0.0, c, s, 0.0, 0.0, -s, c];
+        let want = [5.0, 2.0, 0.5, 0.0];
+        let mut a = vec![0.0; n * n];
+        for i in 0..n {
+            for j in 0..n {
+                a[i * n + j] = (0..n).map(|k| qm[i * n + k] * want[k] * qm[j * n + k]).sum();
+            }
+        }
+        let (values, vectors) = symmetric_eigen(a.clone(), n);
+        for (got, want) in values.iter().zip(want) {
+            assert!((got - want).abs() < 1e-12, "{values:?}");
+        }
+        // A v = λ v, and the vectors orthonormal.
+        for j in 0..n {
+            for i in 0..n {
+                let av: f64 = (0..n).map(|k| a[i * n + k] * vectors[k * n + j]).sum();
+                assert!((av - values[j] * vectors[i * n + j]).abs() < 1e-12);
+            }
+            for l in 0..n {
+                let d: f64 = (0..n).map(|k| vectors[k * n + j] * vectors[k * n + l]).sum();
+                assert!((d - f64::from(u8::from(j == l))).abs() < 1e-12);
+            }
+        }
+    }
+}
