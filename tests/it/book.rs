@@ -1036,10 +1036,11 @@ fn the_motion_is_stored_once_and_a_300_leaf_book_is_about_a_page() {
     }
     assert_eq!(scene.clips.len(), 602);
     // Against a page's turn blended as the book's is (LINEAR): the whole motion as morph
-    // targets.
+    // targets, one a key.
     let page = dir.path().join("page.glb");
     let options = pagecurl::Options {
         interpolation: book.interpolation,
+        targets: pagecurl::Targets::Keys,
         ..pagecurl::Options::default()
     };
     pagecurl::export(&page, &options).unwrap();
@@ -1074,8 +1075,10 @@ fn a_thousand_leaf_book_stays_within_the_size_limit() {
     let summary = pagecurl::export_book(&path, &book).unwrap();
     assert_eq!(summary.clips.len(), 2002);
     let page = dir.path().join("page.glb");
+    // A page stored as the book stores its leaves' motion: one target a key.
     let options = pagecurl::Options {
         interpolation: book.interpolation,
+        targets: pagecurl::Targets::Keys,
         ..pagecurl::Options::default()
     };
     pagecurl::export(&page, &options).unwrap();

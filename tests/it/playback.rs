@@ -33,8 +33,8 @@ fn the_default_export_plays_within_the_bound_for_every_built_in_turn_and_the_exa
         let asset = export(&options);
         assert_eq!(asset.interpolation, gltf::animation::Interpolation::Linear);
         assert!(
-            // The flick's 114 targets the most (the default turn's 85).
-            asset.targets.len() <= 120,
+            // A basis of at most 48 targets (the flick's 18 the most; the default turn's 14).
+            asset.targets.len() <= 48,
             "{}: {} targets",
             turn.label(),
             asset.targets.len()
@@ -54,6 +54,72 @@ fn the_default_export_plays_within_the_bound_for_every_built_in_turn_and_the_exa
             .fold(f64::INFINITY, f64::min);
         assert!(closest >= 2e-3, "{}: keys {closest:.2e} s apart", turn.label());
     }
+}
+
+#[test]
+fn the_default_page_is_a_basis_of_few_targets_weighted_within_0_to_1() {
+    let sheet = Options {
+        thickness: 0.0,
+        ..Options::default()
+    };
+    for (name, options) in [
+        ("page", Options::default()),
+        ("sheet", sheet),
+        ("printed", common::printed(31)),
+    ] {
+        let options = Options {
+            keys: Options::default().keys,
+            ..options
+        };
+        let dir = temp_dir();
+        let path = dir.path().join("page.glb");
+        let summary = pagecurl::export(&path, &options).unwrap();
+        let bytes = std::fs::metadata(&path).unwrap().len();
+        let asset = load_gltf(&path);
+        let (keys, targets) = (asset.times.len(), asset.targets.len());
+        assert!(
+            summary.basis && summary.targets == Some(targets),
+            "{name}: {summary:?}"
+        );
+        assert!(
+            targets <= 48 && targets < keys - 1,
+            "{name}: {targets} targets, {keys} keys"
+        );
+        assert!(bytes <= 2_500_000, "{name}: {bytes} bytes");
+        // Every weight in [0, 1] (Blender's and Unity's sliders clamp to it); none at the
+        // first key, the base shape; the landed page the first target alone.
+        assert_eq!(
+            asset.weights.len(),
+            keys * targets,
+            "{name}: dense LINEAR weights"
+        );
+        assert!(asset.weights.iter().all(|w| (0.0..=1.0).contains(w)), "{name}");
+        assert!(
+            asset.weights[..targets].iter().all(|&w| w == 0.0),
+            "{name}: key 0"
+        );
+        let last = &asset.weights[(keys - 1) * targets..];
+        assert!(
+            last[0] > 0.0 && last[1..].iter().all(|&w| w == 0.0),
+            "{name}: {last:?}"
+        );
+        let json = common::gltf_json(&path);
+        let names = json["meshes"][0]["extras"]["targetNames"].as_array().unwrap();
+        assert_eq!(names[0], "basis_01", "{name}");
+        assert_eq!(names.len(), targets, "{name}");
+        let shown = play(&asset, &options);
+        assert!(
+            shown.stretch <= BOUND && shown.position <= BOUND,
+            "{name}: {shown:?}"
+        );
+    }
+    // One target a key on request.
+    let options = Options {
+        targets: pagecurl::Targets::Keys,
+        ..Options::default()
+    };
+    let asset = export(&options);
+    assert_eq!(asset.targets.len() + 1, asset.times.len());
 }
 
 #[test]
