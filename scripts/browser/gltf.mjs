@@ -216,9 +216,16 @@ export function morph(set, w, attr = 'position') {
 }
 
 // Key k's shape of a vertex set: the base for key 0, base + target k − 1 after it, float64.
-export function keyShape(set, k, attr = 'position') {
+export function keyShape(set, k, attr = 'position', weights = null) {
   const out = Float64Array.from(set.base[attr]);
-  if (k > 0) {
+  if (weights) {
+    // A key that mixes targets (a basis): the base plus each target times its weight.
+    weights.forEach((w, j) => {
+      if (w === 0) return;
+      const d = set.targets[j][attr];
+      for (let c = 0; c < out.length; c++) out[c] += w * d[c];
+    });
+  } else if (k > 0) {
     const d = set.targets[k - 1][attr];
     for (let c = 0; c < out.length; c++) out[c] += d[c];
   }
