@@ -263,7 +263,7 @@ pub(crate) struct CompressArg {
 pub(crate) struct TargetsArg {
     /// How glTF keys are stored as morph targets [default: basis]. basis: a few targets
     /// (the keys' principal directions, each key a mix of them, weights in 0 to 1), for LINEAR
-    /// keys placed for the bound, uncompressed (elsewhere, and where no basis of at most 48
+    /// keys placed for the bound (elsewhere, and where no basis of at most 48
     /// targets keeps within the bound, one target a key); keys: one target a key, key k
     /// showing target k alone (one-hot weights). glTF output only.
     #[arg(long, value_enum)]

@@ -35,6 +35,9 @@ pub(crate) struct Packer {
     points: usize,
     /// Positions and their deltas are rounded to 2^this (metres).
     position_exponent: i32,
+    /// Targets' normal deltas are rounded to 2^this ([`meshopt::NORMAL_EXPONENT`], or finer
+    /// for targets that keys mix: [`Packer::finer_target_normals`]).
+    target_normal_exponent: i32,
     /// The base shape as decoded, stored order: positions (`points` of them), normals.
     base: (Vec<Vec3>, Vec<Vec3>),
 }
@@ -161,6 +164,7 @@ impl Packer {
             rank,
             points,
             position_exponent,
+            target_normal_exponent: meshopt::NORMAL_EXPONENT,
             base: (positions, normals),
         };
         (packer, packed)
@@ -191,6 +195,21 @@ impl Packer {
     }
 
     /// Where mesh vertex `v`'s position is stored.
+    /// This packer, rounding targets' normal deltas `bits` finer: for targets that a key
+    /// mixes, whose roundings add up.
+    #[must_use]
+    pub(crate) fn finer_target_normals(mut self, bits: i32) -> Packer {
+        self.target_normal_exponent -= bits;
+        self
+    }
+
+    /// The base as decoded: positions and normals, mesh order.
+    pub(crate) fn decoded_base(&self) -> (Vec<Vec3>, Vec<Vec3>) {
+        (0..self.order.len())
+            .map(|v| (self.base.0[self.point(v)], self.base.1[self.rank[v] as usize]))
+            .unzip()
+    }
+
     fn point(&self, v: usize) -> usize {
         let n = self.rank[v] as usize;
         if n >= self.points { n - self.points } else { n }
@@ -217,7 +236,7 @@ impl Packer {
             let normal_deltas: Vec<Vec3> = (self.order.iter().zip(&self.base.1))
                 .map(|(&v, b)| normals[v as usize] - *b)
                 .collect();
-            let (normal_words, _) = round(&normal_deltas, meshopt::NORMAL_EXPONENT);
+            let (normal_words, _) = round(&normal_deltas, self.target_normal_exponent);
             let mut target = words;
             target.extend_from_slice(&normal_words);
             packed = Some(target);

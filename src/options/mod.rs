@@ -242,15 +242,12 @@ impl Options {
     }
 
     /// Whether a glTF export with these options stores its keys on a basis of a few
-    /// targets ([`Targets::Basis`]): with keys placed for `LINEAR` playback, uncompressed.
+    /// targets ([`Targets::Basis`]): with keys placed for `LINEAR` playback.
     /// (It then takes one target a key if no basis of at most 48 targets keeps within the
     /// bound, or if the keys are too many to fit one to.)
     #[must_use]
     pub fn basis_applies(&self) -> bool {
-        self.targets == Targets::Basis
-            && self.interpolation == Interpolation::Linear
-            && !self.compress
-            && self.places_keys()
+        self.targets == Targets::Basis && self.interpolation == Interpolation::Linear && self.places_keys()
     }
 
     /// Validates the options and samples the turn they describe at the keys a glTF export

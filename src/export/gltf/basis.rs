@@ -57,6 +57,10 @@ pub(crate) const MOST_KEYS: usize = 400;
 /// are held at once, 36 bytes a vertex a key (72 MiB at this many).
 pub(crate) const MOST_VERTEX_KEYS: usize = 1 << 21;
 
+/// The share of the bound a compressed basis's rounding may take at a key, over all the
+/// targets it weights (see [`Basis::most_weight`]).
+pub(crate) const ROUNDING_SHARE: f64 = 0.25;
+
 /// A basis of morph targets and the keys' weights on it.
 pub(crate) struct Basis {
     /// Each target's deltas from the base: POSITION for every vertex, then NORMAL.
@@ -72,6 +76,15 @@ pub(crate) struct Basis {
     pub(crate) metrics: Vec<FrameMetrics>,
     /// What `LINEAR` playback shows, against the exact turn.
     pub(crate) playback: PlaybackError,
+}
+
+impl Basis {
+    /// The most weight any key puts on the targets, all together (at least 1).
+    pub(crate) fn most_weight(&self) -> f64 {
+        (self.weights.iter())
+            .map(|w| w.iter().map(|&x| f64::from(x)).sum::<f64>())
+            .fold(1.0, f64::max)
+    }
 }
 
 /// Whether a basis may be fitted to `keys` keys of a mesh of `vertices` vertices.
@@ -96,11 +109,13 @@ pub(crate) fn fit(source: &Source, bound: Bound, control: &Control) -> crate::Re
     let mut s = source.scratch();
     let mut positions: Vec<Vec<DVec3>> = Vec::with_capacity(n);
     let mut normals: Vec<Vec<Vec3>> = Vec::with_capacity(n);
+    let mut exact: Vec<Vec<Vec3>> = Vec::with_capacity(n);
     for k in 0..n {
         control.check().map_err(cancelled)?;
         source.frame(k, &mut s);
         positions.push(s.positions.iter().map(|p| p.as_dvec3()).collect());
         normals.push(s.normals.clone());
+        exact.push(s.positions.clone());
     }
     let (base_p, base_n) = (positions[0].clone(), normals[0].clone());
     let deltas: Vec<Vec<DVec3>> = (positions.iter())
@@ -166,8 +181,8 @@ pub(crate) fn fit(source: &Source, bound: Bound, control: &Control) -> crate::Re
             ));
         }
         control.check().map_err(cancelled)?;
-        let basis = store(source, &directions, &base_p);
-        if basis.playback.stretch <= MARGIN * bound.stretch
+        if let Some(basis) = store(source, &directions, &base_p, &exact, bound)
+            && basis.playback.stretch <= MARGIN * bound.stretch
             && basis.playback.position <= MARGIN * bound.position
         {
             return Ok(Some(basis));
@@ -177,8 +192,15 @@ pub(crate) fn fit(source: &Source, bound: Bound, control: &Control) -> crate::Re
 }
 
 /// The targets and weights of `directions` (each its position and normal deltas and every
-/// key's coordinate on it), with the metrics and playback of the keys as stored.
-fn store(source: &Source, directions: &[(Vec<DVec3>, Vec<DVec3>, Vec<f64>)], base: &[DVec3]) -> Basis {
+/// key's coordinate on it), with the metrics and playback of the keys as stored (against
+/// the `exact` keys); `None` if the keys themselves are not within [`MARGIN`] of `bound`.
+fn store(
+    source: &Source,
+    directions: &[(Vec<DVec3>, Vec<DVec3>, Vec<f64>)],
+    base: &[DVec3],
+    exact: &[Vec<Vec3>],
+    bound: Bound,
+) -> Option<Basis> {
     let n = source.frames();
     let v = source.layout.vertex_count();
     let mut targets: Vec<Vec<Vec3>> = Vec::new();
@@ -214,28 +236,54 @@ fn store(source: &Source, directions: &[(Vec<DVec3>, Vec<DVec3>, Vec<f64>)], bas
         column[0] = 0.0;
     }
     let weights: Vec<Vec<f32>> = (0..n).map(|k| columns.iter().map(|c| c[k]).collect()).collect();
-    // Each key as a client shows it: the base plus its weighted targets, in `f32`.
     let base32: Vec<Vec3> = base.iter().map(|p| p.as_vec3()).collect();
+    let position_deltas: Vec<&[Vec3]> = targets.iter().map(|t| &t[..v]).collect();
+    let (metrics, playback) = measure(source, &base32, &position_deltas, &weights, exact, Some(bound))?;
+    let bounds = targets
+        .iter()
+        .map(|t| bounds_of(t[..v].iter().copied()))
+        .collect();
+    Some(Basis {
+        targets,
+        weights,
+        names,
+        bounds,
+        metrics,
+        playback,
+    })
+}
+
+/// Each key's metrics and the `LINEAR` playback of keys shown as `base` plus the targets'
+/// position `deltas` (mesh order) weighted by each key's `weights`, in `f32` as a client
+/// adds them, against the `exact` keys. With a bound, `None` as soon as the keys themselves
+/// are not within [`MARGIN`] of it (playback, which holds them, cannot be either).
+fn measure(
+    source: &Source,
+    base: &[Vec3],
+    deltas: &[&[Vec3]],
+    weights: &[Vec<f32>],
+    exact: &[Vec<Vec3>],
+    within: Option<Bound>,
+) -> Option<(Vec<FrameMetrics>, PlaybackError)> {
     let layout = &source.layout;
     let g = layout.page().grid_vertex_count();
     let thick = layout.half_thickness() > 0.0;
-    let mut keyed = source.options.keyed(source.animation);
-    let mut metrics = Vec::with_capacity(n);
-    let mut s = source.scratch();
+    let height = layout.page().size().height;
+    let mut metrics = Vec::with_capacity(weights.len());
+    let mut shifts = Vec::with_capacity(weights.len());
     for (k, w) in weights.iter().enumerate() {
-        let mut shown = base32.clone();
-        for (target, &wt) in targets.iter().zip(w) {
+        let mut shown = base.to_vec();
+        for (delta, &wt) in deltas.iter().zip(w) {
             if wt != 0.0 {
-                for (o, d) in shown.iter_mut().zip(&target[..v]) {
+                for (o, d) in shown.iter_mut().zip(delta.iter()) {
                     *o += wt * *d;
                 }
             }
         }
-        source.frame(k, &mut s);
         let params = source.animation.frames()[k].params;
-        metrics.push(crate::gltf::pack::decoded_metrics(layout, &shown, params));
+        let m = crate::gltf::pack::decoded_metrics(layout, &shown, params);
         // How far the paper as stored lies from the exact key, at every grid vertex.
-        let error = |i: usize| shown[i] - s.positions[i];
+        let error = |i: usize| shown[i] - exact[k][i];
         let paper_error: Vec<Vec3> = (0..g)
             .map(|i| {
                 layout.unmap(if thick {
@@ -245,21 +293,90 @@ fn store(source: &Source, directions: &[(Vec<DVec3>, Vec<DVec3>, Vec<f64>)], bas
                 })
             })
             .collect();
-        keyed.shift(k, &paper_error);
+        if let Some(b) = within {
+            let far = paper_error
+                .iter()
+                .map(|e| f64::from(e.length()))
+                .fold(0.0, f64::max);
+            if m.max_edge_error > MARGIN * b.stretch || far > MARGIN * b.position * height {
+                return None;
+            }
+        }
+        metrics.push(m);
+        shifts.push(paper_error);
     }
-    let playback = keyed.playback_error(Blend::Linear);
-    let bounds = targets
-        .iter()
-        .map(|t| bounds_of(t[..v].iter().copied()))
+    let mut keyed = source.options.keyed(source.animation);
+    for (k, shift) in shifts.iter().enumerate() {
+        keyed.shift(k, shift);
+    }
+    Some((metrics, keyed.playback_error(Blend::Linear)))
+}
+
+/// A basis's targets packed under `--compress`: each view of targets' first target and
+/// bitstream, with the bounds of each target's POSITION deltas, and the metrics and playback
+/// of the keys, all as a reader decodes them.
+pub(crate) struct PackedBasis {
+    pub(crate) views: Vec<(usize, crate::gltf::meshopt::Compressed)>,
+    pub(crate) bounds: Vec<Bounds>,
+    pub(crate) metrics: Vec<FrameMetrics>,
+    pub(crate) playback: PlaybackError,
+}
+
+/// `basis`'s targets packed by `packer`, `per_view` targets a view: each target's deltas
+/// rounded from the base as decoded (so that the base's rounding is not added to every
+/// target), the keys measured as decoded.
+///
+/// # Errors
+/// [`crate::Error::Cancelled`] once the control's flag is raised.
+pub(crate) fn pack(
+    source: &Source,
+    basis: &Basis,
+    packer: &crate::gltf::pack::Packer,
+    per_view: usize,
+    control: &Control,
+) -> crate::Result<PackedBasis> {
+    let layout = &source.layout;
+    let v = layout.vertex_count();
+    let (base_p, base_n) = packer.decoded_base();
+    let rest = crate::curl::CurlParams::REST;
+    let (mut views, mut bounds, mut decoded) = (Vec::new(), Vec::new(), Vec::new());
+    let mut gathered: Vec<u8> = Vec::new();
+    for (j, target) in basis.targets.iter().enumerate() {
+        control.check().map_err(|e| crate::files::io_error_at(None, e))?;
+        let positions: Vec<Vec3> = base_p.iter().zip(&target[..v]).map(|(b, d)| *b + *d).collect();
+        let normals: Vec<Vec3> = base_n.iter().zip(&target[v..]).map(|(b, d)| *b + *d).collect();
+        let key = packer.key(layout, &positions, &normals, rest, true);
+        gathered.extend_from_slice(&key.target.expect("a target's words"));
+        bounds.push(key.bounds);
+        decoded.push(
+            key.shown
+                .iter()
+                .zip(&base_p)
+                .map(|(s, b)| *s - *b)
+                .collect::<Vec<Vec3>>(),
+        );
+        let first = j / per_view * per_view;
+        if j + 1 - first == per_view || j + 1 == basis.targets.len() {
+            views.push((first, packer.targets(&gathered)));
+            gathered.clear();
+        }
+    }
+    let deltas: Vec<&[Vec3]> = decoded.iter().map(Vec::as_slice).collect();
+    let mut s = source.scratch();
+    let exact: Vec<Vec<Vec3>> = (0..source.frames())
+        .map(|k| {
+            source.frame(k, &mut s);
+            s.positions.clone()
+        })
         .collect();
-    Basis {
-        targets,
-        weights,
-        names,
+    let (metrics, playback) =
+        measure(source, &base_p, &deltas, &basis.weights, &exact, None).expect("measured without a bound");
+    Ok(PackedBasis {
+        views,
         bounds,
         metrics,
         playback,
-    }
+    })
 }
 
 /// The dot product of two fields of vectors.

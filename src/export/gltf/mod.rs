@@ -262,15 +262,41 @@ fn prepare<'a>(scene: &'a Scene, companions: Option<&Companions>, control: &Cont
     let targets = scene.basis.as_ref().map_or(frames - 1, |b| b.targets.len());
     let size = source.layout.size();
     let shared_face = views::shared_face(&size);
-    let packer = (options.compress && scene.basis.is_none()).then(|| {
+    let packer = options.compress.then(|| {
         let page = animation.page();
         let bound = animation
             .bound()
             .unwrap_or(crate::keying::Bound::default().stretch);
-        let exponent = pack::position_exponent(page, options.thickness, bound);
-        Packer::new(&source.layout, shared_face, exponent, &base)
+        // A basis's key adds the rounding of every target it weights: the step is finer by
+        // the most weight a key puts on the targets (and by SHARE, for the keys' own error).
+        let share = match &scene.basis {
+            Some(b) => basis::ROUNDING_SHARE / b.most_weight(),
+            None => 1.0,
+        };
+        let exponent = pack::position_exponent(page, options.thickness, share * bound);
+        let (packer, packed_base) = Packer::new(&source.layout, shared_face, exponent, &base);
+        // Its normals likewise: the sum of a key's target roundings within one step.
+        let finer = scene
+            .basis
+            .as_ref()
+            .map_or(0, |b| b.most_weight().log2().ceil() as i32);
+        (packer.finer_target_normals(finer), packed_base)
     });
     let (pass, playback) = match &scene.basis {
+        // Compressed, the basis's targets packed, and its keys measured as decoded.
+        Some(b) if packer.is_some() => {
+            let packer = &packer.as_ref().expect("a packer").0;
+            let per_view = views::targets_per_view(b.targets.len(), packer.target_bytes(), true);
+            let packed = basis::pack(&source, b, packer, per_view, control)?;
+            (
+                FirstPass {
+                    metrics: packed.metrics,
+                    target_bounds: packed.bounds,
+                    targets: packed.views,
+                },
+                packed.playback,
+            )
+        }
         // The basis measured its keys as stored, and their playback.
         Some(b) => (
             FirstPass {
