@@ -15,8 +15,8 @@ fn default_export_needs_no_options_and_prints_one_summary_line() {
     let line = lines[0];
     for part in [
         "(glb)",
-        "keys (",
-        "morph targets)",
+        "keys on ",
+        "morph targets (a basis)",
         "in playback (linear, at 240 Hz and between keys): paper stretch",
         "2330 vertices",
         &format!("{bytes} bytes"),

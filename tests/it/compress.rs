@@ -95,13 +95,19 @@ fn check(what: &str, options: &Options) -> (Shown, pagecurl::playback::PlaybackE
             "{what}: {a:?} vs {b:?}"
         );
     }
-    // Every key within half a step of the exact one in each coordinate (2^-18 m on the
-    // default page), normals within half of 2^-8.
+    // Every key within half a step of the plain one in each coordinate (2^-18 m on the
+    // default page), normals within half of 2^-8 (a basis's keys add up the roundings of the
+    // targets they mix, each finer for it: their base's and theirs, 2^-8 at most).
     let bound = bound_of(&packed);
     let step = step(options, bound);
+    let normal_step = if summary.basis {
+        2f32.powi(-8)
+    } else {
+        2f32.powi(-9)
+    };
     for k in 0..plain.keys() {
-        let (p, n) = packed.frame(k);
-        let (q, m) = plain.frame(k);
+        let (p, n) = packed.key_shape(k);
+        let (q, m) = plain.key_shape(k);
         for (a, b) in p.iter().zip(&q) {
             assert!(
                 (*a - *b).abs().max_element() <= step / 2.0 + 1e-7,
@@ -110,7 +116,7 @@ fn check(what: &str, options: &Options) -> (Shown, pagecurl::playback::PlaybackE
         }
         for (a, b) in n.iter().zip(&m) {
             assert!(
-                (*a - *b).abs().max_element() <= 2f32.powi(-9) + 1e-6,
+                (*a - *b).abs().max_element() <= normal_step + 1e-6,
                 "{what}: key {k}: {a} vs {b}"
             );
         }
@@ -136,8 +142,18 @@ fn check(what: &str, options: &Options) -> (Shown, pagecurl::playback::PlaybackE
 
 #[test]
 fn the_compressed_default_export_decodes_to_its_keys_and_plays_within_the_bound_and_the_rounding() {
+    // On a basis (the default), whose rounding is finer by the most weight a key puts on
+    // the targets: within the bound itself.
     let (shown, plain) = check("default", &Options::default());
+    assert!(shown.stretch <= 1e-3 && shown.position <= 1e-3, "{shown:?}");
     // Rounding shows: the summary does not report the plain file's figure.
+    assert!(shown.stretch != plain.stretch, "{shown:?} against {plain:?}");
+    // One target a key.
+    let keys = Options {
+        targets: pagecurl::Targets::Keys,
+        ..Options::default()
+    };
+    let (shown, plain) = check("one target a key", &keys);
     assert!(shown.stretch > plain.stretch, "{shown:?} against {plain:?}");
 }
 
@@ -204,12 +220,13 @@ fn compressed_is_a_fifth_of_plain_and_cubic_beats_gltfpack_of_the_former_default
     // gltfpack 1.3.0 -cc of `--frames 31 --interpolation linear` (the former default): 185952
     // bytes, measured by scripts/compress_bench (BENCHMARKS.md).
     const GLTFPACK_CC: u64 = 185_952;
-    // That budget was set for cubic keys, a fifth of the default LINEAR ones; the default
-    // compressed takes at most a fifth of its plain bytes.
+    // That budget was set for cubic keys, a fifth of the default LINEAR ones; one target a
+    // key compressed takes at most a fifth of its plain bytes.
     let dir = temp_dir();
     for interpolation in [pagecurl::Interpolation::Cubic, pagecurl::Interpolation::Linear] {
         let options = Options {
             interpolation,
+            targets: pagecurl::Targets::Keys,
             ..Options::default()
         };
         let (plain, _) = export(dir.path(), "plain.glb", &options);
@@ -229,7 +246,20 @@ fn compressed_is_a_fifth_of_plain_and_cubic_beats_gltfpack_of_the_former_default
             plain.bytes
         );
     }
-    let plain = export(dir.path(), "plain.glb", &Options::default()).0;
+    // The default, on a basis: at most 400 KB compressed, a quarter of its plain bytes.
+    let (plain, _) = export(dir.path(), "plain.glb", &Options::default());
+    let compress = Options {
+        compress: true,
+        ..Options::default()
+    };
+    let (packed, _) = export(dir.path(), "packed.glb", &compress);
+    assert!(packed.basis && packed.frames == plain.frames, "{packed:?}");
+    assert!(
+        packed.bytes <= 400_000 && 4 * packed.bytes <= plain.bytes,
+        "{} of {} bytes",
+        packed.bytes,
+        plain.bytes
+    );
     // A key more adds one target: under 4 bytes a vertex (24 uncompressed).
     let keys = |frames: usize| {
         let options = Options {

@@ -12,6 +12,10 @@ fn options(cols: u32, rows: u32) -> Options {
         grid: Grid { cols, rows },
         // The bare sheet: its two faces are the paper (thick pages have their own tests).
         thickness: 0.0,
+        // One target a key: each keyframe is the exact turn there, whose only edge error is
+        // the chord's. (A basis's keys lie within the playback bound of it instead, which
+        // tests/it/playback.rs measures.)
+        targets: pagecurl::Targets::Keys,
         ..Options::default()
     }
 }

@@ -463,6 +463,12 @@ impl GltfAsset {
         self.blend(&w)
     }
 
+    /// Key `k`'s shape as the file stores it: the base plus the targets its weights give
+    /// there (for one target a key, [`GltfAsset::frame`]).
+    pub fn key_shape(&self, k: usize) -> (Vec<Vec3>, Vec<Vec3>) {
+        self.blend(&self.weights_at(f64::from(self.times[k])))
+    }
+
     /// Keys (frames): the base shape and a morph target for each of the others.
     pub fn keys(&self) -> usize {
         self.times.len()
