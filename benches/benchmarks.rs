@@ -547,25 +547,35 @@ fn playback(out: &mut dyn Write, plan: &Plan, dir: &Path) -> std::io::Result<()>
     }
     let path = dir.join("bench-playback.glb");
     for turn in turns {
-        for (keys, interpolation, label) in [
+        use pagecurl::Targets;
+        for (keys, interpolation, targets, label) in [
             (
                 Keys::default(),
                 Interpolation::Linear,
-                "placed (`--max-error 1e-3`)",
+                Targets::Basis,
+                "placed (`--max-error 1e-3`), on a basis",
+            ),
+            (
+                Keys::default(),
+                Interpolation::Linear,
+                Targets::Keys,
+                "placed (`--max-error 1e-3`), `--targets keys`",
             ),
             (
                 Keys::default(),
                 Interpolation::Cubic,
+                Targets::Basis,
                 "placed (`--max-error 1e-3`)",
             ),
-            (Keys::Even, Interpolation::Cubic, "31 even"),
-            (Keys::Even, Interpolation::Linear, "31 even"),
-            (Keys::Even, Interpolation::Step, "31 even"),
+            (Keys::Even, Interpolation::Cubic, Targets::Basis, "31 even"),
+            (Keys::Even, Interpolation::Linear, Targets::Basis, "31 even"),
+            (Keys::Even, Interpolation::Step, Targets::Basis, "31 even"),
         ] {
             let options = Options {
                 turn: turn.clone(),
                 keys,
                 interpolation,
+                targets,
                 ..Options::default()
             };
             let summary = export(&path, &options);
@@ -576,10 +586,11 @@ fn playback(out: &mut dyn Write, plan: &Plan, dir: &Path) -> std::io::Result<()>
             let p = summary.playback.expect("glTF playback");
             writeln!(
                 out,
-                "| {} | {label} | {} | {} | {} | {:.2e} | {:.2e} | {:.3} s |",
+                "| {} | {label} ({} keys) | {} | {} | {} | {:.2e} | {:.2e} | {:.3} s |",
                 turn.label(),
+                summary.frames,
                 interpolation.gltf_name(),
-                summary.frames - 1,
+                summary.targets.expect("a glTF export's targets"),
                 summary.bytes,
                 p.stretch,
                 p.position,
