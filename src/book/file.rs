@@ -457,22 +457,23 @@ mod tests {
 
     #[test]
     fn what_is_not_a_book_option_is_refused_with_the_keys_a_file_takes() {
-        let message = |text: &str| read(text, &[]).1.unwrap_err().to_string();
-        let m = message("colour = \"red\"");
-        assert!(
-            m.contains("'colour' is not an option of pagecurl book; a book file takes pages, cover,"),
-            "{m}"
-        );
-        let m = message("output = \"x.glb\"");
-        assert!(m.contains("'output' belongs on the command line"), "{m}");
-        let m = message("pages = true");
-        assert!(m.contains("pages: expected a number of plain leaves"), "{m}");
-        let m = message("pages = []");
-        assert!(
-            m.contains("pages: the list is empty: list the page images"),
-            "{m}"
-        );
-        // A list longer than a book holds is refused as the file's, the file named.
+        for (text, refusal) in [
+            (
+                "colour = \"red\"",
+                "'colour' is not an option of pagecurl book; a book file takes pages, cover,",
+            ),
+            ("output = \"x.glb\"", "'output' belongs on the command line"),
+            ("pages = true", "pages: expected a number of plain leaves"),
+            ("pages = []", "pages: the list is empty: list the page images"),
+            ("cover = [1]", "cover: expected a string or a number"),
+            (
+                "cover = \"hard\"\ncover = \"soft\"",
+                "is not a valid book file: line 2",
+            ),
+        ] {
+            let m = read(text, &[]).1.unwrap_err().to_string();
+            assert!(m.contains(refusal), "{text}: {m}");
+        }
         // Paths leading out of the file's folder are refused unless allowed, naming the key.
         for (text, how) in [
             ("pages = [\"../a.png\"]", "leads out of the book file's folder"),
@@ -512,6 +513,7 @@ mod tests {
             allowed.book.pages,
             Pages::Images(vec![dir.path().join("link/a.png"); 2])
         );
+        // A list longer than a book holds is refused as the file's, the file named.
         let long = format!("pages = [{}]", vec!["\"a.png\""; 20_001].join(", "));
         let e = read(&long, &[]).1.unwrap_err();
         assert!(matches!(e, Error::InvalidInput { .. }), "{e:?}");
@@ -520,10 +522,6 @@ mod tests {
             m.contains("book.toml: pages: must be 1 to 10000 leaves (got 20001 images, 10001 leaves)"),
             "{m}"
         );
-        let m = message("cover = [1]");
-        assert!(m.contains("cover: expected a string or a number"), "{m}");
-        let m = message("cover = \"hard\"\ncover = \"soft\"");
-        assert!(m.contains("is not a valid book file: line 2"), "{m}");
     }
 
     #[test]
