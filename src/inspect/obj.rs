@@ -382,14 +382,17 @@ fn read_sidecar(
 /// Checks that frame `obj` (read from `file`) has the vertices and faces of the first frame,
 /// `first` (read from `first_name`).
 fn same_topology(file: &Path, obj: &Obj, first: &Obj, first_name: &str) -> Result<()> {
-    if obj.positions.len() != first.positions.len() {
-        return Err(invalid(
+    let differs = |how: String| {
+        Err(invalid(
             file,
-            format!(
-                "{} vertices where {first_name} has {}: every frame of a sequence must have the same vertices and faces",
-                obj.positions.len(),
-                first.positions.len()
-            ),
+            format!("{how}: every frame of a sequence must have the same vertices and faces"),
+        ))
+    };
+    if obj.positions.len() != first.positions.len() {
+        return differs(format!(
+            "{} vertices where {first_name} has {}",
+            obj.positions.len(),
+            first.positions.len()
         ));
     }
     if obj.triangles != first.triangles {
@@ -399,13 +402,10 @@ fn same_topology(file: &Path, obj: &Obj, first: &Obj, first_name: &str) -> Resul
             .zip(&first.triangles)
             .position(|(a, b)| a != b)
             .unwrap_or(obj.triangles.len().min(first.triangles.len()));
-        return Err(invalid(
-            file,
-            format!(
-                "its faces differ from {first_name}'s ({} triangles against {}, first difference at triangle {at}): every frame of a sequence must have the same vertices and faces",
-                obj.triangles.len(),
-                first.triangles.len()
-            ),
+        return differs(format!(
+            "its faces differ from {first_name}'s ({} triangles against {}, first difference at triangle {at})",
+            obj.triangles.len(),
+            first.triangles.len()
         ));
     }
     Ok(())
