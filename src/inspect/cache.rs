@@ -5,7 +5,7 @@
 //! and samples are read one at a time, so memory holds two frames whatever the cache's size.
 
 use super::measure::{self, Frames};
-use super::{FileKind, Parts, Report, WHAT, file_name, invalid};
+use super::{FileKind, Report, WHAT, file_name, invalid};
 use crate::input::{self, Kind as InputKind};
 use crate::{Result, format};
 use glam::DVec3;
@@ -171,20 +171,9 @@ pub(super) fn inspect(path: &Path, kind: FileKind) -> Result<Report> {
             "PC2 v1: {points} points, {samples} samples from frame {start} every {rate} frames; {topology}"
         )
     };
-    let parts = Parts {
-        kind,
-        source,
-        frames,
-        triangles: triangles.len(),
-        has_normals: false,
-        target_normals: None,
+    let report = Report {
         time_unit: Some(if mdd { "seconds" } else { "frames" }),
-        animation: None,
-        playback: None,
-        clips: Vec::new(),
-        leaf_gap: None,
-        curl: None,
-        notes,
+        ..Report::new(path, kind, source, triangles.len(), notes)
     };
-    Ok(parts.finish(path, 0, &[], false))
+    Ok(report.measured(frames, 0, &[], false))
 }

@@ -120,7 +120,6 @@ pub use crate::format::Format as FileKind;
 
 use crate::input::{self, Kind};
 use crate::{Error, Result};
-use report::Parts;
 use sidecar::{curl_block, face_vertices};
 use std::path::Path;
 

@@ -7,7 +7,7 @@
 
 use super::measure::{self, Frames};
 use super::sidecar::CurlBlock;
-use super::{FileKind, InspectError, Parts, Report, WHAT, curl_block, file_name, invalid};
+use super::{FileKind, InspectError, Report, WHAT, curl_block, file_name, invalid};
 use crate::Result;
 use crate::input::{self, Kind};
 use glam::DVec3;
@@ -324,23 +324,14 @@ pub(super) fn inspect(path: &Path) -> Result<Report> {
         return Err(invalid(path, "no frames"));
     };
     let source = source_line(&files, lone);
-    let parts = Parts {
-        kind: FileKind::Obj,
-        source,
-        frames,
-        triangles: first.triangles.len(),
+    let report = Report {
         has_normals,
-        target_normals: None,
         time_unit: times.as_ref().map(|_| "seconds"),
-        animation: None,
-        playback: None,
-        clips: Vec::new(),
-        leaf_gap: None,
         curl: sidecar.as_ref().map(|s| s.report.clone()),
-        notes,
+        ..Report::new(path, FileKind::Obj, source, first.triangles.len(), notes)
     };
     let curl_frames = sidecar.map(|s| s.frames).unwrap_or_default();
-    Ok(parts.finish(path, 0, &curl_frames, false))
+    Ok(report.measured(frames, 0, &curl_frames, false))
 }
 
 /// The sequence's sidecar `PREFIX.json` in `dir`, if there is one, read as a curl block for

@@ -1,5 +1,5 @@
-//! What [`inspect`](super::inspect) reports: the report's types, and how the readers' parts
-//! become a report.
+//! What [`inspect`](super::inspect) reports: the report's types, and how what a reader finds
+//! and the frames it measures become a report.
 
 use super::{FileKind, measure};
 use serde::Serialize;
@@ -268,39 +268,57 @@ pub struct Worst {
     pub non_finite_frames: usize,
 }
 
-/// The parts of a report the readers fill in; [`Parts::finish`] adds the rest.
-pub(super) struct Parts {
-    pub(super) kind: FileKind,
-    pub(super) source: String,
-    pub(super) frames: measure::Frames,
-    pub(super) triangles: usize,
-    pub(super) has_normals: bool,
-    pub(super) target_normals: Option<(usize, usize)>,
-    pub(super) time_unit: Option<&'static str>,
-    pub(super) animation: Option<AnimationReport>,
-    pub(super) playback: Option<PlaybackReport>,
-    pub(super) clips: Vec<ClipPlayback>,
-    pub(super) leaf_gap: Option<LeafGap>,
-    pub(super) curl: Option<CurlReport>,
-    pub(super) notes: Vec<String>,
-}
-
-impl Parts {
-    /// The report, with curl parameters attached to frames `first_curl_frame..` (one per
-    /// entry of `curl_frames`). `reference_only` drops the first frame from the list after it
-    /// has served as the reference of the edge errors (a glTF base shape the animation never
-    /// shows by itself).
-    pub(super) fn finish(
-        self,
+impl Report {
+    /// The report of `path`, a file of `kind` read as `source` with `triangles` triangles,
+    /// that found nothing else: no normals, animation or curl parameters, and no frames
+    /// measured yet. A reader sets what it found on it, and [`Report::measured`] adds the
+    /// frames.
+    pub(super) fn new(
         path: &Path,
+        kind: FileKind,
+        source: String,
+        triangles: usize,
+        notes: Vec<String>,
+    ) -> Report {
+        Report {
+            file: path.display().to_string(),
+            kind,
+            source,
+            up_axis: "Y",
+            frames: 0,
+            vertices: 0,
+            triangles,
+            edges: 0,
+            skipped_edges: 0,
+            has_normals: false,
+            target_normals: None,
+            time_unit: None,
+            animation: None,
+            playback: None,
+            clips: Vec::new(),
+            leaf_gap: None,
+            curl: None,
+            per_frame: Vec::new(),
+            worst: measure::worst(&[]),
+            notes,
+        }
+    }
+
+    /// The report with `frames` measured, and curl parameters attached to frames
+    /// `first_curl_frame..` (one per entry of `curl_frames`). `reference_only` drops the first
+    /// frame from the list after it has served as the reference of the edge errors (a glTF
+    /// base shape the animation never shows by itself).
+    pub(super) fn measured(
+        self,
+        frames: measure::Frames,
         first_curl_frame: usize,
         curl_frames: &[FrameCurl],
         reference_only: bool,
     ) -> Report {
-        let vertices = self.frames.vertices();
-        let edges = self.frames.unique_edges();
-        let skipped_edges = self.frames.skipped_edges();
-        let mut per_frame = self.frames.finish();
+        let vertices = frames.vertices();
+        let edges = frames.unique_edges();
+        let skipped_edges = frames.skipped_edges();
+        let mut per_frame = frames.finish();
         if reference_only && per_frame.len() > 1 {
             per_frame.remove(0);
             for (i, f) in per_frame.iter_mut().enumerate() {
@@ -310,28 +328,14 @@ impl Parts {
         for (frame, curl) in per_frame.iter_mut().skip(first_curl_frame).zip(curl_frames) {
             frame.curl = Some(*curl);
         }
-        let worst = measure::worst(&per_frame);
         Report {
-            file: path.display().to_string(),
-            kind: self.kind,
-            source: self.source,
-            up_axis: "Y",
             frames: per_frame.len(),
             vertices,
-            triangles: self.triangles,
             edges,
             skipped_edges,
-            has_normals: self.has_normals,
-            target_normals: self.target_normals,
-            time_unit: self.time_unit,
-            animation: self.animation,
-            playback: self.playback,
-            clips: self.clips,
-            leaf_gap: self.leaf_gap,
-            curl: self.curl,
+            worst: measure::worst(&per_frame),
             per_frame,
-            worst,
-            notes: self.notes,
+            ..self
         }
     }
 }

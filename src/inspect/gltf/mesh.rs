@@ -305,11 +305,7 @@ impl Asset<'_> {
                 .as_ref()
                 .is_some_and(|a| a.in_order && a.not_one_hot.is_empty() && a.keyframes == targets + 1),
         );
-        let parts = Parts {
-            kind,
-            source,
-            frames,
-            triangles: g.triangles.len(),
+        let report = Report {
             has_normals,
             target_normals: Some((
                 (0..targets)
@@ -329,13 +325,13 @@ impl Asset<'_> {
             clips: clip_playback,
             leaf_gap,
             curl: curl.as_ref().map(|c| c.report.clone()),
-            notes,
+            ..Report::new(path, kind, source, g.triangles.len(), notes)
         };
         let curl_frames = curl.map(|c| c.frames).unwrap_or_default();
         // Parameters for every frame (a sequence's, or one per key with the base the first
         // key's) start at frame 0; for the targets alone, at frame 1.
         let first = usize::from(!sequence && curl_frames.len() != targets + 1);
-        Ok(parts.finish(path, first, &curl_frames, sequence))
+        Ok(report.measured(frames, first, &curl_frames, sequence))
     }
 
     /// Adds primitive `p` to the mesh read so far: its vertex set (read, with its base

@@ -49,7 +49,7 @@ use accessors::size;
 use container::{check_json, split_glb};
 
 use super::measure::{self, Frames};
-use super::{AnimationReport, FileKind, InspectError, InspectOptions, Parts, Report, curl_block, invalid};
+use super::{AnimationReport, FileKind, InspectError, InspectOptions, Report, curl_block, invalid};
 use crate::input::{self, Kind};
 use crate::{Error, Result};
 use base64::Engine as _;
