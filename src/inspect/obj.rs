@@ -7,7 +7,7 @@
 
 use super::measure::{self, Frames};
 use super::sidecar::CurlBlock;
-use super::{FileKind, InspectError, Parts, Report, WHAT, curl_block, file_name, invalid};
+use super::{FileKind, InspectError, Report, WHAT, curl_block, file_name, invalid};
 use crate::Result;
 use crate::input::{self, Kind};
 use glam::DVec3;
@@ -324,23 +324,14 @@ pub(super) fn inspect(path: &Path) -> Result<Report> {
         return Err(invalid(path, "no frames"));
     };
     let source = source_line(&files, lone);
-    let parts = Parts {
-        kind: FileKind::Obj,
-        source,
-        frames,
-        triangles: first.triangles.len(),
+    let report = Report {
         has_normals,
-        target_normals: None,
         time_unit: times.as_ref().map(|_| "seconds"),
-        animation: None,
-        playback: None,
-        clips: Vec::new(),
-        leaf_gap: None,
         curl: sidecar.as_ref().map(|s| s.report.clone()),
-        notes,
+        ..Report::new(path, FileKind::Obj, source, first.triangles.len(), notes)
     };
     let curl_frames = sidecar.map(|s| s.frames).unwrap_or_default();
-    Ok(parts.finish(path, 0, &curl_frames, false))
+    Ok(report.measured(frames, 0, &curl_frames, false))
 }
 
 /// The sequence's sidecar `PREFIX.json` in `dir`, if there is one, read as a curl block for
@@ -382,14 +373,17 @@ fn read_sidecar(
 /// Checks that frame `obj` (read from `file`) has the vertices and faces of the first frame,
 /// `first` (read from `first_name`).
 fn same_topology(file: &Path, obj: &Obj, first: &Obj, first_name: &str) -> Result<()> {
-    if obj.positions.len() != first.positions.len() {
-        return Err(invalid(
+    let differs = |how: String| {
+        Err(invalid(
             file,
-            format!(
-                "{} vertices where {first_name} has {}: every frame of a sequence must have the same vertices and faces",
-                obj.positions.len(),
-                first.positions.len()
-            ),
+            format!("{how}: every frame of a sequence must have the same vertices and faces"),
+        ))
+    };
+    if obj.positions.len() != first.positions.len() {
+        return differs(format!(
+            "{} vertices where {first_name} has {}",
+            obj.positions.len(),
+            first.positions.len()
         ));
     }
     if obj.triangles != first.triangles {
@@ -399,13 +393,10 @@ fn same_topology(file: &Path, obj: &Obj, first: &Obj, first_name: &str) -> Resul
             .zip(&first.triangles)
             .position(|(a, b)| a != b)
             .unwrap_or(obj.triangles.len().min(first.triangles.len()));
-        return Err(invalid(
-            file,
-            format!(
-                "its faces differ from {first_name}'s ({} triangles against {}, first difference at triangle {at}): every frame of a sequence must have the same vertices and faces",
-                obj.triangles.len(),
-                first.triangles.len()
-            ),
+        return differs(format!(
+            "its faces differ from {first_name}'s ({} triangles against {}, first difference at triangle {at})",
+            obj.triangles.len(),
+            first.triangles.len()
         ));
     }
     Ok(())
