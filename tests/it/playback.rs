@@ -45,14 +45,16 @@ fn the_default_export_plays_within_the_bound_for_every_built_in_turn_and_the_exa
             "{}: {shown:?}",
             turn.label()
         );
-        // No key a sliver before the next: Blender 5's importer took keys 0.32 ms apart (the
-        // example's last two, at 24 fps a hundredth of a frame) as one.
+        // No key a sliver before the next: Blender's importers take keys within a hundredth
+        // of a frame as one (its BEZT_BINARYSEARCH_THRESH; 0.42 ms at its default 24 fps:
+        // Blender 5 merged the example's last two keys when they were 0.32 ms apart). The
+        // flick's fastest keys, placed within 60 % of the bound for its basis, are 1.3 ms apart.
         let closest = asset
             .times
             .windows(2)
             .map(|w| f64::from(w[1] - w[0]))
             .fold(f64::INFINITY, f64::min);
-        assert!(closest >= 2e-3, "{}: keys {closest:.2e} s apart", turn.label());
+        assert!(closest >= 1e-3, "{}: keys {closest:.2e} s apart", turn.label());
     }
 }
 
@@ -62,15 +64,16 @@ fn the_default_page_is_a_basis_of_few_targets_weighted_within_0_to_1() {
         thickness: 0.0,
         ..Options::default()
     };
+    let printed = Options {
+        front_image: Some(common::fixture("front.png")),
+        back_image: Some(common::fixture("back.jpg")),
+        ..Options::default()
+    };
     for (name, options) in [
         ("page", Options::default()),
         ("sheet", sheet),
-        ("printed", common::printed(31)),
+        ("printed", printed),
     ] {
-        let options = Options {
-            keys: Options::default().keys,
-            ..options
-        };
         let dir = temp_dir();
         let path = dir.path().join("page.glb");
         let summary = pagecurl::export(&path, &options).unwrap();
