@@ -382,7 +382,9 @@ impl Asset<'_> {
         let curl_frames = curl.map(|c| c.frames).unwrap_or_default();
         // Parameters for every frame (a sequence's, or one per key with the base the first
         // key's) start at frame 0; for the targets alone, at frame 1.
-        let first = usize::from(!sequence && !(mixed && keep) && curl_frames.len() != targets + 1);
+        // Parameters for the keyframes of a basis start at frame 0 too.
+        let keyframes_listed = sequence || (mixed && keep);
+        let first = usize::from(!keyframes_listed && curl_frames.len() != targets + 1);
         Ok(report.measured(frames, first, &curl_frames, sequence))
     }
 
