@@ -208,8 +208,14 @@ fn fit_basis(
     size: &MeshSize,
     control: &Control,
 ) -> Result<Option<(crate::Animation, gltf::basis::Basis)>> {
-    use gltf::basis::{KEY_SHARE, MOST_KEYS, fit, fits};
-    let Some(animation) = options.basis_animation(control.cancel, KEY_SHARE, MOST_KEYS)? else {
+    use gltf::basis::{KEY_SHARE, MOST_KEYS, MOST_VERTEX_KEYS, fit, fits};
+    // No more keys than a basis is fitted to: a mesh too big for three of them takes one
+    // target a key without placing any.
+    let most_keys = MOST_KEYS.min(MOST_VERTEX_KEYS / size.vertices.max(1));
+    if most_keys < 3 {
+        return Ok(None);
+    }
+    let Some(animation) = options.basis_animation(control.cancel, KEY_SHARE, most_keys)? else {
         return Ok(None);
     };
     if !fits(animation.frames().len(), size.vertices) {
