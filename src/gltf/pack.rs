@@ -194,7 +194,6 @@ impl Packer {
         )
     }
 
-    /// Where mesh vertex `v`'s position is stored.
     /// This packer, rounding targets' normal deltas `bits` finer: for targets that a key
     /// mixes, whose roundings add up.
     #[must_use]
@@ -210,6 +209,7 @@ impl Packer {
             .unzip()
     }
 
+    /// Where mesh vertex `v`'s position is stored.
     fn point(&self, v: usize) -> usize {
         let n = self.rank[v] as usize;
         if n >= self.points { n - self.points } else { n }

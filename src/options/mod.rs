@@ -108,7 +108,7 @@ impl Default for Keys {
 pub enum Targets {
     /// A few targets for all the keys where that applies (the keys' principal directions,
     /// each key a mix of them; see [`Options::basis_applies`]), one target a key elsewhere.
-    /// The default: the default page takes 18 targets and 1.2 MB instead of 85 and 4.9 MB,
+    /// The default: the default page takes 14 targets and 0.9 MB instead of 85 and 4.9 MB,
     /// within the same playback bound.
     #[default]
     Basis,
@@ -351,13 +351,23 @@ impl Options {
         &'a self,
         animation: &'a Animation,
     ) -> crate::playback::Keyed<'a, impl Fn(f64) -> crate::curl::CurlParams + Sync + 'a> {
+        self.keyed_probing(animation, crate::playback::PROBES)
+    }
+
+    /// [`Options::keyed`] following about `probes` grid vertices at most (see
+    /// [`crate::playback::PROBES`]).
+    pub(crate) fn keyed_probing<'a>(
+        &'a self,
+        animation: &'a Animation,
+        probes: usize,
+    ) -> crate::playback::Keyed<'a, impl Fn(f64) -> crate::curl::CurlParams + Sync + 'a> {
         let page = animation.page();
         let (size, reverse, turn) = (page.size(), self.reverse, &self.turn);
         let params = move |u: f64| turn.params(if reverse { 1.0 - u } else { u }, size);
         let frames = animation.frames();
         let duration = frames.last().expect("two frames").time;
         let keys: Vec<f64> = frames.iter().map(|f| f.time / duration).collect();
-        crate::playback::Keyed::new(page, params, duration, &keys)
+        crate::playback::Keyed::probing(page, params, duration, &keys, probes)
     }
 
     fn check_thickness(&self, animation: &Animation) -> Result<()> {

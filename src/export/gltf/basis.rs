@@ -53,8 +53,9 @@ pub(crate) const MOST_DIRECTIONS: usize = 24;
 /// The most keys a basis is fitted to (its Gram matrix is keys × keys).
 pub(crate) const MOST_KEYS: usize = 400;
 
-/// The most vertices × keys a basis is fitted to: every key's positions (`f64`) and normals
-/// are held at once, 36 bytes a vertex a key (72 MiB at this many).
+/// The most vertices × keys a basis is fitted to: what remains of every key's positions and
+/// normals (`f64`) and its exact positions are held at once, 60 bytes a vertex a key (120 MiB
+/// at this many; the directions found add 48 bytes a vertex each).
 pub(crate) const MOST_VERTEX_KEYS: usize = 1 << 21;
 
 /// The share of the bound a compressed basis's rounding may take at a key, over all the
@@ -105,39 +106,42 @@ pub(crate) fn fit(source: &Source, bound: Bound, control: &Control) -> crate::Re
         return Ok(None);
     }
     let cancelled = |e| crate::files::io_error_at(None, e);
-    // Every key's shape, as deltas from the base (key 0).
+    // Every key's shape, as deltas from the base (key 0), turned in place into what remains
+    // of them beyond the landed page's direction (the positions' in `f64`; the exact keys
+    // kept in `f32` to measure against).
     let mut s = source.scratch();
-    let mut positions: Vec<Vec<DVec3>> = Vec::with_capacity(n);
-    let mut normals: Vec<Vec<Vec3>> = Vec::with_capacity(n);
+    let mut residual: Vec<Vec<DVec3>> = Vec::with_capacity(n);
+    let mut residual_n: Vec<Vec<DVec3>> = Vec::with_capacity(n);
     let mut exact: Vec<Vec<Vec3>> = Vec::with_capacity(n);
     for k in 0..n {
         control.check().map_err(cancelled)?;
         source.frame(k, &mut s);
-        positions.push(s.positions.iter().map(|p| p.as_dvec3()).collect());
-        normals.push(s.normals.clone());
+        residual.push(s.positions.iter().map(|p| p.as_dvec3()).collect());
+        residual_n.push(s.normals.iter().map(|p| p.as_dvec3()).collect());
         exact.push(s.positions.clone());
     }
-    let (base_p, base_n) = (positions[0].clone(), normals[0].clone());
-    let deltas: Vec<Vec<DVec3>> = (positions.iter())
-        .map(|p| p.iter().zip(&base_p).map(|(a, b)| *a - *b).collect())
-        .collect();
-    let normal_deltas: Vec<Vec<DVec3>> = (normals.iter())
-        .map(|m| m.iter().zip(&base_n).map(|(a, b)| (*a - *b).as_dvec3()).collect())
-        .collect();
+    let (base_p, base_n) = (residual[0].clone(), residual_n[0].clone());
+    for (rows, base) in [(&mut residual, &base_p), (&mut residual_n, &base_n)] {
+        for row in rows.iter_mut() {
+            for (x, b) in row.iter_mut().zip(base) {
+                *x -= *b;
+            }
+        }
+    }
     // 1. The landed page's direction, and each key's share along it.
-    let last = &deltas[n - 1];
-    let last_n = &normal_deltas[n - 1];
-    let ll = dot(last, last);
+    let (last, last_n) = (residual[n - 1].clone(), residual_n[n - 1].clone());
+    let ll = dot(&last, &last);
     if ll == 0.0 {
         return Ok(None);
     }
-    let along: Vec<f64> = deltas.iter().map(|d| dot(d, last) / ll).collect();
-    let residual: Vec<Vec<DVec3>> = (deltas.iter().zip(&along))
-        .map(|(d, &a)| d.iter().zip(last).map(|(x, l)| *x - a * *l).collect())
-        .collect();
-    let residual_n: Vec<Vec<DVec3>> = (normal_deltas.iter().zip(&along))
-        .map(|(d, &a)| d.iter().zip(last_n).map(|(x, l)| *x - a * *l).collect())
-        .collect();
+    let along: Vec<f64> = residual.iter().map(|d| dot(d, &last) / ll).collect();
+    for (rows, l) in [(&mut residual, &last), (&mut residual_n, &last_n)] {
+        for (row, &a) in rows.iter_mut().zip(&along) {
+            for (x, y) in row.iter_mut().zip(l) {
+                *x -= a * *y;
+            }
+        }
+    }
     // 2. The residuals' principal directions, from their Gram matrix.
     let mut gram = vec![0.0; n * n];
     for i in 0..n {
@@ -156,7 +160,7 @@ pub(crate) fn fit(source: &Source, bound: Bound, control: &Control) -> crate::Re
         .count()
         .min(MOST_DIRECTIONS - 1);
     // Direction j (after the first): Σ_i u_ij r_i / σ_j, key k's coordinate u_kj σ_j.
-    let mut directions: Vec<(Vec<DVec3>, Vec<DVec3>, Vec<f64>)> = vec![(last.clone(), last_n.clone(), along)];
+    let mut directions: Vec<(Vec<DVec3>, Vec<DVec3>, Vec<f64>)> = vec![(last, last_n, along)];
     let combine = |rows: &[Vec<DVec3>], u: &[f64], scale: f64| -> Vec<DVec3> {
         let mut out = vec![DVec3::ZERO; v];
         for (row, &c) in rows.iter().zip(u) {
@@ -305,7 +309,11 @@ fn measure(
         metrics.push(m);
         shifts.push(paper_error);
     }
-    let mut keyed = source.options.keyed(source.animation);
+    // Every grid vertex: a basis's error is not smooth over the page, as a key's chord error
+    // is, so probing every other one on a big grid misses its worst edges (the vertex × key
+    // cap bounds the work).
+    let every = 4 * layout.page().grid_vertex_count();
+    let mut keyed = source.options.keyed_probing(source.animation, every);
     for (k, shift) in shifts.iter().enumerate() {
         keyed.shift(k, shift);
     }

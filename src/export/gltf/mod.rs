@@ -273,7 +273,12 @@ fn prepare<'a>(scene: &'a Scene, companions: Option<&Companions>, control: &Cont
             Some(b) => basis::ROUNDING_SHARE / b.most_weight(),
             None => 1.0,
         };
-        let exponent = pack::position_exponent(page, options.thickness, share * bound);
+        let mut exponent = pack::position_exponent(page, options.thickness, share * bound);
+        if let Some(b) = &scene.basis {
+            // Where targets cancel (the page lying on the table), their roundings add up: at
+            // most a micrometre in all, so nothing goes below the table.
+            exponent = exponent.min(meshopt::step_exponent(1e-6 / b.most_weight()));
+        }
         let (packer, packed_base) = Packer::new(&source.layout, shared_face, exponent, &base);
         // Its normals likewise: the sum of a key's target roundings within one step.
         let finer = scene
