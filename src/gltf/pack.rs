@@ -250,19 +250,7 @@ impl Packer {
         } else {
             (0..vertices).map(|v| self.base.0[self.point(v)]).collect()
         };
-        let g = layout.page().grid_vertex_count();
-        let thick = layout.half_thickness() > 0.0;
-        let paper_error = (0..g)
-            .map(|i| {
-                let error = |v: usize| shown[v] - positions[v];
-                let e = if thick {
-                    0.5 * (error(i) + error(g + i))
-                } else {
-                    error(i)
-                };
-                layout.unmap(e)
-            })
-            .collect();
+        let paper_error = paper_error(layout, &shown, positions);
         PackedKey {
             target: packed,
             bounds,
@@ -335,6 +323,24 @@ pub(crate) fn exact(data: &[u8], mode: Mode, stride: usize) -> Compressed {
         stride,
     };
     meshopt::compress(data, layout)
+}
+
+/// How far the paper (the mid-surface, halfway between the faces of a thick page) of the
+/// mesh `shown` lies from that of `exact`, at every grid vertex, page frame: both in mesh
+/// order, output coordinates.
+pub(crate) fn paper_error(layout: &MeshLayout, shown: &[Vec3], exact: &[Vec3]) -> Vec<Vec3> {
+    let g = layout.page().grid_vertex_count();
+    let thick = layout.half_thickness() > 0.0;
+    let error = |v: usize| shown[v] - exact[v];
+    (0..g)
+        .map(|i| {
+            layout.unmap(if thick {
+                0.5 * (error(i) + error(g + i))
+            } else {
+                error(i)
+            })
+        })
+        .collect()
 }
 
 /// The keyframe metrics of the decoded positions `shown` (mesh order, output coordinates),

@@ -185,7 +185,7 @@ pub(crate) fn fit(source: &Source, bound: Bound, control: &Control) -> crate::Re
             ));
         }
         control.check().map_err(cancelled)?;
-        if let Some(basis) = store(source, &directions, &base_p, &exact, bound)
+        if let Some(basis) = store(source, &directions, &exact, bound)
             && basis.playback.stretch <= MARGIN * bound.stretch
             && basis.playback.position <= MARGIN * bound.position
         {
@@ -201,7 +201,6 @@ pub(crate) fn fit(source: &Source, bound: Bound, control: &Control) -> crate::Re
 fn store(
     source: &Source,
     directions: &[(Vec<DVec3>, Vec<DVec3>, Vec<f64>)],
-    base: &[DVec3],
     exact: &[Vec<Vec3>],
     bound: Bound,
 ) -> Option<Basis> {
@@ -240,9 +239,9 @@ fn store(
         column[0] = 0.0;
     }
     let weights: Vec<Vec<f32>> = (0..n).map(|k| columns.iter().map(|c| c[k]).collect()).collect();
-    let base32: Vec<Vec3> = base.iter().map(|p| p.as_vec3()).collect();
     let position_deltas: Vec<&[Vec3]> = targets.iter().map(|t| &t[..v]).collect();
-    let (metrics, playback) = measure(source, &base32, &position_deltas, &weights, exact, Some(bound))?;
+    // The base is key 0 as exported.
+    let (metrics, playback) = measure(source, &exact[0], &position_deltas, &weights, exact, Some(bound))?;
     let bounds = targets
         .iter()
         .map(|t| bounds_of(t[..v].iter().copied()))
@@ -270,8 +269,6 @@ fn measure(
     within: Option<Bound>,
 ) -> Option<(Vec<FrameMetrics>, PlaybackError)> {
     let layout = &source.layout;
-    let g = layout.page().grid_vertex_count();
-    let thick = layout.half_thickness() > 0.0;
     let height = layout.page().size().height;
     let mut metrics = Vec::with_capacity(weights.len());
     let mut shifts = Vec::with_capacity(weights.len());
@@ -287,16 +284,7 @@ fn measure(
         let params = source.animation.frames()[k].params;
         let m = crate::gltf::pack::decoded_metrics(layout, &shown, params);
         // How far the paper as stored lies from the exact key, at every grid vertex.
-        let error = |i: usize| shown[i] - exact[k][i];
-        let paper_error: Vec<Vec3> = (0..g)
-            .map(|i| {
-                layout.unmap(if thick {
-                    0.5 * (error(i) + error(g + i))
-                } else {
-                    error(i)
-                })
-            })
-            .collect();
+        let paper_error = crate::gltf::pack::paper_error(layout, &shown, &exact[k]);
         if let Some(b) = within {
             let far = paper_error
                 .iter()
@@ -320,29 +308,21 @@ fn measure(
     Some((metrics, keyed.playback_error(Blend::Linear)))
 }
 
-/// A basis's targets packed under `--compress`: each view of targets' first target and
-/// bitstream, with the bounds of each target's POSITION deltas, and the metrics and playback
-/// of the keys, all as a reader decodes them.
-pub(crate) struct PackedBasis {
-    pub(crate) views: Vec<(usize, crate::gltf::meshopt::Compressed)>,
-    pub(crate) bounds: Vec<Bounds>,
-    pub(crate) metrics: Vec<FrameMetrics>,
-    pub(crate) playback: PlaybackError,
-}
-
 /// `basis`'s targets packed by `packer`, `per_view` targets a view: each target's deltas
 /// rounded from the base as decoded (so that the base's rounding is not added to every
-/// target), the keys measured as decoded.
+/// target). Returns what the first pass of one target a key finds (each view of targets'
+/// first target and bitstream, each target's bounds and each key's metrics, as decoded) and
+/// the playback of the keys as decoded.
 ///
 /// # Errors
 /// [`crate::Error::Cancelled`] once the control's flag is raised.
-pub(crate) fn pack(
+pub(super) fn pack(
     source: &Source,
     basis: &Basis,
     packer: &crate::gltf::pack::Packer,
     per_view: usize,
     control: &Control,
-) -> crate::Result<PackedBasis> {
+) -> crate::Result<(super::FirstPass, PlaybackError)> {
     let layout = &source.layout;
     let v = layout.vertex_count();
     let (base_p, base_n) = packer.decoded_base();
@@ -379,12 +359,12 @@ pub(crate) fn pack(
         .collect();
     let (metrics, playback) =
         measure(source, &base_p, &deltas, &basis.weights, &exact, None).expect("measured without a bound");
-    Ok(PackedBasis {
-        views,
-        bounds,
+    let pass = super::FirstPass {
         metrics,
-        playback,
-    })
+        target_bounds: bounds,
+        targets: views,
+    };
+    Ok((pass, playback))
 }
 
 /// The dot product of two fields of vectors.

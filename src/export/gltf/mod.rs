@@ -287,23 +287,14 @@ fn prepare<'a>(scene: &'a Scene, companions: Option<&Companions>, control: &Cont
             .map_or(0, |b| b.most_weight().log2().ceil() as i32);
         (packer.finer_target_normals(finer), packed_base)
     });
-    let (pass, playback) = match &scene.basis {
+    let (pass, playback) = match (&scene.basis, &packer) {
         // Compressed, the basis's targets packed, and its keys measured as decoded.
-        Some(b) if packer.is_some() => {
-            let packer = &packer.as_ref().expect("a packer").0;
+        (Some(b), Some((packer, _))) => {
             let per_view = views::targets_per_view(b.targets.len(), packer.target_bytes(), true);
-            let packed = basis::pack(&source, b, packer, per_view, control)?;
-            (
-                FirstPass {
-                    metrics: packed.metrics,
-                    target_bounds: packed.bounds,
-                    targets: packed.views,
-                },
-                packed.playback,
-            )
+            basis::pack(&source, b, packer, per_view, control)?
         }
         // The basis measured its keys as stored, and their playback.
-        Some(b) => (
+        (Some(b), None) => (
             FirstPass {
                 metrics: b.metrics.clone(),
                 target_bounds: b.bounds.clone(),
@@ -311,7 +302,7 @@ fn prepare<'a>(scene: &'a Scene, companions: Option<&Companions>, control: &Cont
             },
             b.playback,
         ),
-        None => {
+        (None, _) => {
             let mut keyed = options.keyed(animation).stopping_on(control.cancel);
             let pass = first_pass(
                 &source,
