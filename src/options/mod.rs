@@ -304,34 +304,33 @@ impl Options {
         let turn = &self.turn;
         let params = move |u: f64| turn.params(if reverse { 1.0 - u } else { u }, size);
         let blend = self.interpolation.blend();
-        if let Some((share, max_keys)) = closer {
-            let duration = self.duration();
-            let placed = crate::keying::fit_within_share(
-                &page, params, duration, blend, max_error, share, max_keys, stop,
-            );
-            if stop.is_some_and(|s| s.load(std::sync::atomic::Ordering::Relaxed)) {
-                return Err(crate::Error::Cancelled);
+        let duration = self.duration();
+        let (keys, bound) = match closer {
+            Some((share, max_keys)) => {
+                let placed = crate::keying::fit_within_share(
+                    &page, params, duration, blend, max_error, share, max_keys, stop,
+                );
+                if stop.is_some_and(|s| s.load(std::sync::atomic::Ordering::Relaxed)) {
+                    return Err(crate::Error::Cancelled);
+                }
+                let Some(placed) = placed else {
+                    return Ok(None);
+                };
+                placed
             }
-            let Some((keys, bound)) = placed else {
-                return Ok(None);
-            };
-            let animation =
-                Animation::keyed(page, &self.turn, &keys, duration, self.reverse)?.placed_for(bound.stretch);
-            self.check_thickness(&animation)?;
-            return Ok(Some(animation));
-        }
-        let (keys, bound) = crate::keying::fit(
-            &page,
-            params,
-            self.duration(),
-            blend,
-            max_error,
-            max_targets,
-            crate::keying::Fitted::Page,
-            stop,
-        )?;
-        let animation = Animation::keyed(page, &self.turn, &keys, self.duration(), self.reverse)?
-            .placed_for(bound.stretch);
+            None => crate::keying::fit(
+                &page,
+                params,
+                duration,
+                blend,
+                max_error,
+                max_targets,
+                crate::keying::Fitted::Page,
+                stop,
+            )?,
+        };
+        let animation =
+            Animation::keyed(page, &self.turn, &keys, duration, self.reverse)?.placed_for(bound.stretch);
         self.check_thickness(&animation)?;
         Ok(Some(animation))
     }
