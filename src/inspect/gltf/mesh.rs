@@ -270,14 +270,9 @@ impl Asset<'_> {
             }
             for (k, &time) in sampler.times.iter().enumerate() {
                 let (mut positions, mut normals) = (g.base.clone(), g.base_normals.clone());
-                for (j, w) in sampler.weights(targets, time) {
-                    for (p, d) in positions.iter_mut().zip(&deltas[j]) {
-                        *p += w * *d;
-                    }
-                    for (n, d) in normals.iter_mut().zip(&normal_deltas[j]) {
-                        *n += w * *d;
-                    }
-                }
+                let weights = sampler.weights(targets, time);
+                super::playback::add_weighted(&mut positions, &weights, &deltas);
+                super::playback::add_weighted(&mut normals, &weights, &normal_deltas);
                 let label = format!("key {k}");
                 frames.push(
                     label,

@@ -318,6 +318,16 @@ impl<'a> Schedule<'a> {
     }
 }
 
+/// Adds to `shown` each target's `deltas` times its weight in `weights` (`(target, weight)`
+/// pairs, as [`Sampler::weights`] gives them).
+pub(super) fn add_weighted(shown: &mut [DVec3], weights: &[(usize, f64)], deltas: &[Vec<DVec3>]) {
+    for &(j, w) in weights {
+        for (p, d) in shown.iter_mut().zip(&deltas[j]) {
+            *p += w * *d;
+        }
+    }
+}
+
 /// Plays `sampler` on the mesh whose base is `base` and whose targets' POSITION deltas are
 /// `deltas`, measuring every mesh shown with `frames` (a fresh measure, its first push the
 /// base) at no more than `most` instants, and where its [`Schedule`] bounded it. `None` when
@@ -334,11 +344,7 @@ pub(super) fn play(
     let mut shown = base.to_vec();
     for &time in &instants {
         shown.copy_from_slice(base);
-        for (j, w) in sampler.weights(deltas.len(), time) {
-            for (p, d) in shown.iter_mut().zip(&deltas[j]) {
-                *p += w * *d;
-            }
-        }
+        add_weighted(&mut shown, &sampler.weights(deltas.len(), time), deltas);
         frames.push(String::new(), Some(time), &shown, None);
     }
     let reports = frames.finish();
