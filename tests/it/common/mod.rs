@@ -309,19 +309,7 @@ pub fn decompressed(path: &Path) -> Option<Vec<u8>> {
     for key in ["extensionsUsed", "extensionsRequired"] {
         root[key].as_array_mut().unwrap().retain(|e| e != EXT);
     }
-    let mut json = serde_json::to_vec(&root).unwrap();
-    json.resize(json.len().next_multiple_of(4), b' ');
-    let mut glb = Vec::new();
-    glb.extend_from_slice(b"glTF");
-    glb.extend_from_slice(&2u32.to_le_bytes());
-    glb.extend_from_slice(&((28 + json.len() + data.len()) as u32).to_le_bytes());
-    glb.extend_from_slice(&(json.len() as u32).to_le_bytes());
-    glb.extend_from_slice(b"JSON");
-    glb.extend_from_slice(&json);
-    glb.extend_from_slice(&(data.len() as u32).to_le_bytes());
-    glb.extend_from_slice(b"BIN\0");
-    glb.extend_from_slice(&data);
-    Some(glb)
+    Some(glb_raw(&serde_json::to_vec(&root).unwrap(), &data))
 }
 
 /// One view's bitstream decoded as `mode` says: `count` elements of `stride` bytes.
